@@ -1,0 +1,56 @@
+"""afstik: closed-loop inverse kinematics with fuzzy self-tuned gains.
+
+Reproduces "An Adaptive Fuzzy Self-Tuning Inverse Kinematics Approach for
+Robot Manipulators" (AFSTIK, RRB-AFSTIK, RRBSI-AFSTIK) with the CIK and
+CSOSM-AIK baselines. SI units throughout: m, rad, s.
+
+>>> import numpy as np, afstik
+>>> arm = afstik.planar2()
+>>> ctrl = afstik.make_controller("rrbsi-afstik", arm)
+>>> res = afstik.simulate(ctrl, afstik.FigureEight(), [0.0, 0.9 * np.pi], duration=1.0)
+>>> res.status, res.n_samples
+('ok', 1001)
+"""
+
+from afstik.controllers import METHODS, Controller, make_controller
+from afstik.errors import AfstikError, InputError, UnreachablePathError
+from afstik.fuzzy import FuzzySupervisor
+from afstik.inverse import DampedLeastSquares, ExactInverse, make_inverse
+from afstik.kinematics import Kinematics, PlanarArm, planar2, planar3
+from afstik.result import SimulationResult
+from afstik.simulator import simulate
+from afstik.trajectories import (
+    Butterfly,
+    ButterflyPrinted,
+    Circle,
+    FigureEight,
+    WithOrientation,
+    make_trajectory,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "METHODS",
+    "Controller",
+    "make_controller",
+    "AfstikError",
+    "InputError",
+    "UnreachablePathError",
+    "FuzzySupervisor",
+    "DampedLeastSquares",
+    "ExactInverse",
+    "make_inverse",
+    "Kinematics",
+    "PlanarArm",
+    "planar2",
+    "planar3",
+    "SimulationResult",
+    "simulate",
+    "Butterfly",
+    "ButterflyPrinted",
+    "Circle",
+    "FigureEight",
+    "WithOrientation",
+    "make_trajectory",
+]

@@ -1,0 +1,57 @@
+"""The five controllers behind one interface, and a factory by name."""
+
+from __future__ import annotations
+
+from afstik.controllers.base import Controller
+from afstik.controllers.cik import ConventionalCIK
+from afstik.controllers.csosm import CSOSMAIK
+from afstik.controllers.fuzzy import FuzzySelfTuningCIK
+from afstik.errors import check_choice
+from afstik.fuzzy.supervisor import FuzzySupervisor
+
+__all__ = [
+    "Controller",
+    "ConventionalCIK",
+    "FuzzySelfTuningCIK",
+    "CSOSMAIK",
+    "METHODS",
+    "FUZZY_METHODS",
+    "make_controller",
+]
+
+#: Fuzzy methods and their rule counts.
+FUZZY_METHODS = {"afstik": 49, "rrb-afstik": 16, "rrbsi-afstik": 7}
+#: Every method, in the order tables list them.
+METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
+
+
+def make_controller(
+    method: str,
+    model,
+    inverse="dls",
+    *,
+    kp=None,
+    kd=None,
+    tnorm: str = "product",
+    kd_mode: str = "paper",
+    kp_range=(1.0, 1000.0),
+    kd_range=(1.0, 1000.0),
+    input_range: float = 0.1,
+    **csosm,
+) -> Controller:
+    """Build a controller by method name.
+
+    ``kp``/``kd`` set the fixed gains of ``cik`` (default 450, 450) and of
+    ``csosm-aik`` (default 450, 200); ``ki``/``k1`` go to ``csosm-aik``. The
+    fuzzy options go to :class:`~afstik.fuzzy.supervisor.FuzzySupervisor`.
+    """
+    check_choice("method", method, METHODS)
+    if method == "cik":
+        return ConventionalCIK(model, inverse, kp=450.0 if kp is None else kp,
+                               kd=450.0 if kd is None else kd)
+    if method == "csosm-aik":
+        gains = {k: v for k, v in (("kp", kp), ("kd", kd)) if v is not None}
+        return CSOSMAIK(model, inverse, **gains, **csosm)
+    sup = FuzzySupervisor(method, input_range=input_range, kp_range=kp_range,
+                          kd_range=kd_range, tnorm=tnorm, kd_mode=kd_mode)
+    return FuzzySelfTuningCIK(model, inverse, supervisor=sup)

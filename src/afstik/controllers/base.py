@@ -1,0 +1,103 @@
+"""What every controller shares: the closed-loop IK step of eq. (11).
+
+Given the joint state ``(q, qd)`` and the reference ``(x_d, xd_d, xdd_d)``,
+one step computes
+
+    e     = x_d - x_e                     (eq. 7)
+    e_dot = xd_d - J(q) qd                (eq. 8)
+    qdd   = J^-1 (xdd_d + v(e, e_dot) - Jdot(q, qd) qd)   (eq. 11)
+
+where ``v`` is the controller's task-space feedback, e.g. ``Kd e_dot + Kp e``.
+The controller only sees its (nominal) :class:`~afstik.kinematics.Kinematics`
+model and, optionally, a measured ``x_e``; it never knows which robot it
+drives, and it can be used one :meth:`Controller.step` at a time in any loop.
+
+Example: a real-time style loop, integrating with a zero-order hold
+
+>>> import numpy as np
+>>> from afstik.kinematics import planar2
+>>> from afstik.controllers import make_controller
+>>> arm = planar2()
+>>> ctrl = make_controller("rrbsi-afstik", arm)
+>>> q, qd, dt = np.array([0.3, 1.2]), np.zeros(2), 1e-3
+>>> x_d = arm.fk(q) + [0.01, 0.0]          # hold a point 1 cm away
+>>> for _ in range(3000):
+...     qdd = ctrl.step(q, qd, x_d, np.zeros(2), np.zeros(2), dt)
+...     q, qd = q + dt * qd + 0.5 * dt**2 * qdd, qd + dt * qdd
+>>> bool(np.abs(x_d - arm.fk(q)).max() < 1e-4)
+True
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from afstik.inverse import Inverse, make_inverse
+from afstik.kinematics.base import Kinematics
+
+__all__ = ["Controller"]
+
+
+class Controller(ABC):
+    """Closed-loop second-order IK controller (eq. 11) with pluggable feedback.
+
+    Parameters
+    ----------
+    model : Kinematics
+        The kinematic model the controller believes in (may differ from the
+        real robot).
+    inverse : Inverse or {"dls", "exact"}
+        How ``J qdd = b`` is solved; default damped least squares.
+
+    After each :meth:`step`, ``e``, ``e_dot``, ``kp`` and ``kd`` hold that
+    step's per-axis error (task units), error rate (per s) and gains
+    (1/s^2 and 1/s).
+    """
+
+    #: Method identifier, e.g. ``"cik"``.
+    method: str = "controller"
+
+    def __init__(self, model: Kinematics, inverse: Inverse | str = "dls"):
+        self.model = model
+        self.inverse = make_inverse(inverse) if isinstance(inverse, str) else inverse
+        m = model.n_axes
+        self.e = np.zeros(m)
+        self.e_dot = np.zeros(m)
+        self.kp = np.zeros(m)
+        self.kd = np.zeros(m)
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear internal state (integrators) before a new run."""
+
+    @abstractmethod
+    def feedback(self, e: np.ndarray, e_dot: np.ndarray, dt: float) -> np.ndarray:
+        """Task-space feedback ``v`` (per s^2); sets ``self.kp`` and ``self.kd``."""
+
+    def step(self, q, qd, x_d, xd_d, xdd_d, dt: float, x=None) -> np.ndarray:
+        """One control step: the joint acceleration ``qdd`` (rad/s^2).
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (n,)
+            Joint positions (rad) and velocities (rad/s).
+        x_d, xd_d, xdd_d : ndarray, shape (m,)
+            Desired task position, velocity and acceleration.
+        dt : float
+            Control period (s), used by controllers with integrators.
+        x : ndarray, shape (m,), optional
+            Measured end-effector coordinates. Defaults to the model's
+            forward kinematics ``k(q)``.
+        """
+        x_model, J, Jdot = self.model.evaluate(q, qd)
+        if x is None:
+            x = x_model
+        self.e = e = self.model.task_error(x_d, x)
+        self.e_dot = e_dot = xd_d - J @ qd
+        v = self.feedback(e, e_dot, dt)
+        return self.inverse.solve(J, xdd_d + v - Jdot @ qd)
+
+    def describe(self) -> str:
+        return f"{self.method} with {self.inverse!r}"

@@ -1,0 +1,64 @@
+"""CSOSM-AIK: continuous second-order sliding-mode IK, *as reconstructed here*.
+
+The equations of Elawady, Bouteraa and Elmogy (Robotics 2020, 9(1), 4) are not
+available to this project; only their gains for the three-link arm are
+(``Kp = 450, Kd = 200, Ki = 400, K1 = 150``). afstik builds a standard
+continuous (super-twisting) second-order sliding mode on top of the PD law,
+per axis:
+
+    sigma = e_dot + (Kp / Kd) e                       sliding variable
+    v     = Kd e_dot + Kp e + K1 |sigma|^(1/2) sign(sigma) + w
+    w'    = Ki sign(sigma)                            (w(0) = 0)
+
+and ``qdd = J^-1 (xdd_d + v - Jdot qd)`` as in eq. (11). With an exact model
+``e'' = -v``; the super-twisting pair ``(K1, Ki)`` drives sigma to zero in
+finite time against bounded disturbances, after which ``e`` decays on the
+surface ``e_dot = -(Kp/Kd) e``. The integrator ``w`` is advanced by
+``Ki sign(sigma) dt`` after each step (explicit Euler, as the zero-order hold).
+This is a reconstruction, labelled so everywhere; it is not the original code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from afstik.controllers.base import Controller
+from afstik.controllers.cik import _per_axis
+
+__all__ = ["CSOSMAIK"]
+
+
+class CSOSMAIK(Controller):
+    """Reconstructed CSOSM-AIK; gains per axis (scalars broadcast).
+
+    Parameters
+    ----------
+    kp, kd : float
+        PD gains (1/s^2, 1/s). Default 450 and 200.
+    ki : float
+        Super-twisting integral gain (task units per s^3). Default 400.
+    k1 : float
+        Super-twisting proportional gain. Default 150.
+    """
+
+    method = "csosm-aik"
+
+    def __init__(self, model, inverse="dls", kp=450.0, kd=200.0, ki=400.0, k1=150.0):
+        m = model.n_axes
+        self.kp_fixed = _per_axis("kp", kp, m)
+        self.kd_fixed = _per_axis("kd", kd, m)
+        self.ki = _per_axis("ki", ki, m)
+        self.k1 = _per_axis("k1", k1, m)
+        super().__init__(model, inverse)
+
+    def reset(self):
+        self.w = np.zeros(self.model.n_axes)
+
+    def feedback(self, e, e_dot, dt):
+        self.kp, self.kd = self.kp_fixed, self.kd_fixed
+        sigma = e_dot + (self.kp_fixed / self.kd_fixed) * e
+        sgn = np.sign(sigma)
+        v = self.kd_fixed * e_dot + self.kp_fixed * e + self.k1 * np.sqrt(np.abs(sigma)) * sgn
+        v = v + self.w
+        self.w = self.w + self.ki * sgn * dt
+        return v

@@ -1,0 +1,107 @@
+"""Solving ``J qdd = b`` for the joint accelerations: exact or damped.
+
+* :class:`ExactInverse`: ``qdd = J^-1 b`` for a square J (eq. 6); the
+  Moore-Penrose pseudo-inverse ``J^+ b`` for a non-square J. Fails near a
+  singularity, where ``J^-1`` blows up.
+* :class:`DampedLeastSquares`: the singularity-robust inverse
+  ``qdd = J^T (J J^T + lambda^2 I)^-1 b`` with variable damping
+  (Nakamura and Hanafusa; Chiaverini):
+
+      lambda^2 = (1 - (sigma_min / eps)^2) lambda_max^2   if sigma_min < eps
+      lambda^2 = 0                                        otherwise
+
+  where ``sigma_min`` is the smallest singular value of J. Away from
+  singularities it is exact; near them it trades accuracy for bounded joint
+  accelerations.
+
+Example
+-------
+>>> import numpy as np
+>>> J = np.array([[1.0, 0.0], [0.0, 1e-6]])   # nearly singular
+>>> DampedLeastSquares(eps=0.05, lambda_max=0.05).solve(J, np.array([1.0, 1.0])).round(6)
+array([0.997506, 0.0004  ])
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from afstik.errors import check_choice, check_positive
+
+__all__ = ["Inverse", "ExactInverse", "DampedLeastSquares", "INVERSES", "make_inverse"]
+
+
+class Inverse:
+    """Base class: ``solve(J, b)`` returns ``qdd`` with ``J qdd ~= b``."""
+
+    name = "inverse"
+    #: Damping ``lambda^2`` used in the last call (0 when undamped).
+    damping: float = 0.0
+    #: Smallest singular value of J seen in the last call (nan if not computed).
+    sigma_min: float = float("nan")
+
+    def solve(self, J: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+
+class ExactInverse(Inverse):
+    """``J^-1 b`` (square J) or ``J^+ b`` (non-square J); no damping."""
+
+    name = "exact"
+
+    def solve(self, J, b):
+        self.damping = 0.0
+        if J.shape[0] == J.shape[1]:
+            return np.linalg.solve(J, b)
+        return np.linalg.pinv(J) @ b
+
+    def __repr__(self):
+        return "ExactInverse()"
+
+
+class DampedLeastSquares(Inverse):
+    """Damped least squares with variable damping.
+
+    Parameters
+    ----------
+    eps : float
+        Width of the singular region: damping starts when ``sigma_min < eps``
+        (units of J: m per rad for planar position rows).
+    lambda_max : float
+        Largest damping factor, reached at ``sigma_min = 0`` (units of J).
+    """
+
+    name = "dls"
+
+    def __init__(self, eps: float = 0.05, lambda_max: float = 0.05):
+        self.eps = check_positive("dls_eps", eps)
+        self.lambda_max = check_positive("dls_lambda_max", lambda_max)
+
+    def damping_for(self, sigma_min: float) -> float:
+        """``lambda^2`` for a given smallest singular value."""
+        if sigma_min >= self.eps:
+            return 0.0
+        return (1.0 - (sigma_min / self.eps) ** 2) * self.lambda_max**2
+
+    def solve(self, J, b):
+        s = np.linalg.svd(J, compute_uv=False)
+        self.sigma_min = float(s[-1])
+        lam2 = self.damping_for(self.sigma_min)
+        self.damping = lam2
+        m, n = J.shape
+        if m <= n:  # square or redundant: J^T (J J^T + lambda^2 I)^-1 b
+            return J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(m), b)
+        # more task axes than joints: the same operator as (J^T J + lambda^2 I)^-1 J^T b
+        return np.linalg.solve(J.T @ J + lam2 * np.eye(n), J.T @ b)
+
+    def __repr__(self):
+        return f"DampedLeastSquares(eps={self.eps}, lambda_max={self.lambda_max})"
+
+
+INVERSES = ("dls", "exact")
+
+
+def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05) -> Inverse:
+    """Build an inverse by name: ``"dls"`` (default) or ``"exact"``."""
+    check_choice("inverse", name, INVERSES)
+    return ExactInverse() if name == "exact" else DampedLeastSquares(eps, lambda_max)

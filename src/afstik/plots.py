@@ -1,0 +1,89 @@
+"""The paper's figures, drawn with matplotlib (Agg backend, PNG files).
+
+* ``path``: end-effector paths of every method against the desired path
+  (paper Figs. 11 and 18; with ``desired_only`` Figs. 8 and 15);
+* ``errors``: the error on one task axis against time (Figs. 9-10, 16-17);
+* ``kp`` / ``kd``: the gains against time (Figs. 12-13, 19-20).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from afstik.io import atomic_path  # noqa: E402
+
+__all__ = ["plot_results", "save_figure", "KINDS"]
+
+KINDS = ("path", "errors", "kp", "kd", "desired")
+
+_UNITS = {"phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
+
+
+def _unit(axis: str) -> str:
+    return _UNITS.get(axis, "m")
+
+
+def plot_results(results, kind: str = "errors", axis: str | None = None, ax=None, title=None):
+    """Draw ``kind`` for a list of results on ``ax`` (a new figure if None).
+
+    ``axis`` picks the task axis for ``errors``, ``kp`` and ``kd``; when it is
+    None every axis gets its own subplot.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind: got {kind!r}; allowed: one of {', '.join(KINDS)}")
+    first = results[0]
+    if kind in ("path", "desired"):
+        fig, ax = _figure(ax)
+        ax.plot(first.x_d[:, 0], first.x_d[:, 1], "k--", lw=1.2, label="desired")
+        if kind == "path":
+            for r in results:
+                ax.plot(r.x[:, 0], r.x[:, 1], lw=1.0, label=r.method)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="best", fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.set_title(title or ("Desired trajectory" if kind == "desired" else "End-effector paths"))
+        return fig
+    axes = [axis] if axis else list(first.axes)
+    if ax is None:
+        fig, subs = plt.subplots(len(axes), 1, figsize=(7, 2.6 * len(axes)), sharex=True,
+                                 squeeze=False)
+        subs = subs[:, 0]
+    else:
+        fig, subs = ax.figure, [ax]
+    for a, sub in zip(axes, subs, strict=False):
+        i = first.axes.index(a)
+        for r in results:
+            y = {"errors": r.e, "kp": r.kp, "kd": r.kd}[kind][:, i]
+            sub.plot(r.t, y, lw=1.0, label=r.method)
+        label = {"errors": f"e_{a} ({_unit(a)})", "kp": f"Kp_{a} (1/s²)", "kd": f"Kd_{a} (1/s)"}
+        sub.set_ylabel(label[kind])
+        sub.grid(True, alpha=0.3)
+        sub.legend(loc="best", fontsize=8)
+    subs[-1].set_xlabel("t (s)")
+    if title:
+        subs[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def _figure(ax):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 6))
+        return fig, ax
+    return ax.figure, ax
+
+
+def save_figure(fig, path, dpi: int = 120) -> Path:
+    """Save ``fig`` as PNG atomically and close it."""
+    path = Path(path)
+    with atomic_path(path, suffix=".tmp.png") as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    plt.close(fig)
+    return path

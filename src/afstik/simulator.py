@@ -1,0 +1,143 @@
+"""Fixed-step simulation of a closed-loop IK controller on a robot.
+
+The commanded joint acceleration is held over each sample (zero-order hold)
+and integrated exactly:
+
+    q_{k+1}  = q_k + dt qd_k + dt^2 / 2 qdd_k
+    qd_{k+1} = qd_k + dt qdd_k
+
+at samples ``t_k = k dt``, ``k = 0 .. N`` with ``N = round(duration / dt)``.
+The measured ``x_e`` comes from the ``plant`` kinematics (the "true" robot),
+which defaults to the controller's own model.
+
+The run stops early, with ``status = "diverged"`` and a reason, when the state
+or command becomes non-finite or an error exceeds ``error_bound``; the
+samples computed so far are kept.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from afstik.controllers.base import Controller
+from afstik.errors import InputError, check_positive, check_vector
+from afstik.kinematics.base import Kinematics
+from afstik.result import SimulationResult
+from afstik.trajectories import Trajectory, check_reachable
+
+__all__ = ["simulate", "sample_times"]
+
+
+def sample_times(dt: float, duration: float) -> np.ndarray:
+    """Sample instants ``k dt`` for ``k = 0 .. round(duration / dt)`` (s)."""
+    dt = check_positive("dt", dt)
+    duration = check_positive("duration", duration)
+    n = int(round(duration / dt))
+    if n < 1:
+        raise InputError("duration", duration, f"at least one step of dt = {dt} s")
+    if n > 50_000_000:
+        raise InputError("duration", duration, f"at most 5e7 steps of dt = {dt} s")
+    return np.arange(n + 1) * dt
+
+
+def simulate(
+    controller: Controller,
+    trajectory: Trajectory,
+    q0,
+    *,
+    dt: float = 1e-3,
+    duration: float | None = None,
+    qd0=None,
+    plant: Kinematics | None = None,
+    error_bound: float = 10.0,
+    check_reach: bool = True,
+    meta: dict | None = None,
+) -> SimulationResult:
+    """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
+
+    Parameters
+    ----------
+    controller : Controller
+        Any afstik controller; it is reset first.
+    trajectory : Trajectory
+        Desired path with as many coordinates as the task has axes.
+    q0, qd0 : array_like
+        Initial joint positions (rad) and velocities (rad/s, default 0).
+    dt, duration : float
+        Step and length of the run (s); duration defaults to one period.
+    plant : Kinematics, optional
+        The robot that ``x_e`` is measured on; default the controller's model.
+    error_bound : float
+        Largest allowed ``|e|`` on any axis (m or rad) before the run is
+        declared diverged.
+    check_reach : bool
+        Refuse a path that leaves the plant's workspace (default True).
+    """
+    model = controller.model
+    plant = plant or model
+    n, m = model.n_joints, model.n_axes
+    q = check_vector("q0", q0, n).copy()
+    qd = np.zeros(n) if qd0 is None else check_vector("qd0", qd0, n).copy()
+    error_bound = check_positive("error_bound", error_bound)
+    if duration is None:
+        duration = trajectory.period
+    t = sample_times(dt, duration)
+    if check_reach:
+        check_reachable(plant, trajectory, t)
+    x_d, xd_d, xdd_d = trajectory.evaluate(t)
+    if x_d.shape[1] != m:
+        raise InputError("trajectory", trajectory.name, f"a path with {m} coordinates")
+
+    N = len(t)
+    Q, QD = np.empty((N, n)), np.empty((N, n))
+    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
+    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
+    controller.reset()
+    measure = plant is not model
+    status, reason, last = "ok", "", N
+    h2 = 0.5 * dt * dt
+    inverse = controller.inverse
+    for k in range(N):
+        x = plant.fk(q) if measure else None
+        qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+        Q[k], QD[k] = q, qd
+        E[k], ED[k] = controller.e, controller.e_dot
+        X[k] = x if measure else x_d[k] - controller.e
+        KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+        bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+        if bad:
+            status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+            break
+        q = q + dt * qd + h2 * qdd
+        qd = qd + dt * qdd
+
+    info = {
+        "robot": plant.name,
+        "trajectory": trajectory.name,
+        "method": controller.method,
+        "dt": float(dt),
+        "duration": float(t[-1]),
+        "inverse": repr(inverse),
+        "q0": np.asarray(q0, dtype=float).tolist(),
+    }
+    info.update(meta or {})
+    s = slice(0, last)
+    return SimulationResult(
+        t=t[s], q=Q[s], qd=QD[s], x_d=x_d[s], x=X[s], e=E[s], e_dot=ED[s],
+        kp=KP[s], kd=KD[s], damping=LAM[s], axes=tuple(model.axes), meta=info,
+        status=status, reason=reason,
+    )
+
+
+def _divergence(q, qd, qdd, e, bound, axes) -> str:
+    """Describe why the state is unacceptable, or return ``""``."""
+    if np.isfinite(q.sum() + qd.sum() + qdd.sum() + e.sum()) and np.abs(e).max() <= bound:
+        return ""
+    for name, v in (("q", q), ("qd", qd), ("qdd", qdd), ("e", e)):
+        if not np.all(np.isfinite(v)):
+            return f"{name} is not finite ({np.asarray(v).tolist()})"
+    big = np.abs(e) > bound
+    if np.any(big):
+        i = int(np.argmax(big))
+        return f"|e_{axes[i]}| = {abs(e[i]):.4g} exceeds the error bound {bound:g}"
+    return ""
