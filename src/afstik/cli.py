@@ -46,8 +46,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(status)
 
 
-_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-        ast.Div: operator.truediv, ast.USub: operator.neg, ast.UAdd: operator.pos}
+_OPS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.USub: operator.neg,
+    ast.UAdd: operator.pos,
+}
 
 
 def parse_number(field: str, text: str) -> float:
@@ -65,6 +71,7 @@ def parse_number(field: str, text: str) -> float:
         if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
             return _OPS[type(node.op)](ev(node.operand))
         raise ValueError
+
     text = str(text).strip()
     try:
         value = ev(ast.parse(text.replace("π", "pi"), mode="eval"))
@@ -92,12 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="simulate one method on one robot and path")
     r.add_argument("--robot", required=True, help=f"one of {', '.join(ROBOTS)}")
-    r.add_argument("--trajectory", help=f"one of {', '.join(TRAJECTORIES)} "
-                   "(default: the paper's path for the robot)")
+    r.add_argument(
+        "--trajectory",
+        help=f"one of {', '.join(TRAJECTORIES)} (default: the paper's path for the robot)",
+    )
     r.add_argument("--method", default="rrbsi-afstik", help=f"one of {', '.join(METHODS)}")
     r.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
-    r.add_argument("--duration", help="length of the run in s (default: the paper's, "
-                   "or one period of the path)")
+    r.add_argument(
+        "--duration",
+        help="length of the run in s (default: the paper's, or one period of the path)",
+    )
     r.add_argument("--kp", help="fixed Kp of cik (default 450) or csosm-aik (default 450)")
     r.add_argument("--kd", help="fixed Kd of cik (default 450) or csosm-aik (default 200)")
     r.add_argument("--inverse", default="dls", help=f"one of {', '.join(INVERSES)} (default dls)")
@@ -106,16 +117,24 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--q0", help="initial joints in rad, e.g. 0,0.9*pi (default: the paper's)")
     r.add_argument("--phi", default="0", help="desired phi in rad for pose tasks (default 0)")
     r.add_argument("--tnorm", default="product", help=f"one of {', '.join(TNORMS)}")
-    r.add_argument("--kd-mode", default="paper", help=f"one of {', '.join(KD_MODES)}; "
-                   "critical (kd = 2 sqrt(kp)) is an extension")
-    r.add_argument("--error-bound", default="10", help="|e| beyond which a run diverged (default 10)")
+    r.add_argument(
+        "--kd-mode",
+        default="paper",
+        help=f"one of {', '.join(KD_MODES)}; critical (kd = 2 sqrt(kp)) is an extension",
+    )
+    r.add_argument(
+        "--error-bound", default="10", help="|e| beyond which a run counts as diverged (default 10)"
+    )
     r.add_argument("--out", required=True, help="output folder")
 
     rp = sub.add_parser("reproduce", help="the paper's two experiments, tables and figures")
     rp.add_argument("--out", required=True, help="output folder")
     rp.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
-    rp.add_argument("--save-timeseries", action="store_true",
-                    help="also write every run's timeseries.csv and metrics.json")
+    rp.add_argument(
+        "--save-timeseries",
+        action="store_true",
+        help="also write every run's timeseries.csv and metrics.json",
+    )
     rp.add_argument("--quiet", action="store_true", help="no progress lines")
 
     sub.add_parser("rules", help="print the paper's rule tables (Tables 1-3) as Markdown")
@@ -151,14 +170,22 @@ def cmd_run(a) -> int:
     inverse = make_inverse(
         a.inverse,
         eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
-        lambda_max=check_positive("--dls-lambda-max",
-                                  parse_number("--dls-lambda-max", a.dls_lambda_max)),
+        lambda_max=check_positive(
+            "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
+        ),
     )
     bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
     ctrl = make_controller(method, arm, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
     t0 = time.perf_counter()
-    res = simulate(ctrl, traj, q0, dt=dt, duration=duration, error_bound=bound,
-                   meta={"tnorm": tnorm, "kd_mode": kd_mode})
+    res = simulate(
+        ctrl,
+        traj,
+        q0,
+        dt=dt,
+        duration=duration,
+        error_bound=bound,
+        meta={"tnorm": tnorm, "kd_mode": kd_mode},
+    )
     elapsed = time.perf_counter() - t0
     out = Path(a.out)
     res.save(out)
@@ -167,8 +194,10 @@ def cmd_run(a) -> int:
     if res.status != "ok":
         print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
         return EXIT_DIVERGED
-    print(f"{robot} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s; "
-          f"IAE {iae}; results in {out}")
+    print(
+        f"{robot} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s; "
+        f"IAE {iae}; results in {out}"
+    )
     return EXIT_OK
 
 

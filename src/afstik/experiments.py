@@ -49,13 +49,19 @@ class Experiment:
 
 EXPERIMENTS = {
     "planar2": Experiment(
-        robot="planar2", trajectory="figure-eight", q0=(0.0, 0.9 * np.pi), duration=80.0,
+        robot="planar2",
+        trajectory="figure-eight",
+        q0=(0.0, 0.9 * np.pi),
+        duration=80.0,
         table="table4",
         figures={"desired": 8, "errors_x": 9, "errors_y": 10, "path": 11, "kp": 12, "kd": 13},
     ),
     "planar3": Experiment(
-        robot="planar3", trajectory="butterfly", q0=(np.pi, -np.pi / 2, -np.pi / 2),
-        duration=12 * np.pi, table="table5",
+        robot="planar3",
+        trajectory="butterfly",
+        q0=(np.pi, -np.pi / 2, -np.pi / 2),
+        duration=12 * np.pi,
+        table="table5",
         figures={"desired": 15, "errors_x": 16, "errors_y": 17, "path": 18, "kp": 19, "kd": 20},
     ),
 }
@@ -90,8 +96,14 @@ def run_experiment(name: str, method: str, *, dt: float | None = None, inverse="
     exp = EXPERIMENTS[name]
     arm = exp.kinematics()
     ctrl = make_controller(method, arm, inverse, **options)
-    return simulate(ctrl, exp.path(), exp.q0, dt=dt or exp.dt, duration=exp.duration,
-                    meta={"experiment": name, **{k: v for k, v in options.items()}})
+    return simulate(
+        ctrl,
+        exp.path(),
+        exp.q0,
+        dt=dt or exp.dt,
+        duration=exp.duration,
+        meta={"experiment": name, **{k: v for k, v in options.items()}},
+    )
 
 
 def _table_rows(results: dict, axes) -> tuple[list[str], list[list]]:
@@ -119,7 +131,8 @@ def _markdown_table(exp: Experiment, results: dict) -> str:
         "",
         "Ours: SI units (m·s, m²·s, m·s²). Paper: as printed, no unit given.",
         "",
-        "| method | source | IAE x | IAE y | ISE x | ISE y | ITAE x | ITAE y | max abs e x | max abs e y |",
+        "| method | source | IAE x | IAE y | ISE x | ISE y | ITAE x | ITAE y "
+        "| max abs e x | max abs e y |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, res in results.items():
@@ -166,18 +179,25 @@ def error_dynamics_poles(gains=(1.0, 167.5, 500.5, 1000.0)) -> list[dict]:
     for k in gains:
         paper = np.roots([1.0, k, k])
         crit = np.roots([1.0, 2 * np.sqrt(k), k])
-        rows.append({
-            "K": k,
-            "paper_poles": sorted(paper.real.tolist()),
-            "slow_time_constant_s": float(1.0 / np.min(np.abs(paper.real))),
-            "critical_poles": sorted(crit.real.tolist()),
-            "critical_time_constant_s": float(1.0 / np.min(np.abs(crit.real))),
-        })
+        rows.append(
+            {
+                "K": k,
+                "paper_poles": sorted(paper.real.tolist()),
+                "slow_time_constant_s": float(1.0 / np.min(np.abs(paper.real))),
+                "critical_poles": sorted(crit.real.tolist()),
+                "critical_time_constant_s": float(1.0 / np.min(np.abs(crit.real))),
+            }
+        )
     return rows
 
 
-def reproduce(out_dir, *, dt: float | None = None, progress: Callable[[str], None] | None = None,
-              save_timeseries: bool = False) -> dict:
+def reproduce(
+    out_dir,
+    *,
+    dt: float | None = None,
+    progress: Callable[[str], None] | None = None,
+    save_timeseries: bool = False,
+) -> dict:
     """Run both experiments with every method; write tables, figures and notes.
 
     Writes into ``out_dir``: ``table4.csv``, ``table5.csv``, ``tables.md``,
@@ -202,8 +222,7 @@ def reproduce(out_dir, *, dt: float | None = None, progress: Callable[[str], Non
             res.meta["label"] = label
             results[label] = res
             done += 1
-            say(f"[{done}/{total}] {name} {label}: {res.status}, "
-                f"{time.perf_counter() - t0:.2f} s")
+            say(f"[{done}/{total}] {name} {label}: {res.status}, {time.perf_counter() - t0:.2f} s")
             if save_timeseries:
                 res.save(out / "runs" / name / label)
         axes = results["cik"].axes
@@ -233,13 +252,17 @@ def _figures(plots, out: Path, exp: Experiment, results: list) -> None:
     fuzzy = [res for res in results if res.method.endswith("afstik")]
     figs = {
         f"fig{f['desired']:02d}_{r}_desired.png": plots.plot_results(
-            results[:1], "desired", title=f"Desired {exp.trajectory} ({r})"),
+            results[:1], "desired", title=f"Desired {exp.trajectory} ({r})"
+        ),
         f"fig{f['errors_x']:02d}_{r}_error_x.png": plots.plot_results(
-            results, "errors", axis="x", title=f"x error ({r})"),
+            results, "errors", axis="x", title=f"x error ({r})"
+        ),
         f"fig{f['errors_y']:02d}_{r}_error_y.png": plots.plot_results(
-            results, "errors", axis="y", title=f"y error ({r})"),
+            results, "errors", axis="y", title=f"y error ({r})"
+        ),
         f"fig{f['path']:02d}_{r}_paths.png": plots.plot_results(
-            results, "path", title=f"End-effector paths ({r})"),
+            results, "path", title=f"End-effector paths ({r})"
+        ),
         f"fig{f['kp']:02d}_{r}_kp.png": plots.plot_results(fuzzy, "kp", title=f"Adaptive Kp ({r})"),
         f"fig{f['kd']:02d}_{r}_kd.png": plots.plot_results(fuzzy, "kd", title=f"Adaptive Kd ({r})"),
     }

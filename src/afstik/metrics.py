@@ -78,5 +78,7 @@ def tracking_metrics(
     out["rms_after_transient"] = (
         np.sqrt(np.mean(e[late] ** 2, axis=0)) if np.any(late) else np.full(len(axes), np.nan)
     )
-    out["settling_time"] = np.array([settling_time(t, ae[:, i], settle_tol) for i in range(len(axes))])
+    out["settling_time"] = np.array(
+        [settling_time(t, ae[:, i], settle_tol) for i in range(len(axes))]
+    )
     return {k: {a: float(v[i]) for i, a in enumerate(axes)} for k, v in out.items()}

@@ -52,8 +52,9 @@ def plot_results(results, kind: str = "errors", axis: str | None = None, ax=None
         return fig
     axes = [axis] if axis else list(first.axes)
     if ax is None:
-        fig, subs = plt.subplots(len(axes), 1, figsize=(7, 2.6 * len(axes)), sharex=True,
-                                 squeeze=False)
+        fig, subs = plt.subplots(
+            len(axes), 1, figsize=(7, 2.6 * len(axes)), sharex=True, squeeze=False
+        )
         subs = subs[:, 0]
     else:
         fig, subs = ax.figure, [ax]

@@ -81,7 +81,8 @@ class SimulationResult:
         doc["reason"] = self.reason
         doc["samples"] = self.n_samples
         doc["settings"] = {
-            k: v for k, v in self.meta.items()
+            k: v
+            for k, v in self.meta.items()
             if k not in ("robot", "trajectory", "method", "dt", "duration")
         }
         return doc

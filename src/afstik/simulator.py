@@ -123,9 +123,20 @@ def simulate(
     info.update(meta or {})
     s = slice(0, last)
     return SimulationResult(
-        t=t[s], q=Q[s], qd=QD[s], x_d=x_d[s], x=X[s], e=E[s], e_dot=ED[s],
-        kp=KP[s], kd=KD[s], damping=LAM[s], axes=tuple(model.axes), meta=info,
-        status=status, reason=reason,
+        t=t[s],
+        q=Q[s],
+        qd=QD[s],
+        x_d=x_d[s],
+        x=X[s],
+        e=E[s],
+        e_dot=ED[s],
+        kp=KP[s],
+        kd=KD[s],
+        damping=LAM[s],
+        axes=tuple(model.axes),
+        meta=info,
+        status=status,
+        reason=reason,
     )
 
 

@@ -47,11 +47,18 @@ def make_controller(
     """
     check_choice("method", method, METHODS)
     if method == "cik":
-        return ConventionalCIK(model, inverse, kp=450.0 if kp is None else kp,
-                               kd=450.0 if kd is None else kd)
+        return ConventionalCIK(
+            model, inverse, kp=450.0 if kp is None else kp, kd=450.0 if kd is None else kd
+        )
     if method == "csosm-aik":
         gains = {k: v for k, v in (("kp", kp), ("kd", kd)) if v is not None}
         return CSOSMAIK(model, inverse, **gains, **csosm)
-    sup = FuzzySupervisor(method, input_range=input_range, kp_range=kp_range,
-                          kd_range=kd_range, tnorm=tnorm, kd_mode=kd_mode)
+    sup = FuzzySupervisor(
+        method,
+        input_range=input_range,
+        kp_range=kp_range,
+        kd_range=kd_range,
+        tnorm=tnorm,
+        kd_mode=kd_mode,
+    )
     return FuzzySelfTuningCIK(model, inverse, supervisor=sup)

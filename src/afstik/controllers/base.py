@@ -69,7 +69,7 @@ class Controller(ABC):
         self.kd = np.zeros(m)
         self.reset()
 
-    def reset(self) -> None:
+    def reset(self) -> None:  # noqa: B027 - optional hook, most controllers are stateless
         """Clear internal state (integrators) before a new run."""
 
     @abstractmethod
