@@ -51,6 +51,7 @@ def simulate(
     plant: Kinematics | None = None,
     error_bound: float = 10.0,
     check_reach: bool = True,
+    noise: np.ndarray | None = None,
     meta: dict | None = None,
 ) -> SimulationResult:
     """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
@@ -72,6 +73,9 @@ def simulate(
         declared diverged.
     check_reach : bool
         Refuse a path that leaves the plant's workspace (default True).
+    noise : ndarray, shape (N, m), optional
+        Added to the measured ``x_e`` at each sample (see
+        :meth:`afstik.uncertainty.Uncertainty.noise`).
     """
     model = controller.model
     plant = plant or model
@@ -93,12 +97,16 @@ def simulate(
     X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
     KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
     controller.reset()
-    measure = plant is not model
+    if noise is not None and np.shape(noise) != (N, m):
+        raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
+    measure = plant is not model or noise is not None
     status, reason, last = "ok", "", N
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
     for k in range(N):
-        x = plant.fk(q) if measure else None
+        x = None
+        if measure:
+            x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
         qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
         Q[k], QD[k] = q, qd
         E[k], ED[k] = controller.e, controller.e_dot

@@ -42,9 +42,19 @@ class PlanarArm(Kinematics):
         ``"position"``: task ``(x, y)``; ``"pose"``: task ``(x, y, phi)``.
     name : str, optional
         Identifier used in results.
+    joint_offsets : sequence of float, optional
+        Constant offsets ``delta`` (rad) added to every joint reading: the arm
+        moves as if at ``q + delta``. Zero by default; used to model a robot
+        whose joint zeros differ from the nominal model's.
     """
 
-    def __init__(self, link_lengths, task: str = "position", name: str | None = None):
+    def __init__(
+        self,
+        link_lengths,
+        task: str = "position",
+        name: str | None = None,
+        joint_offsets=None,
+    ):
         a = check_vector("link_lengths", link_lengths)
         if a.size < 1 or np.any(a <= 0):
             raise InputError("link_lengths", list(link_lengths), "one or more lengths > 0 m")
@@ -53,12 +63,17 @@ class PlanarArm(Kinematics):
             raise InputError("link_lengths", list(a), "at least 2 links for the pose task")
         self.a = a
         self.n_joints = a.size
+        self.joint_offsets = (
+            np.zeros(a.size)
+            if joint_offsets is None
+            else check_vector("joint_offsets", joint_offsets, a.size)
+        )
         self.axes = ("x", "y") if task == "position" else ("x", "y", "phi")
         self.name = name or f"planar{a.size}"
 
     # -- kinematics -------------------------------------------------------
     def _angles(self, q):
-        theta = np.cumsum(q)
+        theta = np.cumsum(q + self.joint_offsets)
         return theta, np.cos(theta), np.sin(theta)
 
     def fk(self, q):

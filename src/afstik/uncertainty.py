@@ -1,0 +1,149 @@
+"""Plant and model apart: the robot the controller believes in versus the real one.
+
+The paper motivates AFSTIK with uncertain kinematics (an unknown grasped
+object, a changed tool) but simulates only the exact model. An
+:class:`Uncertainty` describes how the real ("plant") planar arm and the
+measurements differ from the nominal model the controller uses:
+
+* ``link_errors``: additive errors on the link lengths (m), plant = nominal + error;
+* ``tool_extension``: extra length on the last link (m), e.g. a grasped object;
+* ``joint_offsets``: constant joint-zero errors (rad), the plant moves as at ``q + delta``;
+* ``jacobian_error``: relative error of the controller's Jacobian estimate:
+  ``J_est = S * J`` and ``Jdot_est = S * Jdot`` element-wise, with a fixed
+  matrix ``S = 1 + N(0, jacobian_error^2)`` drawn once from ``seed``;
+* ``noise_std``: white Gaussian noise (m or rad) on the measured ``x_e``, seeded.
+
+Example
+-------
+>>> from afstik.kinematics import planar2
+>>> u = Uncertainty(tool_extension=0.1)
+>>> u.plant(planar2()).a.tolist()
+[1.0, 1.1]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from afstik.errors import InputError, check_finite
+from afstik.kinematics.base import Kinematics
+from afstik.kinematics.planar import PlanarArm
+
+__all__ = ["Uncertainty", "PerturbedJacobian"]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Differences between the plant, the measurement and the nominal model."""
+
+    link_errors: tuple[float, ...] | None = None
+    tool_extension: float = 0.0
+    joint_offsets: tuple[float, ...] | None = None
+    jacobian_error: float = 0.0
+    noise_std: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        check_finite("tool_extension", self.tool_extension)
+        if check_finite("jacobian_error", self.jacobian_error) < 0:
+            raise InputError("jacobian_error", self.jacobian_error, "a finite number >= 0")
+        if check_finite("noise_std", self.noise_std) < 0:
+            raise InputError("noise_std", self.noise_std, "a finite number >= 0")
+        if not isinstance(self.seed, int | np.integer) or isinstance(self.seed, bool):
+            raise InputError("seed", self.seed, "an integer")
+
+    @property
+    def is_exact(self) -> bool:
+        """True when plant, measurement and model agree."""
+        return (
+            not np.any(self.link_errors or 0)
+            and self.tool_extension == 0
+            and not np.any(self.joint_offsets or 0)
+            and self.jacobian_error == 0
+            and self.noise_std == 0
+        )
+
+    def plant(self, nominal: PlanarArm) -> PlanarArm:
+        """The true planar arm: nominal lengths plus errors and tool, with joint offsets."""
+        if not isinstance(nominal, PlanarArm):
+            raise InputError(
+                "robot",
+                getattr(nominal, "name", nominal),
+                "a planar arm for link and joint uncertainty",
+            )
+        a = nominal.a.copy()
+        if self.link_errors is not None:
+            err = np.asarray(self.link_errors, dtype=float)
+            if err.shape != a.shape or not np.all(np.isfinite(err)):
+                raise InputError(
+                    "link_errors", self.link_errors, f"{a.size} finite numbers (m), one per link"
+                )
+            a = a + err
+        a[-1] += self.tool_extension
+        if np.any(a <= 0):
+            raise InputError(
+                "link_errors", self.link_errors, "errors that leave every true link longer than 0 m"
+            )
+        offsets = nominal.joint_offsets.copy()
+        if self.joint_offsets is not None:
+            off = np.asarray(self.joint_offsets, dtype=float)
+            if off.shape != a.shape or not np.all(np.isfinite(off)):
+                raise InputError(
+                    "joint_offsets",
+                    self.joint_offsets,
+                    f"{a.size} finite numbers (rad), one per joint",
+                )
+            offsets = offsets + off
+        return PlanarArm(a, task=nominal.task, name=nominal.name, joint_offsets=offsets)
+
+    def jacobian_scale(self, m: int, n: int) -> np.ndarray:
+        """The fixed element-wise factor ``S`` (shape ``(m, n)``) of the Jacobian estimate."""
+        if self.jacobian_error == 0:
+            return np.ones((m, n))
+        rng = np.random.default_rng([self.seed, 1])
+        return 1.0 + self.jacobian_error * rng.standard_normal((m, n))
+
+    def model(self, nominal: Kinematics) -> Kinematics:
+        """What the controller uses: the nominal model, with a perturbed Jacobian if set."""
+        if self.jacobian_error == 0:
+            return nominal
+        return PerturbedJacobian(nominal, self.jacobian_scale(nominal.n_axes, nominal.n_joints))
+
+    def noise(self, n_samples: int, m: int) -> np.ndarray | None:
+        """Measurement noise for every sample, shape ``(n_samples, m)``, or None."""
+        if self.noise_std == 0:
+            return None
+        rng = np.random.default_rng([self.seed, 2])
+        return self.noise_std * rng.standard_normal((n_samples, m))
+
+
+class PerturbedJacobian(Kinematics):
+    """A model whose Jacobian (and its rate) are scaled element-wise by ``S``."""
+
+    def __init__(self, base: Kinematics, scale: np.ndarray):
+        self.base = base
+        self.scale = np.asarray(scale, dtype=float)
+        self.name = base.name
+        self.n_joints = base.n_joints
+        self.axes = base.axes
+
+    def fk(self, q):
+        return self.base.fk(q)
+
+    def jacobian(self, q):
+        return self.scale * self.base.jacobian(q)
+
+    def jacobian_dot(self, q, qd):
+        return self.scale * self.base.jacobian_dot(q, qd)
+
+    def evaluate(self, q, qd):
+        x, J, Jd = self.base.evaluate(q, qd)
+        return x, self.scale * J, self.scale * Jd
+
+    def task_error(self, x_d, x):
+        return self.base.task_error(x_d, x)
+
+    def reachable(self, x_d):
+        return self.base.reachable(x_d)
