@@ -130,6 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("reproduce", help="the paper's two experiments, tables and figures")
     rp.add_argument("--out", required=True, help="output folder")
     rp.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
+    rp.add_argument("--duration", help="shorten both experiments to this many s (quick look)")
     rp.add_argument(
         "--save-timeseries",
         action="store_true",
@@ -206,7 +207,10 @@ def cmd_reproduce(a) -> int:
 
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     say = None if a.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    reproduce(a.out, dt=dt, progress=say, save_timeseries=a.save_timeseries)
+    duration = (
+        check_positive("--duration", parse_number("--duration", a.duration)) if a.duration else None
+    )
+    reproduce(a.out, dt=dt, duration=duration, progress=say, save_timeseries=a.save_timeseries)
     print(f"tables, figures and notes written to {a.out}")
     return EXIT_OK
 

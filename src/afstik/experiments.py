@@ -88,8 +88,19 @@ VARIANTS = tuple((m, m, {}) for m in METHODS) + (
 TABLE_METRICS = ("IAE", "ISE", "ITAE", "max_abs_error", "rms_after_transient")
 
 
-def run_experiment(name: str, method: str, *, dt: float | None = None, inverse="dls", **options):
-    """Simulate one method on one of the paper's experiments; returns the result."""
+def run_experiment(
+    name: str,
+    method: str,
+    *,
+    dt: float | None = None,
+    duration: float | None = None,
+    inverse="dls",
+    **options,
+):
+    """Simulate one method on one of the paper's experiments; returns the result.
+
+    ``dt`` and ``duration`` (s) default to the experiment's (1 ms; 80 s or 12 pi s).
+    """
     from afstik.simulator import simulate
 
     check_choice("experiment", name, EXPERIMENTS)
@@ -101,7 +112,7 @@ def run_experiment(name: str, method: str, *, dt: float | None = None, inverse="
         exp.path(),
         exp.q0,
         dt=dt or exp.dt,
-        duration=exp.duration,
+        duration=duration or exp.duration,
         meta={"experiment": name, **{k: v for k, v in options.items()}},
     )
 
@@ -127,7 +138,7 @@ def _markdown_table(exp: Experiment, results: dict) -> str:
     axes = ("x", "y")
     out = [
         f"### {exp.table.capitalize()}: {exp.robot} on the {exp.trajectory} "
-        f"({exp.duration:.4g} s, dt = {exp.dt * 1e3:g} ms)",
+        f"({results['cik'].t[-1]:.4g} s, dt = {results['cik'].meta['dt'] * 1e3:g} ms)",
         "",
         "Ours: SI units (m·s, m²·s, m·s²). Paper: as printed, no unit given.",
         "",
@@ -195,6 +206,7 @@ def reproduce(
     out_dir,
     *,
     dt: float | None = None,
+    duration: float | None = None,
     progress: Callable[[str], None] | None = None,
     save_timeseries: bool = False,
 ) -> dict:
@@ -203,7 +215,8 @@ def reproduce(
     Writes into ``out_dir``: ``table4.csv``, ``table5.csv``, ``tables.md``,
     ``rule_bases.json``, ``error_dynamics.json``, ``summary.json`` and the
     figures ``figNN_<robot>_<kind>.png``; with ``save_timeseries`` also
-    ``runs/<robot>/<method>/timeseries.csv`` and ``metrics.json``.
+    ``runs/<robot>/<method>/timeseries.csv`` and ``metrics.json``. ``duration``
+    (s) shortens both experiments, for quick looks and tests.
     """
     from afstik import plots
 
@@ -218,7 +231,7 @@ def reproduce(
         results = {}
         for label, method, opts in VARIANTS:
             t0 = time.perf_counter()
-            res = run_experiment(name, method, dt=dt, **opts)
+            res = run_experiment(name, method, dt=dt, duration=duration, **opts)
             res.meta["label"] = label
             results[label] = res
             done += 1

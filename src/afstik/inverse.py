@@ -18,8 +18,9 @@ Example
 -------
 >>> import numpy as np
 >>> J = np.array([[1.0, 0.0], [0.0, 1e-6]])   # nearly singular
->>> DampedLeastSquares(eps=0.05, lambda_max=0.05).solve(J, np.array([1.0, 1.0])).round(6)
-array([0.997506, 0.0004  ])
+>>> qdd = DampedLeastSquares(eps=0.05, lambda_max=0.05).solve(J, np.array([1.0, 1.0]))
+>>> qdd.round(6).tolist()
+[0.997506, 0.0004]
 """
 
 from __future__ import annotations

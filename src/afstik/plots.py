@@ -14,6 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from afstik.io import atomic_path  # noqa: E402
 
@@ -51,22 +52,33 @@ def plot_results(results, kind: str = "errors", axis: str | None = None, ax=None
         ax.set_title(title or ("Desired trajectory" if kind == "desired" else "End-effector paths"))
         return fig
     axes = [axis] if axis else list(first.axes)
+    log = kind == "errors" and ax is None  # add a log-scale |e| panel per axis
+    rows = len(axes) * (2 if log else 1)
     if ax is None:
-        fig, subs = plt.subplots(
-            len(axes), 1, figsize=(7, 2.6 * len(axes)), sharex=True, squeeze=False
-        )
-        subs = subs[:, 0]
+        fig, subs = plt.subplots(rows, 1, figsize=(7, 2.4 * rows), sharex=True, squeeze=False)
+        subs = list(subs[:, 0])
     else:
         fig, subs = ax.figure, [ax]
-    for a, sub in zip(axes, subs, strict=False):
+    units = {
+        "errors": lambda a: f"e_{a} ({_unit(a)})",
+        "kp": lambda a: f"Kp_{a} (1/s²)",
+        "kd": lambda a: f"Kd_{a} (1/s)",
+    }
+    for n, a in enumerate(axes):
         i = first.axes.index(a)
+        sub = subs[n * (2 if log else 1)]
         for r in results:
             y = {"errors": r.e, "kp": r.kp, "kd": r.kd}[kind][:, i]
             sub.plot(r.t, y, lw=1.0, label=r.method)
-        label = {"errors": f"e_{a} ({_unit(a)})", "kp": f"Kp_{a} (1/s²)", "kd": f"Kd_{a} (1/s)"}
-        sub.set_ylabel(label[kind])
-        sub.grid(True, alpha=0.3)
+            if log:
+                subs[2 * n + 1].semilogy(r.t, np.maximum(np.abs(y), 1e-12), lw=0.8)
+        sub.set_ylabel(units[kind](a))
+        sub.ticklabel_format(axis="y", useOffset=False)
         sub.legend(loc="best", fontsize=8)
+        if log:
+            subs[2 * n + 1].set_ylabel(f"|e_{a}| ({_unit(a)})")
+    for sub in subs:
+        sub.grid(True, alpha=0.3)
     subs[-1].set_xlabel("t (s)")
     if title:
         subs[0].set_title(title)

@@ -103,21 +103,26 @@ def simulate(
     status, reason, last = "ok", "", N
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
-    for k in range(N):
-        x = None
-        if measure:
-            x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
-        qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
-        Q[k], QD[k] = q, qd
-        E[k], ED[k] = controller.e, controller.e_dot
-        X[k] = x if measure else x_d[k] - controller.e
-        KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
-        bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
-        if bad:
-            status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
-            break
-        q = q + dt * qd + h2 * qdd
-        qd = qd + dt * qdd
+    with np.errstate(over="ignore", invalid="ignore"):  # divergence is detected below
+        for k in range(N):
+            x = None
+            if measure:
+                x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
+            try:
+                qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+            except np.linalg.LinAlgError as exc:
+                status, reason, last = "diverged", f"t = {t[k]:.6g} s: J is singular ({exc})", k
+                break
+            Q[k], QD[k] = q, qd
+            E[k], ED[k] = controller.e, controller.e_dot
+            X[k] = controller.x
+            KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+            bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+            if bad:
+                status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+                break
+            q = q + dt * qd + h2 * qdd
+            qd = qd + dt * qdd
 
     info = {
         "robot": plant.name,

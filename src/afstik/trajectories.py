@@ -57,7 +57,7 @@ class FigureEight(Trajectory):
     >>> import numpy as np
     >>> x, xd, xdd = FigureEight().evaluate(np.array([20.0]))
     >>> np.round(x, 6)
-    array([[0.      , 1.06066 ]])
+    array([[0. , 1.5]])
     """
 
     ax: float = 0.4

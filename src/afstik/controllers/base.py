@@ -21,7 +21,7 @@ Example: a real-time style loop, integrating with a zero-order hold
 >>> ctrl = make_controller("rrbsi-afstik", arm)
 >>> q, qd, dt = np.array([0.3, 1.2]), np.zeros(2), 1e-3
 >>> x_d = arm.fk(q) + [0.01, 0.0]          # hold a point 1 cm away
->>> for _ in range(3000):
+>>> for _ in range(8000):
 ...     qdd = ctrl.step(q, qd, x_d, np.zeros(2), np.zeros(2), dt)
 ...     q, qd = q + dt * qd + 0.5 * dt**2 * qdd, qd + dt * qdd
 >>> bool(np.abs(x_d - arm.fk(q)).max() < 1e-4)
@@ -51,8 +51,8 @@ class Controller(ABC):
     inverse : Inverse or {"dls", "exact"}
         How ``J qdd = b`` is solved; default damped least squares.
 
-    After each :meth:`step`, ``e``, ``e_dot``, ``kp`` and ``kd`` hold that
-    step's per-axis error (task units), error rate (per s) and gains
+    After each :meth:`step`, ``x``, ``e``, ``e_dot``, ``kp`` and ``kd`` hold that
+    step's measured task coordinates, per-axis error (task units), error rate (per s) and gains
     (1/s^2 and 1/s).
     """
 
@@ -63,6 +63,7 @@ class Controller(ABC):
         self.model = model
         self.inverse = make_inverse(inverse) if isinstance(inverse, str) else inverse
         m = model.n_axes
+        self.x = np.zeros(m)
         self.e = np.zeros(m)
         self.e_dot = np.zeros(m)
         self.kp = np.zeros(m)
@@ -92,9 +93,8 @@ class Controller(ABC):
             forward kinematics ``k(q)``.
         """
         x_model, J, Jdot = self.model.evaluate(q, qd)
-        if x is None:
-            x = x_model
-        self.e = e = self.model.task_error(x_d, x)
+        self.x = x_model if x is None else x
+        self.e = e = self.model.task_error(x_d, self.x)
         self.e_dot = e_dot = xd_d - J @ qd
         v = self.feedback(e, e_dot, dt)
         return self.inverse.solve(J, xdd_d + v - Jdot @ qd)

@@ -2,20 +2,26 @@
 
 The equations of Elawady, Bouteraa and Elmogy (Robotics 2020, 9(1), 4) are not
 available to this project; only their gains for the three-link arm are
-(``Kp = 450, Kd = 200, Ki = 400, K1 = 150``). afstik builds a standard
-continuous (super-twisting) second-order sliding mode on top of the PD law,
-per axis:
+(``Kp = 450, Kd = 200, Ki = 400, K1 = 150``). afstik builds the standard
+continuous (super-twisting) second-order sliding mode on a PD sliding
+variable, per task axis:
 
-    sigma = e_dot + (Kp / Kd) e                       sliding variable
-    v     = Kd e_dot + Kp e + K1 |sigma|^(1/2) sign(sigma) + w
-    w'    = Ki sign(sigma)                            (w(0) = 0)
+    sigma = Kd e_dot + Kp e                                   sliding variable
+    v     = (Kp e_dot + K1 |sigma|^(1/2) sign(sigma) + w) / Kd
+    w'    = Ki sign(sigma),  w(0) = 0
 
 and ``qdd = J^-1 (xdd_d + v - Jdot qd)`` as in eq. (11). With an exact model
-``e'' = -v``; the super-twisting pair ``(K1, Ki)`` drives sigma to zero in
-finite time against bounded disturbances, after which ``e`` decays on the
-surface ``e_dot = -(Kp/Kd) e``. The integrator ``w`` is advanced by
-``Ki sign(sigma) dt`` after each step (explicit Euler, as the zero-order hold).
-This is a reconstruction, labelled so everywhere; it is not the original code.
+``e'' = -v``, hence
+
+    sigma' = -K1 |sigma|^(1/2) sign(sigma) - w,    w' = Ki sign(sigma),
+
+the super-twisting algorithm: sigma and sigma' reach zero in finite time, and
+a bounded, Lipschitz model error (in ``sigma'``) is rejected by ``w``. On the
+surface ``sigma = 0`` the error decays as ``e_dot = -(Kp / Kd) e`` (time
+constant 0.44 s for the published gains). The integrator ``w`` is advanced by
+``Ki sign(sigma) dt`` after each step (explicit Euler, like the zero-order
+hold). This is a reconstruction, labelled so everywhere; it is not the
+original code.
 """
 
 from __future__ import annotations
@@ -34,11 +40,11 @@ class CSOSMAIK(Controller):
     Parameters
     ----------
     kp, kd : float
-        PD gains (1/s^2, 1/s). Default 450 and 200.
+        Sliding-surface weights (1/s^2 and 1/s). Default 450 and 200.
     ki : float
-        Super-twisting integral gain (task units per s^3). Default 400.
+        Super-twisting integral gain. Default 400.
     k1 : float
-        Super-twisting proportional gain. Default 150.
+        Super-twisting root gain. Default 150.
     """
 
     method = "csosm-aik"
@@ -56,9 +62,10 @@ class CSOSMAIK(Controller):
 
     def feedback(self, e, e_dot, dt):
         self.kp, self.kd = self.kp_fixed, self.kd_fixed
-        sigma = e_dot + (self.kp_fixed / self.kd_fixed) * e
+        sigma = self.kd_fixed * e_dot + self.kp_fixed * e
         sgn = np.sign(sigma)
-        v = self.kd_fixed * e_dot + self.kp_fixed * e + self.k1 * np.sqrt(np.abs(sigma)) * sgn
-        v = v + self.w
+        v = (
+            self.kp_fixed * e_dot + self.k1 * np.sqrt(np.abs(sigma)) * sgn + self.w
+        ) / self.kd_fixed
         self.w = self.w + self.ki * sgn * dt
         return v

@@ -1,0 +1,216 @@
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from afstik.cli import main, parse_number
+
+
+def run(args, capsys):
+    code = main(args)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_run_writes_the_contract_files(tmp_path, capsys):
+    code, out, _ = run(
+        [
+            "run",
+            "--robot",
+            "planar3",
+            "--method",
+            "csosm-aik",
+            "--duration",
+            "0.05",
+            "--out",
+            str(tmp_path),
+        ],
+        capsys,
+    )
+    assert code == 0 and "results in" in out
+    rows = list(csv.reader(open(tmp_path / "timeseries.csv")))
+    assert rows[0] == [
+        "t",
+        "q1",
+        "q2",
+        "q3",
+        "qd1",
+        "qd2",
+        "qd3",
+        "xd_x",
+        "x_x",
+        "e_x",
+        "kp_x",
+        "kd_x",
+        "xd_y",
+        "x_y",
+        "e_y",
+        "kp_y",
+        "kd_y",
+        "xd_phi",
+        "x_phi",
+        "e_phi",
+        "kp_phi",
+        "kd_phi",
+    ]
+    assert len(rows) == 1 + 51
+    assert float(rows[-1][0]) == pytest.approx(0.05)
+    met = json.loads((tmp_path / "metrics.json").read_text())
+    for key in (
+        "robot",
+        "trajectory",
+        "method",
+        "dt",
+        "duration",
+        "axes",
+        "IAE",
+        "ISE",
+        "ITAE",
+        "max_abs_error",
+    ):
+        assert key in met
+    assert met["robot"] == "planar3" and met["trajectory"] == "butterfly"
+    assert met["axes"] == ["x", "y", "phi"] and set(met["IAE"]) == {"x", "y", "phi"}
+
+
+def test_run_defaults_follow_the_paper(tmp_path, capsys):
+    code, _, _ = run(
+        ["run", "--robot", "planar2", "--duration", "0.01", "--out", str(tmp_path)], capsys
+    )
+    assert code == 0
+    met = json.loads((tmp_path / "metrics.json").read_text())
+    assert met["trajectory"] == "figure-eight" and met["method"] == "rrbsi-afstik"
+    assert met["dt"] == 0.001
+    assert met["settings"]["q0"] == pytest.approx([0.0, 0.9 * np.pi])
+
+
+def test_cik_gains_and_q0_expressions(tmp_path, capsys):
+    code, _, _ = run(
+        [
+            "run",
+            "--robot",
+            "planar2",
+            "--method",
+            "cik",
+            "--kp",
+            "100",
+            "--kd",
+            "20",
+            "--q0",
+            "0.1,0.8*pi",
+            "--trajectory",
+            "circle",
+            "--duration",
+            "0.01",
+            "--out",
+            str(tmp_path),
+        ],
+        capsys,
+    )
+    assert code == 0
+    rows = list(csv.DictReader(open(tmp_path / "timeseries.csv")))
+    assert float(rows[0]["kp_x"]) == 100 and float(rows[0]["kd_y"]) == 20
+    assert float(rows[0]["q2"]) == pytest.approx(0.8 * np.pi)
+
+
+BAD = [
+    (["run", "--robot", "puma", "--out", "X"], "--robot"),
+    (["run", "--robot", "planar2", "--method", "pid", "--out", "X"], "--method"),
+    (["run", "--robot", "planar2", "--dt", "0", "--out", "X"], "--dt"),
+    (["run", "--robot", "planar2", "--dt", "-1e-3", "--out", "X"], "--dt"),
+    (["run", "--robot", "planar2", "--duration", "0", "--out", "X"], "--duration"),
+    (["run", "--robot", "planar2", "--duration", "inf", "--out", "X"], "--duration"),
+    (["run", "--robot", "planar2", "--q0", "1,2,3", "--out", "X"], "--q0"),
+    (["run", "--robot", "planar2", "--q0", "1,nan", "--out", "X"], "--q0"),
+    (["run", "--robot", "planar2", "--kp", "-5", "--out", "X"], "--kp"),
+    (["run", "--robot", "planar2", "--inverse", "svd", "--out", "X"], "--inverse"),
+    (["run", "--robot", "planar2", "--trajectory", "spiral", "--out", "X"], "--trajectory"),
+    (
+        ["run", "--robot", "planar3", "--trajectory", "butterfly-printed", "--out", "X"],
+        "leaves the workspace",
+    ),
+    (
+        ["run", "--robot", "planar2", "--trajectory", "butterfly", "--out", "X"],
+        "leaves the workspace",
+    ),
+    (["run", "--robot", "planar2"], "required"),
+    (["reproduce", "--out", "X", "--dt", "abc"], "--dt"),
+    (["frobnicate"], "invalid choice"),
+]
+
+
+@pytest.mark.parametrize("args,needle", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capsys):
+    args = [str(tmp_path / "o") if a == "X" else a for a in args]
+    code, out, err = run(args, capsys)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("afstik: error:")
+    assert needle in err
+    assert "Traceback" not in err
+    assert not (tmp_path / "o" / "metrics.json").exists()
+
+
+def test_console_script_exit_code_and_no_traceback(tmp_path):
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "afstik.cli",
+            "run",
+            "--robot",
+            "planar2",
+            "--dt",
+            "nan",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
+
+
+def test_diverged_run_exits_1_and_keeps_partial(tmp_path, capsys):
+    code, _, err = run(
+        [
+            "run",
+            "--robot",
+            "planar2",
+            "--method",
+            "cik",
+            "--dt",
+            "0.01",
+            "--duration",
+            "5",
+            "--out",
+            str(tmp_path),
+        ],
+        capsys,
+    )
+    assert code == 1 and "diverged" in err
+    met = json.loads((tmp_path / "metrics.json").read_text())
+    assert met["status"] == "diverged" and met["reason"].startswith("t = ")
+
+
+def test_rules_prints_the_three_tables(capsys):
+    code, out, _ = run(["rules"], capsys)
+    assert code == 0 and out.count("rules)") == 3
+
+
+@pytest.mark.parametrize(
+    "text,value", [("0.9*pi", 0.9 * np.pi), ("-pi/2", -np.pi / 2), ("1e-3", 1e-3), ("2", 2.0)]
+)
+def test_parse_number(text, value):
+    assert parse_number("f", text) == pytest.approx(value)
+
+
+@pytest.mark.parametrize("text", ["__import__('os')", "pi**2", "1/0", "", "inf", "x"])
+def test_parse_number_rejects(text):
+    from afstik.errors import InputError
+
+    with pytest.raises(InputError):
+        parse_number("f", text)

@@ -1,0 +1,25 @@
+"""Run the worked examples in the docstrings (modern_robotics style)."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "afstik",
+    "afstik.kinematics.planar",
+    "afstik.trajectories",
+    "afstik.fuzzy.membership",
+    "afstik.fuzzy.supervisor",
+    "afstik.inverse",
+    "afstik.controllers.base",
+    "afstik.metrics",
+    "afstik.uncertainty",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    mod = importlib.import_module(name)
+    failures, _ = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert failures == 0
