@@ -137,18 +137,20 @@ def _markdown_table(exp: Experiment, results: dict) -> str:
     paper = PAPER_TABLES[exp.table]
     axes = ("x", "y")
     out = [
-        f"### {exp.table.capitalize()}: {exp.robot} on the {exp.trajectory} "
+        f"### Table {exp.table[-1]}: {exp.robot} on the {exp.trajectory} "
         f"({results['cik'].t[-1]:.4g} s, dt = {results['cik'].meta['dt'] * 1e3:g} ms)",
         "",
-        "Ours: SI units (m·s, m²·s, m·s²). Paper: as printed, no unit given.",
+        "Ours: IAE in m·s, ISE in m²·s, ITAE in m·s², RMS of e after the first 2 s in mm. "
+        "Paper: as printed, no unit given.",
         "",
         "| method | source | IAE x | IAE y | ISE x | ISE y | ITAE x | ITAE y "
-        "| max abs e x | max abs e y |",
+        "| RMS x (mm) | RMS y (mm) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, res in results.items():
         m = res.metrics()
-        cells = [f"{m[k][a]:.4g}" for k in ("IAE", "ISE", "ITAE", "max_abs_error") for a in axes]
+        cells = [f"{m[k][a]:.4g}" for k in ("IAE", "ISE", "ITAE") for a in axes]
+        cells += [f"{1e3 * m['rms_after_transient'][a]:.3g}" for a in axes]
         out.append(f"| {label} | afstik | " + " | ".join(cells) + " |")
         if label in paper:
             p = paper[label]
@@ -185,7 +187,14 @@ def rule_base_agreement(n: int = 801) -> dict:
 
 
 def error_dynamics_poles(gains=(1.0, 167.5, 500.5, 1000.0)) -> list[dict]:
-    """Roots of ``s^2 + Kd s + Kp`` for Kp = Kd = K and for Kd = 2 sqrt(Kp)."""
+    """Roots of ``s^2 + Kd s + Kp`` (1/s) for Kp = Kd = K and for Kd = 2 sqrt(Kp).
+
+    Poles are ``[real, imag]`` pairs; time constants (s) are the slowest pole's.
+    """
+
+    def pairs(r):
+        return [[float(z.real), float(z.imag)] for z in sorted(r, key=lambda z: z.real)]
+
     rows = []
     for k in gains:
         paper = np.roots([1.0, k, k])
@@ -193,13 +202,64 @@ def error_dynamics_poles(gains=(1.0, 167.5, 500.5, 1000.0)) -> list[dict]:
         rows.append(
             {
                 "K": k,
-                "paper_poles": sorted(paper.real.tolist()),
+                "paper_poles": pairs(paper),
                 "slow_time_constant_s": float(1.0 / np.min(np.abs(paper.real))),
-                "critical_poles": sorted(crit.real.tolist()),
+                "critical_poles": pairs(crit),
                 "critical_time_constant_s": float(1.0 / np.min(np.abs(crit.real))),
             }
         )
     return rows
+
+
+def crossing_study(
+    methods=("cik", "csosm-aik", "rrbsi-afstik"),
+    dts=(5e-4, 1e-3, 2e-3),
+    inverses=("dls", "exact"),
+    window=(38.0, 42.0),
+    progress: Callable[[str], None] | None = None,
+) -> list[dict]:
+    """How the singular crossing of the base at t = 40 s depends on dt and the inverse.
+
+    Runs ``planar2`` on the figure-eight up to ``window[1]`` s for every
+    combination and reports, per run, the status and the largest ``|e|`` (m,
+    over both axes) and the largest ``|qd|`` (rad/s) inside ``window`` (s).
+    """
+    rows = []
+    for method in methods:
+        for inverse in inverses:
+            for dt in dts:
+                res = run_experiment("planar2", method, dt=dt, duration=window[1], inverse=inverse)
+                sel = res.t >= window[0]
+                row = {
+                    "method": method,
+                    "inverse": inverse,
+                    "dt": dt,
+                    "status": res.status,
+                    "reason": res.reason,
+                    "max_abs_e_window": float(np.abs(res.e[sel]).max()) if sel.any() else None,
+                    "max_abs_qd_window": float(np.abs(res.qd[sel]).max()) if sel.any() else None,
+                    "max_damping": float(res.damping.max()),
+                }
+                rows.append(row)
+                if progress:
+                    progress(f"crossing {method} {inverse} dt={dt * 1e3:g} ms: {res.status}")
+    return rows
+
+
+def _crossing_markdown(rows: list[dict], window) -> str:
+    out = [
+        f"### The singular crossing of the base (planar2, t in [{window[0]:g}, {window[1]:g}] s)",
+        "",
+        "| method | inverse | dt (ms) | status | max abs e (mm) | max abs qd (rad/s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        e = "–" if r["max_abs_e_window"] is None else f"{1e3 * r['max_abs_e_window']:.3g}"
+        qd = "–" if r["max_abs_qd_window"] is None else f"{r['max_abs_qd_window']:.3g}"
+        out.append(
+            f"| {r['method']} | {r['inverse']} | {r['dt'] * 1e3:g} | {r['status']} | {e} | {qd} |"
+        )
+    return "\n".join(out) + "\n"
 
 
 def reproduce(
@@ -209,6 +269,7 @@ def reproduce(
     duration: float | None = None,
     progress: Callable[[str], None] | None = None,
     save_timeseries: bool = False,
+    crossing: bool = True,
 ) -> dict:
     """Run both experiments with every method; write tables, figures and notes.
 
@@ -216,7 +277,9 @@ def reproduce(
     ``rule_bases.json``, ``error_dynamics.json``, ``summary.json`` and the
     figures ``figNN_<robot>_<kind>.png``; with ``save_timeseries`` also
     ``runs/<robot>/<method>/timeseries.csv`` and ``metrics.json``. ``duration``
-    (s) shortens both experiments, for quick looks and tests.
+    (s) shortens both experiments, for quick looks and tests. With ``crossing``
+    (and a duration of at least 42 s) it also writes ``crossing.json``: the
+    sensitivity of the singular crossing at t = 40 s to dt and the inverse.
     """
     from afstik import plots
 
@@ -250,6 +313,11 @@ def reproduce(
         "Rows marked `+critical` use kd = 2 sqrt(kp), an extension that is not the paper's "
         "method.\n"
     )
+    if crossing and (duration is None or duration >= 42.0):
+        window = (38.0, 42.0)
+        rows = crossing_study(window=window, progress=say)
+        write_json(out / "crossing.json", rows)
+        md.append(_crossing_markdown(rows, window))
     write_text(out / "tables.md", "\n".join(md))
     write_json(out / "rule_bases.json", rule_base_agreement())
     write_json(out / "error_dynamics.json", error_dynamics_poles())

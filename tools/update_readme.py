@@ -1,0 +1,58 @@
+"""Paste the numbers of an ``afstik reproduce`` output folder into README.md.
+
+    afstik reproduce --out results && python tools/update_readme.py results
+
+Replaces the blocks between ``<!-- begin:NAME -->`` and ``<!-- end:NAME -->``
+and the inline values ``<!-- v:NAME -->...<!-- /v -->``, so that every number
+in the README comes from a command anyone can rerun.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _block(text: str, name: str, body: str) -> str:
+    pat = re.compile(rf"(<!-- begin:{name} -->\n).*?(<!-- end:{name} -->)", re.S)
+    if not pat.search(text):
+        raise SystemExit(f"README has no block {name!r}")
+    return pat.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
+
+
+def _value(text: str, name: str, value: str) -> str:
+    pat = re.compile(rf"(<!-- v:{name} -->).*?(<!-- /v -->)")
+    if not pat.search(text):
+        raise SystemExit(f"README has no value {name!r}")
+    return pat.sub(lambda m: m.group(1) + value + m.group(2), text)
+
+
+def main(folder: str) -> None:
+    res = Path(folder)
+    md = (res / "tables.md").read_text()
+    tables, _, crossing = md.partition("### The singular crossing")
+    tables = tables.split("\n", 2)[2] if tables.startswith("# ") else tables
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    text = _block(text, "tables", tables.replace("### ", "#### "))
+    if crossing:
+        text = _block(text, "crossing", "####" + " The singular crossing" + crossing)
+    rules = json.loads((res / "rule_bases.json").read_text())
+    text = _value(text, "rule_product", f"{rules['product']['max_abs_diff_7_vs_49']:.1e}")
+    text = _value(text, "rule_min", f"{rules['min']['max_abs_diff_7_vs_49']:.1f}")
+    text = _value(text, "rule16_min", f"{rules['min']['max_abs_diff_16_vs_49']:.1e}")
+    poles = json.loads((res / "error_dynamics.json").read_text())
+    tau = [p for p in poles if p["K"] == 1000.0][0]["slow_time_constant_s"]
+    text = _value(text, "pole_tau", f"{tau:.3f}")
+    for extra in sorted(res.glob("readme_*.md")):
+        text = _block(text, extra.stem.removeprefix("readme_"), extra.read_text())
+    readme.write_text(text)
+    print(f"README.md updated from {res}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "results")
