@@ -127,6 +127,9 @@ BAD = [
     (["run", "--robot", "planar2", "--q0", "1,nan", "--out", "X"], "--q0"),
     (["run", "--robot", "planar2", "--kp", "-5", "--out", "X"], "--kp"),
     (["run", "--robot", "planar2", "--inverse", "svd", "--out", "X"], "--inverse"),
+    (["run", "--robot", "planar2", "--kp-range", "10,5", "--out", "X"], "--kp-range"),
+    (["run", "--robot", "planar2", "--kd-range", "1", "--out", "X"], "--kd-range"),
+    (["run", "--robot", "planar2", "--tnorm", "max", "--out", "X"], "--tnorm"),
     (["run", "--robot", "planar2", "--trajectory", "spiral", "--out", "X"], "--trajectory"),
     (
         ["run", "--robot", "planar3", "--trajectory", "butterfly-printed", "--out", "X"],

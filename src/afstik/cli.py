@@ -117,6 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--q0", help="initial joints in rad, e.g. 0,0.9*pi (default: the paper's)")
     r.add_argument("--phi", default="0", help="desired phi in rad for pose tasks (default 0)")
     r.add_argument("--tnorm", default="product", help=f"one of {', '.join(TNORMS)}")
+    r.add_argument("--kp-range", default="1,1000", help="fuzzy Kp universe min,max (1/s^2)")
+    r.add_argument("--kd-range", default="1,1000", help="fuzzy Kd universe min,max (1/s)")
+    r.add_argument("--input-range", default="0.1", help="fuzzy input half-width r (task units)")
     r.add_argument(
         "--kd-mode",
         default="paper",
@@ -140,6 +143,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("rules", help="print the paper's rule tables (Tables 1-3) as Markdown")
     return p
+
+
+def _gain_range(flag: str, text: str) -> tuple[float, float]:
+    lo, hi = parse_vector(flag, text, 2).tolist()
+    if not 0 < lo < hi:
+        raise InputError(flag, text, "min,max with 0 < min < max")
+    return lo, hi
 
 
 def _choice(field, value, choices):
@@ -176,7 +186,18 @@ def cmd_run(a) -> int:
         ),
     )
     bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
-    ctrl = make_controller(method, arm, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
+    ctrl = make_controller(
+        method,
+        arm,
+        inverse,
+        kp=kp,
+        kd=kd,
+        tnorm=tnorm,
+        kd_mode=kd_mode,
+        kp_range=_gain_range("--kp-range", a.kp_range),
+        kd_range=_gain_range("--kd-range", a.kd_range),
+        input_range=check_positive("--input-range", parse_number("--input-range", a.input_range)),
+    )
     t0 = time.perf_counter()
     res = simulate(
         ctrl,
