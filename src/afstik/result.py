@@ -37,6 +37,10 @@ class SimulationResult:
     axes : task axis names
     meta : robot, trajectory, method, dt, duration and settings
     status : ``"ok"`` or ``"diverged"``; ``reason`` says why it stopped
+    joint_limits : how joint limits were handled (``handling``: enforce, avoid
+        or off), clamp counts and remaining violations; empty without limits
+    clamps : (K, 5) every clamp as (sample k, joint index, kind index into
+        :data:`afstik.limits.CLAMP_KINDS`, value before, bound), or None
     """
 
     t: np.ndarray
@@ -53,6 +57,8 @@ class SimulationResult:
     meta: dict = field(default_factory=dict)
     status: str = "ok"
     reason: str = ""
+    joint_limits: dict = field(default_factory=dict)
+    clamps: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -80,6 +86,8 @@ class SimulationResult:
         doc["status"] = self.status
         doc["reason"] = self.reason
         doc["samples"] = self.n_samples
+        if self.joint_limits:
+            doc["joint_limits"] = self.joint_limits
         doc["settings"] = {
             k: v
             for k, v in self.meta.items()

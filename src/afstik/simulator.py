@@ -10,6 +10,11 @@ at samples ``t_k = k dt``, ``k = 0 .. N`` with ``N = round(duration / dt)``.
 The measured ``x_e`` comes from the ``plant`` kinematics (the "true" robot),
 which defaults to the controller's own model.
 
+With ``limits`` (:class:`afstik.limits.JointLimits`) whose handling is
+``"enforce"``, the state is clamped to the joint limits after each step and
+every clamp is recorded; the result's ``joint_limits`` reports the handling,
+the clamps and any remaining violations.
+
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite or an error exceeds ``error_bound``; the
 samples computed so far are kept.
@@ -53,6 +58,7 @@ def simulate(
     check_reach: bool = True,
     noise: np.ndarray | None = None,
     meta: dict | None = None,
+    limits=None,
 ) -> SimulationResult:
     """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
 
@@ -76,6 +82,9 @@ def simulate(
     noise : ndarray, shape (N, m), optional
         Added to the measured ``x_e`` at each sample (see
         :meth:`afstik.uncertainty.Uncertainty.noise`).
+    limits : JointLimits, optional
+        Joint position and velocity limits, enforced by clamping when their
+        handling is ``"enforce"``, otherwise only reported.
     """
     model = controller.model
     plant = plant or model
@@ -103,6 +112,11 @@ def simulate(
     status, reason, last = "ok", "", N
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
+    clamp = limits is not None and limits.enforce
+    if limits is not None:
+        limits.reset()
+        if clamp:
+            q, qd = limits.clamp(q, qd, 0)
     for k in range(N):
         x = None
         if measure:
@@ -110,7 +124,7 @@ def simulate(
         qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
         Q[k], QD[k] = q, qd
         E[k], ED[k] = controller.e, controller.e_dot
-        X[k] = x if measure else x_d[k] - controller.e
+        X[k] = controller.x
         KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
         bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
         if bad:
@@ -118,6 +132,8 @@ def simulate(
             break
         q = q + dt * qd + h2 * qdd
         qd = qd + dt * qdd
+        if clamp:
+            q, qd = limits.clamp(q, qd, k + 1)
 
     info = {
         "robot": plant.name,
@@ -128,8 +144,12 @@ def simulate(
         "inverse": repr(inverse),
         "q0": np.asarray(q0, dtype=float).tolist(),
     }
+    if limits is not None:
+        info["joint_limits"] = limits.handling
     info.update(meta or {})
     s = slice(0, last)
+    lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
+    clamps = None if limits is None else limits.events_array()
     return SimulationResult(
         t=t[s],
         q=Q[s],
@@ -145,6 +165,8 @@ def simulate(
         meta=info,
         status=status,
         reason=reason,
+        joint_limits=lim,
+        clamps=clamps,
     )
 
 

@@ -51,18 +51,23 @@ class Controller(ABC):
     inverse : Inverse or {"dls", "exact"}
         How ``J qdd = b`` is solved; default damped least squares.
 
-    After each :meth:`step`, ``e``, ``e_dot``, ``kp`` and ``kd`` hold that
-    step's per-axis error (task units), error rate (per s) and gains
-    (1/s^2 and 1/s).
+    After each :meth:`step`, ``x``, ``e``, ``e_dot``, ``kp`` and ``kd`` hold
+    that step's task coordinates, per-axis error (task units), error rate
+    (per s) and gains (1/s^2 and 1/s). Set ``secondary`` to a
+    :class:`~afstik.nullspace.NullSpaceTask` to add a null-space motion
+    ``N qdd_0`` for redundant robots.
     """
 
     #: Method identifier, e.g. ``"cik"``.
     method: str = "controller"
+    #: Optional null-space task (:mod:`afstik.nullspace`), used when J is wide.
+    secondary = None
 
     def __init__(self, model: Kinematics, inverse: Inverse | str = "dls"):
         self.model = model
         self.inverse = make_inverse(inverse) if isinstance(inverse, str) else inverse
         m = model.n_axes
+        self.x = np.zeros(m)
         self.e = np.zeros(m)
         self.e_dot = np.zeros(m)
         self.kp = np.zeros(m)
@@ -94,10 +99,14 @@ class Controller(ABC):
         x_model, J, Jdot = self.model.evaluate(q, qd)
         if x is None:
             x = x_model
+        self.x = x
         self.e = e = self.model.task_error(x_d, x)
         self.e_dot = e_dot = xd_d - J @ qd
         v = self.feedback(e, e_dot, dt)
-        return self.inverse.solve(J, xdd_d + v - Jdot @ qd)
+        qdd = self.inverse.solve(J, xdd_d + v - Jdot @ qd)
+        if self.secondary is not None:
+            qdd = qdd + self.secondary.projected(J, q, qd, self.inverse.damping)
+        return qdd
 
     def describe(self) -> str:
         return f"{self.method} with {self.inverse!r}"

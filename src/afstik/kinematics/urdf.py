@@ -1,0 +1,457 @@
+"""URDF robots through Pinocchio: a spatial :class:`Kinematics` backend.
+
+Needs the optional extra ``afstik[robots]`` (``pin``, ``example-robot-data``,
+``scipy``). The robot is a URDF file, or a bundled example robot by name
+(``panda``, ``ur5``, from the URDFs example-robot-data ships).
+
+Task space
+----------
+The six candidate task axes are ``x, y, z, rx, ry, rz``:
+
+* ``x, y, z`` (m): the position ``p`` of the chosen frame's origin in the
+  world frame.
+* ``rx, ry, rz`` (rad): the rotation vector ``r = log(R R_ref^T)`` of the
+  frame's orientation ``R`` relative to a reference orientation ``R_ref``, in
+  world axes. ``R_ref`` is the frame's orientation at the robot's reference
+  posture (so plots stay away from the ``|r| = pi`` branch cut of the log
+  map, where e.g. the Panda's downward-pointing hand sits).
+
+A task is ``"position"`` (x, y, z), ``"pose"`` (all six) or any subset of
+the six names.
+
+Jacobians are Pinocchio's frame Jacobian and its time variation in the
+``LOCAL_WORLD_ALIGNED`` frame: the rows are the linear velocity of the frame
+origin (m/s) and the angular velocity ``w`` (rad/s), both in world axes, per
+joint velocity. So for the angular rows the task "velocity" ``J qd`` is
+``w``, and trajectories give the desired angular velocity ``w_d`` and
+acceleration ``dw_d/dt`` (rad/s, rad/s^2) in those rows.
+
+Orientation error
+-----------------
+With all three angular axes in the task, the error is the log map
+
+    e_R = log(R_d R^T)          (rad, world axes; R_d = exp(r_d) R_ref)
+
+which is independent of ``R_ref``. The controllers form its rate as
+``e_dot_R = w_d - w``. The exact rate is
+``de_R/dt = J_l^-1(e_R) (w_d - exp(e_R) w)`` with ``J_l`` the left Jacobian
+of SO(3); the two agree to first order in ``|e_R|``, and their components
+along ``e_R`` agree exactly (so ``d|e_R|/dt`` is exact). The PD law
+``Kd (w_d - w) + Kp e_R`` is then the standard geodesic PD on SO(3), whose
+energy ``Kp |e_R|^2 / 2 + |w_d - w|^2 / 2`` does not increase for a constant
+``R_d``.
+
+With only one or two of ``rx, ry, rz`` the components of a rotation vector
+no longer separate; the error is then the plain difference ``r_d - r`` of
+the selected components, accurate while ``|r|`` (the rotation away from
+``R_ref``) stays small.
+
+Example
+-------
+>>> import numpy as np
+>>> from afstik.kinematics.urdf import load_robot
+>>> panda = load_robot("panda", task="position")        # doctest: +SKIP
+>>> panda.fk(panda.q_ref).round(3)                      # doctest: +SKIP
+array([0.307, 0.   , 0.487])
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from afstik.errors import AfstikError, InputError, check_vector
+from afstik.kinematics.base import Kinematics
+
+__all__ = [
+    "URDFRobot",
+    "RobotModelError",
+    "BUNDLED",
+    "TASK_AXES",
+    "load_robot",
+    "parse_task",
+    "example_robot_data_root",
+    "require_pinocchio",
+]
+
+#: The six task axes of a spatial robot, in row order of the LWA Jacobian.
+TASK_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+class RobotModelError(AfstikError, ValueError):
+    """A robot description cannot be loaded (parse error, unsupported joints)."""
+
+
+def require_pinocchio():
+    """Import and return :mod:`pinocchio`, or explain how to install it."""
+    try:
+        import pinocchio as pin
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise AfstikError(
+            "URDF robots need Pinocchio: pip install 'afstik[robots]' "
+            "(pin, example-robot-data, scipy)"
+        ) from None
+    return pin
+
+
+def example_robot_data_root() -> Path:
+    """Folder holding example-robot-data's ``*_description`` robot folders."""
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        dist = distribution("example-robot-data")
+    except PackageNotFoundError:
+        raise AfstikError(
+            "the bundled robots need example-robot-data: pip install 'afstik[robots]'"
+        ) from None
+    root = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    if not root.is_dir():  # pragma: no cover - other packagings
+        raise AfstikError(f"example-robot-data is installed but {root} does not exist")
+    return root
+
+
+@dataclass(frozen=True)
+class Bundled:
+    """An example robot: URDF, default frame, locked joints, reference posture."""
+
+    urdf: str
+    frame: str
+    locked: tuple[str, ...] = ()
+    srdf: str | None = None
+    posture: str | None = None  # name of the SRDF group_state
+    q_ref: tuple[float, ...] | None = None  # used when there is no SRDF posture
+    note: str = ""
+
+
+#: Example robots by name. Reference postures: the Panda's is the SRDF
+#: ``default`` state of example-robot-data, ``[0, -pi/4, 0, -3pi/4, 0, pi/2,
+#: pi/4]`` rad (fingers locked at 0 m). The UR5's SRDF has none, and its zero
+#: posture is a stretched-out singular arm, so afstik uses the common "home"
+#: posture ``[0, -pi/2, pi/2, -pi/2, -pi/2, 0]`` rad (elbow bent, tool down).
+BUNDLED = {
+    "panda": Bundled(
+        urdf="panda_description/urdf/panda.urdf",
+        frame="panda_hand_tcp",
+        locked=("panda_finger_joint1", "panda_finger_joint2"),
+        srdf="panda_description/srdf/panda.srdf",
+        posture="default",
+        note="Franka Emika Panda, 7 joints, fingers locked",
+    ),
+    "ur5": Bundled(
+        urdf="ur_description/urdf/ur5_robot.urdf",
+        frame="tool0",
+        q_ref=(0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
+        note="Universal Robots UR5, 6 joints",
+    ),
+}
+
+
+def parse_task(task) -> tuple[str, ...]:
+    """Task axes from ``"position"``, ``"pose"``, or names such as ``"x,y,z,rz"``.
+
+    The axes come back in the canonical order x, y, z, rx, ry, rz.
+    """
+    if isinstance(task, str):
+        if task == "position":
+            return TASK_AXES[:3]
+        if task == "pose":
+            return TASK_AXES
+        names = [s.strip() for s in task.split(",")]
+    else:
+        names = [str(s).strip() for s in task]
+    allowed = "position, pose, or a comma-separated subset of x, y, z, rx, ry, rz"
+    if not names or any(n not in TASK_AXES for n in names) or len(set(names)) != len(names):
+        raise InputError("task", task, allowed)
+    return tuple(a for a in TASK_AXES if a in names)
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Capture what C++ code writes to file descriptor 2 (urdfdom's messages)."""
+    box = {"text": ""}
+    try:
+        fd = os.dup(2)
+    except OSError:  # pragma: no cover - no stderr
+        yield box
+        return
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield box
+        finally:
+            os.dup2(fd, 2)
+            os.close(fd)
+            tmp.seek(0)
+            box["text"] = tmp.read().decode("utf-8", "replace")
+
+
+def _parser_reason(stderr_text: str, exc: Exception) -> str:
+    """One line from urdfdom's 'Error: ...' messages, else the exception text."""
+    reasons = []
+    for line in stderr_text.splitlines():
+        m = re.match(r"\s*Error:\s*(.*)", line)
+        if m and m.group(1).strip():
+            reasons.append(m.group(1).strip())
+    text = "; ".join(reasons) if reasons else str(exc)
+    return " ".join(text.split())
+
+
+def _build_model(pin, path: Path):
+    if not path.is_file():
+        raise InputError("robot", str(path), "panda, ur5, or the path of an existing URDF file")
+    with _captured_stderr() as box:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+            err = None
+        except (ValueError, RuntimeError) as exc:
+            model, err = None, exc
+    if err is not None:
+        raise RobotModelError(
+            f"cannot parse URDF {path}: {_parser_reason(box['text'], err)}"
+        ) from None
+    return model
+
+
+class URDFRobot(Kinematics):
+    """A fixed-base serial robot from a Pinocchio model, with one task frame.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        Kinematic model; every joint must have one position coordinate
+        (revolute or prismatic, ``nq == nv``).
+    frame : str
+        Name of the task frame (a link, joint or fixed frame of the model).
+    task : str or sequence of str
+        ``"position"``, ``"pose"`` or a subset of ``x, y, z, rx, ry, rz``.
+    q_ref : array_like, optional
+        Reference posture (rad or m); default the neutral configuration,
+        moved to mid-range on joints whose limits exclude 0.
+    name : str, optional
+        Identifier used in results.
+
+    Attributes
+    ----------
+    q_ref : reference posture; ``R_ref`` is the frame orientation there.
+    lower, upper : joint position limits from the URDF (rad or m).
+    velocity_limit : joint speed limits from the URDF (rad/s or m/s).
+    """
+
+    def __init__(self, model, frame: str, task="position", q_ref=None, name: str | None = None):
+        pin = require_pinocchio()
+        self._pin = pin
+        if model.nq != model.nv:
+            raise RobotModelError(
+                f"robot {model.name!r} has joints with more than one position coordinate "
+                "(continuous, spherical or free-flyer joints); afstik supports revolute "
+                "and prismatic joints only"
+            )
+        if model.nv < 1:
+            raise RobotModelError(f"robot {model.name!r} has no movable joint")
+        self.model = model
+        self.data = model.createData()
+        names = [f.name for f in model.frames]
+        if not model.existFrame(frame):
+            raise InputError("frame", frame, "one of the frames of the robot: " + ", ".join(names))
+        self.frame = frame
+        self.frame_id = model.getFrameId(frame)
+        self.axes = parse_task(task)
+        self.task = (
+            "position"
+            if self.axes == TASK_AXES[:3]
+            else "pose"
+            if self.axes == TASK_AXES
+            else ",".join(self.axes)
+        )
+        self.n_joints = model.nv
+        self.name = name or model.name
+        self.joint_names = tuple(model.names[1:])
+        self.lower = np.array(model.lowerPositionLimit, dtype=float)
+        self.upper = np.array(model.upperPositionLimit, dtype=float)
+        self.velocity_limit = np.array(model.velocityLimit, dtype=float)
+        if q_ref is None:
+            q_ref = np.zeros(self.n_joints)
+            bad = (q_ref < self.lower) | (q_ref > self.upper)
+            q_ref[bad] = 0.5 * (self.lower[bad] + self.upper[bad])
+        self.q_ref = check_vector("q_ref", q_ref, self.n_joints).copy()
+        self._rows = np.array([TASK_AXES.index(a) for a in self.axes])
+        self._rot = [i for i, a in enumerate(self.axes) if a.startswith("r")]
+        self._rot_full = len(self._rot) == 3
+        self._rot_sl = slice(self._rot[0], self._rot[0] + 3) if self._rot_full else None
+        self._LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        self.R_ref = np.eye(3)
+        self.R_ref = self.placement(self.q_ref)[1]
+        self._reach_centre, self._reach = self._reach_sphere()
+
+    # -- Pinocchio calls --------------------------------------------------
+    def placement(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Frame position ``p`` (m) and rotation ``R`` (world axes) at ``q``."""
+        pin = self._pin
+        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        M = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return M.translation.copy(), M.rotation.copy()
+
+    def _coords(self, p, R) -> np.ndarray:
+        if not self._rot:
+            return p[self._rows]
+        r = self._pin.log3(R @ self.R_ref.T)
+        return np.concatenate([p, r])[self._rows]
+
+    def fk(self, q):
+        p, R = self.placement(q)
+        return self._coords(p, R)
+
+    def jacobian(self, q):
+        J = self._pin.computeFrameJacobian(
+            self.model, self.data, np.asarray(q, dtype=float), self.frame_id, self._LWA
+        )
+        return J[self._rows]
+
+    def jacobian_dot(self, q, qd):
+        return self.evaluate(q, qd)[2]
+
+    def evaluate(self, q, qd):
+        pin, model, data, fid = self._pin, self.model, self.data, self.frame_id
+        # One pass: joint placements, joint Jacobians and their time variation.
+        pin.computeJointJacobiansTimeVariation(
+            model, data, np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        )
+        M = pin.updateFramePlacement(model, data, fid)
+        J = pin.getFrameJacobian(model, data, fid, self._LWA)
+        Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, self._LWA)
+        rows = self._rows
+        return self._coords(M.translation, M.rotation), J[rows], Jdot[rows]
+
+    # -- task error -------------------------------------------------------
+    def task_error(self, x_d, x):
+        e = np.asarray(x_d, dtype=float) - np.asarray(x, dtype=float)
+        if self._rot_full:
+            pin, s = self._pin, self._rot_sl
+            # exp(r_d) exp(r)^T = R_d R_ref^T R_ref R^T = R_d R^T
+            e[s] = pin.log3(pin.exp3(np.asarray(x_d[s], dtype=float)) @ pin.exp3(x[s]).T)
+        return e
+
+    def rotation(self, r) -> np.ndarray:
+        """World orientation ``R = exp(r) R_ref`` of rotation-vector coordinates ``r`` (rad)."""
+        return self._pin.exp3(np.asarray(r, dtype=float)) @ self.R_ref
+
+    # -- workspace --------------------------------------------------------
+    def _reach_sphere(self):
+        """Centre (first joint, m) and radius (m) of a sphere holding the workspace.
+
+        The radius is the sum of the distances between consecutive joint
+        origins on the chain to the task frame, plus the frame's offset from
+        its joint (prismatic strokes added): a necessary condition only.
+        """
+        pin, model = self._pin, self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, self.q_ref)
+        pin.updateFramePlacement(model, data, self.frame_id)
+        chain, j = [], model.frames[self.frame_id].parentJoint
+        while j > 0:
+            chain.append(j)
+            j = model.parents[j]
+        chain = chain[::-1]
+        if not chain:
+            return np.zeros(3), 0.0
+        pts = [data.oMi[j].translation for j in chain] + [data.oMf[self.frame_id].translation]
+        reach = float(sum(np.linalg.norm(b - a) for a, b in zip(pts[:-1], pts[1:], strict=True)))
+        for j in chain:
+            if "P" in model.joints[j].shortname():
+                i = model.joints[j].idx_v
+                reach += float(abs(self.upper[i] - self.lower[i]))
+        return np.array(pts[0], dtype=float), reach
+
+    def reachable(self, x_d):
+        x_d = np.atleast_2d(np.asarray(x_d, dtype=float))
+        if not all(a in self.axes for a in ("x", "y", "z")):
+            return np.ones(x_d.shape[0], dtype=bool), "no workspace bound is known"
+        p = x_d[:, [self.axes.index(a) for a in ("x", "y", "z")]]
+        d = np.linalg.norm(p - self._reach_centre, axis=1)
+        ok = d <= self._reach + 1e-9
+        c = ", ".join(f"{v:.3g}" for v in self._reach_centre)
+        reason = (
+            f"the {self.frame} frame must stay within {self._reach:.4g} m of the first "
+            f"joint at ({c}) m"
+        )
+        if not np.all(ok):
+            reason += f", but is {d[int(np.argmin(ok))]:.4g} m away"
+        return ok, reason
+
+    def describe(self):
+        return (
+            f"{self.name}: URDF robot, {self.n_joints} joints, frame {self.frame}, "
+            f"task {', '.join(self.axes)}"
+        )
+
+
+def load_robot(
+    robot: str,
+    frame: str | None = None,
+    task="position",
+    locked_joints=None,
+    q_ref=None,
+) -> URDFRobot:
+    """Load a bundled robot (``"panda"``, ``"ur5"``) or a URDF file path.
+
+    Parameters
+    ----------
+    robot : str
+        ``"panda"``, ``"ur5"`` or the path of a ``.urdf`` file.
+    frame : str, optional
+        Task frame; default ``panda_hand_tcp`` (Panda), ``tool0`` (UR5), or the
+        last frame of a URDF file (usually its tip link).
+    task : str or sequence of str
+        See :func:`parse_task`.
+    locked_joints : sequence of str, optional
+        Joints to freeze at their reference value (the Panda's fingers are
+        locked by default).
+    q_ref : array_like, optional
+        Reference posture of the (reduced) robot.
+    """
+    pin = require_pinocchio()
+    spec = BUNDLED.get(robot)
+    if spec is not None:
+        root = example_robot_data_root()
+        model = _build_model(pin, root / spec.urdf)
+        locked = tuple(locked_joints) if locked_joints is not None else spec.locked
+        frame = frame or spec.frame
+        name = robot
+    else:
+        path = Path(robot)
+        if path.suffix.lower() != ".urdf" and not path.is_file():
+            raise InputError(
+                "robot", robot, "panda, ur5, planar2, planar3, or the path of a .urdf file"
+            )
+        model = _build_model(pin, path)
+        locked = tuple(locked_joints or ())
+        frame = frame or model.frames[len(model.frames) - 1].name
+        name = model.name or path.stem
+    full_q = None
+    if spec is not None and spec.srdf and spec.posture:
+        pin.loadReferenceConfigurations(model, str(root / spec.srdf), False)
+        full_q = np.array(model.referenceConfigurations[spec.posture], dtype=float)
+    if locked:
+        ids = []
+        for jn in locked:
+            if not model.existJointName(jn):
+                raise InputError(
+                    "locked_joints", jn, "joints of the robot: " + ", ".join(list(model.names)[1:])
+                )
+            ids.append(model.getJointId(jn))
+        q_lock = pin.neutral(model)
+        reduced = pin.buildReducedModel(model, ids, q_lock)
+        if full_q is not None:
+            full_q = np.array(
+                [full_q[model.joints[model.getJointId(n)].idx_q] for n in list(reduced.names)[1:]]
+            )
+        model = reduced
+    if q_ref is None:
+        q_ref = full_q if full_q is not None else (spec.q_ref if spec is not None else None)
+    return URDFRobot(model, frame, task=task, q_ref=q_ref, name=name)
