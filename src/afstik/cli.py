@@ -1,6 +1,7 @@
 """The ``afstik`` command line.
 
     afstik run --robot planar2 --method rrbsi-afstik --out runs/demo
+    afstik run --robot panda --task position --out runs/panda   (needs afstik[robots])
     afstik reproduce --out results
     afstik rules
 
@@ -98,10 +99,15 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     r = sub.add_parser("run", help="simulate one method on one robot and path")
-    r.add_argument("--robot", required=True, help=f"one of {', '.join(ROBOTS)}")
+    r.add_argument(
+        "--robot",
+        required=True,
+        help=f"one of {', '.join(ROBOTS)}, panda, ur5, or the path of a .urdf file",
+    )
     r.add_argument(
         "--trajectory",
-        help=f"one of {', '.join(TRAJECTORIES)} (default: the paper's path for the robot)",
+        help=f"one of {', '.join(TRAJECTORIES)} (default: the paper's path for the robot); "
+        "URDF robots: figure-eight (default), butterfly, circle, line, waypoints",
     )
     r.add_argument("--method", default="rrbsi-afstik", help=f"one of {', '.join(METHODS)}")
     r.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
@@ -124,6 +130,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument(
         "--error-bound", default="10", help="|e| beyond which a run counts as diverged (default 10)"
+    )
+    g = r.add_argument_group("URDF robots (panda, ur5, PATH.urdf; needs afstik[robots])")
+    g.add_argument("--frame", help="task frame (default panda_hand_tcp, tool0, or the last frame)")
+    g.add_argument(
+        "--task", help="position (default), pose, or a subset of x,y,z,rx,ry,rz such as x,y,z,rz"
+    )
+    g.add_argument("--waypoints", help="CSV file of t,x,y,z rows (s, m) for --trajectory waypoints")
+    g.add_argument(
+        "--plane-origin",
+        help="x,y,z in m of the path's centre (default: the path starts at the frame at q0)",
+    )
+    g.add_argument(
+        "--plane-rpy",
+        help="roll,pitch,yaw in rad of the path's plane (default 0,-pi/2,0: u = z up, v = y)",
+    )
+    g.add_argument("--size", help="main size of the path in m (default 0.2; circle radius 0.1)")
+    g.add_argument("--period", help="period of the path in s (default 10; butterfly 12*pi)")
+    g.add_argument(
+        "--limits",
+        help="joint limits from the URDF: enforce (default: clamp, each clamp recorded), "
+        "avoid (null-space avoidance) or off",
+    )
+    g.add_argument(
+        "--nullspace", help="secondary task for redundant robots: none (default), centring, limits"
     )
     r.add_argument("--out", required=True, help="output folder")
 
@@ -148,8 +178,18 @@ def _choice(field, value, choices):
 
 
 def cmd_run(a) -> int:
+    from afstik.cli_robots import ROBOT_ONLY_FLAGS, cmd_run_robot
     from afstik.simulator import simulate
 
+    if a.robot not in ROBOTS:
+        return cmd_run_robot(a)
+    for flag in ROBOT_ONLY_FLAGS:
+        if getattr(a, flag) is not None:
+            raise InputError(
+                "--" + flag.replace("_", "-"),
+                getattr(a, flag),
+                "only with URDF robots (panda, ur5, PATH.urdf)",
+            )
     robot = _choice("--robot", a.robot, ROBOTS)
     method = _choice("--method", a.method, METHODS)
     exp = EXPERIMENTS[robot]

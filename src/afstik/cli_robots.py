@@ -1,0 +1,168 @@
+"""``afstik run`` on URDF robots (``--robot panda``, ``ur5`` or ``PATH.urdf``).
+
+    afstik run --robot panda --out runs/panda
+    afstik run --robot ur5 --task pose --trajectory circle --out runs/ur5
+    afstik run --robot my_arm.urdf --frame tool --task x,y,z,rz --out runs/arm
+
+Defaults for URDF robots (all documented in ``docs/robots.md``):
+
+* ``q0``: the robot's reference posture (:data:`afstik.kinematics.urdf.BUNDLED`;
+  for a URDF file the neutral posture, mid-range where 0 is outside the limits),
+  at rest (``qd0 = 0``).
+* the path starts at the task frame's position at ``q0``, in the vertical
+  plane ``--plane-rpy 0,-pi/2,0`` (u = world z, v = world y); pose tasks hold
+  the orientation at ``q0``.
+* ``--limits enforce`` (clamp, every clamp recorded in ``metrics.json``);
+  ``avoid`` uses the null-space joint-limit avoidance task instead.
+
+The output files are those of the planar arms: ``timeseries.csv`` and
+``metrics.json``, with task axes named x, y, z, rx, ry, rz.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from afstik.controllers import METHODS, make_controller
+from afstik.errors import InputError, check_choice, check_positive
+from afstik.fuzzy.inference import TNORMS
+from afstik.fuzzy.supervisor import KD_MODES
+from afstik.inverse import INVERSES, make_inverse
+
+__all__ = ["cmd_run_robot", "robot_trajectory", "ROBOT_ONLY_FLAGS"]
+
+#: Flags that only URDF robots accept (argparse destination names).
+ROBOT_ONLY_FLAGS = (
+    "frame",
+    "task",
+    "waypoints",
+    "plane_origin",
+    "plane_rpy",
+    "size",
+    "period",
+    "limits",
+    "nullspace",
+)
+
+
+def robot_trajectory(robot, q0, name="figure-eight", **path_options):
+    """The desired path for ``robot``'s task axes, starting where its frame is at ``q0``.
+
+    Position rows come from :func:`afstik.paths3d.make_path3d`; orientation
+    rows hold the orientation at ``q0`` (rotation vector, rad).
+    """
+    from afstik.paths3d import ConstantOrientation, SelectAxes, make_path3d
+
+    p0, R0 = robot.placement(q0)
+    path = make_path3d(name, p0, **path_options)
+    r0 = robot._pin.log3(R0 @ robot.R_ref.T)
+    if robot.axes == ("x", "y", "z"):
+        return path
+    full = ConstantOrientation(path, tuple(r0))
+    if robot.axes == ("x", "y", "z", "rx", "ry", "rz"):
+        return full
+    return SelectAxes(full, tuple(int(i) for i in robot._rows))
+
+
+def cmd_run_robot(a) -> int:
+    """Run one method on a URDF robot; returns the exit code."""
+    from afstik.cli import EXIT_DIVERGED, EXIT_OK, parse_number, parse_vector
+    from afstik.kinematics.urdf import load_robot
+    from afstik.limits import HANDLINGS, JointLimits
+    from afstik.nullspace import SECONDARY, make_secondary
+    from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
+    from afstik.simulator import simulate
+
+    method = check_choice("--method", a.method, METHODS)
+    traj_name = check_choice("--trajectory", a.trajectory or "figure-eight", PATHS3D)
+    check_choice("--inverse", a.inverse, INVERSES)
+    tnorm = check_choice("--tnorm", a.tnorm, TNORMS)
+    kd_mode = check_choice("--kd-mode", a.kd_mode, KD_MODES)
+    handling = check_choice("--limits", a.limits or "enforce", HANDLINGS)
+    secondary = check_choice("--nullspace", a.nullspace or "none", SECONDARY)
+    if handling == "avoid":
+        if secondary == "centring":
+            raise InputError(
+                "--nullspace",
+                secondary,
+                "limits or none with --limits avoid (the null space "
+                "then holds the joint-limit avoidance task)",
+            )
+        secondary = "limits"
+    robot = load_robot(a.robot, frame=a.frame, task=a.task or "position")
+    dt = check_positive("--dt", parse_number("--dt", a.dt))
+    q0 = parse_vector("--q0", a.q0, robot.n_joints) if a.q0 else robot.q_ref.copy()
+    outside = (q0 < robot.lower - 1e-12) | (q0 > robot.upper + 1e-12)
+    if handling != "off" and np.any(outside):
+        i = int(np.argmax(outside))
+        raise InputError(
+            "--q0",
+            a.q0,
+            f"joint positions within the URDF limits ({robot.joint_names[i]} must lie in "
+            f"[{robot.lower[i]:.4g}, {robot.upper[i]:.4g}])",
+        )
+    path_options = {
+        "rpy": parse_vector("--plane-rpy", a.plane_rpy, 3) if a.plane_rpy else DEFAULT_PLANE_RPY,
+        "origin": parse_vector("--plane-origin", a.plane_origin, 3) if a.plane_origin else None,
+        "size": parse_number("--size", a.size) if a.size else None,
+        "period": parse_number("--period", a.period) if a.period else None,
+        "waypoints": a.waypoints,
+    }
+    traj = robot_trajectory(robot, q0, traj_name, **path_options)
+    if a.duration is not None:
+        duration = check_positive("--duration", parse_number("--duration", a.duration))
+    else:
+        duration = traj.period
+    kp = check_positive("--kp", parse_number("--kp", a.kp)) if a.kp else None
+    kd = check_positive("--kd", parse_number("--kd", a.kd)) if a.kd else None
+    inverse = make_inverse(
+        a.inverse,
+        eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
+        lambda_max=check_positive(
+            "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
+        ),
+    )
+    bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
+    ctrl = make_controller(method, robot, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
+    ctrl.secondary = make_secondary(secondary, robot)
+    limits = JointLimits.from_robot(robot, handling)
+    meta = {
+        "tnorm": tnorm,
+        "kd_mode": kd_mode,
+        "frame": robot.frame,
+        "task": robot.task,
+        "urdf": None if a.robot in ("panda", "ur5") else str(Path(a.robot).resolve()),
+        "nullspace": repr(ctrl.secondary) if ctrl.secondary is not None else "none",
+        "joint_names": list(robot.joint_names),
+        "path_options": {k: v for k, v in path_options.items() if v is not None},
+    }
+    t0 = time.perf_counter()
+    res = simulate(
+        ctrl, traj, q0, dt=dt, duration=duration, error_bound=bound, meta=meta, limits=limits
+    )
+    elapsed = time.perf_counter() - t0
+    out = Path(a.out)
+    res.save(out)
+    if res.status != "ok":
+        print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
+        return EXIT_DIVERGED
+    met = res.metrics()
+    pos = [ax for ax in ("x", "y", "z") if ax in res.axes]
+    late = res.t >= min(2.0, res.t[-1])
+    msg = f"{robot.name} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s"
+    if pos:
+        idx = [res.axes.index(ax) for ax in pos]
+        err = np.linalg.norm(res.e[late][:, idx], axis=1).max()
+        msg += f"; max position error after 2 s {err * 1e3:.3g} mm"
+    rot = [i for i, ax in enumerate(res.axes) if ax.startswith("r")]
+    if rot:
+        msg += f"; max orientation error after 2 s {np.abs(res.e[late][:, rot]).max():.3g} rad"
+    lim = res.joint_limits
+    msg += f"; joint limits {lim['handling']} ({lim['clamps']} clamps)"
+    print(f"{msg}; IAE " + ", ".join(f"{ax} {v:.3g}" for ax, v in met["IAE"].items()))
+    print(f"results in {out}")
+    return EXIT_OK
