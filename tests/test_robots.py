@@ -363,3 +363,11 @@ def test_urdf_robot_accepts_any_pinocchio_model():
     model = pin.buildSampleModelManipulator()
     robot = URDFRobot(model, model.frames[-1].name)
     assert robot.n_joints == model.nv
+
+
+def test_paths_outside_the_reach_sphere_are_refused(panda):
+    from afstik.errors import UnreachablePathError
+
+    far = make_path3d("circle", [1.5, 0.0, 0.5])
+    with pytest.raises(UnreachablePathError, match="panda_hand_tcp frame must stay within"):
+        simulate(make_controller("cik", panda), far, panda.q_ref, duration=0.1)

@@ -1,7 +1,12 @@
-"""Robot kinematics behind one interface (:class:`Kinematics`)."""
+"""Robot kinematics behind one interface (:class:`Kinematics`).
+
+URDF robots (:mod:`afstik.kinematics.urdf`, :func:`load_robot`) need the
+optional extra ``afstik[robots]``; Pinocchio is imported only when one is built.
+"""
 
 from afstik.kinematics.base import Kinematics, numerical_jacobian, numerical_jacobian_dot
 from afstik.kinematics.planar import PlanarArm, planar2, planar3
+from afstik.kinematics.urdf import URDFRobot, load_robot
 
 ROBOTS = {"planar2": planar2, "planar3": planar3}
 
@@ -11,6 +16,8 @@ __all__ = [
     "planar2",
     "planar3",
     "ROBOTS",
+    "URDFRobot",
+    "load_robot",
     "numerical_jacobian",
     "numerical_jacobian_dot",
 ]
