@@ -371,3 +371,21 @@ def test_paths_outside_the_reach_sphere_are_refused(panda):
     far = make_path3d("circle", [1.5, 0.0, 0.5])
     with pytest.raises(UnreachablePathError, match="panda_hand_tcp frame must stay within"):
         simulate(make_controller("cik", panda), far, panda.q_ref, duration=0.1)
+
+
+def test_orientation_error_rate_approximation():
+    """e_dot_R = w_d - w: exact along e_R, first-order accurate across it (see urdf.py)."""
+    ur5 = load_robot("ur5", task="pose")
+    q, qd = _random_state(ur5, 7, spread=0.2)
+    r_d = ur5.fk(q)[3:] + np.array([0.02, -0.03, 0.01])  # constant target: w_d = 0
+    x_d = np.concatenate([ur5.fk(q)[:3], r_d])
+    h = 1e-6
+
+    def e_r(s):
+        return ur5.task_error(x_d, ur5.fk(q + s * qd))[3:]
+
+    de = (e_r(h) - e_r(-h)) / (2 * h)  # exact rate of the log-map error
+    approx = -(ur5.jacobian(q) @ qd)[3:]  # w_d - w
+    e = e_r(0.0)
+    assert abs(e @ de - e @ approx) < 1e-7 * np.linalg.norm(approx)
+    assert np.linalg.norm(de - approx) < 0.05 * np.linalg.norm(approx)

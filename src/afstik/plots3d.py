@@ -29,6 +29,17 @@ def read_timeseries(run_dir) -> dict[str, np.ndarray]:
     return {h: data[:, i] for i, h in enumerate(header)}
 
 
+def _view(points: np.ndarray, tilt: float = 35.0) -> tuple[float, float]:
+    """Elevation and azimuth (deg) that look at a planar path ``tilt`` deg off its normal."""
+    centred = points - points.mean(axis=0)
+    n = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    if n[0] < 0:
+        n = -n
+    elev = np.degrees(np.arcsin(np.clip(n[2], -1.0, 1.0)))
+    azim = np.degrees(np.arctan2(n[1], n[0]))
+    return float(np.clip(0.5 * elev + 10.0, -40.0, 40.0)), float(azim - tilt)
+
+
 def plot_path3d(cols: dict, title: str | None = None):
     """Figure of a run's 3-D path and position error; ``cols`` as from :func:`read_timeseries`."""
     import matplotlib.pyplot as plt
@@ -50,11 +61,13 @@ def plot_path3d(cols: dict, title: str | None = None):
     mid = (xd.max(axis=0) + xd.min(axis=0)) / 2
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), mid, strict=True):
         setter(c - span, c + span)
+    ax.view_init(*_view(xd))
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title(title or "Task-frame path")
     ax2 = fig.add_subplot(1, 2, 2)
     err = np.linalg.norm(xd - x, axis=1) * 1e3
-    ax2.semilogy(t, np.maximum(err, 1e-9))
+    pos = err > 1e-9  # a log axis cannot show the zero error at t = 0
+    ax2.semilogy(t[pos], err[pos])
     ax2.set_xlabel("t (s)")
     ax2.set_ylabel("|p_d - p| (mm)")
     ax2.grid(True, which="both", alpha=0.3)
