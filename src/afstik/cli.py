@@ -155,6 +155,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--nullspace", help="secondary task for redundant robots: none (default), centring, limits"
     )
+    g.add_argument(
+        "--nullspace-gains",
+        help="KP,KD of the null-space task in 1/s^2, 1/s (default 25,10 centring; 100,10 limits)",
+    )
+    g.add_argument(
+        "--limit-margin",
+        help="fraction of each joint range where limit avoidance pushes (default 0.1)",
+    )
     r.add_argument("--out", required=True, help="output folder")
 
     rp = sub.add_parser("reproduce", help="the paper's two experiments, tables and figures")

@@ -46,6 +46,8 @@ ROBOT_ONLY_FLAGS = (
     "period",
     "limits",
     "nullspace",
+    "nullspace_gains",
+    "limit_margin",
 )
 
 
@@ -59,13 +61,13 @@ def robot_trajectory(robot, q0, name="figure-eight", **path_options):
 
     p0, R0 = robot.placement(q0)
     path = make_path3d(name, p0, **path_options)
-    r0 = robot._pin.log3(R0 @ robot.R_ref.T)
+    r0 = robot.rotation_vector(R0)
     if robot.axes == ("x", "y", "z"):
         return path
     full = ConstantOrientation(path, tuple(r0))
     if robot.axes == ("x", "y", "z", "rx", "ry", "rz"):
         return full
-    return SelectAxes(full, tuple(int(i) for i in robot._rows))
+    return SelectAxes(full, robot.rows)
 
 
 def cmd_run_robot(a) -> int:
@@ -128,7 +130,23 @@ def cmd_run_robot(a) -> int:
     )
     bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
     ctrl = make_controller(method, robot, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
-    ctrl.secondary = make_secondary(secondary, robot)
+    ns = {}
+    if a.nullspace_gains:
+        gains = parse_vector("--nullspace-gains", a.nullspace_gains, 2)
+        ns["kp"] = check_positive("--nullspace-gains", gains[0])
+        ns["kd"] = check_positive("--nullspace-gains", gains[1])
+    if a.limit_margin:
+        margin = check_positive("--limit-margin", parse_number("--limit-margin", a.limit_margin))
+        if margin >= 0.5:
+            raise InputError(
+                "--limit-margin", a.limit_margin, "a fraction of the range in (0, 0.5)"
+            )
+        if secondary != "limits":
+            raise InputError(
+                "--limit-margin", a.limit_margin, "only with --nullspace limits or --limits avoid"
+            )
+        ns["margin"] = margin
+    ctrl.secondary = make_secondary(secondary, robot, **ns)
     limits = JointLimits.from_robot(robot, handling)
     meta = {
         "tnorm": tnorm,
@@ -153,14 +171,15 @@ def cmd_run_robot(a) -> int:
     met = res.metrics()
     pos = [ax for ax in ("x", "y", "z") if ax in res.axes]
     late = res.t >= min(2.0, res.t[-1])
+    when = "after 2 s" if res.t[-1] >= 2.0 else "at the end"
     msg = f"{robot.name} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s"
     if pos:
         idx = [res.axes.index(ax) for ax in pos]
         err = np.linalg.norm(res.e[late][:, idx], axis=1).max()
-        msg += f"; max position error after 2 s {err * 1e3:.3g} mm"
+        msg += f"; max position error {when} {err * 1e3:.3g} mm"
     rot = [i for i, ax in enumerate(res.axes) if ax.startswith("r")]
     if rot:
-        msg += f"; max orientation error after 2 s {np.abs(res.e[late][:, rot]).max():.3g} rad"
+        msg += f"; max orientation error {when} {np.abs(res.e[late][:, rot]).max():.3g} rad"
     lim = res.joint_limits
     msg += f"; joint limits {lim['handling']} ({lim['clamps']} clamps)"
     print(f"{msg}; IAE " + ", ".join(f"{ax} {v:.3g}" for ax, v in met["IAE"].items()))

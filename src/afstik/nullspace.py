@@ -54,7 +54,8 @@ class NullSpaceTask:
         return a - J.T @ np.linalg.solve(J @ J.T + damping * np.eye(m), J @ a)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(kp={self.kp}, kd={self.kd})"
+        extra = f", margin={self.margin}" if hasattr(self, "margin") else ""
+        return f"{type(self).__name__}(kp={self.kp}, kd={self.kd}{extra})"
 
 
 class JointCentring(NullSpaceTask):
@@ -95,12 +96,20 @@ class JointLimitAvoidance(NullSpaceTask):
 SECONDARY = ("none", "centring", "limits")
 
 
-def make_secondary(name: str, robot, kp: float | None = None, kd: float | None = None):
-    """``None``, :class:`JointCentring` or :class:`JointLimitAvoidance` for ``robot``'s limits."""
+def make_secondary(
+    name: str, robot, kp: float | None = None, kd: float | None = None, margin: float | None = None
+):
+    """``None``, :class:`JointCentring` or :class:`JointLimitAvoidance` for ``robot``'s limits.
+
+    Defaults: centring ``kp = 25`` 1/s^2, ``kd = 10`` 1/s; limit avoidance
+    ``kp = 100`` 1/s^2, ``kd = 10`` 1/s, ``margin = 0.1`` of each range.
+    """
     check_choice("nullspace", name, SECONDARY)
     if name == "none":
         return None
     gains = {k: v for k, v in (("kp", kp), ("kd", kd)) if v is not None}
     if name == "centring":
         return JointCentring(robot.lower, robot.upper, **gains)
+    if margin is not None:
+        gains["margin"] = margin
     return JointLimitAvoidance(robot.lower, robot.upper, **gains)

@@ -337,6 +337,15 @@ class URDFRobot(Kinematics):
             e[s] = pin.log3(pin.exp3(np.asarray(x_d[s], dtype=float)) @ pin.exp3(x[s]).T)
         return e
 
+    @property
+    def rows(self) -> tuple[int, ...]:
+        """Indices of the task axes among x, y, z, rx, ry, rz."""
+        return tuple(int(i) for i in self._rows)
+
+    def rotation_vector(self, R) -> np.ndarray:
+        """Task coordinates ``r = log(R R_ref^T)`` (rad) of a world orientation ``R``."""
+        return self._pin.log3(np.asarray(R, dtype=float) @ self.R_ref.T)
+
     def rotation(self, r) -> np.ndarray:
         """World orientation ``R = exp(r) R_ref`` of rotation-vector coordinates ``r`` (rad)."""
         return self._pin.exp3(np.asarray(r, dtype=float)) @ self.R_ref
