@@ -389,3 +389,15 @@ def test_orientation_error_rate_approximation():
     e = e_r(0.0)
     assert abs(e @ de - e @ approx) < 1e-7 * np.linalg.norm(approx)
     assert np.linalg.norm(de - approx) < 0.05 * np.linalg.norm(approx)
+
+
+def test_avoid_needs_the_avoidance_task(panda):
+    traj = make_path3d("circle", panda.fk(panda.q_ref))
+    with pytest.raises(InputError, match="JointLimitAvoidance"):
+        simulate(
+            make_controller("cik", panda),
+            traj,
+            panda.q_ref,
+            duration=0.1,
+            limits=JointLimits.from_robot(panda, "avoid"),
+        )

@@ -113,6 +113,15 @@ def simulate(
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
     clamp = limits is not None and limits.enforce
+    if limits is not None and limits.handling == "avoid":
+        from afstik.nullspace import JointLimitAvoidance
+
+        if not isinstance(controller.secondary, JointLimitAvoidance):
+            raise InputError(
+                "joint limits",
+                "avoid",
+                "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
+            )
     if limits is not None:
         limits.reset()
         if clamp:
