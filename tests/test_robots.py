@@ -401,3 +401,13 @@ def test_avoid_needs_the_avoidance_task(panda):
             duration=0.1,
             limits=JointLimits.from_robot(panda, "avoid"),
         )
+
+
+def test_axes_no_joint_can_move_are_refused(tmp_path):
+    path = tmp_path / "planar.urdf"
+    path.write_text(planar_urdf([0.5, 0.5]))
+    with pytest.raises(InputError, match=r"no joint moves z of frame tip \(try --task x,y\)"):
+        load_robot(str(path), frame="tip", task="position")
+    with pytest.raises(InputError, match="no joint moves z, rx, ry"):
+        load_robot(str(path), frame="tip", task="pose")
+    assert load_robot(str(path), frame="tip", task="x,y,rz").n_axes == 3

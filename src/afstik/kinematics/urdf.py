@@ -288,6 +288,26 @@ class URDFRobot(Kinematics):
         self.R_ref = np.eye(3)
         self.R_ref = self.placement(self.q_ref)[1]
         self._reach_centre, self._reach = self._reach_sphere()
+        self._check_task_axes()
+
+    def _check_task_axes(self, samples: int = 8) -> None:
+        """Refuse task axes that no joint can move (a Jacobian row zero everywhere)."""
+        rng = np.random.default_rng(0)
+        lo = np.where(np.isfinite(self.lower), self.lower, -np.pi)
+        hi = np.where(np.isfinite(self.upper), self.upper, np.pi)
+        qs = [self.q_ref] + [rng.uniform(lo, hi) for _ in range(samples)]
+        moving = np.zeros(self.n_axes, dtype=bool)
+        for q in qs:
+            moving |= np.abs(self.jacobian(q)).max(axis=1) > 1e-9
+        if not moving.all():
+            dead = [a for a, ok in zip(self.axes, moving, strict=True) if not ok]
+            alive = [a for a, ok in zip(self.axes, moving, strict=True) if ok]
+            raise InputError(
+                "task",
+                self.task,
+                f"axes this robot can move; no joint moves {', '.join(dead)} of frame "
+                f"{self.frame} (try --task {','.join(alive) or 'a subset of x,y,z,rx,ry,rz'})",
+            )
 
     # -- Pinocchio calls --------------------------------------------------
     def placement(self, q) -> tuple[np.ndarray, np.ndarray]:
