@@ -38,14 +38,14 @@ def _best(fn, repeat):
 
 def cases():
     """(label, kinematics, trajectory, q0, limits) of each benchmarked set-up."""
-    from afstik.cli_robots import robot_trajectory
+    from afstik.paths3d import path_for_robot
 
     exp = EXPERIMENTS["planar2"]
     arm = exp.kinematics()
     yield "planar2 (x, y)", arm, exp.path(), np.array(exp.q0), None
     for name, task in (("panda", "position"), ("panda", "pose"), ("ur5", "pose")):
         robot = load_robot(name, task=task)
-        traj = robot_trajectory(robot, robot.q_ref, "figure-eight")
+        traj = path_for_robot(robot, robot.q_ref, "figure-eight")
         label = f"{name} ({', '.join(robot.axes)})"
         yield label, robot, traj, robot.q_ref, JointLimits.from_robot(robot)
 

@@ -14,7 +14,6 @@ pin = pytest.importorskip("pinocchio")
 pytest.importorskip("scipy")
 
 from afstik.cli import main  # noqa: E402
-from afstik.cli_robots import robot_trajectory  # noqa: E402
 from afstik.controllers import make_controller  # noqa: E402
 from afstik.errors import AfstikError, InputError  # noqa: E402
 from afstik.kinematics import PlanarArm, numerical_jacobian, numerical_jacobian_dot  # noqa: E402
@@ -26,7 +25,7 @@ from afstik.kinematics.urdf import (  # noqa: E402
 )
 from afstik.limits import JointLimits  # noqa: E402
 from afstik.nullspace import JointCentring  # noqa: E402
-from afstik.paths3d import ConstantOrientation, make_path3d  # noqa: E402
+from afstik.paths3d import ConstantOrientation, make_path3d, path_for_robot  # noqa: E402
 from afstik.simulator import simulate  # noqa: E402
 
 
@@ -207,7 +206,7 @@ def test_ur5_full_pose_run_converges():
 
 def test_subset_task_run_converges():
     ur5 = load_robot("ur5", task="x,y,z,rz")
-    traj = robot_trajectory(ur5, ur5.q_ref, "line", size=0.1, period=6.0)
+    traj = path_for_robot(ur5, ur5.q_ref, "line", size=0.1, period=6.0)
     assert traj.dim == 4
     res = simulate(make_controller("cik", ur5), traj, ur5.q_ref, duration=3.0)
     assert res.status == "ok" and np.abs(res.e[-1]).max() < 1e-4

@@ -32,8 +32,9 @@ from afstik.errors import InputError, check_choice, check_positive
 from afstik.fuzzy.inference import TNORMS
 from afstik.fuzzy.supervisor import KD_MODES
 from afstik.inverse import INVERSES, make_inverse
+from afstik.paths3d import path_for_robot
 
-__all__ = ["cmd_run_robot", "robot_trajectory", "ROBOT_ONLY_FLAGS"]
+__all__ = ["cmd_run_robot", "ROBOT_ONLY_FLAGS"]
 
 #: Flags that only URDF robots accept (argparse destination names).
 ROBOT_ONLY_FLAGS = (
@@ -49,25 +50,6 @@ ROBOT_ONLY_FLAGS = (
     "nullspace_gains",
     "limit_margin",
 )
-
-
-def robot_trajectory(robot, q0, name="figure-eight", **path_options):
-    """The desired path for ``robot``'s task axes, starting where its frame is at ``q0``.
-
-    Position rows come from :func:`afstik.paths3d.make_path3d`; orientation
-    rows hold the orientation at ``q0`` (rotation vector, rad).
-    """
-    from afstik.paths3d import ConstantOrientation, SelectAxes, make_path3d
-
-    p0, R0 = robot.placement(q0)
-    path = make_path3d(name, p0, **path_options)
-    r0 = robot.rotation_vector(R0)
-    if robot.axes == ("x", "y", "z"):
-        return path
-    full = ConstantOrientation(path, tuple(r0))
-    if robot.axes == ("x", "y", "z", "rx", "ry", "rz"):
-        return full
-    return SelectAxes(full, robot.rows)
 
 
 def cmd_run_robot(a) -> int:
@@ -114,7 +96,7 @@ def cmd_run_robot(a) -> int:
         "period": parse_number("--period", a.period) if a.period else None,
         "waypoints": a.waypoints,
     }
-    traj = robot_trajectory(robot, q0, traj_name, **path_options)
+    traj = path_for_robot(robot, q0, traj_name, **path_options)
     if a.duration is not None:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
     else:

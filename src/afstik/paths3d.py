@@ -50,6 +50,7 @@ __all__ = [
     "plane_rotation",
     "PATHS3D",
     "make_path3d",
+    "path_for_robot",
 ]
 
 #: Default plane orientation (roll, pitch, yaw in rad): the path's u axis is
@@ -369,3 +370,25 @@ def make_path3d(
         return placed.anchored(start)
     o = check_vector("origin", origin, 3)
     return PlacedPath(placed.path, tuple(o), R, placed.scale, placed.time_scale)
+
+
+def path_for_robot(robot, q0, name: str = "figure-eight", **path_options) -> Trajectory:
+    """The desired path for a URDF ``robot``'s task axes, starting where its frame is at ``q0``.
+
+    Position rows come from :func:`make_path3d` (``path_options`` go there);
+    orientation rows hold the frame's orientation at ``q0`` (rotation vector
+    relative to the robot's reference orientation, rad).
+
+    >>> from afstik.kinematics import load_robot                    # doctest: +SKIP
+    >>> panda = load_robot("panda", task="pose")                    # doctest: +SKIP
+    >>> path_for_robot(panda, panda.q_ref, "circle").dim            # doctest: +SKIP
+    6
+    """
+    p0, R0 = robot.placement(q0)
+    path = make_path3d(name, p0, **path_options)
+    if robot.axes == ("x", "y", "z"):
+        return path
+    full = ConstantOrientation(path, tuple(robot.rotation_vector(R0)))
+    if robot.axes == ("x", "y", "z", "rx", "ry", "rz"):
+        return full
+    return SelectAxes(full, robot.rows)

@@ -111,7 +111,14 @@ def example_robot_data_root() -> Path:
             "the bundled robots need example-robot-data: pip install 'afstik[robots]'"
         ) from None
     root = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
-    if not root.is_dir():  # pragma: no cover - other packagings
+    if not root.is_dir():  # pragma: no cover - older packagings with a Python module
+        try:
+            from example_robot_data.path import EXAMPLE_ROBOT_DATA_MODEL_DIR
+
+            root = Path(EXAMPLE_ROBOT_DATA_MODEL_DIR)
+        except ImportError:
+            pass
+    if not root.is_dir():  # pragma: no cover
         raise AfstikError(f"example-robot-data is installed but {root} does not exist")
     return root
 
