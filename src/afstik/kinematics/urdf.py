@@ -300,8 +300,8 @@ class URDFRobot(Kinematics):
     def _check_task_axes(self, samples: int = 8) -> None:
         """Refuse task axes that no joint can move (a Jacobian row zero everywhere)."""
         rng = np.random.default_rng(0)
-        lo = np.where(np.isfinite(self.lower), self.lower, -np.pi)
-        hi = np.where(np.isfinite(self.upper), self.upper, np.pi)
+        lo = np.clip(np.nan_to_num(self.lower, neginf=-np.pi), -np.pi, np.pi)
+        hi = np.maximum(np.clip(np.nan_to_num(self.upper, posinf=np.pi), -np.pi, np.pi), lo)
         qs = [self.q_ref] + [rng.uniform(lo, hi) for _ in range(samples)]
         moving = np.zeros(self.n_axes, dtype=bool)
         for q in qs:
