@@ -410,3 +410,18 @@ def test_axes_no_joint_can_move_are_refused(tmp_path):
     with pytest.raises(InputError, match="no joint moves z, rx, ry"):
         load_robot(str(path), frame="tip", task="pose")
     assert load_robot(str(path), frame="tip", task="x,y,rz").n_axes == 3
+
+
+def test_unknown_tool_on_the_plant():
+    from afstik.kinematics.urdf import with_tool_offset
+
+    panda = load_robot("panda", task="pose")
+    plant = with_tool_offset(panda, [0.0, 0.0, 0.03])
+    q = panda.q_ref
+    x_m, x_p = panda.fk(q), plant.fk(q)
+    np.testing.assert_allclose(np.linalg.norm(x_p[:3] - x_m[:3]), 0.03, atol=1e-12)
+    np.testing.assert_allclose(x_p[3:], x_m[3:], atol=1e-12)  # same orientation coordinates
+    path = path_for_robot(plant, q, "figure-eight")
+    res = simulate(make_controller("rrbsi-afstik", panda), path, q, duration=4.0, plant=plant)
+    np.testing.assert_allclose(res.x[-1], plant.fk(res.q[-1]), atol=1e-12)  # measured on the plant
+    assert np.linalg.norm(res.e[res.t >= 2.0][:, :3], axis=1).max() < 1e-3

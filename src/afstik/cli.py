@@ -160,6 +160,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="KP,KD of the null-space task in 1/s^2, 1/s (default 25,10 centring; 100,10 limits)",
     )
     g.add_argument(
+        "--tool-offset",
+        help="dx,dy,dz in m (task-frame axes): an unknown tool on the real robot; the "
+        "controller keeps the nominal model and x_e is measured at the tool tip",
+    )
+    g.add_argument(
         "--limit-margin",
         help="fraction of each joint range where limit avoidance pushes (default 0.1)",
     )

@@ -14,6 +14,8 @@ Defaults for URDF robots (all documented in ``docs/robots.md``):
   the orientation at ``q0``.
 * ``--limits enforce`` (clamp, every clamp recorded in ``metrics.json``);
   ``avoid`` uses the null-space joint-limit avoidance task instead.
+* ``--tool-offset dx,dy,dz`` (m, task-frame axes): the real robot carries a
+  tool the controller does not know; ``x_e`` is measured at its tip.
 
 The output files are those of the planar arms: ``timeseries.csv`` and
 ``metrics.json``, with task axes named x, y, z, rx, ry, rz.
@@ -49,13 +51,14 @@ ROBOT_ONLY_FLAGS = (
     "nullspace",
     "nullspace_gains",
     "limit_margin",
+    "tool_offset",
 )
 
 
 def cmd_run_robot(a) -> int:
     """Run one method on a URDF robot; returns the exit code."""
     from afstik.cli import EXIT_DIVERGED, EXIT_OK, parse_number, parse_vector
-    from afstik.kinematics.urdf import load_robot
+    from afstik.kinematics.urdf import load_robot, with_tool_offset
     from afstik.limits import HANDLINGS, JointLimits
     from afstik.nullspace import SECONDARY, make_secondary
     from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
@@ -96,7 +99,12 @@ def cmd_run_robot(a) -> int:
         "period": parse_number("--period", a.period) if a.period else None,
         "waypoints": a.waypoints,
     }
-    traj = path_for_robot(robot, q0, traj_name, **path_options)
+    plant = None
+    if a.tool_offset:
+        offset = parse_vector("--tool-offset", a.tool_offset, 3)
+        plant = with_tool_offset(robot, offset)
+    # The path starts where the real tool is (the plant's frame, if any).
+    traj = path_for_robot(plant or robot, q0, traj_name, **path_options)
     if a.duration is not None:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
     else:
@@ -139,10 +147,19 @@ def cmd_run_robot(a) -> int:
         "nullspace": repr(ctrl.secondary) if ctrl.secondary is not None else "none",
         "joint_names": list(robot.joint_names),
         "path_options": {k: v for k, v in path_options.items() if v is not None},
+        "tool_offset": None if plant is None else offset.tolist(),
     }
     t0 = time.perf_counter()
     res = simulate(
-        ctrl, traj, q0, dt=dt, duration=duration, error_bound=bound, meta=meta, limits=limits
+        ctrl,
+        traj,
+        q0,
+        dt=dt,
+        duration=duration,
+        error_bound=bound,
+        meta=meta,
+        limits=limits,
+        plant=plant,
     )
     elapsed = time.perf_counter() - t0
     out = Path(a.out)

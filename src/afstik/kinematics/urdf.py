@@ -75,6 +75,7 @@ __all__ = [
     "BUNDLED",
     "TASK_AXES",
     "load_robot",
+    "with_tool_offset",
     "parse_task",
     "example_robot_data_root",
     "require_pinocchio",
@@ -491,3 +492,26 @@ def load_robot(
     if q_ref is None:
         q_ref = full_q if full_q is not None else (spec.q_ref if spec is not None else None)
     return URDFRobot(model, frame, task=task, q_ref=q_ref, name=name)
+
+
+def with_tool_offset(robot: URDFRobot, offset, name: str | None = None) -> URDFRobot:
+    """The same robot with its task frame moved by ``offset`` (m, in the frame's own axes).
+
+    Models a tool or grasped object the controller does not know about: use
+    the result as the ``plant`` of :func:`afstik.simulate` while the
+    controller keeps ``robot`` as its model. The orientation coordinates keep
+    ``robot``'s reference ``R_ref`` (a pure translation does not rotate the
+    frame), so model and plant coordinates compare directly.
+    """
+    pin = require_pinocchio()
+    offset = check_vector("tool offset", offset, 3)
+    model = pin.Model(robot.model)
+    parent = model.frames[robot.frame_id]
+    placement = parent.placement * pin.SE3(np.eye(3), offset)
+    frame = f"{robot.frame}_offset"
+    model.addFrame(
+        pin.Frame(frame, parent.parentJoint, robot.frame_id, placement, pin.FrameType.OP_FRAME)
+    )
+    plant = URDFRobot(model, frame, task=robot.axes, q_ref=robot.q_ref, name=name or robot.name)
+    plant.R_ref = robot.R_ref.copy()
+    return plant
