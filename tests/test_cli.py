@@ -117,7 +117,7 @@ def test_cik_gains_and_q0_expressions(tmp_path, capsys):
 
 
 BAD = [
-    (["run", "--robot", "puma", "--out", "X"], "--robot"),
+    (["run", "--robot", "puma", "--out", "X"], "puma"),
     (["run", "--robot", "planar2", "--method", "pid", "--out", "X"], "--method"),
     (["run", "--robot", "planar2", "--dt", "0", "--out", "X"], "--dt"),
     (["run", "--robot", "planar2", "--dt", "-1e-3", "--out", "X"], "--dt"),

@@ -10,6 +10,11 @@ at samples ``t_k = k dt``, ``k = 0 .. N`` with ``N = round(duration / dt)``.
 The measured ``x_e`` comes from the ``plant`` kinematics (the "true" robot),
 which defaults to the controller's own model.
 
+With ``limits`` (:class:`afstik.limits.JointLimits`) whose handling is
+``"enforce"``, the state is clamped to the joint limits after each step and
+every clamp is recorded; the result's ``joint_limits`` reports the handling,
+the clamps and any remaining violations.
+
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite or an error exceeds ``error_bound``; the
 samples computed so far are kept.
@@ -53,6 +58,7 @@ def simulate(
     check_reach: bool = True,
     noise: np.ndarray | None = None,
     meta: dict | None = None,
+    limits=None,
 ) -> SimulationResult:
     """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
 
@@ -76,6 +82,9 @@ def simulate(
     noise : ndarray, shape (N, m), optional
         Added to the measured ``x_e`` at each sample (see
         :meth:`afstik.uncertainty.Uncertainty.noise`).
+    limits : JointLimits, optional
+        Joint position and velocity limits, enforced by clamping when their
+        handling is ``"enforce"``, otherwise only reported.
     """
     model = controller.model
     plant = plant or model
@@ -103,6 +112,20 @@ def simulate(
     status, reason, last = "ok", "", N
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
+    clamp = limits is not None and limits.enforce
+    if limits is not None and limits.handling == "avoid":
+        from afstik.nullspace import JointLimitAvoidance
+
+        if not isinstance(controller.secondary, JointLimitAvoidance):
+            raise InputError(
+                "joint limits",
+                "avoid",
+                "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
+            )
+    if limits is not None:
+        limits.reset()
+        if clamp:
+            q, qd = limits.clamp(q, qd, 0)
     with np.errstate(over="ignore", invalid="ignore"):  # divergence is detected below
         for k in range(N):
             x = None
@@ -123,6 +146,8 @@ def simulate(
                 break
             q = q + dt * qd + h2 * qdd
             qd = qd + dt * qdd
+            if clamp:
+                q, qd = limits.clamp(q, qd, k + 1)
 
     info = {
         "robot": plant.name,
@@ -133,8 +158,12 @@ def simulate(
         "inverse": repr(inverse),
         "q0": np.asarray(q0, dtype=float).tolist(),
     }
+    if limits is not None:
+        info["joint_limits"] = limits.handling
     info.update(meta or {})
     s = slice(0, last)
+    lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
+    clamps = None if limits is None else limits.events_array()
     return SimulationResult(
         t=t[s],
         q=Q[s],
@@ -150,6 +179,8 @@ def simulate(
         meta=info,
         status=status,
         reason=reason,
+        joint_limits=lim,
+        clamps=clamps,
     )
 
 
