@@ -1,7 +1,9 @@
 """The ``afstik`` command line.
 
     afstik run --robot planar2 --method rrbsi-afstik --out runs/demo
+    afstik run --config experiment.toml --noise-std 0.001
     afstik reproduce --out results
+    afstik robustness --out robustness
     afstik rules
 
 Bad input ends with one line on stderr and exit code 2, never a traceback.
@@ -126,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--error-bound", default="10", help="|e| beyond which a run counts as diverged (default 10)"
     )
     r.add_argument("--out", required=True, help="output folder")
+    _add_uncertainty_flags(r)
+    _make_config_aware(r)
 
     rp = sub.add_parser("reproduce", help="the paper's two experiments, tables and figures")
     rp.add_argument("--out", required=True, help="output folder")
@@ -138,6 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--quiet", action="store_true", help="no progress lines")
 
     sub.add_parser("rules", help="print the paper's rule tables (Tables 1-3) as Markdown")
+    _add_robustness_parser(sub)
     return p
 
 
@@ -148,8 +153,9 @@ def _choice(field, value, choices):
 
 
 def cmd_run(a) -> int:
-    from afstik.simulator import simulate
+    from afstik.simulator import SimulationInterrupted, sample_times, simulate
 
+    _resolve_run_args(a)
     robot = _choice("--robot", a.robot, ROBOTS)
     method = _choice("--method", a.method, METHODS)
     exp = EXPERIMENTS[robot]
@@ -175,19 +181,34 @@ def cmd_run(a) -> int:
         ),
     )
     bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
-    ctrl = make_controller(method, arm, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
+    unc = _uncertainty_from_args(a, arm)
+    plant, model = _plant_and_model(unc, arm)
+    out = _check_out_dir("--out", a.out)
+    ctrl = make_controller(method, model, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
+    noise = unc.noise(len(sample_times(dt, duration)), arm.n_axes)
     t0 = time.perf_counter()
-    res = simulate(
-        ctrl,
-        traj,
-        q0,
-        dt=dt,
-        duration=duration,
-        error_bound=bound,
-        meta={"tnorm": tnorm, "kd_mode": kd_mode},
-    )
+    try:
+        with np.errstate(all="ignore"), _true_robot_context(plant, arm):
+            res = simulate(
+                ctrl,
+                traj,
+                q0,
+                dt=dt,
+                duration=duration,
+                error_bound=bound,
+                plant=plant,
+                noise=noise,
+                meta={"tnorm": tnorm, "kd_mode": kd_mode, "uncertainty": unc.to_dict()},
+            )
+    except SimulationInterrupted as exc:
+        exc.result.save(out)
+        print(
+            f"afstik: interrupted at {exc.result.reason.split(' at ')[-1]}; the "
+            f"{exc.result.n_samples} samples finished are saved in {out}",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
     elapsed = time.perf_counter() - t0
-    out = Path(a.out)
     res.save(out)
     met = res.metrics()
     iae = ", ".join(f"{ax} {v:.4g}" for ax, v in met["IAE"].items())
@@ -220,7 +241,240 @@ def cmd_rules(a) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "rules": cmd_rules}
+# -- issue 5: experiment files, plant vs model, the robustness study --------
+# Kept apart from the commands above so that other branches' edits merge cleanly.
+
+_RUN_DEFAULTS: dict = {}
+_RUN_REQUIRED: set = set()
+
+
+def _add_uncertainty_flags(r) -> None:
+    g = r.add_argument_group(
+        "plant vs model",
+        "the true robot and the measurement may differ from the controller's nominal model",
+    )
+    g.add_argument(
+        "--config",
+        help="TOML or JSON experiment file; keys are these long flags without the dashes "
+        "(see afstik.config); flags given here override the file",
+    )
+    g.add_argument(
+        "--link-errors",
+        help="true minus nominal link lengths in m, one per link, e.g. 0.02,-0.01 (default 0)",
+    )
+    g.add_argument(
+        "--tool-extension",
+        help="extra length of the true last link in m: an unknown tool or object (default 0)",
+    )
+    g.add_argument(
+        "--joint-offsets", help="true minus nominal joint zeros in rad, one per joint (default 0)"
+    )
+    g.add_argument(
+        "--jacobian-error",
+        help="relative error of the controller's Jacobian estimate, J_est = S*J with "
+        "S = 1 + N(0, err^2) element-wise, drawn once (default 0)",
+    )
+    g.add_argument(
+        "--noise-std",
+        help="std of seeded Gaussian noise on the measured x_e in m (rad for phi; default 0)",
+    )
+    g.add_argument("--seed", help="seed of the Jacobian error and the noise (default 0)")
+
+
+def _make_config_aware(r) -> None:
+    """Unset flags parse as None, so an experiment file can fill them; defaults come last."""
+    for action in r._actions:
+        if not action.option_strings or action.dest in ("help", "config"):
+            continue
+        _RUN_DEFAULTS[action.dest] = action.default
+        if action.required:
+            _RUN_REQUIRED.add(action.dest)
+            action.required = False
+        action.default = None
+
+
+_UNCERTAINTY_DEFAULTS = {
+    "tool_extension": "0",
+    "jacobian_error": "0",
+    "noise_std": "0",
+    "seed": "0",
+}
+
+
+def _resolve_run_args(a) -> None:
+    """Fill ``a`` in place: command-line flags, then the --config file, then the defaults."""
+    from afstik.config import check_lengths, load_config, robot_joints, to_flag_text
+
+    given = {d for d, v in vars(a).items() if v is not None and d != "command"}
+    file_values = load_config(a.config) if a.config else {}
+    sources, from_file = {}, {}
+    for key, value in file_values.items():
+        dest = key.replace("-", "_")
+        if dest not in given:
+            setattr(a, dest, to_flag_text(value))
+            sources[key] = f"{a.config}: {key}"
+            from_file[key] = value
+    for dest in sorted(_RUN_REQUIRED):
+        if getattr(a, dest, None) is None:
+            flag = dest.replace("_", "-")
+            raise AfstikError(
+                f"--{flag} is required: give it on the command line or as {flag} in a --config file"
+            )
+    for dest, default in {**_RUN_DEFAULTS, **_UNCERTAINTY_DEFAULTS}.items():
+        if getattr(a, dest, None) is None:
+            setattr(a, dest, default)
+    check_lengths(from_file, sources, robot_joints(a.robot))
+
+
+def _uncertainty_from_args(a, arm):
+    from afstik.uncertainty import Uncertainty
+
+    n = arm.n_joints
+    links = parse_vector("--link-errors", a.link_errors, n) if a.link_errors else None
+    offsets = parse_vector("--joint-offsets", a.joint_offsets, n) if a.joint_offsets else None
+    jac = parse_number("--jacobian-error", a.jacobian_error)
+    if jac < 0:
+        raise InputError("--jacobian-error", a.jacobian_error, "a finite number >= 0")
+    noise = parse_number("--noise-std", a.noise_std)
+    if noise < 0:
+        raise InputError("--noise-std", a.noise_std, "a finite number >= 0 (m or rad)")
+    seed_text = str(a.seed).strip()
+    if not seed_text.isdigit() or int(seed_text) >= 2**63:
+        raise InputError("--seed", a.seed, "an integer from 0 to 2**63 - 1")
+    return Uncertainty(
+        link_errors=None if links is None else tuple(links.tolist()),
+        tool_extension=parse_number("--tool-extension", a.tool_extension),
+        joint_offsets=None if offsets is None else tuple(offsets.tolist()),
+        jacobian_error=jac,
+        noise_std=noise,
+        seed=int(seed_text),
+    )
+
+
+def _plant_and_model(unc, arm):
+    """The true robot (``arm`` itself when its kinematics are exact) and the controller's model."""
+    plant = unc.plant(arm) if unc.changes_plant else arm
+    return plant, unc.model(arm)
+
+
+class _true_robot_context:
+    """Say that an unreachable path was checked on the true robot, not the model."""
+
+    def __init__(self, plant, nominal):
+        self.plant, self.nominal = plant, nominal
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        from afstik.errors import UnreachablePathError
+
+        if isinstance(exc, UnreachablePathError) and self.plant is not self.nominal:
+            raise AfstikError(
+                f"{exc} (checked on the true robot: {self.plant.describe()}; "
+                f"the model has links {', '.join(f'{v:g}' for v in self.nominal.a)} m)"
+            ) from None
+        return False
+
+
+def _check_out_dir(field: str, path) -> Path:
+    """Create the output folder now, so a bad --out fails before any computing."""
+    text = str(path)
+    if not text.strip() or "\x00" in text:
+        raise InputError(field, text, "a folder path")
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise InputError(field, text, "a folder (this path is a file)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(field, text, f"a folder that can be created ({exc.strerror})") from None
+    return out
+
+
+def _add_robustness_parser(sub) -> None:
+    rb = sub.add_parser(
+        "robustness",
+        help="all five methods over the named robustness scenarios: table and figures",
+    )
+    rb.add_argument("--out", help="output folder (required unless --list)")
+    rb.add_argument(
+        "--scenarios",
+        help="comma-separated scenario names (default: all); see --list",
+    )
+    rb.add_argument(
+        "--methods", help=f"comma-separated methods (default: all of {', '.join(METHODS)})"
+    )
+    rb.add_argument(
+        "--duration",
+        help="run every scenario for this many s instead of its own duration (a quick check)",
+    )
+    rb.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
+    rb.add_argument("--no-figures", action="store_true", help="skip the figures")
+    rb.add_argument("--quiet", action="store_true", help="no progress lines")
+    rb.add_argument("--list", action="store_true", help="describe the scenarios and exit")
+
+
+def _names(field: str, text, allowed) -> list[str] | None:
+    if text is None:
+        return None
+    names = [p.strip() for p in str(text).split(",")]
+    if not names or any(not p for p in names):
+        raise InputError(field, text, "comma-separated names: " + ", ".join(allowed))
+    for p in names:
+        _choice(field, p, allowed)
+    if len(set(names)) != len(names):
+        raise InputError(field, text, "each name once")
+    return names
+
+
+def cmd_robustness(a) -> int:
+    from afstik.robustness import run_study
+    from afstik.scenarios import SCENARIOS, describe_scenarios
+
+    if a.list:
+        print(describe_scenarios())
+        return EXIT_OK
+    if a.out is None:
+        raise AfstikError("--out is required (or give --list)")
+    scenarios = _names("--scenarios", a.scenarios, SCENARIOS)
+    methods = _names("--methods", a.methods, METHODS)
+    dt = check_positive("--dt", parse_number("--dt", a.dt))
+    duration = None
+    if a.duration is not None:
+        duration = check_positive("--duration", parse_number("--duration", a.duration))
+        from afstik.simulator import sample_times
+
+        sample_times(dt, duration)  # rejects a duration shorter than one step now
+    out = _check_out_dir("--out", a.out)
+    say = None if a.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    summary = run_study(
+        out,
+        scenarios=scenarios,
+        methods=methods,
+        dt=dt,
+        duration=duration,
+        figures=not a.no_figures,
+        progress=say,
+    )
+    counts = ", ".join(f"{v} {k}" for k, v in summary["counts"].items() if v)
+    if summary["interrupted"]:
+        print(
+            f"afstik: interrupted; {summary['finished']} of {summary['planned']} runs finished "
+            f"({counts}), saved in {out}",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    print(f"robustness study: {summary['finished']} runs ({counts}); table and figures in {out}")
+    return EXIT_OK
+
+
+COMMANDS = {
+    "run": cmd_run,
+    "reproduce": cmd_reproduce,
+    "rules": cmd_rules,
+    "robustness": cmd_robustness,
+}
 
 
 def main(argv=None) -> int:
@@ -234,6 +488,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("afstik: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as exc:  # e.g. an output folder that cannot be written
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"afstik: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return EXIT_USAGE
 
 
 if __name__ == "__main__":  # pragma: no cover

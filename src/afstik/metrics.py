@@ -36,6 +36,8 @@ def trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def settling_time(t: np.ndarray, abs_e: np.ndarray, tol: float) -> float:
     """First ``t_k`` after which ``abs_e`` stays ``<= tol``; nan if it never does."""
+    if len(t) == 0:
+        return float("nan")
     above = np.nonzero(abs_e > tol)[0]
     if above.size == 0:
         return float(t[0])

@@ -18,8 +18,9 @@ from afstik.metrics import tracking_metrics
 
 __all__ = ["SimulationResult", "STATUSES"]
 
-#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed.
-STATUSES = ("ok", "diverged")
+#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed;
+#: ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
+STATUSES = ("ok", "diverged", "interrupted")
 
 
 @dataclass
@@ -36,7 +37,7 @@ class SimulationResult:
     damping : (N,) DLS damping lambda^2 used at each sample (0 if undamped)
     axes : task axis names
     meta : robot, trajectory, method, dt, duration and settings
-    status : ``"ok"`` or ``"diverged"``; ``reason`` says why it stopped
+    status : one of :data:`STATUSES`; ``reason`` says why it stopped
     """
 
     t: np.ndarray

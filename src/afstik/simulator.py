@@ -11,8 +11,10 @@ The measured ``x_e`` comes from the ``plant`` kinematics (the "true" robot),
 which defaults to the controller's own model.
 
 The run stops early, with ``status = "diverged"`` and a reason, when the state
-or command becomes non-finite or an error exceeds ``error_bound``; the
-samples computed so far are kept.
+or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
+cannot be solved (an exactly singular J with the exact inverse); the samples
+computed so far are kept. Ctrl-C raises :class:`SimulationInterrupted`, which
+carries the samples finished so far (``status = "interrupted"``).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from afstik.kinematics.base import Kinematics
 from afstik.result import SimulationResult
 from afstik.trajectories import Trajectory, check_reachable
 
-__all__ = ["simulate", "sample_times"]
+__all__ = ["simulate", "sample_times", "SimulationInterrupted"]
 
 
 def sample_times(dt: float, duration: float) -> np.ndarray:
@@ -103,21 +105,32 @@ def simulate(
     status, reason, last = "ok", "", N
     h2 = 0.5 * dt * dt
     inverse = controller.inverse
-    for k in range(N):
-        x = None
-        if measure:
-            x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
-        qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
-        Q[k], QD[k] = q, qd
-        E[k], ED[k] = controller.e, controller.e_dot
-        X[k] = x if measure else x_d[k] - controller.e
-        KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
-        bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
-        if bad:
-            status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
-            break
-        q = q + dt * qd + h2 * qdd
-        qd = qd + dt * qdd
+    k = 0
+    try:
+        for k in range(N):
+            x = None
+            if measure:
+                x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
+            try:
+                qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+            except np.linalg.LinAlgError as exc:
+                status, last = "diverged", k
+                reason = f"t = {t[k]:.6g} s: solving J qdd = b failed ({exc}); J is singular"
+                break
+            Q[k], QD[k] = q, qd
+            E[k], ED[k] = controller.e, controller.e_dot
+            X[k] = x if measure else x_d[k] - controller.e
+            KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+            bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+            if bad:
+                status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+                break
+            q = q + dt * qd + h2 * qdd
+            qd = qd + dt * qdd
+    except KeyboardInterrupt:
+        # Rows 0 .. k-1 are complete; hand them over with the interrupt.
+        status, last = "interrupted", k
+        reason = f"interrupted at t = {t[k]:.6g} s"
 
     info = {
         "robot": plant.name,
@@ -130,7 +143,7 @@ def simulate(
     }
     info.update(meta or {})
     s = slice(0, last)
-    return SimulationResult(
+    result = SimulationResult(
         t=t[s],
         q=Q[s],
         qd=QD[s],
@@ -146,6 +159,21 @@ def simulate(
         status=status,
         reason=reason,
     )
+    if status == "interrupted":
+        raise SimulationInterrupted(result)
+    return result
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` holds the samples finished so far.
+
+    It is a :class:`KeyboardInterrupt`, so code that does not look for it
+    stops as usual; the CLI catches it to save the partial run.
+    """
+
+    def __init__(self, result: SimulationResult):
+        super().__init__(result.reason)
+        self.result = result
 
 
 def _divergence(q, qd, qdd, e, bound, axes) -> str:

@@ -65,6 +65,41 @@ class Uncertainty:
             and self.noise_std == 0
         )
 
+    @property
+    def changes_plant(self) -> bool:
+        """True when the true arm's links or joint zeros differ from the model's."""
+        return bool(
+            np.any(self.link_errors or 0)
+            or self.tool_extension != 0
+            or np.any(self.joint_offsets or 0)
+        )
+
+    def to_dict(self) -> dict:
+        """Plain values for ``metrics.json`` and tables."""
+        return {
+            "link_errors": None if self.link_errors is None else list(self.link_errors),
+            "tool_extension": float(self.tool_extension),
+            "joint_offsets": None if self.joint_offsets is None else list(self.joint_offsets),
+            "jacobian_error": float(self.jacobian_error),
+            "noise_std": float(self.noise_std),
+            "seed": int(self.seed),
+        }
+
+    def describe(self) -> str:
+        """Short text, e.g. ``links +0.1/-0.05 m, tool +0.15 m, J 20 %``; ``exact`` if none."""
+        parts = []
+        if np.any(self.link_errors or 0):
+            parts.append("links " + "/".join(f"{v:+g}" for v in self.link_errors) + " m")
+        if self.tool_extension:
+            parts.append(f"tool {self.tool_extension:+g} m")
+        if np.any(self.joint_offsets or 0):
+            parts.append("offsets " + "/".join(f"{v:+g}" for v in self.joint_offsets) + " rad")
+        if self.jacobian_error:
+            parts.append(f"J error {100 * self.jacobian_error:g} %")
+        if self.noise_std:
+            parts.append(f"noise {self.noise_std:g}")
+        return ", ".join(parts) or "exact"
+
     def plant(self, nominal: PlanarArm) -> PlanarArm:
         """The true planar arm: nominal lengths plus errors and tool, with joint offsets."""
         if not isinstance(nominal, PlanarArm):

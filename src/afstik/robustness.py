@@ -1,0 +1,420 @@
+"""The robustness study: every method over the named scenarios, nothing lost.
+
+``run_study(out_dir)`` (``afstik robustness --out DIR``) runs each method of
+:data:`afstik.controllers.METHODS` on each scenario of
+:data:`afstik.scenarios.SCENARIOS`, with the damped-least-squares inverse and,
+for singular scenarios, also with the exact inverse. It writes into
+``out_dir``:
+
+* ``runs/<scenario>/<method>-<inverse>/timeseries.csv`` and ``metrics.json``;
+* ``robustness.csv``: one row per run (see :data:`COLUMNS`);
+* ``robustness.md``: the table, the winner of each scenario and the exact vs
+  DLS comparison;
+* ``summary.json``: every run's status and metrics, and the count of each
+  status (``ok``, ``diverged``, ``unreachable``, ``error``, ``interrupted``);
+* ``figures/<scenario>.png``: the true position error of every method, and
+  ``figures/overview.png``.
+
+Every file is written atomically, and ``robustness.csv`` and ``summary.json``
+are rewritten after each run, so a study killed at any moment leaves complete
+files describing the runs finished so far. Ctrl-C stops the study, saves the
+partial run and the summary (``"interrupted": true``) and returns.
+
+Errors are measured on the *true* robot, ``x_d - k_plant(q)``, so measurement
+noise is not counted as tracking error. Position metrics use the Euclidean
+norm of the (x, y) error; ``phi`` is reported apart.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from afstik.controllers import METHODS, make_controller
+from afstik.errors import AfstikError, UnreachablePathError, check_choice
+from afstik.inverse import make_inverse
+from afstik.io import remove_stale_temp_files, write_json, write_text
+from afstik.scenarios import SCENARIOS, Scenario
+from afstik.simulator import SimulationInterrupted, sample_times, simulate
+
+__all__ = ["run_study", "run_scenario_method", "position_metrics", "COLUMNS", "STATUSES"]
+
+#: Statuses counted in ``summary.json``.
+STATUSES = ("ok", "diverged", "unreachable", "error", "interrupted")
+
+#: Columns of ``robustness.csv`` (SI units; mm and mrad where named).
+COLUMNS = (
+    "scenario",
+    "robot",
+    "group",
+    "method",
+    "inverse",
+    "status",
+    "t_end_s",
+    "iae_pos_m_s",
+    "rms_pos_mm",
+    "max_pos_mm",
+    "rms_phi_mrad",
+    "max_qd_rad_s",
+    "reason",
+)
+
+#: Seconds excluded from the RMS errors.
+TRANSIENT = 1.0
+
+
+def position_metrics(t, e_true, qd, axes) -> dict:
+    """IAE (m s), RMS after :data:`TRANSIENT` (mm), max (mm) of |e_xy|; phi RMS; max |qd|."""
+    t = np.asarray(t, dtype=float)
+    out = {
+        "t_end_s": float(t[-1]) if len(t) else 0.0,
+        "iae_pos_m_s": float("nan"),
+        "rms_pos_mm": float("nan"),
+        "max_pos_mm": float("nan"),
+        "rms_phi_mrad": float("nan"),
+        "max_qd_rad_s": float("nan"),
+    }
+    if len(t) == 0:
+        return out
+    ep = np.hypot(e_true[:, 0], e_true[:, 1])
+    late = t >= min(TRANSIENT, t[-1])
+    out["iae_pos_m_s"] = float(np.sum(0.5 * (ep[1:] + ep[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
+    out["rms_pos_mm"] = 1e3 * float(np.sqrt(np.mean(ep[late] ** 2)))
+    out["max_pos_mm"] = 1e3 * float(np.max(ep))
+    if "phi" in axes:
+        i = list(axes).index("phi")
+        out["rms_phi_mrad"] = 1e3 * float(np.sqrt(np.mean(e_true[late, i] ** 2)))
+    out["max_qd_rad_s"] = float(np.max(np.abs(qd)))
+    return out
+
+
+def _true_error(res, plant) -> np.ndarray:
+    if len(res.t) == 0:
+        return np.zeros((0, len(res.axes)))
+    x_true = np.array([plant.fk(q) for q in res.q])
+    return np.array([plant.task_error(xd, x) for xd, x in zip(res.x_d, x_true, strict=True)])
+
+
+def run_scenario_method(
+    sc: Scenario, method: str, inverse: str = "dls", *, dt: float = 1e-3, duration=None
+):
+    """Simulate one method on one scenario; returns ``(result, plant)``.
+
+    Raises :class:`~afstik.errors.UnreachablePathError` when the path leaves
+    the true robot's workspace.
+    """
+    check_choice("method", method, METHODS)
+    nominal = sc.model()
+    unc = sc.uncertainty
+    plant = _plant(sc)
+    model = unc.model(nominal)
+    ctrl = make_controller(method, model, make_inverse(inverse))
+    T = sc.duration if duration is None else duration
+    noise = unc.noise(len(sample_times(dt, T)), nominal.n_axes)
+    q0, qd0 = sc.initial_state()
+    with np.errstate(all="ignore"):
+        res = simulate(
+            ctrl,
+            sc.path,
+            q0,
+            qd0=qd0,
+            dt=dt,
+            duration=T,
+            plant=plant,
+            noise=noise,
+            meta={"scenario": sc.name, "uncertainty": unc.to_dict(), "inverse_name": inverse},
+        )
+    return res, plant
+
+
+def _plant(sc: Scenario):
+    """The true robot of a scenario (the nominal arm when its kinematics are exact)."""
+    nominal = sc.model()
+    return sc.uncertainty.plant(nominal) if sc.uncertainty.changes_plant else nominal
+
+
+def _plan(scenarios, methods) -> list[tuple[Scenario, str, str]]:
+    plan = []
+    for name in scenarios:
+        sc = SCENARIOS[name]
+        for inverse in sc.inverses:
+            for method in methods:
+                plan.append((sc, method, inverse))
+    return plan
+
+
+def _row(sc: Scenario, method: str, inverse: str, status: str, reason: str, met: dict) -> dict:
+    row = {
+        "scenario": sc.name,
+        "robot": sc.robot,
+        "group": sc.group,
+        "method": method,
+        "inverse": inverse,
+        "status": status,
+        "reason": reason,
+    }
+    row.update(met)
+    return row
+
+
+def _empty_metrics() -> dict:
+    return position_metrics([], np.zeros((0, 2)), np.zeros((0, 1)), ())
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    text = str(v)
+    if any(c in text for c in ',"\n'):
+        text = '"' + text.replace('"', '""').replace("\n", " ") + '"'
+    return text
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    lines = [",".join(COLUMNS)] + [",".join(_fmt(r[c]) for c in COLUMNS) for r in rows]
+    write_text(path, "\n".join(lines) + "\n")
+
+
+def _num(v, digits=3) -> str:
+    return "–" if not np.isfinite(v) else f"{v:.{digits}g}"
+
+
+def markdown_report(rows: list[dict], meta: dict) -> str:
+    """The study as Markdown: per-scenario table, winners, exact vs DLS."""
+    out = [
+        "# afstik robustness study",
+        "",
+        f"dt = {meta['dt'] * 1e3:g} ms; durations: "
+        + ("each scenario's own" if meta["duration"] is None else f"{meta['duration']:g} s")
+        + f". Errors are true errors x_d - k_true(q); RMS after {TRANSIENT:g} s.",
+        "",
+        "rms_pos and max_pos in mm, iae_pos in m·s, rms_phi in mrad, max |qd| in rad/s.",
+        "",
+        "| scenario | method | inverse | status | rms_pos | max_pos | iae_pos | rms_phi "
+        "| max abs qd |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        status = r["status"]
+        if status != "ok":
+            status = f"{status} ({r['reason']})" if r["reason"] else status
+        out.append(
+            f"| {r['scenario']} | {r['method']} | {r['inverse']} | {status} | "
+            f"{_num(r['rms_pos_mm'])} | {_num(r['max_pos_mm'])} | {_num(r['iae_pos_m_s'])} | "
+            f"{_num(r['rms_phi_mrad'])} | {_num(r['max_qd_rad_s'])} |"
+        )
+    out += ["", "## Who wins where (DLS inverse, lowest rms_pos among runs that finished)", ""]
+    out += winners_table(rows)
+    ex = exact_vs_dls(rows)
+    if ex:
+        out += ["", "## Singular paths: exact inverse vs DLS (rms_pos mm / max abs qd rad/s)", ""]
+        out += ex
+    return "\n".join(out) + "\n"
+
+
+def winners_table(rows: list[dict]) -> list[str]:
+    """Markdown lines: per scenario the best method by rms_pos and by iae_pos."""
+    lines = [
+        "| scenario | best rms_pos | 2nd | rrbsi-afstik (paper) | best iae_pos |",
+        "|---|---|---|---|---|",
+    ]
+    for name in dict.fromkeys(r["scenario"] for r in rows):
+        dls = [r for r in rows if r["scenario"] == name and r["inverse"] == "dls"]
+        ok = [r for r in dls if r["status"] == "ok"]
+        if not ok:
+            st = {r["status"] for r in dls}
+            lines.append(f"| {name} | none finished ({', '.join(sorted(st))}) | | | |")
+            continue
+        by_rms = sorted(ok, key=lambda r: r["rms_pos_mm"])
+        by_iae = min(ok, key=lambda r: r["iae_pos_m_s"])
+        paper = next((r for r in ok if r["method"] == "rrbsi-afstik"), None)
+        second = by_rms[1] if len(by_rms) > 1 else None
+        lines.append(
+            f"| {name} | {by_rms[0]['method']} ({_num(by_rms[0]['rms_pos_mm'])}) | "
+            + (f"{second['method']} ({_num(second['rms_pos_mm'])})" if second else "–")
+            + " | "
+            + (f"{_num(paper['rms_pos_mm'])}" if paper else "–")
+            + f" | {by_iae['method']} ({_num(by_iae['iae_pos_m_s'])}) |"
+        )
+    return lines
+
+
+def exact_vs_dls(rows: list[dict]) -> list[str]:
+    """Markdown lines comparing the two inverses where both ran."""
+    pairs = {}
+    for r in rows:
+        pairs.setdefault((r["scenario"], r["method"]), {})[r["inverse"]] = r
+    lines = []
+    for (name, method), inv in pairs.items():
+        if "exact" not in inv or "dls" not in inv:
+            continue
+        if not lines:
+            lines = ["| scenario | method | dls | exact |", "|---|---|---|---|"]
+        cells = []
+        for key in ("dls", "exact"):
+            r = inv[key]
+            if r["status"] == "ok":
+                cells.append(f"ok: {_num(r['rms_pos_mm'])} / {_num(r['max_qd_rad_s'])}")
+            else:
+                cells.append(f"{r['status']} at t = {_num(r['t_end_s'], 4)} s")
+        lines.append(f"| {name} | {method} | {cells[0]} | {cells[1]} |")
+    return lines
+
+
+def _figure(out: Path, sc: Scenario, results: list) -> None:
+    """|e_xy|(t) per method; one panel per inverse."""
+    from afstik import plots
+
+    plt = plots.plt
+    inverses = [inv for inv in sc.inverses if any(r[1] == inv for r in results)]
+    if not inverses:
+        return
+    fig, axes = plt.subplots(len(inverses), 1, figsize=(7, 2.8 * len(inverses)), squeeze=False)
+    for ax, inv in zip(axes[:, 0], inverses, strict=True):
+        for method, rinv, t, ep, status in results:
+            if rinv != inv or len(t) == 0:
+                continue
+            label = method if status == "ok" else f"{method} ({status})"
+            ax.semilogy(t, np.maximum(ep, 1e-9), lw=1.0, label=label)
+        ax.set_ylabel("|e_xy| true (m)")
+        ax.set_title(f"{sc.name}, {inv} inverse", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=7)
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.tight_layout()
+    plots.save_figure(fig, out / "figures" / f"{sc.name}.png", dpi=100)
+
+
+def _overview(out: Path, rows: list[dict], methods) -> None:
+    from afstik import plots
+
+    plt = plots.plt
+    names = list(dict.fromkeys(r["scenario"] for r in rows if r["inverse"] == "dls"))
+    if not names:
+        return
+    grid = np.full((len(names), len(methods)), np.nan)
+    for r in rows:
+        if r["inverse"] == "dls" and r["status"] == "ok" and r["method"] in methods:
+            grid[names.index(r["scenario"]), list(methods).index(r["method"])] = r["rms_pos_mm"]
+    fig, ax = plt.subplots(figsize=(1.4 * len(methods) + 3, 0.4 * len(names) + 1.5))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        im = ax.imshow(np.log10(grid), aspect="auto", cmap="viridis")
+    ax.set_xticks(range(len(methods)), methods, rotation=30, fontsize=8)
+    ax.set_yticks(range(len(names)), names, fontsize=8)
+    for i in range(len(names)):
+        for j in range(len(methods)):
+            txt = "–" if not np.isfinite(grid[i, j]) else f"{grid[i, j]:.3g}"
+            ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+    fig.colorbar(im, ax=ax, label="log10 rms_pos (mm)")
+    ax.set_title("rms position error after 1 s (mm), DLS inverse", fontsize=9)
+    fig.tight_layout()
+    plots.save_figure(fig, out / "figures" / "overview.png", dpi=100)
+
+
+def run_study(
+    out_dir,
+    *,
+    scenarios=None,
+    methods=None,
+    dt: float = 1e-3,
+    duration: float | None = None,
+    figures: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> dict:
+    """Run the study into ``out_dir``; returns the summary (also ``summary.json``).
+
+    ``scenarios`` and ``methods`` select subsets (default all); ``duration``
+    (s) replaces every scenario's own duration, for quick checks. A run that
+    diverges, is refused or fails does not stop the others. Ctrl-C ends the
+    study early with ``summary["interrupted"] = True``.
+    """
+    scenarios = list(scenarios or SCENARIOS)
+    methods = list(methods or METHODS)
+    for name in scenarios:
+        check_choice("scenario", name, SCENARIOS)
+    for m in methods:
+        check_choice("method", m, METHODS)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    remove_stale_temp_files(out)
+    say = progress or (lambda msg: None)
+    plan = _plan(scenarios, methods)
+    meta = {"dt": dt, "duration": duration}
+    rows: list[dict] = []
+    summary = {
+        "planned": len(plan),
+        "finished": 0,
+        "complete": False,
+        "interrupted": False,
+        "counts": dict.fromkeys(STATUSES, 0),
+        "settings": {"dt": dt, "duration": duration, "scenarios": scenarios, "methods": methods},
+        "runs": {},
+    }
+    t_start = time.perf_counter()
+
+    def record(sc, method, inverse, status, reason, met, res=None):
+        rid = f"{sc.name}/{method}-{inverse}"
+        rows.append(_row(sc, method, inverse, status, reason, met))
+        summary["runs"][rid] = {"status": status, "reason": reason, **met}
+        summary["counts"][status] += 1
+        summary["finished"] = len(rows)
+        summary["elapsed_s"] = time.perf_counter() - t_start
+        if res is not None:
+            res.save(out / "runs" / sc.name / f"{method}-{inverse}")
+        _write_csv(out / "robustness.csv", rows)
+        write_json(out / "summary.json", summary)
+
+    by_scenario: dict[str, list] = {}
+    refused: set[str] = set()
+    try:
+        for i, (sc, method, inverse) in enumerate(plan, 1):
+            t0 = time.perf_counter()
+            if sc.name in refused:
+                continue
+            try:
+                res, plant = run_scenario_method(sc, method, inverse, dt=dt, duration=duration)
+            except UnreachablePathError as exc:
+                # The path is refused for every method alike: one row, method "*".
+                refused.add(sc.name)
+                summary["planned"] -= sum(p[0].name == sc.name for p in plan) - 1
+                record(sc, "*", inverse, "unreachable", str(exc), _empty_metrics())
+                say(f"[{i}/{len(plan)}] {sc.name}: refused: {exc}")
+                continue
+            except SimulationInterrupted as exc:
+                res = exc.result
+                e_true = _true_error(res, _plant(sc))
+                met = position_metrics(res.t, e_true, res.qd, res.axes)
+                record(sc, method, inverse, "interrupted", res.reason, met, res)
+                raise
+            except AfstikError as exc:
+                record(sc, method, inverse, "error", str(exc), _empty_metrics())
+                say(f"[{i}/{len(plan)}] {sc.name} {method} {inverse}: error: {exc}")
+                continue
+            e_true = _true_error(res, plant)
+            met = position_metrics(res.t, e_true, res.qd, res.axes)
+            record(sc, method, inverse, res.status, res.reason, met, res)
+            ep = np.hypot(e_true[:, 0], e_true[:, 1]) if len(res.t) else np.zeros(0)
+            by_scenario.setdefault(sc.name, []).append((method, inverse, res.t, ep, res.status))
+            say(
+                f"[{i}/{len(plan)}] {sc.name} {method} {inverse}: {res.status}, "
+                f"rms {_num(met['rms_pos_mm'])} mm ({time.perf_counter() - t0:.1f} s)"
+                + (f"; {res.reason}" if res.reason else "")
+            )
+            last_of_scenario = i == len(plan) or plan[i][0].name != sc.name
+            if figures and last_of_scenario:
+                _figure(out, sc, by_scenario.pop(sc.name, []))
+        summary["complete"] = True
+    except KeyboardInterrupt:
+        summary["interrupted"] = True
+    summary["elapsed_s"] = time.perf_counter() - t_start
+    # The final documents; rewritten atomically, so a second Ctrl-C loses nothing.
+    _write_csv(out / "robustness.csv", rows)
+    write_text(out / "robustness.md", markdown_report(rows, meta))
+    write_json(out / "summary.json", summary)
+    if figures and rows and not summary["interrupted"]:
+        _overview(out, rows, methods)
+    say(f"done in {summary['elapsed_s']:.1f} s; results in {out}")
+    return summary
