@@ -40,6 +40,8 @@ class _Parser(argparse.ArgumentParser):
     """ArgumentParser whose errors are one line: ``afstik: error: ...``."""
 
     def error(self, message):  # noqa: D102
+        if message.endswith("expected one argument"):
+            message += " (write a negative value as --flag=-0.1)"
         raise AfstikError(f"{self.prog}: {message}") from None
 
     def exit(self, status=0, message=None):  # noqa: D102
@@ -483,7 +485,7 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except AfstikError as exc:
-        print(f"afstik: error: {exc}", file=sys.stderr)
+        print("afstik: error: " + " ".join(str(exc).splitlines()), file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("afstik: interrupted", file=sys.stderr)

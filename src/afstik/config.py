@@ -161,7 +161,10 @@ def check_value(field: str, key: Key, value):
                 raise InputError(field, value, allowed)
         if not isinstance(items, list | tuple) or not items:
             raise InputError(field, value, allowed)
-        return tuple(_number(field, v, allowed) for v in items)
+        try:
+            return tuple(_number(field, v, allowed) for v in items)
+        except InputError:
+            raise InputError(field, value, allowed) from None
     v = _number(field, value, allowed)
     if key.kind == "positive" and v <= 0:
         raise InputError(field, value, allowed)
@@ -183,7 +186,7 @@ def load_config(path) -> dict:
     name = str(path)
     p = Path(path)
     suffix = p.suffix.lower()
-    if suffix not in (".toml", ".json"):
+    if suffix not in (".toml", ".json") or "\x00" in name:
         raise InputError("--config", name, "a .toml or .json experiment file")
     try:
         if not p.is_file():

@@ -119,7 +119,9 @@ class Uncertainty:
         a[-1] += self.tool_extension
         if np.any(a <= 0):
             raise InputError(
-                "link_errors", self.link_errors, "errors that leave every true link longer than 0 m"
+                "true link lengths (nominal + link errors + tool extension)",
+                [round(float(v), 12) for v in a],
+                "every link longer than 0 m",
             )
         offsets = nominal.joint_offsets.copy()
         if self.joint_offsets is not None:
