@@ -1,0 +1,135 @@
+"""Kill a study or a run part-way (SIGKILL, SIGINT): every file left parses.
+
+The child process is the real CLI, ``python -m afstik.cli``. We wait until it
+has written its first results (polling for a file, not timing it) and then
+signal it.
+"""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from afstik.io import is_temp_file
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+
+
+def _start(args):
+    env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    return subprocess.Popen(
+        [sys.executable, "-m", "afstik.cli", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # a CI shell may start us with SIGINT ignored; the child must see Ctrl-C
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+
+
+def _wait_for(proc, path: Path, guard_s: float = 300.0):
+    """Block until ``path`` exists (the guard only protects against a hang)."""
+    end = time.monotonic() + guard_s
+    while not path.exists():
+        if proc.poll() is not None:
+            out, err = proc.communicate()
+            pytest.fail(f"child ended early ({proc.returncode}) before {path}: {err[-2000:]}")
+        if time.monotonic() > end:
+            proc.kill()
+            pytest.fail(f"{path} never appeared")
+        time.sleep(0.02)
+
+
+def _check_every_file_parses(out: Path) -> dict:
+    """Parse every final-named file; return {'temps': [...], 'summary': doc or None}."""
+    temps, summary = [], None
+    for p in sorted(out.rglob("*")):
+        if not p.is_file():
+            continue
+        if is_temp_file(p):
+            temps.append(p)
+            continue
+        data = p.read_bytes()
+        assert data, f"empty file {p}"
+        if p.suffix == ".json":
+            doc = json.loads(data)
+            if p.name == "summary.json":
+                summary = doc
+                assert doc["finished"] == len(doc["runs"]) == sum(doc["counts"].values())
+            else:
+                assert doc["status"] in ("ok", "diverged", "interrupted")
+        elif p.suffix == ".csv":
+            rows = list(csv.reader(data.decode().splitlines()))
+            assert len(rows) >= 1 and all(len(r) == len(rows[0]) for r in rows), p
+        elif p.suffix == ".png":
+            assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[-8:-4] == b"IEND", p
+        elif p.suffix == ".md":
+            data.decode("utf-8")
+        else:
+            pytest.fail(f"unexpected file {p}")
+    return {"temps": temps, "summary": summary}
+
+
+STUDY = ["--scenarios", "p2-exact,p2-mild,p2-severe,p2-tool", "--duration", "3"]
+
+
+def test_sigkill_mid_study_leaves_only_whole_files(tmp_path):
+    out = tmp_path / "study"
+    proc = _start(["robustness", "--out", str(out), *STUDY])
+    _wait_for(proc, out / "figures" / "p2-exact.png")
+    proc.kill()
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    found = _check_every_file_parses(out)
+    assert found["summary"] is not None and found["summary"]["finished"] >= 5
+    assert not found["summary"]["complete"]
+    # A later study in the same folder clears any temp file the kill left behind.
+    stale = out / ".summary.json.dead.tmp"
+    stale.write_text("{half")
+    proc = _start(["robustness", "--out", str(out), "--scenarios", "p2-exact", "--methods",
+                   "cik", "--duration", "0.01", "--no-figures", "--quiet"])  # fmt: skip
+    assert proc.wait() == 0
+    found = _check_every_file_parses(out)
+    assert found["temps"] == [] and found["summary"]["complete"]
+
+
+def test_sigint_mid_study_saves_what_was_finished(tmp_path):
+    out = tmp_path / "study"
+    proc = _start(["robustness", "--out", str(out), *STUDY])
+    _wait_for(proc, out / "summary.json")
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("afstik: interrupted;") and str(out) in last
+    found = _check_every_file_parses(out)
+    assert found["temps"] == []
+    doc = found["summary"]
+    assert doc["interrupted"] and not doc["complete"] and doc["finished"] >= 1
+    assert (out / "robustness.md").is_file()
+    with open(out / "robustness.csv", newline="") as fh:
+        assert len(list(csv.DictReader(fh))) == doc["finished"]
+
+
+def test_sigint_mid_run_saves_the_partial_run(tmp_path):
+    out = tmp_path / "run"
+    # A long run; the child creates the output folder just before it simulates.
+    proc = _start(["run", "--robot", "planar2", "--duration", "600", "--out", str(out)])
+    _wait_for(proc, out)
+    time.sleep(1.0)  # let it enter the time loop (the folder appears a few ms before)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted" in err and str(out) in err
+    found = _check_every_file_parses(out)
+    assert found["temps"] == []
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["status"] == "interrupted" and doc["samples"] < 600_001
