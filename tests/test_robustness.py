@@ -97,6 +97,10 @@ def test_reduced_study(tmp_path, monkeypatch):
     assert doc["counts"] == c
     md = (tmp_path / "robustness.md").read_text()
     assert "Who wins where" in md and "exact inverse vs DLS" in md
+    for block in md.split("\n\n"):  # every Markdown table keeps its column count
+        lines = [ln for ln in block.splitlines() if ln.startswith("|")]
+        cells = {ln.replace("\\|", "").count("|") for ln in lines}
+        assert len(cells) <= 1, block
     for name in ["p2-exact", "p3-through-wrist"]:
         assert (tmp_path / "figures" / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         for m in ("cik", "rrbsi-afstik"):

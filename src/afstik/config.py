@@ -253,4 +253,3 @@ def robot_joints(robot: str | None) -> int | None:
     if robot in ROBOTS:
         return ROBOTS[robot]().n_joints
     return None
-

@@ -57,33 +57,42 @@ COLUMNS = (
     "iae_pos_m_s",
     "rms_pos_mm",
     "max_pos_mm",
+    "max_late_mm",
     "rms_phi_mrad",
     "max_qd_rad_s",
     "reason",
 )
 
-#: Seconds excluded from the RMS errors.
+#: Default seconds excluded from the "late" metrics (see ``Scenario.transient``).
 TRANSIENT = 1.0
 
 
-def position_metrics(t, e_true, qd, axes) -> dict:
-    """IAE (m s), RMS after :data:`TRANSIENT` (mm), max (mm) of |e_xy|; phi RMS; max |qd|."""
+def position_metrics(t, e_true, qd, axes, transient: float = TRANSIENT) -> dict:
+    """Metrics of the true error (see :data:`COLUMNS`).
+
+    ``iae_pos_m_s`` = int |e_xy| dt over the run (m s); ``max_pos_mm`` its
+    largest value (mm); after ``transient`` s: ``rms_pos_mm`` and
+    ``max_late_mm`` (mm), ``rms_phi_mrad`` (mrad, pose tasks); and
+    ``max_qd_rad_s``, the largest joint speed (rad/s).
+    """
     t = np.asarray(t, dtype=float)
     out = {
         "t_end_s": float(t[-1]) if len(t) else 0.0,
         "iae_pos_m_s": float("nan"),
         "rms_pos_mm": float("nan"),
         "max_pos_mm": float("nan"),
+        "max_late_mm": float("nan"),
         "rms_phi_mrad": float("nan"),
         "max_qd_rad_s": float("nan"),
     }
     if len(t) == 0:
         return out
     ep = np.hypot(e_true[:, 0], e_true[:, 1])
-    late = t >= min(TRANSIENT, t[-1])
+    late = t >= min(transient, t[-1])
     out["iae_pos_m_s"] = float(np.sum(0.5 * (ep[1:] + ep[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
     out["rms_pos_mm"] = 1e3 * float(np.sqrt(np.mean(ep[late] ** 2)))
     out["max_pos_mm"] = 1e3 * float(np.max(ep))
+    out["max_late_mm"] = 1e3 * float(np.max(ep[late]))
     if "phi" in axes:
         i = list(axes).index("phi")
         out["rms_phi_mrad"] = 1e3 * float(np.sqrt(np.mean(e_true[late, i] ** 2)))
@@ -189,21 +198,26 @@ def markdown_report(rows: list[dict], meta: dict) -> str:
         "",
         f"dt = {meta['dt'] * 1e3:g} ms; durations: "
         + ("each scenario's own" if meta["duration"] is None else f"{meta['duration']:g} s")
-        + f". Errors are true errors x_d - k_true(q); RMS after {TRANSIENT:g} s.",
+        + ". Errors are true errors x_d - k_true(q) on the (x, y) position. "
+        f"rms_pos, max_late and rms_phi leave out the first {TRANSIENT:g} s "
+        "(6 s for p2-through-base).",
         "",
-        "rms_pos and max_pos in mm, iae_pos in m·s, rms_phi in mrad, max |qd| in rad/s.",
+        "rms_pos, max_late and max_pos in mm, iae_pos in m·s, rms_phi in mrad, "
+        "max abs qd in rad/s.",
         "",
-        "| scenario | method | inverse | status | rms_pos | max_pos | iae_pos | rms_phi "
-        "| max abs qd |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| scenario | method | inverse | status | rms_pos | max_late | max_pos | iae_pos "
+        "| rms_phi | max abs qd |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         status = r["status"]
         if status != "ok":
             status = f"{status} ({r['reason']})" if r["reason"] else status
+            status = status.replace("|", "\\|")  # a Markdown cell cannot hold a bare |
         out.append(
             f"| {r['scenario']} | {r['method']} | {r['inverse']} | {status} | "
-            f"{_num(r['rms_pos_mm'])} | {_num(r['max_pos_mm'])} | {_num(r['iae_pos_m_s'])} | "
+            f"{_num(r['rms_pos_mm'])} | {_num(r['max_late_mm'])} | {_num(r['max_pos_mm'])} | "
+            f"{_num(r['iae_pos_m_s'])} | "
             f"{_num(r['rms_phi_mrad'])} | {_num(r['max_qd_rad_s'])} |"
         )
     out += ["", "## Who wins where (DLS inverse, lowest rms_pos among runs that finished)", ""]
@@ -306,10 +320,16 @@ def _overview(out: Path, rows: list[dict], methods) -> None:
     ax.set_yticks(range(len(names)), names, fontsize=8)
     for i in range(len(names)):
         for j in range(len(methods)):
-            txt = "–" if not np.isfinite(grid[i, j]) else f"{grid[i, j]:.3g}"
-            ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+            if np.isfinite(grid[i, j]):
+                ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", fontsize=7, color="w")
+            else:
+                ax.text(j, i, "not ok", ha="center", va="center", fontsize=7, color="k")
     fig.colorbar(im, ax=ax, label="log10 rms_pos (mm)")
-    ax.set_title("rms position error after 1 s (mm), DLS inverse", fontsize=9)
+    ax.set_title(
+        "rms position error after the transient (mm), DLS inverse; "
+        "white: not finished ok (refused, diverged)",
+        fontsize=9,
+    )
     fig.tight_layout()
     plots.save_figure(fig, out / "figures" / "overview.png", dpi=100)
 
@@ -386,7 +406,7 @@ def run_study(
             except SimulationInterrupted as exc:
                 res = exc.result
                 e_true = _true_error(res, _plant(sc))
-                met = position_metrics(res.t, e_true, res.qd, res.axes)
+                met = position_metrics(res.t, e_true, res.qd, res.axes, sc.transient)
                 record(sc, method, inverse, "interrupted", res.reason, met, res)
                 raise
             except AfstikError as exc:
@@ -394,7 +414,7 @@ def run_study(
                 say(f"[{i}/{len(plan)}] {sc.name} {method} {inverse}: error: {exc}")
                 continue
             e_true = _true_error(res, plant)
-            met = position_metrics(res.t, e_true, res.qd, res.axes)
+            met = position_metrics(res.t, e_true, res.qd, res.axes, sc.transient)
             record(sc, method, inverse, res.status, res.reason, met, res)
             ep = np.hypot(e_true[:, 0], e_true[:, 1]) if len(res.t) else np.zeros(0)
             by_scenario.setdefault(sc.name, []).append((method, inverse, res.t, ep, res.status))

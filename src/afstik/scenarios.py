@@ -13,25 +13,26 @@ error comes from the uncertainty or the path, not from a start-up transient.
 
 The set (``afstik robustness --list`` prints it):
 
-two-link arm, task (x, y), circle centre (1.0, 0.5) m, radius 0.4 m, period 10 s
+two-link arm, task (x, y), circle centre (1.0, 0.5) m, radius 0.4 m, period 6 s, 6 s
     ``p2-exact``     exact model (the control case)
     ``p2-mild``      links +1/-1 cm, joint zeros +0.01/-0.005 rad, Jacobian 2 %
     ``p2-severe``    links +10/-5 cm, joint zeros +0.05/-0.05 rad, Jacobian 20 %
     ``p2-noise``     1 mm Gaussian noise on the measured x_e
     ``p2-tool``      an unknown 15 cm tool on the last link
-two-link arm, singular paths (DLS and exact inverse)
+two-link arm, singular paths (DLS and exact inverse), circles of period 6 s, 6 s
     ``p2-near-base``    circle passing 2.4 cm from the base (elbow almost folded)
     ``p2-near-reach``   circle reaching 1.999 m of the 2 m reach (arm almost stretched)
     ``p2-through-base`` the paper's figure-eight, five times faster (period 16 s),
-                        from the paper's q(0): passes exactly through the base at 8 s
+                        from the paper's q(0): passes exactly through the base at 8 s;
+                        10 s, late metrics over 6-10 s
 two-link arm, refused
     ``p2-figure8-tool`` the paper's figure-eight with a 10 cm tool: a1 != a2, the
                         base point (0, 0) is outside the true workspace
-three-link arm, task (x, y, phi), the butterfly (phi_d = 0), first 10 s
+three-link arm, task (x, y, phi), the butterfly (phi_d = 0), first 6 s
     ``p3-exact``, ``p3-mild``, ``p3-severe``, ``p3-noise``, ``p3-tool`` as above
-three-link arm, singular paths (DLS and exact inverse), phi_d = 0
+three-link arm, singular paths (DLS and exact inverse), phi_d = 0, period 6 s, 6 s
     ``p3-near-wrist``    circle whose wrist point passes 2 cm from the base
-    ``p3-through-wrist`` circle whose wrist point passes exactly through the base at 5 s
+    ``p3-through-wrist`` circle whose wrist point passes exactly through the base at 3 s
 """
 
 from __future__ import annotations
@@ -71,6 +72,10 @@ class Scenario:
         +1 or -1: which inverse-kinematics branch ``q0 = None`` uses.
     inverses : tuple of str
         Inverses to compare; singular scenarios run both ``dls`` and ``exact``.
+    transient : float
+        Seconds left out of the "late" metrics (RMS and max after the
+        transient), 1 s by default; 6 s for ``p2-through-base`` so that those
+        metrics cover the crossing at 8 s, not the start from the paper's q(0).
     """
 
     name: str
@@ -83,6 +88,7 @@ class Scenario:
     q0: tuple[float, ...] | None = None
     elbow: int = 1
     inverses: tuple[str, ...] = ("dls",)
+    transient: float = 1.0
 
     def model(self) -> PlanarArm:
         """The nominal arm the controller uses."""
@@ -135,7 +141,7 @@ def planar_ik(arm: PlanarArm, x, elbow: int = 1) -> np.ndarray:
 
 
 # -- the set ------------------------------------------------------------------
-_CIRCLE = Circle(cx=1.0, cy=0.5, radius=0.4, omega=2 * np.pi / 10.0)
+_CIRCLE = Circle(cx=1.0, cy=0.5, radius=0.4, omega=2 * np.pi / 6.0)
 _MILD2 = Uncertainty(link_errors=(0.01, -0.01), joint_offsets=(0.01, -0.005), jacobian_error=0.02)
 _SEVERE2 = Uncertainty(
     link_errors=(0.10, -0.05), joint_offsets=(0.05, -0.05), jacobian_error=0.2, seed=1
@@ -158,57 +164,57 @@ _BOTH = ("dls", "exact")
 def _set() -> dict[str, Scenario]:
     s = [
         Scenario("p2-exact", "circle, exact model (control case)", "uncertainty", "planar2",
-                 _CIRCLE, 10.0),
+                 _CIRCLE, 6.0),
         Scenario("p2-mild", "circle, links +1/-1 cm, joint zeros +0.01/-0.005 rad, Jacobian 2 %",
-                 "uncertainty", "planar2", _CIRCLE, 10.0, _MILD2),
+                 "uncertainty", "planar2", _CIRCLE, 6.0, _MILD2),
         Scenario("p2-severe",
                  "circle, links +10/-5 cm, joint zeros +0.05/-0.05 rad, Jacobian 20 %",
-                 "uncertainty", "planar2", _CIRCLE, 10.0, _SEVERE2),
+                 "uncertainty", "planar2", _CIRCLE, 6.0, _SEVERE2),
         Scenario("p2-noise", "circle, 1 mm Gaussian noise on the measured x_e", "noise",
-                 "planar2", _CIRCLE, 10.0, _NOISE),
+                 "planar2", _CIRCLE, 6.0, _NOISE),
         Scenario("p2-tool", "circle, unknown 15 cm tool on the last link", "tool", "planar2",
-                 _CIRCLE, 10.0, _TOOL),
+                 _CIRCLE, 6.0, _TOOL),
         Scenario("p2-near-base", "circle passing 2.4 cm from the base (elbow almost folded)",
                  "singular", "planar2",
-                 Circle(cx=0.3, cy=0.3, radius=0.4, omega=2 * np.pi / 10.0, phase=np.pi / 4),
-                 10.0, inverses=_BOTH),
+                 Circle(cx=0.3, cy=0.3, radius=0.4, omega=2 * np.pi / 6.0, phase=np.pi / 4),
+                 6.0, inverses=_BOTH),
         Scenario("p2-near-reach", "circle reaching 1.999 m of the 2 m reach (almost stretched)",
                  "singular", "planar2",
-                 Circle(cx=1.2, cy=0.0, radius=0.799, omega=2 * np.pi / 10.0, phase=np.pi),
-                 10.0, inverses=_BOTH),
+                 Circle(cx=1.2, cy=0.0, radius=0.799, omega=2 * np.pi / 6.0, phase=np.pi),
+                 6.0, inverses=_BOTH),
         Scenario("p2-through-base",
                  "paper's figure-eight 5x faster (period 16 s) from the paper's q(0); "
                  "exactly through the base at t = 8 s",
                  "singular", "planar2",
-                 FigureEight(wx=0.25 * np.pi, wy=0.125 * np.pi), 12.0,
-                 q0=(0.0, 0.9 * np.pi), inverses=_BOTH),
+                 FigureEight(wx=0.25 * np.pi, wy=0.125 * np.pi), 10.0,
+                 q0=(0.0, 0.9 * np.pi), inverses=_BOTH, transient=6.0),
         Scenario("p2-figure8-tool",
                  "paper's figure-eight with a 10 cm tool: a1 != a2 puts the base point "
                  "outside the true workspace, so the run is refused",
                  "refused", "planar2", FigureEight(), 80.0,
                  Uncertainty(tool_extension=0.1), q0=(0.0, 0.9 * np.pi)),
         Scenario("p3-exact", "butterfly (phi_d = 0), exact model (control case)", "uncertainty",
-                 "planar3", _BUTTERFLY, 10.0, elbow=-1),
+                 "planar3", _BUTTERFLY, 6.0, elbow=-1),
         Scenario("p3-mild", "butterfly, links +1/-1/+1 cm, joint zeros 0.01/-0.005/0.005 rad, "
-                 "Jacobian 2 %", "uncertainty", "planar3", _BUTTERFLY, 10.0, _MILD3, elbow=-1),
+                 "Jacobian 2 %", "uncertainty", "planar3", _BUTTERFLY, 6.0, _MILD3, elbow=-1),
         Scenario("p3-severe", "butterfly, links +10/-5/+5 cm, joint zeros 0.05/-0.05/0.05 rad, "
-                 "Jacobian 20 %", "uncertainty", "planar3", _BUTTERFLY, 10.0, _SEVERE3,
+                 "Jacobian 20 %", "uncertainty", "planar3", _BUTTERFLY, 6.0, _SEVERE3,
                  elbow=-1),
         Scenario("p3-noise", "butterfly, 1 mm / 1 mrad Gaussian noise on the measured x_e",
-                 "noise", "planar3", _BUTTERFLY, 10.0, _NOISE, elbow=-1),
+                 "noise", "planar3", _BUTTERFLY, 6.0, _NOISE, elbow=-1),
         Scenario("p3-tool", "butterfly, unknown 15 cm tool on the last link", "tool", "planar3",
-                 _BUTTERFLY, 10.0, _TOOL, elbow=-1),
+                 _BUTTERFLY, 6.0, _TOOL, elbow=-1),
         Scenario("p3-near-wrist", "circle (phi_d = 0) whose wrist passes 2 cm from the base",
                  "singular", "planar3",
-                 WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.48, omega=2 * np.pi / 10.0,
+                 WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.48, omega=2 * np.pi / 6.0,
                                         phase=np.pi / 2)),
-                 10.0, inverses=_BOTH),
+                 6.0, inverses=_BOTH),
         Scenario("p3-through-wrist",
-                 "circle (phi_d = 0) whose wrist passes exactly through the base at t = 5 s",
+                 "circle (phi_d = 0) whose wrist passes exactly through the base at t = 3 s",
                  "singular", "planar3",
-                 WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.5, omega=2 * np.pi / 10.0,
+                 WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.5, omega=2 * np.pi / 6.0,
                                         phase=np.pi / 2)),
-                 10.0, inverses=_BOTH),
+                 6.0, inverses=_BOTH),
     ]  # fmt: skip
     return {sc.name: sc for sc in s}
 
