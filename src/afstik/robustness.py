@@ -376,14 +376,15 @@ def run_study(
     t_start = time.perf_counter()
 
     def record(sc, method, inverse, status, reason, met, res=None):
+        # The run's own files first: a run counts in the tables only once they exist.
+        if res is not None:
+            res.save(out / "runs" / sc.name / f"{method}-{inverse}")
         rid = f"{sc.name}/{method}-{inverse}"
         rows.append(_row(sc, method, inverse, status, reason, met))
         summary["runs"][rid] = {"status": status, "reason": reason, **met}
         summary["counts"][status] += 1
         summary["finished"] = len(rows)
         summary["elapsed_s"] = time.perf_counter() - t_start
-        if res is not None:
-            res.save(out / "runs" / sc.name / f"{method}-{inverse}")
         _write_csv(out / "robustness.csv", rows)
         write_json(out / "summary.json", summary)
 
