@@ -430,6 +430,7 @@ def run_study(
         summary["complete"] = True
     except KeyboardInterrupt:
         summary["interrupted"] = True
+        remove_stale_temp_files(out)  # a write cut short may not have cleaned up
     summary["elapsed_s"] = time.perf_counter() - t_start
     # The final documents; rewritten atomically, so a second Ctrl-C loses nothing.
     _write_csv(out / "robustness.csv", rows)
