@@ -1,14 +1,19 @@
-import os
+"""Shared test set-up: deterministic, untimed hypothesis and a seeded generator."""
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
+# The same examples on every run, no deadlines (CI machines are noisy).
 settings.register_profile(
-    "ci", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "afstik",
+    derandomize=True,
+    deadline=None,
+    database=None,
+    max_examples=60,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
-settings.register_profile("dev", max_examples=30, deadline=None)
-settings.load_profile("ci" if os.environ.get("CI") else "dev")
+settings.load_profile("afstik")
 
 
 @pytest.fixture

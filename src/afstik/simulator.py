@@ -16,8 +16,10 @@ every clamp is recorded; the result's ``joint_limits`` reports the handling,
 the clamps and any remaining violations.
 
 The run stops early, with ``status = "diverged"`` and a reason, when the state
-or command becomes non-finite or an error exceeds ``error_bound``; the
-samples computed so far are kept.
+or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
+cannot be solved (an exactly singular J with the exact inverse); the samples
+computed so far are kept. Ctrl-C raises :class:`SimulationInterrupted`, which
+carries the samples finished so far (``status = "interrupted"``).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from afstik.kinematics.base import Kinematics
 from afstik.result import SimulationResult
 from afstik.trajectories import Trajectory, check_reachable
 
-__all__ = ["simulate", "sample_times"]
+__all__ = ["simulate", "sample_times", "SimulationInterrupted"]
 
 
 def sample_times(dt: float, duration: float) -> np.ndarray:
@@ -126,28 +128,35 @@ def simulate(
         limits.reset()
         if clamp:
             q, qd = limits.clamp(q, qd, 0)
-    with np.errstate(over="ignore", invalid="ignore"):  # divergence is detected below
-        for k in range(N):
-            x = None
-            if measure:
-                x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
-            try:
-                qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
-            except np.linalg.LinAlgError as exc:
-                status, reason, last = "diverged", f"t = {t[k]:.6g} s: J is singular ({exc})", k
-                break
-            Q[k], QD[k] = q, qd
-            E[k], ED[k] = controller.e, controller.e_dot
-            X[k] = controller.x
-            KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
-            bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
-            if bad:
-                status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
-                break
-            q = q + dt * qd + h2 * qdd
-            qd = qd + dt * qdd
-            if clamp:
-                q, qd = limits.clamp(q, qd, k + 1)
+    k = 0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # divergence detected below
+            for k in range(N):
+                x = None
+                if measure:
+                    x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
+                try:
+                    qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+                except np.linalg.LinAlgError as exc:
+                    status, last = "diverged", k
+                    reason = f"t = {t[k]:.6g} s: solving J qdd = b failed ({exc}); J is singular"
+                    break
+                Q[k], QD[k] = q, qd
+                E[k], ED[k] = controller.e, controller.e_dot
+                X[k] = controller.x
+                KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+                bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+                if bad:
+                    status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+                    break
+                q = q + dt * qd + h2 * qdd
+                qd = qd + dt * qdd
+                if clamp:
+                    q, qd = limits.clamp(q, qd, k + 1)
+    except KeyboardInterrupt:
+        # Rows 0 .. k-1 are complete; hand them over with the interrupt.
+        status, last = "interrupted", k
+        reason = f"interrupted at t = {t[k]:.6g} s"
 
     info = {
         "robot": plant.name,
@@ -164,7 +173,7 @@ def simulate(
     s = slice(0, last)
     lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
     clamps = None if limits is None else limits.events_array()
-    return SimulationResult(
+    result = SimulationResult(
         t=t[s],
         q=Q[s],
         qd=QD[s],
@@ -182,6 +191,21 @@ def simulate(
         joint_limits=lim,
         clamps=clamps,
     )
+    if status == "interrupted":
+        raise SimulationInterrupted(result)
+    return result
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` holds the samples finished so far.
+
+    It is a :class:`KeyboardInterrupt`, so code that does not look for it
+    stops as usual; the CLI catches it to save the partial run.
+    """
+
+    def __init__(self, result: SimulationResult):
+        super().__init__(result.reason)
+        self.result = result
 
 
 def _divergence(q, qd, qdd, e, bound, axes) -> str:
