@@ -327,8 +327,21 @@ def cmd_reproduce(a) -> int:
     duration = (
         check_positive("--duration", parse_number("--duration", a.duration)) if a.duration else None
     )
-    reproduce(a.out, dt=dt, duration=duration, progress=say, save_timeseries=a.save_timeseries)
-    print(f"tables, figures and notes written to {a.out}")
+    out = _check_out_dir("--out", a.out)
+    try:
+        reproduce(out, dt=dt, duration=duration, progress=say, save_timeseries=a.save_timeseries)
+    except KeyboardInterrupt:
+        from afstik.io import remove_stale_temp_files
+
+        remove_stale_temp_files(out)
+        done = sorted(p.name for p in Path(out).glob("*") if p.is_file())
+        print(
+            f"afstik: interrupted; {len(done)} finished files are in {out}"
+            + (f" ({', '.join(done)})" if done else ""),
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    print(f"tables, figures and notes written to {out}")
     return EXIT_OK
 
 
