@@ -13,6 +13,12 @@ which defaults to the controller's own model.
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite or an error exceeds ``error_bound``; the
 samples computed so far are kept.
+
+Two backends compute the same loop: ``"python"`` (this module, readable, one
+``Controller.step`` per sample) and ``"fast"`` (:mod:`afstik.fast`, compiled
+with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
+run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
+which one ran.
 """
 
 from __future__ import annotations
@@ -53,6 +59,7 @@ def simulate(
     check_reach: bool = True,
     noise: np.ndarray | None = None,
     meta: dict | None = None,
+    backend: str = "auto",
 ) -> SimulationResult:
     """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
 
@@ -76,7 +83,11 @@ def simulate(
     noise : ndarray, shape (N, m), optional
         Added to the measured ``x_e`` at each sample (see
         :meth:`afstik.uncertainty.Uncertainty.noise`).
+    backend : {"auto", "fast", "python"}
+        Compiled or readable loop (see the module docstring).
     """
+    from afstik.fast import choose_backend
+
     model = controller.model
     plant = plant or model
     n, m = model.n_joints, model.n_axes
@@ -86,38 +97,29 @@ def simulate(
     if duration is None:
         duration = trajectory.period
     t = sample_times(dt, duration)
-    if check_reach:
-        check_reachable(plant, trajectory, t)
     x_d, xd_d, xdd_d = trajectory.evaluate(t)
+    if check_reach:
+        check_reachable(plant, trajectory, t, x_d)
     if x_d.shape[1] != m:
         raise InputError("trajectory", trajectory.name, f"a path with {m} coordinates")
 
     N = len(t)
-    Q, QD = np.empty((N, n)), np.empty((N, n))
-    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
-    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
-    controller.reset()
     if noise is not None and np.shape(noise) != (N, m):
         raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
-    measure = plant is not model or noise is not None
-    status, reason, last = "ok", "", N
-    h2 = 0.5 * dt * dt
+    backend = choose_backend(backend, controller, plant)
+    controller.reset()
+    if backend == "fast":
+        from afstik.fast.simulate_fast import run_arrays
+
+        loop = run_arrays
+    else:
+        loop = _python_loop
+    out, status, reason, last = loop(
+        controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound
+    )
+    Q, QD, X, E, ED = out["Q"], out["QD"], out["X"], out["E"], out["ED"]
+    KP, KD, LAM = out["KP"], out["KD"], out["LAM"]
     inverse = controller.inverse
-    for k in range(N):
-        x = None
-        if measure:
-            x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
-        qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
-        Q[k], QD[k] = q, qd
-        E[k], ED[k] = controller.e, controller.e_dot
-        X[k] = x if measure else x_d[k] - controller.e
-        KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
-        bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
-        if bad:
-            status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
-            break
-        q = q + dt * qd + h2 * qdd
-        qd = qd + dt * qdd
 
     info = {
         "robot": plant.name,
@@ -127,6 +129,7 @@ def simulate(
         "duration": float(t[-1]),
         "inverse": repr(inverse),
         "q0": np.asarray(q0, dtype=float).tolist(),
+        "backend": backend,
     }
     info.update(meta or {})
     s = slice(0, last)
@@ -146,6 +149,38 @@ def simulate(
         status=status,
         reason=reason,
     )
+
+
+def _python_loop(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound):
+    """The readable loop: one :meth:`Controller.step` per sample."""
+    model = controller.model
+    n, m = model.n_joints, model.n_axes
+    N = x_d.shape[0]
+    t = np.arange(N) * dt
+    Q, QD = np.empty((N, n)), np.empty((N, n))
+    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
+    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
+    measure = plant is not model or noise is not None
+    status, reason, last = "ok", "", N
+    h2 = 0.5 * dt * dt
+    inverse = controller.inverse
+    for k in range(N):
+        x = None
+        if measure:
+            x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
+        qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+        Q[k], QD[k] = q, qd
+        E[k], ED[k] = controller.e, controller.e_dot
+        X[k] = x if measure else x_d[k] - controller.e
+        KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+        bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+        if bad:
+            status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+            break
+        q = q + dt * qd + h2 * qdd
+        qd = qd + dt * qdd
+    out = {"Q": Q, "QD": QD, "X": X, "E": E, "ED": ED, "KP": KP, "KD": KD, "LAM": LAM}
+    return out, status, reason, last
 
 
 def _divergence(q, qd, qdd, e, bound, axes) -> str:

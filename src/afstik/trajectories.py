@@ -256,9 +256,13 @@ def make_trajectory(name: str, dim: int = 2, phi: float = 0.0) -> Trajectory:
     return traj
 
 
-def check_reachable(kinematics, trajectory: Trajectory, t: np.ndarray) -> None:
-    """Raise :class:`UnreachablePathError` at the first sample outside the workspace."""
-    x_d, _, _ = trajectory.evaluate(t)
+def check_reachable(kinematics, trajectory: Trajectory, t: np.ndarray, x_d=None) -> None:
+    """Raise :class:`UnreachablePathError` at the first sample outside the workspace.
+
+    ``x_d``: the path already sampled at ``t``, to save evaluating it again.
+    """
+    if x_d is None:
+        x_d, _, _ = trajectory.evaluate(t)
     if x_d.shape[1] != kinematics.n_axes:
         from afstik.errors import InputError
 

@@ -1,0 +1,44 @@
+"""The compiled (numba) fast path: same time series as the readable path, ~100x quicker.
+
+``simulate(..., backend="auto")`` uses it whenever :func:`unsupported_reason`
+is empty: planar arms (``PlanarArm``, optionally with a ``PerturbedJacobian``
+model), the five controllers, the exact and DLS inverses, ``m <= n``. The
+readable Python path stays the oracle (``backend="python"``).
+
+The kernels compile on first use (a few seconds) and are cached on disk
+(``cache=True``), so later processes start quickly.
+"""
+
+from __future__ import annotations
+
+try:  # numba is a core dependency, but keep afstik importable without it
+    import numba  # noqa: F401
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover
+    AVAILABLE = False
+
+from afstik.fast.pack import unsupported_reason
+
+BACKENDS = ("auto", "fast", "python")
+
+__all__ = ["AVAILABLE", "BACKENDS", "unsupported_reason", "choose_backend"]
+
+
+def choose_backend(backend: str, controller, plant=None) -> str:
+    """Resolve ``"auto" | "fast" | "python"`` to ``"fast"`` or ``"python"``.
+
+    ``"fast"`` raises :class:`~afstik.errors.InputError` when the run has no
+    compiled form; ``"auto"`` then falls back to ``"python"``.
+    """
+    from afstik.errors import InputError, check_choice
+
+    check_choice("backend", backend, BACKENDS)
+    if backend == "python":
+        return "python"
+    why = "numba is not installed" if not AVAILABLE else unsupported_reason(controller, plant)
+    if not why:
+        return "fast"
+    if backend == "fast":
+        raise InputError("backend", backend, f"auto or python here: {why}")
+    return "python"

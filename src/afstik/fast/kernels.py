@@ -1,0 +1,742 @@
+"""Numba kernels: the whole closed-loop IK run as one compiled loop.
+
+These functions repeat, step for step and in the same floating-point order
+where it matters, what the readable path does (``kinematics/planar.py``,
+``fuzzy/``, ``inverse.py``, ``controllers/`` and ``simulator.py``); the tests
+check the two against each other to 1e-9. They work on plain arrays; the
+packing of afstik objects into those arrays lives in
+:mod:`afstik.fast.simulate_fast`.
+
+Units as everywhere in afstik: rad, m, s. Codes used below:
+
+* method: ``CIK = 0`` (fixed PD), ``CSOSM = 1`` (super-twisting
+  reconstruction), ``FUZZY = 2`` (a fuzzy supervisor);
+* rule base: ``AFSTIK = 0`` (inputs ``e_dot, e``), ``RRB = 1`` (``|e_dot|,
+  |e|``), ``RRBSI = 2`` (``d = |e| - |e_dot|``);
+* inverse: ``EXACT = 0``, ``DLS = 1``;
+* trajectory (batch only; single runs take sampled arrays): ``TRAJ_ARRAYS =
+  -1``, ``FIGURE_EIGHT = 0``, ``CIRCLE = 1``, ``BUTTERFLY = 2``;
+* divergence: ``OK = 0``, ``BAD_Q = 1``, ``BAD_QD = 2``, ``BAD_QDD = 3``,
+  ``BAD_E = 4`` (not finite), ``BIG_E = 5`` (``|e| > error_bound``).
+
+All kernels are compiled with ``cache=True``: the machine code is written
+next to this file (``__pycache__``) and reused by the next process.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+CIK, CSOSM, FUZZY = 0, 1, 2
+AFSTIK, RRB, RRBSI = 0, 1, 2
+EXACT, DLS = 0, 1
+TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
+OK, BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E = 0, 1, 2, 3, 4, 5
+#: Rows of the metrics buffer, per task axis.
+M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
+N_METRIC_ROWS = 7
+
+# error_model="numpy": x / 0 gives inf or nan as in the readable (numpy) path,
+# instead of raising; it also lets LLVM optimise the loop (measured ~2x).
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+# Small helpers are inlined into the loop at the Numba IR level: a plain call
+# passing arrays costs ~0.4 us here (measured), more than the work itself.
+_INLINE = dict(_JIT, inline="always")
+
+
+# -- planar kinematics ------------------------------------------------------
+@njit(**_INLINE)
+def planar_fk(a, off, q, pose, x, n):
+    """Forward kinematics of a planar arm into ``x`` (m, m[, rad])."""
+    th = 0.0
+    px = 0.0
+    py = 0.0
+    for i in range(n):
+        th = th + (q[i] + off[i])
+        px = px + a[i] * math.cos(th)
+        py = py + a[i] * math.sin(th)
+    x[0] = px
+    x[1] = py
+    if pose:
+        x[2] = th
+
+
+@njit(**_INLINE)
+def planar_evaluate(a, off, S, q, qd, pose, x, J, Jd, c, s, w, n):
+    """``x``, ``J * S`` and ``Jdot * S`` of a planar arm (``c, s, w``: scratch, size n)."""
+    th = 0.0
+    thd = 0.0
+    for i in range(n):
+        th = th + (q[i] + off[i])
+        thd = thd + qd[i]
+        c[i] = math.cos(th)
+        s[i] = math.sin(th)
+        w[i] = thd
+    px = 0.0
+    py = 0.0
+    for i in range(n):
+        px = px + a[i] * c[i]
+        py = py + a[i] * s[i]
+    x[0] = px
+    x[1] = py
+    if pose:
+        x[2] = th
+    # Column j sums the links from j to the tip (accumulated from the tip).
+    sc = 0.0
+    ss = 0.0
+    scw = 0.0
+    ssw = 0.0
+    for j in range(n - 1, -1, -1):
+        ac = a[j] * c[j]
+        as_ = a[j] * s[j]
+        sc = sc + ac
+        ss = ss + as_
+        scw = scw + ac * w[j]
+        ssw = ssw + as_ * w[j]
+        J[0, j] = -ss * S[0, j]
+        J[1, j] = sc * S[1, j]
+        Jd[0, j] = -scw * S[0, j]
+        Jd[1, j] = -ssw * S[1, j]
+        if pose:
+            J[2, j] = 1.0 * S[2, j]
+            Jd[2, j] = 0.0 * S[2, j]
+
+
+# -- fuzzy supervisor ---------------------------------------------------------
+@njit(**_INLINE)
+def _locate(p, x):
+    """Cell ``k`` with ``p[k] <= x <= p[k+1]`` for a clipped ``x``."""
+    k = 0
+    last = p.size - 2
+    while k < last and x >= p[k + 1]:
+        k += 1
+    return k
+
+
+@njit(**_INLINE)
+def _memberships(p, inv, x):
+    """Clip ``x`` to the partition; return ``(k, mu_k, mu_k+1)``, the two live triangles."""
+    if x < p[0]:
+        x = p[0]
+    elif x > p[p.size - 1]:
+        x = p[p.size - 1]
+    k = _locate(p, x)
+    d0 = x - p[k]
+    d1 = x - p[k + 1]
+    # The readable path's formula: max(min(1 + d / w_left, 1 - d / w_right), 0).
+    mu0 = 1.0 - d0 * inv[k]
+    mu1 = 1.0 + d1 * inv[k]
+    return k, max(mu0, 0.0), max(mu1, 0.0)
+
+
+@njit(**_INLINE)
+def fuzzy_u(kind, tmin, r, pa, ia, pb, ib, C, e, ed):
+    """Normalised supervisor output ``u`` in [0, 1] for one axis.
+
+    Only the (at most 2 or 4) rules that fire are visited: every other rule
+    has zero strength and adds nothing to the centre average.
+    """
+    if e < -r:
+        e = -r
+    elif e > r:
+        e = r
+    if ed < -r:
+        ed = -r
+    elif ed > r:
+        ed = r
+    if kind == RRBSI:
+        k, m0, m1 = _memberships(pa, ia, abs(e) - abs(ed))
+        return (m0 * C[0, k] + m1 * C[0, k + 1]) / (m0 + m1)
+    if kind == AFSTIK:
+        va, vb = ed, e
+    else:
+        va, vb = abs(ed), abs(e)
+    i, a0, a1 = _memberships(pa, ia, va)
+    j, b0, b1 = _memberships(pb, ib, vb)
+    if tmin:
+        w00, w01, w10, w11 = min(a0, b0), min(a0, b1), min(a1, b0), min(a1, b1)
+    else:
+        w00, w01, w10, w11 = a0 * b0, a0 * b1, a1 * b0, a1 * b1
+    num = w00 * C[i, j] + w01 * C[i, j + 1] + w10 * C[i + 1, j] + w11 * C[i + 1, j + 1]
+    return num / (w00 + w01 + w10 + w11)
+
+
+@njit(**_INLINE)
+def _dense_mu(p, inv_l, inv_r, x, out):
+    for k in range(p.size):
+        d = x - p[k]
+        out[k] = max(min(1.0 + d * inv_l[k], 1.0 - d * inv_r[k]), 0.0)
+
+
+@njit(**_INLINE)
+def fuzzy_u_dense(kind, tmin, r, pa, ila, ira, pb, ilb, irb, C, e, ed, mua, mub):
+    """As :func:`fuzzy_u`, but evaluating every rule of the base (49, 16 or 7).
+
+    This is the textbook cost model behind the paper's complexity claim; the
+    simulation uses :func:`fuzzy_u`. ``ila/ira`` are the slopes of the rising
+    and falling sides (0 at the edges), ``mua, mub`` scratch buffers.
+    """
+    e = min(max(e, -r), r)
+    ed = min(max(ed, -r), r)
+    if kind == RRBSI:
+        x = min(max(abs(e) - abs(ed), pa[0]), pa[pa.size - 1])
+        _dense_mu(pa, ila, ira, x, mua)
+        num = 0.0
+        den = 0.0
+        for k in range(pa.size):
+            num += mua[k] * C[0, k]
+            den += mua[k]
+        return num / den
+    if kind == AFSTIK:
+        va, vb = ed, e
+    else:
+        va, vb = abs(ed), abs(e)
+    va = min(max(va, pa[0]), pa[pa.size - 1])
+    vb = min(max(vb, pb[0]), pb[pb.size - 1])
+    _dense_mu(pa, ila, ira, va, mua)
+    _dense_mu(pb, ilb, irb, vb, mub)
+    num = 0.0
+    den = 0.0
+    for i in range(pa.size):
+        for j in range(pb.size):
+            w = min(mua[i], mub[j]) if tmin else mua[i] * mub[j]
+            num += w * C[i, j]
+            den += w
+    return num / den
+
+
+@njit(**_JIT)
+def fuzzy_u_many(kind, tmin, r, pa, ia, pb, ib, C, e, ed, out):
+    """:func:`fuzzy_u` over arrays ``e``, ``ed`` (any length), into ``out``."""
+    for k in range(e.size):
+        out[k] = fuzzy_u(kind, tmin, r, pa, ia, pb, ib, C, e[k], ed[k])
+
+
+@njit(**_JIT)
+def fuzzy_u_dense_many(kind, tmin, r, pa, ila, ira, pb, ilb, irb, C, e, ed, out):
+    """:func:`fuzzy_u_dense` over arrays ``e``, ``ed``, into ``out``."""
+    mua = np.empty(pa.size)
+    mub = np.empty(pb.size)
+    for k in range(e.size):
+        out[k] = fuzzy_u_dense(kind, tmin, r, pa, ila, ira, pb, ilb, irb, C, e[k], ed[k], mua, mub)
+
+
+# -- solving J qdd = b ----------------------------------------------------------
+@njit(**_INLINE)
+def _solve_inplace(A, b, m):
+    """Solve ``A y = b`` (m x m) by Gaussian elimination with partial pivoting; ``b`` <- y."""
+    for col in range(m):
+        piv = col
+        big = abs(A[col, col])
+        for r in range(col + 1, m):
+            if abs(A[r, col]) > big:
+                big = abs(A[r, col])
+                piv = r
+        if piv != col:
+            for c in range(m):
+                tmp = A[col, c]
+                A[col, c] = A[piv, c]
+                A[piv, c] = tmp
+            tmp = b[col]
+            b[col] = b[piv]
+            b[piv] = tmp
+        for r in range(col + 1, m):
+            f = A[r, col] / A[col, col]
+            for c in range(col + 1, m):
+                A[r, c] = A[r, c] - f * A[col, c]
+            b[r] = b[r] - f * b[col]
+    for r in range(m - 1, -1, -1):
+        acc = b[r]
+        for c in range(r + 1, m):
+            acc = acc - A[r, c] * b[c]
+        b[r] = acc / A[r, r]
+
+
+@njit(**_INLINE)
+def sym_eig_min(G, m, W):
+    """Smallest eigenvalue of the symmetric m x m ``G`` by cyclic Jacobi (``W``: scratch).
+
+    Absolute accuracy about ``1e-16 * |G|``; for ``G = J J^T`` this is
+    ``sigma_min(J)^2``, which is all the variable damping needs.
+    """
+    for i in range(m):
+        for j in range(m):
+            W[i, j] = G[i, j]
+    for _sweep in range(12):
+        off = 0.0
+        diag = 0.0
+        for i in range(m):
+            diag += W[i, i] * W[i, i]
+            for j in range(i + 1, m):
+                off += W[i, j] * W[i, j]
+        if off <= 1e-34 * diag or off == 0.0:
+            break
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                apq = W[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (W[q, q] - W[p, p]) / (2.0 * apq)
+                if abs(theta) > 1e150:
+                    t = 0.5 / theta
+                else:
+                    t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                    if theta < 0.0:
+                        t = -t
+                cs = 1.0 / math.sqrt(t * t + 1.0)
+                sn = t * cs
+                W[p, p] = W[p, p] - t * apq
+                W[q, q] = W[q, q] + t * apq
+                W[p, q] = 0.0
+                W[q, p] = 0.0
+                for r in range(m):
+                    if r != p and r != q:
+                        arp = W[r, p]
+                        arq = W[r, q]
+                        W[r, p] = cs * arp - sn * arq
+                        W[p, r] = W[r, p]
+                        W[r, q] = sn * arp + cs * arq
+                        W[q, r] = W[r, q]
+    lo = W[0, 0]
+    for i in range(1, m):
+        if W[i, i] < lo:
+            lo = W[i, i]
+    return lo
+
+
+@njit(**_INLINE)
+def damping_for(sigma_min, eps, lmax):
+    """Variable DLS damping ``lambda^2`` (as :meth:`DampedLeastSquares.damping_for`)."""
+    if sigma_min >= eps:
+        return 0.0
+    return (1.0 - (sigma_min / eps) ** 2) * lmax**2
+
+
+@njit(**_INLINE)
+def solve_inverse(kind, eps, lmax, J, b, m, n, qdd, G, W, y):
+    """``qdd`` from ``J qdd = b`` (m <= n); returns the damping ``lambda^2`` used.
+
+    ``EXACT``: ``J^-1 b`` (square) or ``J^T (J J^T)^-1 b`` (= ``J^+ b`` at full
+    rank). ``DLS``: ``J^T (J J^T + lambda^2 I)^-1 b``.
+    """
+    for i in range(m):
+        y[i] = b[i]
+    if kind == EXACT and m == n:
+        for i in range(m):
+            for j in range(n):
+                G[i, j] = J[i, j]
+        _solve_inplace(G, y, m)
+        for j in range(n):
+            qdd[j] = y[j]
+        return 0.0
+    for i in range(m):
+        for j in range(i, m):
+            acc = 0.0
+            for k in range(n):
+                acc += J[i, k] * J[j, k]
+            G[i, j] = acc
+            G[j, i] = acc
+    lam2 = 0.0
+    if kind == DLS:
+        lmin = sym_eig_min(G, m, W)
+        sigma = math.sqrt(lmin) if lmin > 0.0 else 0.0
+        lam2 = damping_for(sigma, eps, lmax)
+        for i in range(m):
+            G[i, i] = G[i, i] + lam2
+    _solve_inplace(G, y, m)
+    for j in range(n):
+        acc = 0.0
+        for i in range(m):
+            acc += J[i, j] * y[i]
+        qdd[j] = acc
+    return lam2
+
+
+# -- desired paths evaluated in the loop (batch runs) ---------------------------------
+@njit(**_INLINE)
+def traj_eval(code, P, t, m, xd, vd, ad):
+    """Desired ``x_d, xd_d, xdd_d`` at time ``t`` (s) for a path code and parameters ``P``.
+
+    ``P``: figure-eight ``(ax, ay, wx, wy)``; circle ``(cx, cy, radius, omega,
+    phase)``; butterfly ``(sx, sy, cx, cy)``; ``P[7]`` is phi_d for pose tasks.
+    """
+    if code == FIGURE_EIGHT:
+        ax, ay, wx, wy = P[0], P[1], P[2], P[3]
+        sx, cx = math.sin(wx * t), math.cos(wx * t)
+        sy, cy = math.sin(wy * t), math.cos(wy * t)
+        xd[0], xd[1] = ax * sx, ay * sy
+        vd[0], vd[1] = ax * wx * cx, ay * wy * cy
+        ad[0], ad[1] = -ax * wx**2 * sx, -ay * wy**2 * sy
+    elif code == CIRCLE:
+        r, w = P[2], P[3]
+        th = w * t + P[4]
+        c, s = math.cos(th), math.sin(th)
+        xd[0], xd[1] = P[0] + r * c, P[1] + r * s
+        vd[0], vd[1] = -r * w * s, r * w * c
+        ad[0], ad[1] = -r * w * w * c, -r * w * w * s
+    else:
+        c, s = math.cos(t), math.sin(t)
+        u = t / 12.0
+        su, cu = math.sin(u), math.cos(u)
+        ec = math.exp(c)
+        b = ec - 2 * math.cos(4 * t) - su**5
+        b1 = -s * ec + 8 * math.sin(4 * t) - 5 * su**4 * cu / 12.0
+        b2 = (s**2 - c) * ec + 32 * math.cos(4 * t) - (20 * su**3 * cu**2 - 5 * su**5) / 144.0
+        xd[0], xd[1] = P[0] * c * b + P[2], P[1] * s * b + P[3]
+        vd[0], vd[1] = P[0] * (-s * b + c * b1), P[1] * (c * b + s * b1)
+        ad[0] = P[0] * (-c * b - 2 * s * b1 + c * b2)
+        ad[1] = P[1] * (-s * b + 2 * c * b1 + s * b2)
+    if m == 3:
+        xd[2], vd[2], ad[2] = P[7], 0.0, 0.0
+
+
+# -- the closed loop ---------------------------------------------------------------
+@njit(**_JIT)
+def run(
+    a_m,
+    off_m,
+    S,
+    a_p,
+    off_p,
+    measure,
+    method,
+    gains,
+    fz_min,
+    fz_crit,
+    fz,
+    pa,
+    ia,
+    pb,
+    ib,
+    C,
+    inv_kind,
+    eps,
+    lmax,
+    traj_code,
+    traj_p,
+    XD,
+    VD,
+    AD,
+    noise,
+    q0,
+    qd0,
+    dt,
+    n_samples,
+    bound,
+    record,
+    Q,
+    QD,
+    X,
+    E,
+    ED,
+    KP,
+    KD,
+    LAM,
+    metrics,
+    transient,
+    settle_tol,
+    fail,
+    w_out,
+    dims_n,
+    dims_m,
+    dims_k,
+):
+    """Simulate one run; returns ``(samples computed, divergence code, axis)``.
+
+    Robot: model lengths ``a_m`` (m), offsets ``off_m`` (rad), Jacobian scale
+    ``S`` (m x n); plant ``a_p, off_p``; ``measure``: take ``x`` from the plant
+    (plus ``noise[k]`` when ``noise`` has rows). Controller: ``gains`` rows kp,
+    kd, ki, k1 (per axis); fuzzy ``fz = (r, kp_lo, kp_hi, kd_lo, kd_hi)`` with
+    partitions ``pa, ia, pb, ib`` and rule centres ``C``. Path: sampled arrays
+    ``XD, VD, AD`` (``traj_code = -1``) or a code and parameters. With
+    ``record`` the time series go to ``Q .. LAM``; the metrics always
+    accumulate into ``metrics`` (rows ``M_*``). On divergence ``fail`` holds
+    q, qd, qdd, e of the last step; ``w_out`` the final CSOSM integrator.
+    """
+    # n (joints) and m (task axes) are the lengths of the tuples dims_n, dims_m,
+    # so they are compile-time constants and the small loops unroll; this
+    # halves the cost of a step (measured). One compilation per (n, m).
+    n = len(dims_n)
+    m = len(dims_m)
+    fz_kind = len(dims_k) - 1  # the rule base, as a constant too (~30% faster, measured)
+    pose = m == 3
+    q = q0.copy()
+    qd = qd0.copy()
+    qdd = np.zeros(n)
+    x = np.zeros(m)
+    xm = np.zeros(m)
+    J = np.zeros((m, n))
+    Jd = np.zeros((m, n))
+    c = np.zeros(n)
+    s = np.zeros(n)
+    wv = np.zeros(n)
+    e = np.zeros(m)
+    ed = np.zeros(m)
+    kp = np.zeros(m)
+    kd = np.zeros(m)
+    b = np.zeros(m)
+    y = np.zeros(m)
+    G = np.zeros((m, m))
+    Wk = np.zeros((m, m))
+    w_int = np.zeros(m)
+    xd_k = np.zeros(m)
+    vd_k = np.zeros(m)
+    ad_k = np.zeros(m)
+    prev_ae = np.zeros(m)
+    prev_t = 0.0
+    for i in range(m):
+        for r in range(N_METRIC_ROWS):
+            metrics[r, i] = 0.0
+        metrics[M_LAST_ABOVE, i] = -1.0
+    has_noise = noise.shape[0] > 0
+    h2 = 0.5 * dt * dt
+    r_in, kp_lo, kp_hi, kd_lo, kd_hi = fz[0], fz[1], fz[2], fz[3], fz[4]
+    last = n_samples
+    code = OK
+    axis = -1
+    for k in range(n_samples):
+        t = k * dt
+        if traj_code == TRAJ_ARRAYS:
+            for i in range(m):
+                xd_k[i] = XD[k, i]
+                vd_k[i] = VD[k, i]
+                ad_k[i] = AD[k, i]
+        else:
+            traj_eval(traj_code, traj_p, t, m, xd_k, vd_k, ad_k)
+        planar_evaluate(a_m, off_m, S, q, qd, pose, xm, J, Jd, c, s, wv, n)
+        if measure:
+            planar_fk(a_p, off_p, q, pose, x, n)
+            if has_noise:
+                for i in range(m):
+                    x[i] = x[i] + noise[k, i]
+        else:
+            for i in range(m):
+                x[i] = xm[i]
+        for i in range(m):
+            e[i] = xd_k[i] - x[i]
+            acc = 0.0
+            for j in range(n):
+                acc += J[i, j] * qd[j]
+            ed[i] = vd_k[i] - acc
+        # task-space feedback v (into b), gains kp, kd
+        for i in range(m):
+            if method == FUZZY:
+                u = fuzzy_u(fz_kind, fz_min, r_in, pa, ia, pb, ib, C, e[i], ed[i])
+                kp[i] = kp_lo + (kp_hi - kp_lo) * u
+                if fz_crit:
+                    kd[i] = 2.0 * math.sqrt(kp[i])
+                else:
+                    kd[i] = kd_lo + (kd_hi - kd_lo) * u
+            else:
+                kp[i] = gains[0, i]
+                kd[i] = gains[1, i]
+            v = kd[i] * ed[i] + kp[i] * e[i]
+            if method == CSOSM:
+                sigma = ed[i] + (kp[i] / kd[i]) * e[i]
+                sgn = np.sign(sigma)
+                v = v + gains[3, i] * math.sqrt(abs(sigma)) * sgn
+                v = v + w_int[i]
+                w_int[i] = w_int[i] + gains[2, i] * sgn * dt
+            acc = 0.0
+            for j in range(n):
+                acc += Jd[i, j] * qd[j]
+            b[i] = ad_k[i] + v - acc
+        lam2 = solve_inverse(inv_kind, eps, lmax, J, b, m, n, qdd, G, Wk, y)
+        if record:
+            for j in range(n):
+                Q[k, j] = q[j]
+                QD[k, j] = qd[j]
+            for i in range(m):
+                E[k, i] = e[i]
+                ED[k, i] = ed[i]
+                X[k, i] = x[i] if measure else xd_k[i] - e[i]
+                KP[k, i] = kp[i]
+                KD[k, i] = kd[i]
+            LAM[k] = lam2
+        # metrics: trapezoidal integrals over t_0 .. t_k, max, late RMS, settling
+        for i in range(m):
+            ae = abs(e[i])
+            if k > 0:
+                h = t - prev_t
+                metrics[M_IAE, i] += 0.5 * (ae + prev_ae[i]) * h
+                metrics[M_ISE, i] += 0.5 * (ae * ae + prev_ae[i] * prev_ae[i]) * h
+                metrics[M_ITAE, i] += 0.5 * (t * ae + prev_t * prev_ae[i]) * h
+            if ae > metrics[M_MAX, i] or ae != ae:
+                metrics[M_MAX, i] = ae
+            if t >= transient:
+                metrics[M_LATE_SQ, i] += e[i] * e[i]
+                metrics[M_LATE_N, i] += 1.0
+            if ae > settle_tol or ae != ae:
+                metrics[M_LAST_ABOVE, i] = k
+            prev_ae[i] = ae
+        prev_t = t
+        # divergence: one cheap test per step, the details only on failure
+        tot = 0.0
+        big = 0.0
+        for j in range(n):
+            tot += q[j] + qd[j] + qdd[j]
+        for i in range(m):
+            tot += e[i]
+            big = max(big, abs(e[i]))
+        if tot - tot != 0.0 or big > bound:
+            code = _check(q, qd, qdd, e, bound, n, m)
+        if code != OK:
+            last = k + 1
+            if code == BIG_E:
+                for i in range(m):
+                    if abs(e[i]) > bound:
+                        axis = i
+                        break
+            for j in range(n):
+                fail[0, j] = q[j]
+                fail[1, j] = qd[j]
+                fail[2, j] = qdd[j]
+            for i in range(m):
+                fail[3, i] = e[i]
+            break
+        for j in range(n):
+            q[j] = q[j] + dt * qd[j] + h2 * qdd[j]
+            qd[j] = qd[j] + dt * qdd[j]
+    for i in range(m):
+        w_out[i] = w_int[i]
+    return last, code, axis
+
+
+@njit(**_INLINE)
+def _all_finite(v, n):
+    for j in range(n):
+        if not math.isfinite(v[j]):
+            return False
+    return True
+
+
+@njit(**_INLINE)
+def _check(q, qd, qdd, e, bound, n, m):
+    if not _all_finite(q, n):
+        return BAD_Q
+    if not _all_finite(qd, n):
+        return BAD_QD
+    if not _all_finite(qdd, n):
+        return BAD_QDD
+    if not _all_finite(e, m):
+        return BAD_E
+    for i in range(m):
+        if abs(e[i]) > bound:
+            return BIG_E
+    return OK
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def run_batch(
+    a_m,
+    off_m,
+    S,
+    a_p,
+    off_p,
+    measure,
+    method,
+    gains,
+    fz_min,
+    fz_crit,
+    fz,
+    pa,
+    ia,
+    pb,
+    ib,
+    C,
+    inv_kind,
+    inv_p,
+    traj_code,
+    traj_p,
+    noise,
+    noise_start,
+    q0,
+    qd0,
+    dt,
+    n_samples,
+    bound,
+    transient,
+    settle_tol,
+    metrics,
+    out_last,
+    out_code,
+    out_axis,
+    dims_n,
+    dims_m,
+    dims_k,
+):
+    """Many runs in parallel (``prange``), metrics only; every argument has a leading run axis.
+
+    Per run ``r``: the arguments of :func:`run` indexed by ``r``; the rule
+    base (``dims_k``), its partitions and centres ``pa .. C`` and the sizes
+    are shared by all runs of one call. ``noise`` is one flat ``(rows, m)``
+    buffer; run ``r`` reads rows ``noise_start[r] ..`` when
+    ``noise_start[r] >= 0``. Results go to ``metrics[r]``, ``out_last[r]``,
+    ``out_code[r]`` and ``out_axis[r]``.
+    """
+    n = len(dims_n)
+    m = len(dims_m)
+    R = q0.shape[0]
+    for r in prange(R):
+        empty = np.zeros((0, m))
+        if noise_start[r] >= 0:
+            nz = noise[noise_start[r] : noise_start[r] + n_samples[r]]
+        else:
+            nz = empty
+        fail = np.zeros((4, max(n, m)))
+        w_out = np.zeros(m)
+        last, code, axis = run(
+            a_m[r],
+            off_m[r],
+            S[r],
+            a_p[r],
+            off_p[r],
+            measure[r],
+            method[r],
+            gains[r],
+            fz_min[r],
+            fz_crit[r],
+            fz[r],
+            pa,
+            ia,
+            pb,
+            ib,
+            C,
+            inv_kind[r],
+            inv_p[r, 0],
+            inv_p[r, 1],
+            traj_code[r],
+            traj_p[r],
+            empty,
+            empty,
+            empty,
+            nz,
+            q0[r],
+            qd0[r],
+            dt[r],
+            n_samples[r],
+            bound[r],
+            False,
+            empty,
+            empty,
+            empty,
+            empty,
+            empty,
+            empty,
+            empty,
+            np.zeros(0),
+            metrics[r],
+            transient,
+            settle_tol,
+            fail,
+            w_out,
+            dims_n,
+            dims_m,
+            dims_k,
+        )
+        out_last[r] = last
+        out_code[r] = code
+        out_axis[r] = axis
