@@ -88,7 +88,15 @@ VARIANTS = tuple((m, m, {}) for m in METHODS) + (
 TABLE_METRICS = ("IAE", "ISE", "ITAE", "max_abs_error", "rms_after_transient")
 
 
-def run_experiment(name: str, method: str, *, dt: float | None = None, inverse="dls", **options):
+def run_experiment(
+    name: str,
+    method: str,
+    *,
+    dt: float | None = None,
+    inverse="dls",
+    backend: str = "auto",
+    **options,
+):
     """Simulate one method on one of the paper's experiments; returns the result."""
     from afstik.simulator import simulate
 
@@ -103,6 +111,7 @@ def run_experiment(name: str, method: str, *, dt: float | None = None, inverse="
         dt=dt or exp.dt,
         duration=exp.duration,
         meta={"experiment": name, **{k: v for k, v in options.items()}},
+        backend=backend,
     )
 
 
@@ -197,6 +206,7 @@ def reproduce(
     dt: float | None = None,
     progress: Callable[[str], None] | None = None,
     save_timeseries: bool = False,
+    backend: str = "auto",
 ) -> dict:
     """Run both experiments with every method; write tables, figures and notes.
 
@@ -218,7 +228,7 @@ def reproduce(
         results = {}
         for label, method, opts in VARIANTS:
             t0 = time.perf_counter()
-            res = run_experiment(name, method, dt=dt, **opts)
+            res = run_experiment(name, method, dt=dt, backend=backend, **opts)
             res.meta["label"] = label
             results[label] = res
             done += 1

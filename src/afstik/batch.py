@@ -1,0 +1,458 @@
+"""Many simulations in one call: sweeps over q0, gains, links, rule bases, paths.
+
+A :class:`Scenario` describes one run with plain values (what a JSON file
+holds). :func:`run_batch` validates every scenario, groups the runs that share
+a compiled kernel (same joints, task axes, rule base and input range) and runs
+each group in parallel over the CPU cores (numba ``prange``), returning per-run
+metrics and status. A diverged or unreachable run does not stop the others;
+:attr:`BatchResult.counts` counts each status. With ``timeseries=True`` every
+run is simulated one by one with :func:`afstik.simulate` (fast backend when
+available) and its full :class:`~afstik.result.SimulationResult` is kept.
+
+:func:`expand` turns a sweep description into scenarios::
+
+    {"base":   {"robot": "planar2", "method": "rrbsi-afstik", "duration": 10},
+     "grid":   {"method": ["cik", "rrbsi-afstik"], "kp_range": [[1, 1000], [1, 500]]},
+     "random": {"runs": 100, "seed": 0,
+                "uniform": {"q0": [[-0.1, 2.7], [0.1, 3.0]]}},
+     "runs":   [{"q0": [0.0, 2.8]}, ...]}
+
+``grid`` is a Cartesian product over ``base``; ``random`` draws ``runs``
+uniform samples per grid point; ``runs`` lists explicit overrides of
+``base`` instead. Units: rad, m, s.
+
+Example
+-------
+>>> from afstik.batch import Scenario, run_batch
+>>> res = run_batch([Scenario(duration=0.5, q0=(0.0, 2.8 + 0.01 * i)) for i in range(4)])
+>>> res.counts
+{'ok': 4}
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from afstik.controllers import METHODS, make_controller
+from afstik.errors import AfstikError, InputError, check_choice, check_positive
+from afstik.experiments import EXPERIMENTS
+from afstik.inverse import make_inverse
+from afstik.io import write_json, write_text
+from afstik.kinematics import ROBOTS, PlanarArm
+from afstik.metrics import METRIC_NAMES
+from afstik.trajectories import (
+    TRAJECTORIES,
+    Butterfly,
+    Circle,
+    FigureEight,
+    WithOrientation,
+    check_reachable,
+)
+from afstik.uncertainty import Uncertainty
+
+__all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_batch"]
+
+#: ``ok``; ``diverged`` (stopped early, metrics over the samples computed);
+#: ``unreachable`` (the path leaves the plant's workspace; not simulated).
+STATUSES = ("ok", "diverged", "unreachable")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, in plain values. ``None`` means the paper's default for the robot.
+
+    ``trajectory_params`` are the fields of the path's class (e.g. ``ax``,
+    ``ay``, ``wx``, ``wy`` of the figure-eight, in m and rad/s);
+    ``link_lengths`` replaces the nominal model's lengths (m); ``uncertainty``
+    holds :class:`~afstik.uncertainty.Uncertainty` fields.
+    """
+
+    robot: str = "planar2"
+    method: str = "rrbsi-afstik"
+    q0: tuple | None = None
+    qd0: tuple | None = None
+    link_lengths: tuple | None = None
+    trajectory: str | None = None
+    trajectory_params: dict = field(default_factory=dict)
+    phi: float = 0.0
+    dt: float = 1e-3
+    duration: float | None = None
+    inverse: str = "dls"
+    dls_eps: float = 0.05
+    dls_lambda_max: float = 0.05
+    kp: float | tuple | None = None
+    kd: float | tuple | None = None
+    ki: float | tuple | None = None
+    k1: float | tuple | None = None
+    tnorm: str = "product"
+    kd_mode: str = "paper"
+    kp_range: tuple = (1.0, 1000.0)
+    kd_range: tuple = (1.0, 1000.0)
+    input_range: float = 0.1
+    error_bound: float = 10.0
+    uncertainty: dict | None = None
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Scenario:
+        """Build from a dict; unknown keys raise :class:`InputError`."""
+        names = {f.name for f in fields(cls)}
+        bad = sorted(set(d) - names)
+        if bad:
+            raise InputError("scenario", bad[0], "one of " + ", ".join(sorted(names)))
+        d = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        return cls(**d)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class _Built:
+    """A validated scenario: the objects the simulator needs."""
+
+    scenario: Scenario
+    controller: object
+    plant: object
+    trajectory: object
+    q0: np.ndarray
+    qd0: np.ndarray
+    n_samples: int
+    noise: np.ndarray | None
+
+
+def _build(s: Scenario) -> _Built:
+    robot = check_choice("robot", s.robot, ROBOTS)
+    check_choice("method", s.method, METHODS)
+    exp = EXPERIMENTS[robot]
+    nominal = ROBOTS[robot]()
+    if s.link_lengths is not None:
+        nominal = PlanarArm(s.link_lengths, task=nominal.task, name=nominal.name)
+    unc = Uncertainty(**(s.uncertainty or {})) if s.uncertainty is not None else Uncertainty()
+    model, plant = unc.model(nominal), unc.plant(nominal)
+    traj_name = check_choice("trajectory", s.trajectory or exp.trajectory, TRAJECTORIES)
+    try:
+        traj = TRAJECTORIES[traj_name](**dict(s.trajectory_params))
+    except TypeError as exc:
+        allowed = f"fields of {traj_name}"
+        raise InputError("trajectory_params", s.trajectory_params, allowed) from exc
+    if nominal.n_axes == 3:
+        traj = WithOrientation(traj, phi=s.phi)
+    dt = check_positive("dt", s.dt)
+    if s.duration is not None:
+        duration = check_positive("duration", s.duration)
+    else:
+        duration = exp.duration if traj_name == exp.trajectory else traj.period
+    n_samples = int(round(duration / dt)) + 1
+    inverse = make_inverse(s.inverse, eps=s.dls_eps, lambda_max=s.dls_lambda_max)
+    extra = {k: getattr(s, k) for k in ("ki", "k1") if getattr(s, k) is not None}
+    if extra and s.method != "csosm-aik":
+        raise InputError("ki/k1", extra, "only with method csosm-aik")
+    ctrl = make_controller(
+        s.method,
+        model,
+        inverse,
+        kp=s.kp,
+        kd=s.kd,
+        tnorm=s.tnorm,
+        kd_mode=s.kd_mode,
+        kp_range=s.kp_range,
+        kd_range=s.kd_range,
+        input_range=s.input_range,
+        **extra,
+    )
+    n = nominal.n_joints
+    q0 = np.asarray(exp.q0 if s.q0 is None else s.q0, dtype=float)
+    qd0 = np.zeros(n) if s.qd0 is None else np.asarray(s.qd0, dtype=float)
+    for name, v in (("q0", q0), ("qd0", qd0)):
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise InputError(name, v.tolist(), f"{n} finite numbers (rad or rad/s)")
+    check_positive("error_bound", s.error_bound)
+    noise = unc.noise(n_samples, nominal.n_axes)
+    return _Built(s, ctrl, plant, traj, q0, qd0, n_samples, noise)
+
+
+def _traj_code(traj) -> tuple[int, np.ndarray] | None:
+    """Kernel code and parameters of a path, or None if the kernel cannot evaluate it."""
+    P = np.zeros(8)
+    if isinstance(traj, WithOrientation):
+        P[7] = traj.phi
+        traj = traj.path
+    if type(traj) is FigureEight:
+        P[:4] = traj.ax, traj.ay, traj.wx, traj.wy
+        return 0, P
+    if type(traj) is Circle:
+        P[:5] = traj.cx, traj.cy, traj.radius, traj.omega, traj.phase
+        return 1, P
+    if type(traj) is Butterfly:
+        P[:4] = traj.sx, traj.sy, traj.cx, traj.cy
+        return 2, P
+    return None
+
+
+@dataclass
+class BatchResult:
+    """Per-run documents (:attr:`runs`), status counts and timing of one batch."""
+
+    runs: list
+    counts: dict
+    elapsed_s: float
+    robot_steps: int
+    results: list | None = None
+
+    @property
+    def steps_per_s(self) -> float:
+        """Simulated robot steps per second of wall time."""
+        return self.robot_steps / self.elapsed_s if self.elapsed_s > 0 else float("nan")
+
+    def summary(self) -> dict:
+        return {
+            "runs": len(self.runs),
+            "counts": self.counts,
+            "elapsed_s": self.elapsed_s,
+            "robot_steps": self.robot_steps,
+            "robot_steps_per_s": self.steps_per_s,
+        }
+
+    def metric(self, name: str, axis: str) -> np.ndarray:
+        """One metric of every run as an array (nan for unreachable runs)."""
+        return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
+
+
+def _doc(i, b: _Built, status, reason, samples, metrics, backend) -> dict:
+    return {
+        "index": i,
+        "status": status,
+        "reason": reason,
+        "samples": samples,
+        "backend": backend,
+        "scenario": b.scenario.to_dict(),
+        "metrics": metrics,
+    }
+
+
+def run_batch(
+    scenarios,
+    *,
+    timeseries: bool = False,
+    transient: float = 2.0,
+    settle_tol: float = 1e-3,
+    backend: str = "auto",
+) -> BatchResult:
+    """Simulate every scenario; see the module docstring.
+
+    Parameters
+    ----------
+    scenarios : iterable of Scenario or dict
+    timeseries : bool
+        Keep every run's full :class:`SimulationResult` in ``results``.
+    transient, settle_tol : float
+        As in :meth:`SimulationResult.metrics` (s, and m or rad).
+    backend : {"auto", "fast", "python"}
+        ``"python"`` runs every scenario through the readable loop.
+
+    Raises :class:`InputError` (before anything runs) if a scenario is invalid.
+    """
+    from afstik.fast import AVAILABLE, BACKENDS, unsupported_reason
+
+    check_choice("backend", backend, BACKENDS)
+    t_start = time.perf_counter()
+    built = []
+    for i, s in enumerate(scenarios):
+        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
+        try:
+            built.append(_build(s))
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+    docs: list = [None] * len(built)
+    results: list | None = [None] * len(built) if timeseries else None
+    # Reachability once per distinct (plant lengths, task, path, samples).
+    reach: dict = {}
+    todo = []
+    for i, b in enumerate(built):
+        key = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if key not in reach:
+            t = np.arange(b.n_samples) * b.scenario.dt
+            try:
+                check_reachable(b.plant, b.trajectory, t)
+                reach[key] = ""
+            except AfstikError as exc:
+                reach[key] = str(exc)
+        if reach[key]:
+            docs[i] = _doc(i, b, "unreachable", reach[key], 0, {}, None)
+        else:
+            todo.append(i)
+    fast = backend != "python" and AVAILABLE and not timeseries
+    kernel_runs = []
+    for i in todo:
+        b = built[i]
+        if (
+            fast
+            and not unsupported_reason(b.controller, b.plant)
+            and _traj_code(b.trajectory) is not None
+        ):
+            kernel_runs.append(i)
+        else:
+            docs[i], res = _run_one(i, b, backend, transient, settle_tol)
+            if results is not None:
+                results[i] = res
+    if kernel_runs:
+        from afstik.fast.batch_kernel import run_group
+
+        groups: dict = {}
+        for i in kernel_runs:
+            c = built[i].controller
+            sup = getattr(c, "supervisor", None)
+            key = (
+                c.model.n_joints,
+                c.model.n_axes,
+                sup.rule_base if sup else "rrbsi-afstik",
+                sup.input_range if sup else 0.1,
+            )
+            groups.setdefault(key, []).append(i)
+        for key, idx in groups.items():
+            for i, doc in zip(
+                idx, run_group([built[i] for i in idx], key, transient, settle_tol), strict=True
+            ):
+                doc["index"] = i
+                docs[i] = doc
+    counts: dict = {}
+    steps = 0
+    for d in docs:
+        counts[d["status"]] = counts.get(d["status"], 0) + 1
+        steps += d["samples"]
+    return BatchResult(docs, counts, time.perf_counter() - t_start, steps, results)
+
+
+def _run_one(i, b: _Built, backend, transient, settle_tol):
+    from afstik.simulator import simulate
+
+    res = simulate(
+        b.controller,
+        b.trajectory,
+        b.q0,
+        qd0=b.qd0,
+        dt=b.scenario.dt,
+        duration=(b.n_samples - 1) * b.scenario.dt,
+        plant=b.plant,
+        error_bound=b.scenario.error_bound,
+        check_reach=False,
+        noise=b.noise,
+        backend=backend,
+    )
+    met = res.metrics(transient=transient, settle_tol=settle_tol)
+    return _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"]), res
+
+
+# -- sweep descriptions -----------------------------------------------------------
+_SWEEP_KEYS = ("base", "grid", "random", "runs")
+
+
+def expand(config: dict) -> list[Scenario]:
+    """Scenarios of a sweep description (see the module docstring)."""
+    if not isinstance(config, dict):
+        raise InputError("config", type(config).__name__, "a JSON object")
+    bad = sorted(set(config) - set(_SWEEP_KEYS))
+    if bad:
+        raise InputError("config", bad[0], "keys among " + ", ".join(_SWEEP_KEYS))
+    base = Scenario.from_dict(config.get("base", {}))
+    if "runs" in config:
+        if not isinstance(config["runs"], list) or not config["runs"]:
+            raise InputError("runs", config["runs"], "a non-empty list of objects")
+        return [_override(base, r) for r in config["runs"]]
+    grid = config.get("grid", {})
+    if not isinstance(grid, dict) or any(not isinstance(v, list) or not v for v in grid.values()):
+        raise InputError("grid", grid, "an object of non-empty lists")
+    points = [dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())]
+    rnd = config.get("random")
+    out = []
+    rng = None
+    if rnd is not None:
+        if not isinstance(rnd, dict) or set(rnd) - {"runs", "seed", "uniform"}:
+            raise InputError("random", rnd, "an object with runs, seed, uniform")
+        n = rnd.get("runs", 1)
+        if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 10_000_000:
+            raise InputError("random.runs", n, "an integer from 1 to 10000000")
+        seed = rnd.get("seed", 0)
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise InputError("random.seed", seed, "an integer")
+        rng = np.random.default_rng(seed)
+        uniform = rnd.get("uniform", {})
+        if not isinstance(uniform, dict):
+            raise InputError("random.uniform", uniform, "an object of [low, high] pairs")
+        bounds = {}
+        for k, v in uniform.items():
+            try:
+                lo, hi = (np.asarray(x, dtype=float) for x in v)
+            except (TypeError, ValueError):
+                raise InputError(f"random.uniform.{k}", v, "[low, high]") from None
+            if lo.shape != hi.shape or not np.all(np.isfinite(lo) & np.isfinite(hi) & (lo <= hi)):
+                raise InputError(f"random.uniform.{k}", v, "finite [low, high] with low <= high")
+            bounds[k] = (lo, hi)
+    for p in points:
+        s = _override(base, p)
+        if rng is None:
+            out.append(s)
+            continue
+        for _ in range(n):
+            draw = {}
+            for k, (lo, hi) in bounds.items():
+                v = rng.uniform(lo, hi)
+                draw[k] = float(v) if v.ndim == 0 else tuple(v.tolist())
+            out.append(_override(s, draw))
+    return out
+
+
+def _override(s: Scenario, d) -> Scenario:
+    if not isinstance(d, dict):
+        raise InputError("run", d, "an object of scenario fields")
+    merged = {**s.to_dict(), **d}
+    return Scenario.from_dict(merged) if set(d) else replace(s)
+
+
+# -- output -------------------------------------------------------------------------
+def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> Path:
+    """Write ``summary.json``, ``runs.json``, ``runs.csv`` (and time series) atomically."""
+    out = Path(out_dir)
+    summary = result.summary()
+    if config is not None:
+        summary["config"] = config
+    write_json(out / "runs.json", result.runs)
+    axes_all = sorted({a for r in result.runs for a in r["metrics"].get("IAE", {})})
+    varying = _varying_fields(result.runs)
+    header = ["index", "status", "samples"] + varying
+    header += [f"{m}_{a}" for m in METRIC_NAMES for a in axes_all]
+    lines = [",".join(header)]
+    for r in result.runs:
+        cells = [str(r["index"]), r["status"], str(r["samples"])]
+        cells += [_cell(r["scenario"][k]) for k in varying]
+        met = r["metrics"]
+        nan = float("nan")
+        cells += [f"{met.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]
+        lines.append(",".join(cells))
+    write_text(out / "runs.csv", "\n".join(lines) + "\n")
+    if result.results is not None:
+        for i, res in enumerate(result.results):
+            if res is not None:
+                res.save(out / "runs" / f"{i:05d}")
+    write_json(out / "summary.json", summary)
+    return out
+
+
+def _varying_fields(runs) -> list[str]:
+    if not runs:
+        return []
+    keys = list(runs[0]["scenario"])
+    return [k for k in keys if len({repr(r["scenario"][k]) for r in runs}) > 1]
+
+
+def _cell(v) -> str:
+    if isinstance(v, list | tuple):
+        return '"' + " ".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in v) + '"'
+    if isinstance(v, dict):
+        return '"' + " ".join(f"{k}={x}" for k, x in v.items()) + '"'
+    return f"{v:.10g}" if isinstance(v, float) else str(v)

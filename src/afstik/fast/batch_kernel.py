@@ -1,0 +1,137 @@
+"""Packing a group of batch runs for :func:`afstik.fast.kernels.run_batch`.
+
+All runs of a group share the joints ``n``, task axes ``m``, rule base and
+input range (one compiled kernel and one set of fuzzy tables); everything
+else varies per run. Measurement noise is passed as one flat buffer; groups
+whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from afstik.fast import kernels
+from afstik.fast.pack import fuzzy_tables, pack_controller, pack_robot
+
+__all__ = ["run_group", "NOISE_BUDGET_BYTES"]
+
+#: Largest noise buffer handed to one kernel call (bytes).
+NOISE_BUDGET_BYTES = 256 * 2**20
+
+_REASON = {
+    kernels.BAD_Q: "q is not finite",
+    kernels.BAD_QD: "qd is not finite",
+    kernels.BAD_QDD: "qdd is not finite",
+    kernels.BAD_E: "e is not finite",
+}
+
+
+def run_group(built, key, transient, settle_tol) -> list[dict]:
+    """Run every built scenario of one group; returns their result documents."""
+    m = key[1]
+    docs = []
+    chunk, rows = [], 0
+    for b in built:
+        extra = b.n_samples * m * 8 if b.noise is not None else 0
+        if chunk and rows + extra > NOISE_BUDGET_BYTES:
+            docs += _run_chunk(chunk, key, transient, settle_tol)
+            chunk, rows = [], 0
+        chunk.append(b)
+        rows += extra
+    if chunk:
+        docs += _run_chunk(chunk, key, transient, settle_tol)
+    return docs
+
+
+def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
+    from afstik.batch import _doc, _traj_code
+
+    n, m, rule_base, input_range = key
+    R = len(built)
+    a_m, off_m, a_p, off_p = (np.empty((R, n)) for _ in range(4))
+    S = np.empty((R, m, n))
+    measure = np.empty(R, dtype=np.bool_)
+    method = np.empty(R, dtype=np.int64)
+    gains = np.empty((R, 4, m))
+    fz_min = np.empty(R, dtype=np.bool_)
+    fz_crit = np.empty(R, dtype=np.bool_)
+    fz = np.empty((R, 5))
+    inv_kind = np.empty(R, dtype=np.int64)
+    inv_p = np.empty((R, 2))
+    traj_code = np.empty(R, dtype=np.int64)
+    traj_p = np.empty((R, 8))
+    noise_start = np.full(R, -1, dtype=np.int64)
+    q0, qd0 = np.empty((R, n)), np.empty((R, n))
+    dt = np.empty(R)
+    n_samples = np.empty(R, dtype=np.int64)
+    bound = np.empty(R)
+    noise_parts, rows = [], 0
+    for r, b in enumerate(built):
+        ctrl = b.controller
+        rob = pack_robot(ctrl.model, b.plant)
+        a_m[r], off_m[r], S[r], a_p[r], off_p[r] = rob.a_m, rob.off_m, rob.S, rob.a_p, rob.off_p
+        measure[r] = b.plant is not ctrl.model or b.noise is not None
+        c = pack_controller(ctrl)
+        method[r], gains[r], fz_min[r], fz_crit[r], fz[r] = (
+            c.method,
+            c.gains,
+            c.fz_min,
+            c.fz_crit,
+            c.fz,
+        )
+        inv_kind[r], inv_p[r] = c.inv_kind, (c.eps, c.lmax)
+        traj_code[r], traj_p[r] = _traj_code(b.trajectory)
+        if b.noise is not None:
+            noise_start[r] = rows
+            noise_parts.append(b.noise)
+            rows += b.noise.shape[0]
+        q0[r], qd0[r] = b.q0, b.qd0
+        dt[r], n_samples[r], bound[r] = b.scenario.dt, b.n_samples, b.scenario.error_bound
+    noise = np.concatenate(noise_parts) if noise_parts else np.zeros((0, m))
+    kind, pa, ia, pb, ib, C = fuzzy_tables(rule_base, input_range)
+    metrics = np.zeros((R, kernels.N_METRIC_ROWS, m))
+    out_last = np.zeros(R, dtype=np.int64)
+    out_code = np.zeros(R, dtype=np.int64)
+    out_axis = np.zeros(R, dtype=np.int64)
+    kernels.run_batch(
+        a_m, off_m, S, a_p, off_p, measure, method, gains, fz_min, fz_crit, fz,
+        pa, ia, pb, ib, C, inv_kind, inv_p, traj_code, traj_p, noise, noise_start,
+        q0, qd0, dt, n_samples, bound, float(transient), float(settle_tol),
+        metrics, out_last, out_code, out_axis, (0,) * n, (0,) * m, (0,) * (kind + 1),
+    )  # fmt: skip
+    axes = built[0].controller.model.axes
+    docs = []
+    for r, b in enumerate(built):
+        last, code = int(out_last[r]), int(out_code[r])
+        met = _metrics(metrics[r], last, dt[r], axes)
+        status, reason = "ok", ""
+        if code != kernels.OK:
+            status = "diverged"
+            t_k = (np.arange(last) * dt[r])[-1]
+            if code == kernels.BIG_E:
+                ax = axes[int(out_axis[r])]
+                why = f"|e_{ax}| exceeds the error bound {bound[r]:g}"
+            else:
+                why = _REASON[code]
+            reason = f"t = {t_k:.6g} s: {why}"
+        docs.append(_doc(-1, b, status, reason, last, met, "fast"))
+    return docs
+
+
+def _metrics(M, last, dt, axes) -> dict:
+    """The kernel's accumulated sums as :func:`afstik.metrics.tracking_metrics` reports them."""
+    K = kernels
+    out = {"IAE": {}, "ISE": {}, "ITAE": {}, "max_abs_error": {}}
+    out.update({"rms_after_transient": {}, "settling_time": {}})
+    for i, a in enumerate(axes):
+        out["IAE"][a] = float(M[K.M_IAE, i])
+        out["ISE"][a] = float(M[K.M_ISE, i])
+        out["ITAE"][a] = float(M[K.M_ITAE, i])
+        out["max_abs_error"][a] = float(M[K.M_MAX, i])
+        late = M[K.M_LATE_N, i]
+        out["rms_after_transient"][a] = (
+            float(np.sqrt(M[K.M_LATE_SQ, i] / late)) if late > 0 else float("nan")
+        )
+        k = int(M[K.M_LAST_ABOVE, i]) + 1
+        out["settling_time"][a] = float(k * dt) if k < last else float("nan")
+    return out

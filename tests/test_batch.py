@@ -1,0 +1,143 @@
+"""Batched runs: same metrics as single runs, statuses counted, CLI form."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import afstik
+from afstik.batch import Scenario, expand, run_batch
+from afstik.cli import main
+from afstik.controllers import make_controller
+from afstik.errors import InputError
+from afstik.experiments import EXPERIMENTS
+
+
+def _reference(s: Scenario):
+    """The same run through the readable path."""
+    exp = EXPERIMENTS[s.robot]
+    ctrl = make_controller(
+        s.method, exp.kinematics(), s.inverse, kp=s.kp, kd=s.kd, tnorm=s.tnorm, kd_mode=s.kd_mode
+    )
+    traj = afstik.make_trajectory(
+        s.trajectory or exp.trajectory, exp.kinematics().n_axes, phi=s.phi
+    )
+    return afstik.simulate(
+        ctrl, traj, s.q0 or exp.q0, duration=s.duration, error_bound=s.error_bound,
+        backend="python",
+    )  # fmt: skip
+
+
+def test_batch_metrics_match_single_runs():
+    scen = [
+        Scenario(method=m, q0=(0.0, 2.75 + 0.02 * i), duration=2.5, tnorm=t)
+        for i in range(2)
+        for m in afstik.METHODS
+        for t in ("product", "min")
+    ]
+    scen.append(Scenario(robot="planar3", method="rrbsi-afstik", duration=2.5))
+    scen.append(Scenario(robot="planar3", method="csosm-aik", duration=2.5))
+    res = run_batch(scen)
+    assert res.counts == {"ok": len(scen)}
+    assert all(r["backend"] == "fast" for r in res.runs)
+    for s, doc in zip(scen, res.runs, strict=True):
+        ref = _reference(s).metrics()
+        for name, per_axis in ref.items():
+            for ax, v in per_axis.items():
+                got = doc["metrics"][name][ax]
+                if np.isnan(v):
+                    assert np.isnan(got), (name, ax)
+                else:
+                    # csosm's phi axis: see tests/test_fast.py (sigma at round-off level)
+                    tol = 1e-7 if s.method == "csosm-aik" and ax == "phi" else 1e-9
+                    assert got == pytest.approx(v, rel=tol, abs=tol), (s.method, name, ax)
+
+
+def test_statuses_are_counted_and_do_not_stop_others():
+    scen = [
+        Scenario(method="cik", kp=50.0, kd=5.0, inverse="exact", q0=(0.3, 2.0), error_bound=1e-3,
+                 duration=1.0),
+        Scenario(duration=1.0),
+        Scenario(link_lengths=(1.0, 0.5), duration=1.0),  # the base point is out of reach
+        Scenario(duration=1.0, q0=(0.0, 2.9)),
+    ]  # fmt: skip
+    res = run_batch(scen)
+    assert res.counts == {"diverged": 1, "ok": 2, "unreachable": 1}
+    assert [r["status"] for r in res.runs] == ["diverged", "ok", "unreachable", "ok"]
+    assert "exceeds the error bound" in res.runs[0]["reason"]
+    ref = _reference(scen[0])
+    assert ref.status == "diverged" and res.runs[0]["samples"] == ref.n_samples
+
+
+def test_timeseries_on_request_and_python_backend():
+    scen = [Scenario(duration=0.3, q0=(0.0, 2.8)), Scenario(duration=0.3, method="afstik")]
+    res = run_batch(scen, timeseries=True)
+    assert [r.n_samples for r in res.results] == [301, 301]
+    slow = run_batch(scen, backend="python")
+    assert all(r["backend"] == "python" for r in slow.runs)
+    for a, b in zip(res.runs, slow.runs, strict=True):
+        assert a["metrics"]["IAE"]["x"] == pytest.approx(b["metrics"]["IAE"]["x"], rel=1e-9)
+
+
+def test_uncertain_and_varied_trajectories():
+    unc = {"link_errors": [0.02, 0.0], "tool_extension": 0.02, "jacobian_error": 0.05,
+           "noise_std": 1e-4, "seed": 1}  # fmt: skip
+    scen = [
+        Scenario(duration=0.5, uncertainty=unc),
+        Scenario(duration=0.5, trajectory="circle", trajectory_params={"radius": 0.3},
+                 q0=(0.3, 1.2)),
+        Scenario(duration=0.5, trajectory_params={"ax": 0.3, "ay": 1.2}),
+    ]  # fmt: skip
+    fast = run_batch(scen)
+    slow = run_batch(scen, backend="python")
+    for a, b in zip(fast.runs, slow.runs, strict=True):
+        assert a["status"] == b["status"] == "ok"
+        for ax in ("x", "y"):
+            assert a["metrics"]["ISE"][ax] == pytest.approx(b["metrics"]["ISE"][ax], rel=1e-9)
+
+
+def test_expand_grid_random_and_runs():
+    cfg = {
+        "base": {"duration": 1.0},
+        "grid": {"method": ["cik", "afstik"], "tnorm": ["product", "min"]},
+        "random": {"runs": 3, "seed": 4, "uniform": {"q0": [[-0.1, 2.7], [0.1, 3.0]]}},
+    }
+    sc = expand(cfg)
+    assert len(sc) == 12
+    assert all(-0.1 <= s.q0[0] <= 0.1 and 2.7 <= s.q0[1] <= 3.0 for s in sc)
+    assert expand(cfg) == sc  # seeded
+    assert len(expand({"base": {"duration": 1}, "runs": [{"kp": 100}, {"kp": 200}]})) == 2
+    for bad in ({"grid": {"method": []}}, {"what": 1}, {"base": {"nope": 1}},
+                {"random": {"runs": 0}}):  # fmt: skip
+        with pytest.raises(InputError):
+            expand(bad)
+
+
+def test_cli_batch(tmp_path, capsys):
+    cfg = tmp_path / "sweep.json"
+    cfg.write_text(json.dumps({"base": {"duration": 0.5}, "grid": {"method": ["cik", "afstik"]}}))
+    out = tmp_path / "out"
+    rc = main(["batch", "--config", str(cfg), "--runs", "2", "--uniform", "q0=0,2.8:0.1,2.9",
+               "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 4 and summary["counts"] == {"ok": 4}
+    lines = (out / "runs.csv").read_text().splitlines()
+    assert len(lines) == 5 and lines[0].startswith("index,status,samples")
+    for argv in (["--set", "bogus=1"], ["--grid", "method"], ["--config", str(tmp_path / "x")],
+                 ["--set", "method=nope"], ["--runs", "1.5", "--uniform", "kp=1:2"]):  # fmt: skip
+        assert main(["batch", *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("afstik: error:")
+
+
+def test_cli_run_backend(tmp_path):
+    for backend in ("fast", "python"):
+        rc = main(["run", "--robot", "planar2", "--duration", "0.2", "--backend", backend,
+                   "--out", str(tmp_path / backend)])  # fmt: skip
+        assert rc == 0
+        doc = json.loads((tmp_path / backend / "metrics.json").read_text())
+        assert doc["settings"]["backend"] == backend
+    assert main(["run", "--robot", "planar2", "--backend", "gpu", "--out", str(tmp_path)]) == 2

@@ -1,0 +1,192 @@
+"""The compiled path against the readable one (the oracle), to 1e-9."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import afstik
+from afstik.controllers import make_controller
+from afstik.controllers.cik import ConventionalCIK
+from afstik.errors import InputError
+from afstik.experiments import EXPERIMENTS
+from afstik.fast import choose_backend, kernels
+from afstik.fast.pack import fuzzy_tables
+from afstik.fuzzy.supervisor import FuzzySupervisor
+from afstik.kinematics import PlanarArm
+from afstik.uncertainty import Uncertainty
+
+FIELDS = ("t", "q", "qd", "x_d", "x", "e", "e_dot", "kp", "kd", "damping")
+TOL = 1e-9
+
+
+def assert_same(fast, slow, tol=TOL):
+    assert fast.meta["backend"] == "fast" and slow.meta["backend"] == "python"
+    assert fast.status == slow.status
+    assert fast.reason == slow.reason
+    for f in FIELDS:
+        a, b = getattr(fast, f), getattr(slow, f)
+        assert a.shape == b.shape, f
+        # gains are O(1000): compare relative to their scale
+        scale = max(1.0, float(np.nanmax(np.abs(b)))) if f in ("kp", "kd") else 1.0
+        np.testing.assert_allclose(a, b, rtol=0, atol=tol * scale, err_msg=f)
+
+
+def both(ctrl, traj, q0, **kw):
+    fast = afstik.simulate(ctrl, traj, q0, backend="fast", **kw)
+    slow = afstik.simulate(ctrl, traj, q0, backend="python", **kw)
+    return fast, slow
+
+
+def _uncertain(robot):
+    n = EXPERIMENTS[robot].kinematics().n_joints
+    return Uncertainty(
+        link_errors=tuple([0.02, 0.0, 0.0][:n]),  # equal links: the base stays reachable
+        tool_extension=0.02,
+        joint_offsets=tuple([0.01, -0.01, 0.005][:n]),
+        jacobian_error=0.05,
+        noise_std=1e-4,
+        seed=3,
+    )
+
+
+CASES = [
+    (method, robot, inverse, tnorm, unc)
+    for method in afstik.METHODS
+    for robot in ("planar2", "planar3")
+    for inverse in ("dls", "exact")
+    for tnorm in (("product", "min") if method in ("afstik", "rrb-afstik") else ("product",))
+    for unc in (False, True)
+]
+
+
+@pytest.mark.parametrize("method,robot,inverse,tnorm,unc", CASES)
+def test_same_time_series(method, robot, inverse, tnorm, unc):
+    exp = EXPERIMENTS[robot]
+    nominal = exp.kinematics()
+    kw = {"dt": 1e-3, "duration": 0.4}
+    model, plant = nominal, None
+    if unc:
+        u = _uncertain(robot)
+        model, plant = u.model(nominal), u.plant(nominal)
+        kw["noise"] = u.noise(401, nominal.n_axes)
+        kw["plant"] = plant
+    opts = {"tnorm": tnorm} if method.endswith("afstik") else {}
+    ctrl = make_controller(method, model, inverse, **opts)
+    # CSOSM's K1 |sigma|^(1/2) sign(sigma) is not Lipschitz at sigma = 0: on the
+    # planar3 phi axis sigma starts at round-off level, where a last-bit difference
+    # (numpy's BLAS dot vs the kernel's loop) moves q by ~2e-9 once and no further.
+    tol = 1e-8 if (method == "csosm-aik" and robot == "planar3") else TOL
+    assert_same(*both(ctrl, exp.path(), exp.q0, **kw), tol=tol)
+
+
+@pytest.mark.parametrize("method", ["afstik", "rrbsi-afstik"])
+def test_critical_kd_and_custom_ranges(method):
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller(
+        method,
+        exp.kinematics(),
+        kd_mode="critical",
+        kp_range=(5.0, 600.0),
+        input_range=0.05,
+    )
+    assert_same(*both(ctrl, exp.path(), exp.q0, duration=0.5))
+
+
+def test_singular_crossing_with_dls():
+    """Through the base point (q2 = pi): damping active; both paths agree."""
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller("rrbsi-afstik", exp.kinematics(), "dls")
+    fast, slow = both(ctrl, exp.path(), [0.0, np.pi - 1e-3], duration=0.3)
+    assert fast.damping.max() > 0
+    assert_same(fast, slow)
+
+
+@pytest.mark.parametrize("bound", [1e-3, 0.05])
+def test_divergence_is_reported_the_same(bound):
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller("cik", exp.kinematics(), "exact", kp=50.0, kd=5.0)
+    fast, slow = both(ctrl, exp.path(), [0.3, 2.0], duration=0.5, error_bound=bound)
+    assert slow.status == "diverged"
+    assert_same(fast, slow)
+
+
+def test_redundant_arm_circle_and_joint_offsets():
+    arm = PlanarArm([0.8, 0.7, 0.5], task="position", joint_offsets=[0.01, 0.0, -0.02])
+    for method in ("csosm-aik", "afstik"):
+        for inverse in ("dls", "exact"):
+            ctrl = make_controller(method, arm, inverse)
+            traj = afstik.Circle(cx=1.0, cy=0.4, radius=0.3)
+            assert_same(*both(ctrl, traj, [0.2, 0.9, 0.6], duration=0.4))
+
+
+def test_controller_end_state_matches():
+    exp = EXPERIMENTS["planar2"]
+    c1 = make_controller("csosm-aik", exp.kinematics())
+    c2 = make_controller("csosm-aik", exp.kinematics())
+    afstik.simulate(c1, exp.path(), exp.q0, duration=0.2, backend="fast")
+    afstik.simulate(c2, exp.path(), exp.q0, duration=0.2, backend="python")
+    for f in ("e", "e_dot", "kp", "kd", "w"):
+        np.testing.assert_allclose(getattr(c1, f), getattr(c2, f), atol=1e-9)
+
+
+def test_backend_choice():
+    arm = afstik.planar2()
+
+    class Custom(ConventionalCIK):
+        def feedback(self, e, e_dot, dt):
+            return super().feedback(e, e_dot, dt)
+
+    ctrl = make_controller("cik", arm)
+    assert choose_backend("auto", ctrl) == "fast"
+    assert choose_backend("python", ctrl) == "python"
+    custom = Custom(arm)
+    assert choose_backend("auto", custom) == "python"
+    with pytest.raises(InputError):
+        choose_backend("fast", custom)
+    with pytest.raises(InputError):
+        choose_backend("numba", ctrl)
+    res = afstik.simulate(custom, afstik.FigureEight(), [0.0, 0.9 * np.pi], duration=0.01)
+    assert res.meta["backend"] == "python"
+
+
+# -- kernels on their own -------------------------------------------------------------
+finite = st.floats(-0.3, 0.3, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(finite, finite), min_size=1, max_size=40))
+def test_fuzzy_kernels_match_supervisor(points):
+    e = np.array([p[0] for p in points])
+    ed = np.array([p[1] for p in points])
+    for rb in ("afstik", "rrb-afstik", "rrbsi-afstik"):
+        for tnorm in ("product", "min"):
+            ref = FuzzySupervisor(rb, tnorm=tnorm).normalised(e, ed)
+            kind, pa, ia, pb, ib, C = fuzzy_tables(rb)
+            out = np.empty_like(e)
+            kernels.fuzzy_u_many(kind, tnorm == "min", 0.1, pa, ia, pb, ib, C, e, ed, out)
+            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12)
+            ila, ira = np.r_[0.0, ia], np.r_[ia, 0.0]
+            ilb, irb = np.r_[0.0, ib], np.r_[ib, 0.0]
+            dense = np.empty_like(e)
+            kernels.fuzzy_u_dense_many(
+                kind, tnorm == "min", 0.1, pa, ila, ira, pb, ilb, irb, C, e, ed, dense
+            )
+            np.testing.assert_allclose(dense, ref, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.integers(2, 3),
+    st.lists(st.floats(-3, 3, allow_nan=False), min_size=9, max_size=9),
+    st.floats(0.0, 1.0),
+)
+def test_sigma_min_matches_svd(m, vals, shrink):
+    J = np.array(vals[: m * m]).reshape(m, m)
+    J[-1] = J[0] + shrink * J[-1] * 1e-3  # near-singular examples too
+    G = J @ J.T
+    lam = kernels.sym_eig_min(G, m, np.empty((m, m)))
+    s = np.linalg.svd(J, compute_uv=False)[-1]
+    assert abs(lam - s**2) <= 1e-12 * max(1.0, np.abs(G).max())
