@@ -75,11 +75,24 @@ def test_same_time_series(method, robot, inverse, tnorm, unc):
         kw["plant"] = plant
     opts = {"tnorm": tnorm} if method.endswith("afstik") else {}
     ctrl = make_controller(method, model, inverse, **opts)
-    # CSOSM's K1 |sigma|^(1/2) sign(sigma) is not Lipschitz at sigma = 0: on the
-    # planar3 phi axis sigma starts at round-off level, where a last-bit difference
-    # (numpy's BLAS dot vs the kernel's loop) moves q by ~2e-9 once and no further.
-    tol = 1e-8 if (method == "csosm-aik" and robot == "planar3") else TOL
-    assert_same(*both(ctrl, exp.path(), exp.q0, **kw), tol=tol)
+    q0 = np.array(exp.q0)
+    if method == "csosm-aik" and robot == "planar3":
+        q0[2] += 1e-3  # keep sigma_phi off round-off level: see test_csosm_sign_of_round_off
+    assert_same(*both(ctrl, exp.path(), q0, **kw))
+
+
+def test_csosm_sign_of_round_off():
+    """At the paper's planar3 q0, e_phi = e_dot_phi = 0 up to round-off, so CSOSM's
+    sign(sigma_phi) is the sign of round-off noise, and ``K1 |sigma|^(1/2)`` is not
+    Lipschitz there: a last-bit difference (numpy's BLAS dot vs the kernel's loop)
+    flips one sign, which moves qd by ``Ki dt``-sized steps times the small J^-1 terms.
+    Both paths are equally valid; they agree to ~1e-5 in qd and ~1e-8 in q."""
+    exp = EXPERIMENTS["planar3"]
+    ctrl = make_controller("csosm-aik", exp.kinematics())
+    fast, slow = both(ctrl, exp.path(), exp.q0, duration=0.4)
+    assert np.abs(fast.q - slow.q).max() < 1e-8
+    assert np.abs(fast.qd - slow.qd).max() < 1e-4
+    assert np.abs(slow.e[:, 2]).max() < 1e-3  # the phi axis only chatters
 
 
 @pytest.mark.parametrize("method", ["afstik", "rrbsi-afstik"])

@@ -107,10 +107,17 @@ def planar_evaluate(a, off, S, q, qd, pose, x, J, Jd, c, s, w, n):
 
 # -- fuzzy supervisor ---------------------------------------------------------
 @njit(**_INLINE)
-def _locate(p, x):
-    """Cell ``k`` with ``p[k] <= x <= p[k+1]`` for a clipped ``x``."""
-    k = 0
+def _locate(p, inv, x):
+    """Cell ``k`` with ``p[k] <= x < p[k+1]`` (last cell: ``<=``) for a clipped ``x``.
+
+    Guessed from the first cell's width (exact for the uniform partitions afstik
+    builds), then corrected; the same cell as ``searchsorted(p, x, "right") - 1``.
+    """
     last = p.size - 2
+    k = int((x - p[0]) * inv[0])
+    k = min(max(k, 0), last)
+    while k > 0 and x < p[k]:
+        k -= 1
     while k < last and x >= p[k + 1]:
         k += 1
     return k
@@ -119,11 +126,8 @@ def _locate(p, x):
 @njit(**_INLINE)
 def _memberships(p, inv, x):
     """Clip ``x`` to the partition; return ``(k, mu_k, mu_k+1)``, the two live triangles."""
-    if x < p[0]:
-        x = p[0]
-    elif x > p[p.size - 1]:
-        x = p[p.size - 1]
-    k = _locate(p, x)
+    x = min(max(x, p[0]), p[p.size - 1])
+    k = _locate(p, inv, x)
     d0 = x - p[k]
     d1 = x - p[k + 1]
     # The readable path's formula: max(min(1 + d / w_left, 1 - d / w_right), 0).
@@ -133,27 +137,17 @@ def _memberships(p, inv, x):
 
 
 @njit(**_INLINE)
-def fuzzy_u(kind, tmin, r, pa, ia, pb, ib, C, e, ed):
-    """Normalised supervisor output ``u`` in [0, 1] for one axis.
+def _u_one(pa, ia, C, e, ed):
+    """7-rule base: input ``d = |e| - |e_dot|``, rule k gives centre ``C[0, k]``."""
+    k, m0, m1 = _memberships(pa, ia, abs(e) - abs(ed))
+    return (m0 * C[0, k] + m1 * C[0, k + 1]) / (m0 + m1)
 
-    Only the (at most 2 or 4) rules that fire are visited: every other rule
-    has zero strength and adds nothing to the centre average.
-    """
-    if e < -r:
-        e = -r
-    elif e > r:
-        e = r
-    if ed < -r:
-        ed = -r
-    elif ed > r:
-        ed = r
-    if kind == RRBSI:
-        k, m0, m1 = _memberships(pa, ia, abs(e) - abs(ed))
-        return (m0 * C[0, k] + m1 * C[0, k + 1]) / (m0 + m1)
-    if kind == AFSTIK:
-        va, vb = ed, e
-    else:
-        va, vb = abs(ed), abs(e)
+
+@njit(**_INLINE)
+def _u_two(mag, tmin, pa, ia, pb, ib, C, e, ed):
+    """49-rule (``e_dot, e``) or 16-rule (``|e_dot|, |e|``, ``mag``) base; 4 live rules."""
+    va = abs(ed) if mag else ed
+    vb = abs(e) if mag else e
     i, a0, a1 = _memberships(pa, ia, va)
     j, b0, b1 = _memberships(pb, ib, vb)
     if tmin:
@@ -162,6 +156,23 @@ def fuzzy_u(kind, tmin, r, pa, ia, pb, ib, C, e, ed):
         w00, w01, w10, w11 = a0 * b0, a0 * b1, a1 * b0, a1 * b1
     num = w00 * C[i, j] + w01 * C[i, j + 1] + w10 * C[i + 1, j] + w11 * C[i + 1, j + 1]
     return num / (w00 + w01 + w10 + w11)
+
+
+@njit(**_INLINE)
+def fuzzy_u(kind, tmin, r, pa, ia, pb, ib, C, e, ed):
+    """Normalised supervisor output ``u`` in [0, 1] for one axis.
+
+    Only the (at most 2 or 4) rules that fire are visited: every other rule
+    has zero strength and adds nothing to the centre average. (Inlined helpers
+    keep a single ``return``: several returns made this loop 7x slower, measured.)
+    """
+    e = min(max(e, -r), r)
+    ed = min(max(ed, -r), r)
+    if kind == RRBSI:
+        u = _u_one(pa, ia, C, e, ed)
+    else:
+        u = _u_two(kind == RRB, tmin, pa, ia, pb, ib, C, e, ed)
+    return u
 
 
 @njit(**_INLINE)
@@ -181,30 +192,26 @@ def fuzzy_u_dense(kind, tmin, r, pa, ila, ira, pb, ilb, irb, C, e, ed, mua, mub)
     """
     e = min(max(e, -r), r)
     ed = min(max(ed, -r), r)
+    num = 0.0
+    den = 0.0
     if kind == RRBSI:
         x = min(max(abs(e) - abs(ed), pa[0]), pa[pa.size - 1])
         _dense_mu(pa, ila, ira, x, mua)
-        num = 0.0
-        den = 0.0
         for k in range(pa.size):
             num += mua[k] * C[0, k]
             den += mua[k]
-        return num / den
-    if kind == AFSTIK:
-        va, vb = ed, e
     else:
-        va, vb = abs(ed), abs(e)
-    va = min(max(va, pa[0]), pa[pa.size - 1])
-    vb = min(max(vb, pb[0]), pb[pb.size - 1])
-    _dense_mu(pa, ila, ira, va, mua)
-    _dense_mu(pb, ilb, irb, vb, mub)
-    num = 0.0
-    den = 0.0
-    for i in range(pa.size):
-        for j in range(pb.size):
-            w = min(mua[i], mub[j]) if tmin else mua[i] * mub[j]
-            num += w * C[i, j]
-            den += w
+        va = ed if kind == AFSTIK else abs(ed)
+        vb = e if kind == AFSTIK else abs(e)
+        va = min(max(va, pa[0]), pa[pa.size - 1])
+        vb = min(max(vb, pb[0]), pb[pb.size - 1])
+        _dense_mu(pa, ila, ira, va, mua)
+        _dense_mu(pb, ilb, irb, vb, mub)
+        for i in range(pa.size):
+            for j in range(pb.size):
+                w = min(mua[i], mub[j]) if tmin else mua[i] * mub[j]
+                num += w * C[i, j]
+                den += w
     return num / den
 
 
@@ -262,6 +269,16 @@ def sym_eig_min(G, m, W):
     Absolute accuracy about ``1e-16 * |G|``; for ``G = J J^T`` this is
     ``sigma_min(J)^2``, which is all the variable damping needs.
     """
+    if m == 2:  # closed form, same absolute accuracy
+        lo = 0.5 * (G[0, 0] + G[1, 1]) - math.hypot(0.5 * (G[0, 0] - G[1, 1]), G[0, 1])
+    else:
+        lo = _jacobi_min(G, m, W)
+    return lo
+
+
+@njit(**_INLINE)
+def _jacobi_min(G, m, W):
+    """Smallest eigenvalue of a symmetric m x m matrix by cyclic Jacobi rotations."""
     for i in range(m):
         for j in range(m):
             W[i, j] = G[i, j]
@@ -310,9 +327,11 @@ def sym_eig_min(G, m, W):
 @njit(**_INLINE)
 def damping_for(sigma_min, eps, lmax):
     """Variable DLS damping ``lambda^2`` (as :meth:`DampedLeastSquares.damping_for`)."""
-    if sigma_min >= eps:
-        return 0.0
-    return (1.0 - (sigma_min / eps) ** 2) * lmax**2
+    lam2 = 0.0
+    if sigma_min < eps:
+        r = sigma_min / eps
+        lam2 = (1.0 - r * r) * (lmax * lmax)
+    return lam2
 
 
 @njit(**_INLINE)
@@ -324,6 +343,7 @@ def solve_inverse(kind, eps, lmax, J, b, m, n, qdd, G, W, y):
     """
     for i in range(m):
         y[i] = b[i]
+    lam2 = 0.0
     if kind == EXACT and m == n:
         for i in range(m):
             for j in range(n):
@@ -331,7 +351,14 @@ def solve_inverse(kind, eps, lmax, J, b, m, n, qdd, G, W, y):
         _solve_inplace(G, y, m)
         for j in range(n):
             qdd[j] = y[j]
-        return 0.0
+    else:
+        lam2 = _solve_normal(kind, eps, lmax, J, m, n, qdd, G, W, y)
+    return lam2
+
+
+@njit(**_INLINE)
+def _solve_normal(kind, eps, lmax, J, m, n, qdd, G, W, y):
+    """``qdd = J^T (J J^T + lambda^2 I)^-1 y`` (lambda = 0 unless DLS); returns lambda^2."""
     for i in range(m):
         for j in range(i, m):
             acc = 0.0
@@ -605,7 +632,7 @@ def run(
     return last, code, axis
 
 
-@njit(**_INLINE)
+@njit(**_JIT)
 def _all_finite(v, n):
     for j in range(n):
         if not math.isfinite(v[j]):
@@ -613,7 +640,7 @@ def _all_finite(v, n):
     return True
 
 
-@njit(**_INLINE)
+@njit(**_JIT)  # only called on failure: not inlined
 def _check(q, qd, qdd, e, bound, n, m):
     if not _all_finite(q, n):
         return BAD_Q
