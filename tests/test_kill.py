@@ -122,7 +122,9 @@ def test_sigint_mid_study_saves_what_was_finished(tmp_path):
 def test_sigint_mid_run_saves_the_partial_run(tmp_path):
     out = tmp_path / "run"
     # A long run; the child creates the output folder just before it simulates.
-    proc = _start(["run", "--robot", "planar2", "--duration", "600", "--out", str(out)])
+    proc = _start(
+        ["run", "--robot", "planar2", "--backend", "python", "--duration", "600", "--out", str(out)]
+    )
     _wait_for(proc, out)
     time.sleep(1.0)  # let it enter the time loop (the folder appears a few ms before)
     proc.send_signal(signal.SIGINT)

@@ -95,6 +95,7 @@ def run_experiment(
     dt: float | None = None,
     duration: float | None = None,
     inverse="dls",
+    backend: str = "auto",
     **options,
 ):
     """Simulate one method on one of the paper's experiments; returns the result.
@@ -114,6 +115,7 @@ def run_experiment(
         dt=dt or exp.dt,
         duration=duration or exp.duration,
         meta={"experiment": name, **{k: v for k, v in options.items()}},
+        backend=backend,
     )
 
 
@@ -270,6 +272,7 @@ def reproduce(
     progress: Callable[[str], None] | None = None,
     save_timeseries: bool = False,
     crossing: bool = True,
+    backend: str = "auto",
 ) -> dict:
     """Run both experiments with every method; write tables, figures and notes.
 
@@ -294,7 +297,7 @@ def reproduce(
         results = {}
         for label, method, opts in VARIANTS:
             t0 = time.perf_counter()
-            res = run_experiment(name, method, dt=dt, duration=duration, **opts)
+            res = run_experiment(name, method, dt=dt, duration=duration, backend=backend, **opts)
             res.meta["label"] = label
             results[label] = res
             done += 1

@@ -20,6 +20,12 @@ or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
 cannot be solved (an exactly singular J with the exact inverse); the samples
 computed so far are kept. Ctrl-C raises :class:`SimulationInterrupted`, which
 carries the samples finished so far (``status = "interrupted"``).
+
+Two backends compute the same loop: ``"python"`` (this module, readable, one
+``Controller.step`` per sample) and ``"fast"`` (:mod:`afstik.fast`, compiled
+with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
+run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
+which one ran.
 """
 
 from __future__ import annotations
@@ -61,6 +67,7 @@ def simulate(
     noise: np.ndarray | None = None,
     meta: dict | None = None,
     limits=None,
+    backend: str = "auto",
 ) -> SimulationResult:
     """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
 
@@ -87,7 +94,11 @@ def simulate(
     limits : JointLimits, optional
         Joint position and velocity limits, enforced by clamping when their
         handling is ``"enforce"``, otherwise only reported.
+    backend : {"auto", "fast", "python"}
+        Compiled or readable loop (see the module docstring).
     """
+    from afstik.fast import choose_backend
+
     model = controller.model
     plant = plant or model
     n, m = model.n_joints, model.n_axes
@@ -97,24 +108,15 @@ def simulate(
     if duration is None:
         duration = trajectory.period
     t = sample_times(dt, duration)
-    if check_reach:
-        check_reachable(plant, trajectory, t)
     x_d, xd_d, xdd_d = trajectory.evaluate(t)
+    if check_reach:
+        check_reachable(plant, trajectory, t, x_d)
     if x_d.shape[1] != m:
         raise InputError("trajectory", trajectory.name, f"a path with {m} coordinates")
 
     N = len(t)
-    Q, QD = np.empty((N, n)), np.empty((N, n))
-    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
-    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
-    controller.reset()
     if noise is not None and np.shape(noise) != (N, m):
         raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
-    measure = plant is not model or noise is not None
-    status, reason, last = "ok", "", N
-    h2 = 0.5 * dt * dt
-    inverse = controller.inverse
-    clamp = limits is not None and limits.enforce
     if limits is not None and limits.handling == "avoid":
         from afstik.nullspace import JointLimitAvoidance
 
@@ -124,39 +126,27 @@ def simulate(
                 "avoid",
                 "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
             )
+    if limits is not None and backend == "fast":
+        raise InputError("backend", backend, "auto or python with joint limits")
+    backend = "python" if limits is not None else choose_backend(backend, controller, plant)
+    controller.reset()
     if limits is not None:
         limits.reset()
-        if clamp:
+        if limits.enforce:
             q, qd = limits.clamp(q, qd, 0)
-    k = 0
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):  # divergence detected below
-            for k in range(N):
-                x = None
-                if measure:
-                    x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
-                try:
-                    qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
-                except np.linalg.LinAlgError as exc:
-                    status, last = "diverged", k
-                    reason = f"t = {t[k]:.6g} s: solving J qdd = b failed ({exc}); J is singular"
-                    break
-                Q[k], QD[k] = q, qd
-                E[k], ED[k] = controller.e, controller.e_dot
-                X[k] = controller.x
-                KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
-                bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
-                if bad:
-                    status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
-                    break
-                q = q + dt * qd + h2 * qdd
-                qd = qd + dt * qdd
-                if clamp:
-                    q, qd = limits.clamp(q, qd, k + 1)
-    except KeyboardInterrupt:
-        # Rows 0 .. k-1 are complete; hand them over with the interrupt.
-        status, last = "interrupted", k
-        reason = f"interrupted at t = {t[k]:.6g} s"
+    if backend == "fast":
+        from afstik.fast.simulate_fast import run_arrays
+
+        out, status, reason, last = run_arrays(
+            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound
+        )
+    else:
+        out, status, reason, last = _python_loop(
+            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits
+        )
+    Q, QD, X, E, ED = out["Q"], out["QD"], out["X"], out["E"], out["ED"]
+    KP, KD, LAM = out["KP"], out["KD"], out["LAM"]
+    inverse = controller.inverse
 
     info = {
         "robot": plant.name,
@@ -166,6 +156,7 @@ def simulate(
         "duration": float(t[-1]),
         "inverse": repr(inverse),
         "q0": np.asarray(q0, dtype=float).tolist(),
+        "backend": backend,
     }
     if limits is not None:
         info["joint_limits"] = limits.handling
@@ -206,6 +197,57 @@ class SimulationInterrupted(KeyboardInterrupt):
     def __init__(self, result: SimulationResult):
         super().__init__(result.reason)
         self.result = result
+
+
+def _python_loop(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
+    """The readable loop: one :meth:`Controller.step` per sample.
+
+    Returns ``(arrays, status, reason, last)``; rows ``0 .. last - 1`` are valid.
+    Ctrl-C ends it with status ``"interrupted"`` and the rows finished so far.
+    """
+    model = controller.model
+    n, m = model.n_joints, model.n_axes
+    N = x_d.shape[0]
+    t = np.arange(N) * dt
+    Q, QD = np.empty((N, n)), np.empty((N, n))
+    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
+    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
+    measure = plant is not model or noise is not None
+    clamp = limits is not None and limits.enforce
+    status, reason, last = "ok", "", N
+    h2 = 0.5 * dt * dt
+    inverse = controller.inverse
+    k = 0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # divergence is detected below
+            for k in range(N):
+                x = None
+                if measure:
+                    x = plant.fk(q) if noise is None else plant.fk(q) + noise[k]
+                try:
+                    qdd = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+                except np.linalg.LinAlgError as exc:
+                    status, last = "diverged", k
+                    reason = f"t = {t[k]:.6g} s: solving J qdd = b failed ({exc}); J is singular"
+                    break
+                Q[k], QD[k] = q, qd
+                E[k], ED[k] = controller.e, controller.e_dot
+                X[k] = controller.x
+                KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+                bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+                if bad:
+                    status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+                    break
+                q = q + dt * qd + h2 * qdd
+                qd = qd + dt * qdd
+                if clamp:
+                    q, qd = limits.clamp(q, qd, k + 1)
+    except KeyboardInterrupt:
+        # Rows 0 .. k-1 are complete; hand them over with the interrupt.
+        status, last = "interrupted", k
+        reason = f"interrupted at t = {t[k]:.6g} s"
+    out = {"Q": Q, "QD": QD, "X": X, "E": E, "ED": ED, "KP": KP, "KD": KD, "LAM": LAM}
+    return out, status, reason, last
 
 
 def _divergence(q, qd, qdd, e, bound, axes) -> str:
