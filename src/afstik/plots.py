@@ -22,6 +22,15 @@ __all__ = ["plot_results", "save_figure", "KINDS"]
 
 KINDS = ("path", "errors", "kp", "kd", "desired")
 
+#: Samples drawn per line at most; longer series are thinned by a stride (the
+#: files stay small and drawing fast; the data themselves are untouched).
+MAX_POINTS = 5000
+
+
+def _thin(n: int) -> slice:
+    return slice(None, None, max(1, -(-n // MAX_POINTS)))
+
+
 _UNITS = {"phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 
 
@@ -40,14 +49,16 @@ def plot_results(results, kind: str = "errors", axis: str | None = None, ax=None
     first = results[0]
     if kind in ("path", "desired"):
         fig, ax = _figure(ax)
-        ax.plot(first.x_d[:, 0], first.x_d[:, 1], "k--", lw=1.2, label="desired")
+        sd = _thin(len(first.t))
+        ax.plot(first.x_d[sd, 0], first.x_d[sd, 1], "k--", lw=1.2, label="desired")
         if kind == "path":
             for r in results:
-                ax.plot(r.x[:, 0], r.x[:, 1], lw=1.0, label=r.method)
+                sr = _thin(len(r.t))
+                ax.plot(r.x[sr, 0], r.x[sr, 1], lw=1.0, label=r.method)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_aspect("equal", adjustable="datalim")
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="upper right", fontsize=8)
         ax.grid(True, alpha=0.3)
         ax.set_title(title or ("Desired trajectory" if kind == "desired" else "End-effector paths"))
         return fig
@@ -69,12 +80,13 @@ def plot_results(results, kind: str = "errors", axis: str | None = None, ax=None
         sub = subs[n * (2 if log else 1)]
         for r in results:
             y = {"errors": r.e, "kp": r.kp, "kd": r.kd}[kind][:, i]
-            sub.plot(r.t, y, lw=1.0, label=r.method)
+            st = _thin(len(r.t))
+            sub.plot(r.t[st], y[st], lw=1.0, label=r.method)
             if log:
-                subs[2 * n + 1].semilogy(r.t, np.maximum(np.abs(y), 1e-12), lw=0.8)
+                subs[2 * n + 1].semilogy(r.t[st], np.maximum(np.abs(y[st]), 1e-12), lw=0.8)
         sub.set_ylabel(units[kind](a))
         sub.ticklabel_format(axis="y", useOffset=False)
-        sub.legend(loc="best", fontsize=8)
+        sub.legend(loc="upper right", fontsize=8)
         if log:
             subs[2 * n + 1].set_ylabel(f"|e_{a}| ({_unit(a)})")
     for sub in subs:
