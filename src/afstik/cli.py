@@ -241,6 +241,40 @@ def _choice(field, value, choices):
     return value
 
 
+def controller_options(a) -> tuple[dict, float]:
+    """The controller settings shared by every robot: ``(make_controller kwargs, error bound)``.
+
+    Checks --method, --inverse, --tnorm, --kd-mode, --kp/--kd, the DLS and fuzzy
+    ranges and --error-bound; the kwargs go to
+    :func:`afstik.controllers.make_controller` after the model.
+    """
+    method = _choice("--method", a.method, METHODS)
+    _choice("--inverse", a.inverse, INVERSES)
+    tnorm = _choice("--tnorm", a.tnorm, TNORMS)
+    kd_mode = _choice("--kd-mode", a.kd_mode, KD_MODES)
+    kwargs = {
+        "method": method,
+        "inverse": make_inverse(
+            a.inverse,
+            eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
+            lambda_max=check_positive(
+                "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
+            ),
+        ),
+        "kp": check_positive("--kp", parse_number("--kp", a.kp)) if a.kp else None,
+        "kd": check_positive("--kd", parse_number("--kd", a.kd)) if a.kd else None,
+        "tnorm": tnorm,
+        "kd_mode": kd_mode,
+        "kp_range": _gain_range("--kp-range", a.kp_range),
+        "kd_range": _gain_range("--kd-range", a.kd_range),
+        "input_range": check_positive(
+            "--input-range", parse_number("--input-range", a.input_range)
+        ),
+    }
+    bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
+    return kwargs, bound
+
+
 def cmd_run(a) -> int:
     from afstik.cli_robots import ROBOT_ONLY_FLAGS, cmd_run_robot
     from afstik.simulator import SimulationInterrupted, sample_times, simulate
@@ -276,12 +310,10 @@ def cmd_run(a) -> int:
                 "only with URDF robots (panda, ur5, PATH.urdf)",
             )
     robot = _choice("--robot", a.robot, ROBOTS)
-    method = _choice("--method", a.method, METHODS)
+    opts, bound = controller_options(a)
+    method, tnorm, kd_mode = opts["method"], opts["tnorm"], opts["kd_mode"]
     exp = EXPERIMENTS[robot]
     traj_name = _choice("--trajectory", a.trajectory or exp.trajectory, TRAJECTORIES)
-    _choice("--inverse", a.inverse, INVERSES)
-    tnorm = _choice("--tnorm", a.tnorm, TNORMS)
-    kd_mode = _choice("--kd-mode", a.kd_mode, KD_MODES)
     arm = exp.kinematics()
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     q0 = parse_vector("--q0", a.q0, arm.n_joints) if a.q0 else np.array(exp.q0)
@@ -290,31 +322,10 @@ def cmd_run(a) -> int:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
     else:
         duration = exp.duration if traj_name == exp.trajectory else traj.period
-    kp = check_positive("--kp", parse_number("--kp", a.kp)) if a.kp else None
-    kd = check_positive("--kd", parse_number("--kd", a.kd)) if a.kd else None
-    inverse = make_inverse(
-        a.inverse,
-        eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
-        lambda_max=check_positive(
-            "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
-        ),
-    )
-    bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
     unc = _uncertainty_from_args(a, arm)
     plant, model = _plant_and_model(unc, arm)
     out = _check_out_dir("--out", a.out)
-    ctrl = make_controller(
-        method,
-        model,
-        inverse,
-        kp=kp,
-        kd=kd,
-        tnorm=tnorm,
-        kd_mode=kd_mode,
-        kp_range=_gain_range("--kp-range", a.kp_range),
-        kd_range=_gain_range("--kd-range", a.kd_range),
-        input_range=check_positive("--input-range", parse_number("--input-range", a.input_range)),
-    )
+    ctrl = make_controller(model=model, **opts)
     noise = unc.noise(len(sample_times(dt, duration)), arm.n_axes)
     t0 = time.perf_counter()
     try:

@@ -29,11 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from afstik.controllers import METHODS, make_controller
+from afstik.controllers import make_controller
 from afstik.errors import InputError, check_choice, check_positive
-from afstik.fuzzy.inference import TNORMS
-from afstik.fuzzy.supervisor import KD_MODES
-from afstik.inverse import INVERSES, make_inverse
 from afstik.paths3d import path_for_robot
 
 __all__ = ["cmd_run_robot", "ROBOT_ONLY_FLAGS"]
@@ -57,18 +54,22 @@ ROBOT_ONLY_FLAGS = (
 
 def cmd_run_robot(a) -> int:
     """Run one method on a URDF robot; returns the exit code."""
-    from afstik.cli import EXIT_DIVERGED, EXIT_OK, parse_number, parse_vector
+    from afstik.cli import (
+        EXIT_DIVERGED,
+        EXIT_OK,
+        controller_options,
+        parse_number,
+        parse_vector,
+    )
     from afstik.kinematics.urdf import load_robot, with_tool_offset
     from afstik.limits import HANDLINGS, JointLimits
     from afstik.nullspace import SECONDARY, make_secondary
     from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
     from afstik.simulator import simulate
 
-    method = check_choice("--method", a.method, METHODS)
+    opts, bound = controller_options(a)
+    method, tnorm, kd_mode = opts["method"], opts["tnorm"], opts["kd_mode"]
     traj_name = check_choice("--trajectory", a.trajectory or "figure-eight", PATHS3D)
-    check_choice("--inverse", a.inverse, INVERSES)
-    tnorm = check_choice("--tnorm", a.tnorm, TNORMS)
-    kd_mode = check_choice("--kd-mode", a.kd_mode, KD_MODES)
     handling = check_choice("--limits", a.limits or "enforce", HANDLINGS)
     secondary = check_choice("--nullspace", a.nullspace or "none", SECONDARY)
     if handling == "avoid":
@@ -109,17 +110,7 @@ def cmd_run_robot(a) -> int:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
     else:
         duration = traj.period
-    kp = check_positive("--kp", parse_number("--kp", a.kp)) if a.kp else None
-    kd = check_positive("--kd", parse_number("--kd", a.kd)) if a.kd else None
-    inverse = make_inverse(
-        a.inverse,
-        eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
-        lambda_max=check_positive(
-            "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
-        ),
-    )
-    bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
-    ctrl = make_controller(method, robot, inverse, kp=kp, kd=kd, tnorm=tnorm, kd_mode=kd_mode)
+    ctrl = make_controller(model=robot, **opts)
     ns = {}
     if a.nullspace_gains:
         gains = parse_vector("--nullspace-gains", a.nullspace_gains, 2)
