@@ -12,6 +12,7 @@ CSOSM-AIK baselines. SI units throughout: m, rad, s.
 ('ok', 1001)
 """
 
+from afstik.batch import Scenario, run_batch
 from afstik.controllers import METHODS, Controller, make_controller
 from afstik.errors import AfstikError, InputError, UnreachablePathError
 from afstik.fuzzy import FuzzySupervisor
@@ -47,6 +48,8 @@ __all__ = [
     "planar3",
     "SimulationResult",
     "simulate",
+    "Scenario",
+    "run_batch",
     "Butterfly",
     "ButterflyPrinted",
     "Circle",

@@ -312,6 +312,7 @@ def run_batch(
                 c.model.n_axes,
                 sup.rule_base if sup else "rrbsi-afstik",
                 sup.input_range if sup else 0.1,
+                0 if c.inverse.name == "exact" else 1,
             )
             groups.setdefault(key, []).append(i)
         for key, idx in groups.items():

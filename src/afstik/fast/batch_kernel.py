@@ -1,7 +1,7 @@
 """Packing a group of batch runs for :func:`afstik.fast.kernels.run_batch`.
 
-All runs of a group share the joints ``n``, task axes ``m``, rule base and
-input range (one compiled kernel and one set of fuzzy tables); everything
+All runs of a group share the joints ``n``, task axes ``m``, rule base,
+input range and inverse (one compiled kernel and one set of fuzzy tables); everything
 else varies per run. Measurement noise is passed as one flat buffer; groups
 whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
 """
@@ -46,7 +46,7 @@ def run_group(built, key, transient, settle_tol) -> list[dict]:
 def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     from afstik.batch import _doc, _traj_code
 
-    n, m, rule_base, input_range = key
+    n, m, rule_base, input_range, inv = key
     R = len(built)
     a_m, off_m, a_p, off_p = (np.empty((R, n)) for _ in range(4))
     S = np.empty((R, m, n))
@@ -56,7 +56,6 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     fz_min = np.empty(R, dtype=np.bool_)
     fz_crit = np.empty(R, dtype=np.bool_)
     fz = np.empty((R, 5))
-    inv_kind = np.empty(R, dtype=np.int64)
     inv_p = np.empty((R, 2))
     traj_code = np.empty(R, dtype=np.int64)
     traj_p = np.empty((R, 8))
@@ -79,7 +78,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
             c.fz_crit,
             c.fz,
         )
-        inv_kind[r], inv_p[r] = c.inv_kind, (c.eps, c.lmax)
+        inv_p[r] = c.eps, c.lmax
         traj_code[r], traj_p[r] = _traj_code(b.trajectory)
         if b.noise is not None:
             noise_start[r] = rows
@@ -95,9 +94,10 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     out_axis = np.zeros(R, dtype=np.int64)
     kernels.run_batch(
         a_m, off_m, S, a_p, off_p, measure, method, gains, fz_min, fz_crit, fz,
-        pa, ia, pb, ib, C, inv_kind, inv_p, traj_code, traj_p, noise, noise_start,
+        pa, ia, pb, ib, C, inv_p, traj_code, traj_p, noise, noise_start,
         q0, qd0, dt, n_samples, bound, float(transient), float(settle_tol),
-        metrics, out_last, out_code, out_axis, (0,) * n, (0,) * m, (0,) * (kind + 1),
+        metrics, out_last, out_code, out_axis,
+        (0,) * n, (0,) * m, (0,) * (kind + 1), (0,) * (inv + 1),
     )  # fmt: skip
     axes = built[0].controller.model.axes
     docs = []

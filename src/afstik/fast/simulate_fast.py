@@ -46,13 +46,14 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     last, code, axis = kernels.run(
         rob.a_m, rob.off_m, rob.S, rob.a_p, rob.off_p, measure,
         c.method, c.gains, c.fz_min, c.fz_crit, c.fz,
-        c.pa, c.ia, c.pb, c.ib, c.C, c.inv_kind, c.eps, c.lmax,
+        c.pa, c.ia, c.pb, c.ib, c.C, c.eps, c.lmax,
         kernels.TRAJ_ARRAYS, np.zeros(8),
         np.ascontiguousarray(x_d), np.ascontiguousarray(xd_d), np.ascontiguousarray(xdd_d),
         nz, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float),
         float(dt), N, float(error_bound), True,
         out["Q"], out["QD"], out["X"], out["E"], out["ED"], out["KP"], out["KD"], out["LAM"],
-        metrics, 0.0, 0.0, fail, w_out, (0,) * n, (0,) * m, (0,) * (c.fz_kind + 1),
+        metrics, 0.0, 0.0, fail, w_out,
+        (0,) * n, (0,) * m, (0,) * (c.fz_kind + 1), (0,) * (c.inv_kind + 1),
     )  # fmt: skip
     k = last - 1
     controller.e, controller.e_dot = out["E"][k].copy(), out["ED"][k].copy()
