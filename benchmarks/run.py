@@ -651,11 +651,15 @@ def main(argv=None) -> int:
             crow,
         )
     )
+    run7 = st["complexity_run_s"]["rrbsi-afstik/product"]
+    run49 = st["complexity_run_s"]["afstik/product"]
+    dense7, dense49 = (fz_raw[r]["afstik_fast_dense_ns"] for r in ("rrbsi-afstik", "afstik"))
     md += [
         "",
         "Only 2 (7-rule base) or 4 (16- and 49-rule bases) rules fire for any input, and "
-        "the fast path visits only those, so the rule count barely changes its cost; "
-        "evaluating every rule (the textbook cost) grows with the rule count.",
+        "the fast path visits only those. Measured here: a whole run with 49 rules takes "
+        f"{run49 / run7:.2f}x the time of one with 7; evaluating every rule costs "
+        f"{dense49 / dense7:.2f}x as much for 49 rules as for 7.",
         "",
     ]
     # targets

@@ -141,3 +141,23 @@ def test_cli_run_backend(tmp_path):
         doc = json.loads((tmp_path / backend / "metrics.json").read_text())
         assert doc["settings"]["backend"] == backend
     assert main(["run", "--robot", "planar2", "--backend", "gpu", "--out", str(tmp_path)]) == 2
+
+
+def test_paths_evaluated_in_the_loop_when_over_budget(monkeypatch):
+    """Beyond PATH_BUDGET_BYTES the kernel evaluates the path itself; same metrics."""
+    from afstik.fast import batch_kernel
+
+    scen = [
+        Scenario(duration=0.5, trajectory_params={"ax": 0.3}),
+        Scenario(duration=0.5, trajectory="circle", q0=(0.3, 1.2)),
+        Scenario(robot="planar3", duration=0.5, phi=0.1),
+    ]
+    shared = run_batch(scen)
+    monkeypatch.setattr(batch_kernel, "PATH_BUDGET_BYTES", 0)
+    in_loop = run_batch(scen)
+    slow = run_batch(scen, backend="python")
+    for a, b, c in zip(shared.runs, in_loop.runs, slow.runs, strict=True):
+        for ax in c["metrics"]["IAE"]:
+            ref = c["metrics"]["ISE"][ax]
+            assert a["metrics"]["ISE"][ax] == pytest.approx(ref, rel=1e-9, abs=1e-15)
+            assert b["metrics"]["ISE"][ax] == pytest.approx(ref, rel=1e-9, abs=1e-15)

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -108,7 +108,12 @@ class Scenario:
         return cls(**d)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain fields (a shallow copy; ``dataclasses.asdict`` costs 0.3 ms a run)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        for k in ("trajectory_params", "uncertainty"):
+            if isinstance(d[k], dict):
+                d[k] = dict(d[k])
+        return d
 
 
 @dataclass

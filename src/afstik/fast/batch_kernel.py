@@ -13,10 +13,13 @@ import numpy as np
 from afstik.fast import kernels
 from afstik.fast.pack import fuzzy_tables, pack_controller, pack_robot
 
-__all__ = ["run_group", "NOISE_BUDGET_BYTES"]
+__all__ = ["run_group", "NOISE_BUDGET_BYTES", "PATH_BUDGET_BYTES"]
 
 #: Largest noise buffer handed to one kernel call (bytes).
 NOISE_BUDGET_BYTES = 256 * 2**20
+#: Largest buffer of shared sampled paths per kernel call (bytes); paths beyond
+#: it are evaluated inside the loop instead (same values up to round-off).
+PATH_BUDGET_BYTES = 256 * 2**20
 
 _REASON = {
     kernels.BAD_Q: "q is not finite",
@@ -87,6 +90,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
         q0[r], qd0[r] = b.q0, b.qd0
         dt[r], n_samples[r], bound[r] = b.scenario.dt, b.n_samples, b.scenario.error_bound
     noise = np.concatenate(noise_parts) if noise_parts else np.zeros((0, m))
+    paths, path_id = _shared_paths(built, traj_code, m)
     kind, pa, ia, pb, ib, C = fuzzy_tables(rule_base, input_range)
     metrics = np.zeros((R, kernels.N_METRIC_ROWS, m))
     out_last = np.zeros(R, dtype=np.int64)
@@ -94,7 +98,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     out_axis = np.zeros(R, dtype=np.int64)
     kernels.run_batch(
         a_m, off_m, S, a_p, off_p, measure, method, gains, fz_min, fz_crit, fz,
-        pa, ia, pb, ib, C, inv_p, traj_code, traj_p, noise, noise_start,
+        pa, ia, pb, ib, C, inv_p, traj_code, traj_p, paths, path_id, noise, noise_start,
         q0, qd0, dt, n_samples, bound, float(transient), float(settle_tol),
         metrics, out_last, out_code, out_axis,
         (0,) * n, (0,) * m, (0,) * (kind + 1), (0,) * (inv + 1),
@@ -116,6 +120,32 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
             reason = f"t = {t_k:.6g} s: {why}"
         docs.append(_doc(-1, b, status, reason, last, met, "fast"))
     return docs
+
+
+def _shared_paths(built, traj_code, m):
+    """Sample each distinct path once (numpy, as a single run does), within the budget.
+
+    Sets ``traj_code[r] = -1`` for the runs that read a shared sampled path;
+    the others evaluate their path in the loop (four more ``sin``/``cos`` per
+    step for the figure-eight).
+    """
+    keys, path_id = {}, np.full(len(built), -1, dtype=np.int64)
+    n_max = max(b.n_samples for b in built)
+    per_path = 3 * n_max * m * 8
+    for r, b in enumerate(built):
+        key = (repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if key not in keys:
+            if (len(keys) + 1) * per_path > PATH_BUDGET_BYTES:
+                continue
+            keys[key] = (len(keys), b)
+        path_id[r] = keys[key][0]
+        traj_code[r] = kernels.TRAJ_ARRAYS
+    paths = np.zeros((len(keys), 3, n_max, m))
+    for k, b in keys.values():
+        t = np.arange(b.n_samples) * b.scenario.dt
+        for j, arr in enumerate(b.trajectory.evaluate(t)):
+            paths[k, j, : b.n_samples] = arr
+    return paths, path_id
 
 
 def _metrics(M, last, dt, axes) -> dict:

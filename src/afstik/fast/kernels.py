@@ -668,6 +668,8 @@ def run_batch(
     inv_p,
     traj_code,
     traj_p,
+    paths,
+    path_id,
     noise,
     noise_start,
     q0,
@@ -692,8 +694,11 @@ def run_batch(
     the rule base (``dims_k``) with its partitions and centres ``pa .. C`` and
     the inverse (``dims_inv``) are shared by all runs of one call. ``noise`` is
     one flat ``(rows, m)`` buffer; run ``r`` reads rows ``noise_start[r] ..`` when
-    ``noise_start[r] >= 0``. Results go to ``metrics[r]``, ``out_last[r]``,
-    ``out_code[r]`` and ``out_axis[r]``.
+    ``noise_start[r] >= 0``. Sampled paths shared by several runs are in
+    ``paths[k, 0|1|2]`` (x_d, xd_d, xdd_d; shape ``(K, 3, N, m)``); run ``r``
+    uses ``paths[path_id[r]]`` when ``path_id[r] >= 0`` (then
+    ``traj_code[r] = -1``), else evaluates its path in the loop. Results go to
+    ``metrics[r]``, ``out_last[r]``, ``out_code[r]`` and ``out_axis[r]``.
     """
     n = len(dims_n)
     m = len(dims_m)
@@ -704,6 +709,14 @@ def run_batch(
             nz = noise[noise_start[r] : noise_start[r] + n_samples[r]]
         else:
             nz = empty
+        if path_id[r] >= 0:
+            px = paths[path_id[r], 0]
+            pv = paths[path_id[r], 1]
+            pacc = paths[path_id[r], 2]
+        else:
+            px = empty
+            pv = empty
+            pacc = empty
         fail = np.zeros((4, max(n, m)))
         w_out = np.zeros(m)
         last, code, axis = run(
@@ -727,9 +740,9 @@ def run_batch(
             inv_p[r, 1],
             traj_code[r],
             traj_p[r],
-            empty,
-            empty,
-            empty,
+            px,
+            pv,
+            pacc,
             nz,
             q0[r],
             qd0[r],

@@ -8,6 +8,7 @@ message from a kernel's divergence code.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,13 +91,15 @@ def pack_robot(model, plant=None) -> RobotArgs:
     )
 
 
+@functools.lru_cache(maxsize=64)
 def fuzzy_tables(rule_base: str, input_range: float = 0.1):
     """Partitions, inverse cell widths and rule centres of a rule base, as arrays.
 
     Returns ``(kind, pa, ia, pb, ib, C)``: peaks and ``1 / width`` of each cell
     for the first and second input (the second is a dummy for the 7-rule base)
     and the rule centres ``C`` (2-D; one row for the 7-rule base). Built from
-    the very same :class:`FuzzySupervisor` the readable path uses.
+    the very same :class:`FuzzySupervisor` the readable path uses. Cached: the
+    arrays are shared, read-only by convention.
     """
     sup = FuzzySupervisor(rule_base, input_range=input_range)
     sys_ = sup.system
