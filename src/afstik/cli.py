@@ -156,7 +156,6 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--seed", default="0", help="seed of the random samples (default 0)")
     b.add_argument("--timeseries", action="store_true", help="also write every run's time series")
     b.add_argument("--backend", default="auto", help="auto (default), fast or python")
-    b.add_argument("--quiet", action="store_true", help="no progress line")
     b.add_argument("--out", required=True, help="output folder")
 
     rp = sub.add_parser("reproduce", help="the paper's two experiments, tables and figures")
