@@ -702,6 +702,17 @@ def main(argv=None) -> int:
         f"{fz_ns:.0f} ns per axis.",
         "",
     ]
+    if not targets[2][1]:
+        per_core = st["batch_cpu_s"] / st["batch_steps"] * 1e9
+        need = 2 / 1e7 * 1e9  # ns per step per core for 1e7 steps/s on 2 cores
+        md += [
+            f"Batch target missed: {st['batch_cores_used']:.2f} cores were busy, so the limit "
+            f"is the step itself: {per_core:.0f} ns of CPU per step per core, where 1e7 "
+            f"steps/s on {info['nproc']} cores needs <= {need:.0f} ns. What would close it "
+            "(docs/performance.md): the remaining runtime switches as compile-time constants "
+            "(each such change measured 25-50% per step), SIMD across runs, unshared cores.",
+            "",
+        ]
     md += [
         "First-call compile cost (fresh numba cache, subprocess): "
         + (
