@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -108,7 +108,12 @@ class Scenario:
         return cls(**d)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain fields (a shallow copy; ``dataclasses.asdict`` costs 0.3 ms a run)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        for k in ("trajectory_params", "uncertainty"):
+            if isinstance(d[k], dict):
+                d[k] = dict(d[k])
+        return d
 
 
 @dataclass
@@ -312,6 +317,7 @@ def run_batch(
                 c.model.n_axes,
                 sup.rule_base if sup else "rrbsi-afstik",
                 sup.input_range if sup else 0.1,
+                0 if c.inverse.name == "exact" else 1,
             )
             groups.setdefault(key, []).append(i)
         for key, idx in groups.items():

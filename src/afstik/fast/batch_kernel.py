@@ -1,7 +1,7 @@
 """Packing a group of batch runs for :func:`afstik.fast.kernels.run_batch`.
 
-All runs of a group share the joints ``n``, task axes ``m``, rule base and
-input range (one compiled kernel and one set of fuzzy tables); everything
+All runs of a group share the joints ``n``, task axes ``m``, rule base,
+input range and inverse (one compiled kernel and one set of fuzzy tables); everything
 else varies per run. Measurement noise is passed as one flat buffer; groups
 whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
 """
@@ -13,10 +13,13 @@ import numpy as np
 from afstik.fast import kernels
 from afstik.fast.pack import fuzzy_tables, pack_controller, pack_robot
 
-__all__ = ["run_group", "NOISE_BUDGET_BYTES"]
+__all__ = ["run_group", "NOISE_BUDGET_BYTES", "PATH_BUDGET_BYTES"]
 
 #: Largest noise buffer handed to one kernel call (bytes).
 NOISE_BUDGET_BYTES = 256 * 2**20
+#: Largest buffer of shared sampled paths per kernel call (bytes); paths beyond
+#: it are evaluated inside the loop instead (same values up to round-off).
+PATH_BUDGET_BYTES = 256 * 2**20
 
 _REASON = {
     kernels.BAD_Q: "q is not finite",
@@ -46,7 +49,7 @@ def run_group(built, key, transient, settle_tol) -> list[dict]:
 def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     from afstik.batch import _doc, _traj_code
 
-    n, m, rule_base, input_range = key
+    n, m, rule_base, input_range, inv = key
     R = len(built)
     a_m, off_m, a_p, off_p = (np.empty((R, n)) for _ in range(4))
     S = np.empty((R, m, n))
@@ -56,7 +59,6 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     fz_min = np.empty(R, dtype=np.bool_)
     fz_crit = np.empty(R, dtype=np.bool_)
     fz = np.empty((R, 5))
-    inv_kind = np.empty(R, dtype=np.int64)
     inv_p = np.empty((R, 2))
     traj_code = np.empty(R, dtype=np.int64)
     traj_p = np.empty((R, 8))
@@ -79,7 +81,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
             c.fz_crit,
             c.fz,
         )
-        inv_kind[r], inv_p[r] = c.inv_kind, (c.eps, c.lmax)
+        inv_p[r] = c.eps, c.lmax
         traj_code[r], traj_p[r] = _traj_code(b.trajectory)
         if b.noise is not None:
             noise_start[r] = rows
@@ -88,6 +90,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
         q0[r], qd0[r] = b.q0, b.qd0
         dt[r], n_samples[r], bound[r] = b.scenario.dt, b.n_samples, b.scenario.error_bound
     noise = np.concatenate(noise_parts) if noise_parts else np.zeros((0, m))
+    paths, path_id = _shared_paths(built, traj_code, m)
     kind, pa, ia, pb, ib, C = fuzzy_tables(rule_base, input_range)
     metrics = np.zeros((R, kernels.N_METRIC_ROWS, m))
     out_last = np.zeros(R, dtype=np.int64)
@@ -95,9 +98,10 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
     out_axis = np.zeros(R, dtype=np.int64)
     kernels.run_batch(
         a_m, off_m, S, a_p, off_p, measure, method, gains, fz_min, fz_crit, fz,
-        pa, ia, pb, ib, C, inv_kind, inv_p, traj_code, traj_p, noise, noise_start,
+        pa, ia, pb, ib, C, inv_p, traj_code, traj_p, paths, path_id, noise, noise_start,
         q0, qd0, dt, n_samples, bound, float(transient), float(settle_tol),
-        metrics, out_last, out_code, out_axis, (0,) * n, (0,) * m, (0,) * (kind + 1),
+        metrics, out_last, out_code, out_axis,
+        (0,) * n, (0,) * m, (0,) * (kind + 1), (0,) * (inv + 1),
     )  # fmt: skip
     axes = built[0].controller.model.axes
     docs = []
@@ -116,6 +120,32 @@ def _run_chunk(built, key, transient, settle_tol) -> list[dict]:
             reason = f"t = {t_k:.6g} s: {why}"
         docs.append(_doc(-1, b, status, reason, last, met, "fast"))
     return docs
+
+
+def _shared_paths(built, traj_code, m):
+    """Sample each distinct path once (numpy, as a single run does), within the budget.
+
+    Sets ``traj_code[r] = -1`` for the runs that read a shared sampled path;
+    the others evaluate their path in the loop (four more ``sin``/``cos`` per
+    step for the figure-eight).
+    """
+    keys, path_id = {}, np.full(len(built), -1, dtype=np.int64)
+    n_max = max(b.n_samples for b in built)
+    per_path = 3 * n_max * m * 8
+    for r, b in enumerate(built):
+        key = (repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if key not in keys:
+            if (len(keys) + 1) * per_path > PATH_BUDGET_BYTES:
+                continue
+            keys[key] = (len(keys), b)
+        path_id[r] = keys[key][0]
+        traj_code[r] = kernels.TRAJ_ARRAYS
+    paths = np.zeros((len(keys), 3, n_max, m))
+    for k, b in keys.values():
+        t = np.arange(b.n_samples) * b.scenario.dt
+        for j, arr in enumerate(b.trajectory.evaluate(t)):
+            paths[k, j, : b.n_samples] = arr
+    return paths, path_id
 
 
 def _metrics(M, last, dt, axes) -> dict:
