@@ -535,6 +535,19 @@ def bench_reproduce() -> float:
 
 
 # -- report -----------------------------------------------------------------------------
+def bench_urdf(quick: bool):
+    """Section 6: the Panda and UR5 per-step cost (benchmarks/panda_step.py), or why not."""
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        return "not installed: pin (install the robots extra, `pip install '.[robots]'`)"
+    sys.path.insert(0, str(HERE))
+    import panda_step
+
+    header, rows = panda_step.measure(steps=1000 if quick else 3000, repeat=3 if quick else 7)
+    return panda_step.markdown(header, rows)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller batch, fewer repeats")
@@ -552,6 +565,8 @@ def main(argv=None) -> int:
     st = bench_steps(a.quick)
     say("afstik reproduce ...")
     rep = bench_reproduce()
+    say("per-step cost on URDF robots ...")
+    urdf = bench_urdf(a.quick)
 
     md = [f"# afstik benchmarks ({info['date_utc']})", ""]
     md += [
@@ -713,6 +728,18 @@ def main(argv=None) -> int:
             "(each such change measured 25-50% per step), SIMD across runs, unshared cores.",
             "",
         ]
+    md += ["## 6. Per-step cost on URDF robots, beside the planar arm (readable path)", ""]
+    if isinstance(urdf, str):
+        md += [urdf, ""]
+    else:
+        md += [
+            'Microseconds per step of `simulate(..., backend="python")` (best of interleaved '
+            "rounds), and of one kinematics `evaluate(q, qd) -> (x, J, Jdot)` call. URDF robots "
+            "run through Pinocchio; the compiled path covers planar arms only.",
+            "",
+            urdf,
+            "",
+        ]
     md += [
         "First-call compile cost (fresh numba cache, subprocess): "
         + (
@@ -739,6 +766,7 @@ def main(argv=None) -> int:
             "ik": ik_raw,
             "steps": st,
             "reproduce_s": rep,
+            "urdf": urdf,
             "targets": [{"target": n, "met": bool(ok), "measured": v} for n, ok, v in targets],
         },
     )
