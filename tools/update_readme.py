@@ -31,6 +31,16 @@ def _value(text: str, name: str, value: str) -> str:
     return pat.sub(lambda m: m.group(1) + value + m.group(2), text)
 
 
+def _bench_sections(md: str, numbers) -> str:
+    """The title line and the sections ``## N.`` of benchmarks/results/results.md."""
+    parts = md.split("\n## ")
+    title = parts[0].splitlines()[0].lstrip("# ").strip()
+    keep = [p for p in parts[1:] if p.split(" ", 1)[0] in numbers]
+    body = "\n".join("#### " + p.rstrip() + "\n" for p in keep)
+    return f"From `python benchmarks/run.py`, {title}; the whole output, machine included, is in "\
+        f"[docs/performance.md](docs/performance.md).\n\n{body}"
+
+
 def main(folder: str) -> None:
     res = Path(folder)
     md = (res / "tables.md").read_text()
@@ -48,8 +58,9 @@ def main(folder: str) -> None:
     poles = json.loads((res / "error_dynamics.json").read_text())
     tau = [p for p in poles if p["K"] == 1000.0][0]["slow_time_constant_s"]
     text = _value(text, "pole_tau", f"{tau:.3f}")
-    for extra in sorted(res.glob("readme_*.md")):
-        text = _block(text, extra.stem.removeprefix("readme_"), extra.read_text())
+    bench = ROOT / "benchmarks" / "results" / "results.md"
+    if bench.is_file():
+        text = _block(text, "bench", _bench_sections(bench.read_text(), ("3.", "4.", "5.")))
     readme.write_text(text)
     print(f"README.md updated from {res}")
 
