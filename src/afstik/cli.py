@@ -274,9 +274,38 @@ def controller_options(a) -> tuple[dict, float]:
     return kwargs, bound
 
 
+def simulate_and_save(out: Path, controller, trajectory, q0, **kwargs):
+    """Run :func:`afstik.simulate` and write its files into ``out``, whatever happens.
+
+    Returns ``(result, elapsed_s, exit_code)``; ``exit_code`` is None for a
+    finished run, :data:`EXIT_DIVERGED` after a divergence and
+    :data:`EXIT_INTERRUPTED` after Ctrl-C (the samples finished so far are saved
+    and the message says where).
+    """
+    from afstik.simulator import SimulationInterrupted, simulate
+
+    t0 = time.perf_counter()
+    try:
+        res = simulate(controller, trajectory, q0, **kwargs)
+    except SimulationInterrupted as exc:
+        exc.result.save(out)
+        print(
+            f"afstik: interrupted at {exc.result.reason.split(' at ')[-1]}; the "
+            f"{exc.result.n_samples} samples finished are saved in {out}",
+            file=sys.stderr,
+        )
+        return exc.result, time.perf_counter() - t0, EXIT_INTERRUPTED
+    elapsed = time.perf_counter() - t0
+    res.save(out)
+    if res.status != "ok":
+        print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
+        return res, elapsed, EXIT_DIVERGED
+    return res, elapsed, None
+
+
 def cmd_run(a) -> int:
     from afstik.cli_robots import ROBOT_ONLY_FLAGS, cmd_run_robot
-    from afstik.simulator import SimulationInterrupted, sample_times, simulate
+    from afstik.simulator import sample_times
 
     _resolve_run_args(a)
     if a.robot not in ROBOTS:
@@ -326,36 +355,24 @@ def cmd_run(a) -> int:
     out = _check_out_dir("--out", a.out)
     ctrl = make_controller(model=model, **opts)
     noise = unc.noise(len(sample_times(dt, duration)), arm.n_axes)
-    t0 = time.perf_counter()
-    try:
-        with np.errstate(all="ignore"), _true_robot_context(plant, arm):
-            res = simulate(
-                ctrl,
-                traj,
-                q0,
-                dt=dt,
-                duration=duration,
-                error_bound=bound,
-                plant=plant,
-                noise=noise,
-                meta={"tnorm": tnorm, "kd_mode": kd_mode, "uncertainty": unc.to_dict()},
-                backend=_choice("--backend", a.backend, BACKENDS),
-            )
-    except SimulationInterrupted as exc:
-        exc.result.save(out)
-        print(
-            f"afstik: interrupted at {exc.result.reason.split(' at ')[-1]}; the "
-            f"{exc.result.n_samples} samples finished are saved in {out}",
-            file=sys.stderr,
+    with np.errstate(all="ignore"), _true_robot_context(plant, arm):
+        res, elapsed, code = simulate_and_save(
+            out,
+            ctrl,
+            traj,
+            q0,
+            dt=dt,
+            duration=duration,
+            error_bound=bound,
+            plant=plant,
+            noise=noise,
+            meta={"tnorm": tnorm, "kd_mode": kd_mode, "uncertainty": unc.to_dict()},
+            backend=_choice("--backend", a.backend, BACKENDS),
         )
-        return EXIT_INTERRUPTED
-    elapsed = time.perf_counter() - t0
-    res.save(out)
+    if code is not None:
+        return code
     met = res.metrics()
     iae = ", ".join(f"{ax} {v:.4g}" for ax, v in met["IAE"].items())
-    if res.status != "ok":
-        print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
-        return EXIT_DIVERGED
     print(
         f"{robot} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s; "
         f"IAE {iae}; results in {out}"

@@ -23,8 +23,6 @@ The output files are those of the planar arms: ``timeseries.csv`` and
 
 from __future__ import annotations
 
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -55,17 +53,17 @@ ROBOT_ONLY_FLAGS = (
 def cmd_run_robot(a) -> int:
     """Run one method on a URDF robot; returns the exit code."""
     from afstik.cli import (
-        EXIT_DIVERGED,
         EXIT_OK,
+        _check_out_dir,
         controller_options,
         parse_number,
         parse_vector,
+        simulate_and_save,
     )
     from afstik.kinematics.urdf import load_robot, with_tool_offset
     from afstik.limits import HANDLINGS, JointLimits
     from afstik.nullspace import SECONDARY, make_secondary
     from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
-    from afstik.simulator import simulate
 
     opts, bound = controller_options(a)
     method, tnorm, kd_mode = opts["method"], opts["tnorm"], opts["kd_mode"]
@@ -140,8 +138,9 @@ def cmd_run_robot(a) -> int:
         "path_options": {k: v for k, v in path_options.items() if v is not None},
         "tool_offset": None if plant is None else offset.tolist(),
     }
-    t0 = time.perf_counter()
-    res = simulate(
+    out = _check_out_dir("--out", a.out)
+    res, elapsed, code = simulate_and_save(
+        out,
         ctrl,
         traj,
         q0,
@@ -152,12 +151,8 @@ def cmd_run_robot(a) -> int:
         limits=limits,
         plant=plant,
     )
-    elapsed = time.perf_counter() - t0
-    out = Path(a.out)
-    res.save(out)
-    if res.status != "ok":
-        print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
-        return EXIT_DIVERGED
+    if code is not None:
+        return code
     met = res.metrics()
     pos = [ax for ax in ("x", "y", "z") if ax in res.axes]
     late = res.t >= min(2.0, res.t[-1])
