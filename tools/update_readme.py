@@ -1,6 +1,7 @@
 """Paste the numbers of an ``afstik reproduce`` output folder into README.md.
 
-    afstik reproduce --out results && python tools/update_readme.py results
+    afstik reproduce --out results && afstik robustness --out robustness
+    python tools/update_readme.py results robustness
 
 Replaces the blocks between ``<!-- begin:NAME -->`` and ``<!-- end:NAME -->``
 and the inline values ``<!-- v:NAME -->...<!-- /v -->``, so that every number
@@ -41,7 +42,15 @@ def _bench_sections(md: str, numbers) -> str:
         f"[docs/performance.md](docs/performance.md).\n\n{body}"
 
 
-def main(folder: str) -> None:
+def _robustness_winners(md: str) -> str:
+    """The "who wins where" table of an ``afstik robustness`` robustness.md."""
+    part = md.split("## Who wins where", 1)[1]
+    head, _, rest = part.partition("\n\n")
+    table = rest.split("\n\n", 1)[0]
+    return f"#### Who wins where{head}\n\n{table}\n"
+
+
+def main(folder: str, robustness: str | None = None) -> None:
     res = Path(folder)
     md = (res / "tables.md").read_text()
     tables, _, crossing = md.partition("### The singular crossing")
@@ -61,9 +70,12 @@ def main(folder: str) -> None:
     bench = ROOT / "benchmarks" / "results" / "results.md"
     if bench.is_file():
         text = _block(text, "bench", _bench_sections(bench.read_text(), ("3.", "4.", "5.")))
+    if robustness:
+        rob = (Path(robustness) / "robustness.md").read_text()
+        text = _block(text, "robustness", _robustness_winners(rob))
     readme.write_text(text)
     print(f"README.md updated from {res}")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "results")
+    main(sys.argv[1] if len(sys.argv) > 1 else "results", *sys.argv[2:3])
