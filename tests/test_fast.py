@@ -217,3 +217,35 @@ def test_sigma_min_matches_svd(m, vals, shrink):
     lam = kernels.sym_eig_min(G, m, np.empty((m, m)))
     s = np.linalg.svd(J, compute_uv=False)[-1]
     assert abs(lam - s**2) <= 1e-12 * max(1.0, np.abs(G).max())
+
+
+@pytest.mark.parametrize(
+    "traj",
+    [
+        afstik.FigureEight(),
+        afstik.Circle(cx=0.9, cy=0.3, radius=0.25, omega=0.7, phase=0.4),
+        afstik.Butterfly(),
+        afstik.WithOrientation(afstik.Butterfly(), phi=0.3),
+    ],
+    ids=["figure-eight", "circle", "butterfly", "butterfly+phi"],
+)
+def test_in_loop_paths_match_the_trajectory_classes(traj):
+    """kernels.traj_eval re-states trajectories.py for batch runs: same numbers, same codes."""
+    from afstik.batch import _traj_code
+
+    code, P = _traj_code(traj)
+    assert (
+        code
+        == {
+            "figure-eight": kernels.FIGURE_EIGHT,
+            "circle": kernels.CIRCLE,
+            "butterfly": kernels.BUTTERFLY,
+        }[traj.name]
+    )
+    t = np.linspace(0.0, 40.0, 101)
+    X, V, A = traj.evaluate(t)
+    m = X.shape[1]
+    xd, vd, ad = np.empty(m), np.empty(m), np.empty(m)
+    for k, tk in enumerate(t):
+        kernels.traj_eval(code, P, tk, m, xd, vd, ad)
+        np.testing.assert_allclose([xd, vd, ad], [X[k], V[k], A[k]], rtol=0, atol=1e-12)

@@ -17,9 +17,6 @@ A run that diverges writes what it computed, says so and exits with 1.
 from __future__ import annotations
 
 import argparse
-import ast
-import math
-import operator
 import sys
 import time
 from pathlib import Path
@@ -27,13 +24,14 @@ from pathlib import Path
 import numpy as np
 
 from afstik.controllers import METHODS, make_controller
-from afstik.errors import AfstikError, InputError, check_positive
+from afstik.errors import AfstikError, InputError, check_choice, check_positive
 from afstik.experiments import EXPERIMENTS
 from afstik.fast import BACKENDS
 from afstik.fuzzy.inference import TNORMS
 from afstik.fuzzy.supervisor import KD_MODES
 from afstik.inverse import INVERSES, make_inverse
 from afstik.kinematics import ROBOTS
+from afstik.parsing import parse_number, parse_vector
 from afstik.trajectories import TRAJECTORIES, make_trajectory
 
 __all__ = ["main", "build_parser", "parse_number", "parse_vector"]
@@ -53,53 +51,6 @@ class _Parser(argparse.ArgumentParser):
         if message:
             sys.stderr.write(message)
         raise SystemExit(status)
-
-
-_OPS = {
-    ast.Add: operator.add,
-    ast.Sub: operator.sub,
-    ast.Mult: operator.mul,
-    ast.Div: operator.truediv,
-    ast.USub: operator.neg,
-    ast.UAdd: operator.pos,
-}
-
-
-def parse_number(field: str, text: str) -> float:
-    """A finite number; accepts ``pi`` and + - * / (e.g. ``0.9*pi``, ``-pi/2``)."""
-
-    def ev(node):
-        if isinstance(node, ast.Expression):
-            return ev(node.body)
-        if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
-            return float(node.value)
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return math.pi
-        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
-            return _OPS[type(node.op)](ev(node.left), ev(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
-            return _OPS[type(node.op)](ev(node.operand))
-        raise ValueError
-
-    text = str(text).strip()
-    try:
-        value = ev(ast.parse(text.replace("π", "pi"), mode="eval"))
-    except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, RecursionError):
-        raise InputError(field, text, "a finite number, optionally with pi, e.g. 0.9*pi") from None
-    if not math.isfinite(value):
-        raise InputError(field, text, "a finite number")
-    return value
-
-
-def parse_vector(field: str, text: str, length: int | None = None) -> np.ndarray:
-    """Comma-separated numbers (see :func:`parse_number`), e.g. ``0,0.9*pi``."""
-    parts = [p for p in str(text).split(",")]
-    if any(not p.strip() for p in parts):
-        raise InputError(field, text, "comma-separated finite numbers, e.g. 0,0.9*pi")
-    vals = np.array([parse_number(field, p) for p in parts])
-    if length is not None and vals.size != length:
-        raise InputError(field, text, f"exactly {length} comma-separated numbers")
-    return vals
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -234,12 +185,6 @@ def _gain_range(flag: str, text: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _choice(field, value, choices):
-    if value not in choices:
-        raise InputError(field, value, "one of " + ", ".join(choices))
-    return value
-
-
 def controller_options(a) -> tuple[dict, float]:
     """The controller settings shared by every robot: ``(make_controller kwargs, error bound)``.
 
@@ -247,10 +192,10 @@ def controller_options(a) -> tuple[dict, float]:
     ranges and --error-bound; the kwargs go to
     :func:`afstik.controllers.make_controller` after the model.
     """
-    method = _choice("--method", a.method, METHODS)
-    _choice("--inverse", a.inverse, INVERSES)
-    tnorm = _choice("--tnorm", a.tnorm, TNORMS)
-    kd_mode = _choice("--kd-mode", a.kd_mode, KD_MODES)
+    method = check_choice("--method", a.method, METHODS)
+    check_choice("--inverse", a.inverse, INVERSES)
+    tnorm = check_choice("--tnorm", a.tnorm, TNORMS)
+    kd_mode = check_choice("--kd-mode", a.kd_mode, KD_MODES)
     kwargs = {
         "method": method,
         "inverse": make_inverse(
@@ -337,11 +282,11 @@ def cmd_run(a) -> int:
                 getattr(a, flag),
                 "only with URDF robots (panda, ur5, PATH.urdf)",
             )
-    robot = _choice("--robot", a.robot, ROBOTS)
+    robot = check_choice("--robot", a.robot, ROBOTS)
     opts, bound = controller_options(a)
     method, tnorm, kd_mode = opts["method"], opts["tnorm"], opts["kd_mode"]
     exp = EXPERIMENTS[robot]
-    traj_name = _choice("--trajectory", a.trajectory or exp.trajectory, TRAJECTORIES)
+    traj_name = check_choice("--trajectory", a.trajectory or exp.trajectory, TRAJECTORIES)
     arm = exp.kinematics()
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     q0 = parse_vector("--q0", a.q0, arm.n_joints) if a.q0 else np.array(exp.q0)
@@ -367,7 +312,7 @@ def cmd_run(a) -> int:
             plant=plant,
             noise=noise,
             meta={"tnorm": tnorm, "kd_mode": kd_mode, "uncertainty": unc.to_dict()},
-            backend=_choice("--backend", a.backend, BACKENDS),
+            backend=check_choice("--backend", a.backend, BACKENDS),
         )
     if code is not None:
         return code
@@ -385,7 +330,7 @@ def cmd_reproduce(a) -> int:
 
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     say = None if a.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    backend = _choice("--backend", a.backend, BACKENDS)
+    backend = check_choice("--backend", a.backend, BACKENDS)
     duration = (
         check_positive("--duration", parse_number("--duration", a.duration)) if a.duration else None
     )
@@ -491,7 +436,7 @@ def batch_config(a) -> dict:
 def cmd_batch(a) -> int:
     from afstik.batch import expand, run_batch, write_batch
 
-    backend = _choice("--backend", a.backend, BACKENDS)
+    backend = check_choice("--backend", a.backend, BACKENDS)
     config = batch_config(a)
     scenarios = expand(config)
     res = run_batch(scenarios, timeseries=a.timeseries, backend=backend)
@@ -694,7 +639,7 @@ def _names(field: str, text, allowed) -> list[str] | None:
     if not names or any(not p for p in names):
         raise InputError(field, text, "comma-separated names: " + ", ".join(allowed))
     for p in names:
-        _choice(field, p, allowed)
+        check_choice(field, p, allowed)
     if len(set(names)) != len(names):
         raise InputError(field, text, "each name once")
     return names

@@ -56,13 +56,12 @@ def cmd_run_robot(a) -> int:
         EXIT_OK,
         _check_out_dir,
         controller_options,
-        parse_number,
-        parse_vector,
         simulate_and_save,
     )
     from afstik.kinematics.urdf import load_robot, with_tool_offset
     from afstik.limits import HANDLINGS, JointLimits
     from afstik.nullspace import SECONDARY, make_secondary
+    from afstik.parsing import parse_number, parse_vector
     from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
 
     opts, bound = controller_options(a)

@@ -37,6 +37,7 @@ from afstik.fuzzy.inference import TNORMS
 from afstik.fuzzy.supervisor import KD_MODES
 from afstik.inverse import INVERSES
 from afstik.kinematics import ROBOTS
+from afstik.parsing import parse_number
 from afstik.trajectories import TRAJECTORIES
 
 __all__ = ["Key", "RUN_SCHEMA", "ConfigError", "load_config", "check_value", "to_flag_text"]
@@ -114,8 +115,6 @@ def _number(field: str, value, allowed: str) -> float:
     if isinstance(value, bool):
         raise InputError(field, value, allowed)
     if isinstance(value, str):
-        from afstik.cli import parse_number
-
         try:
             v = parse_number(field, value)
         except InputError:

@@ -114,7 +114,7 @@ def run_experiment(
         exp.q0,
         dt=dt or exp.dt,
         duration=duration or exp.duration,
-        meta={"experiment": name, **{k: v for k, v in options.items()}},
+        meta={"experiment": name, **options},
         backend=backend,
     )
 

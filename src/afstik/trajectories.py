@@ -13,7 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from afstik.errors import UnreachablePathError, check_finite, check_positive
+from afstik.errors import (
+    InputError,
+    UnreachablePathError,
+    check_choice,
+    check_finite,
+    check_positive,
+)
 
 __all__ = [
     "Trajectory",
@@ -247,8 +253,6 @@ TRAJECTORIES = {
 
 def make_trajectory(name: str, dim: int = 2, phi: float = 0.0) -> Trajectory:
     """Build a named trajectory for a task of ``dim`` axes (2 or 3)."""
-    from afstik.errors import check_choice
-
     check_choice("trajectory", name, TRAJECTORIES)
     traj = TRAJECTORIES[name]()
     if dim == 3:
@@ -264,8 +268,6 @@ def check_reachable(kinematics, trajectory: Trajectory, t: np.ndarray, x_d=None)
     if x_d is None:
         x_d, _, _ = trajectory.evaluate(t)
     if x_d.shape[1] != kinematics.n_axes:
-        from afstik.errors import InputError
-
         raise InputError(
             "trajectory",
             trajectory.name,
