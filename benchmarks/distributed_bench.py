@@ -1,20 +1,21 @@
 """Distributed throughput: runs per second in-process and on a LocalCluster, per-task overhead.
 
-    python benchmarks/distributed_bench.py            # ~2-3 min on 2 cores
-    python benchmarks/distributed_bench.py --quick    # smaller sweep
+    python benchmarks/distributed_bench.py            # ~3 min on 2 cores
+    python benchmarks/distributed_bench.py --quick    # a sweep of 2 chunks, not 4
 
 Writes benchmarks/results/distributed.md and distributed.json. Measures, on
-this machine, for one sweep of planar2 rrbsi-afstik runs (random q0):
+this machine, for one sweep of planar2 rrbsi-afstik runs (random q0) of four
+chunks at the size ``afstik.distributed.choose_chunk_size`` picks:
 
 * runs/s in-process: plain ``run_batch`` and the chunked path
   (``run_batch(checkpoint=...)``: chunk files, manifest, assembly);
 * runs/s on a LocalCluster with 1 and 2 worker processes (1 thread and
-  cores / workers numba threads each), chunk size from
-  ``afstik.distributed.choose_chunk_size``;
-* the per-task overhead: on a 1-worker cluster, (wall time - sum of the
-  chunks' own compute times, as measured on the worker) / number of tasks,
-  for tiny chunks (1 run of 1 step) and at the chosen chunk size, and the
-  overhead fraction of a chunk at the chosen size;
+  cores / workers numba threads each);
+* the per-task overhead (:func:`round_trip`): one chunk at a time through
+  Dask, round trip minus the chunk's compute time on the worker, for 1 run,
+  300 runs, the chosen size and twice that;
+* whole studies on Dask against the same study in-process, in CPU and wall
+  seconds per task (:func:`overhead_on`);
 * the scheduler's task rate for trivial tasks (what limits a large cluster).
 
 Timings are of this machine at the time of the run; the lead regenerates
@@ -32,10 +33,12 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
-from afstik.batch import expand, run_batch, write_batch  # noqa: E402
+from afstik.batch import _chunk_input, expand, run_batch, write_batch  # noqa: E402
 from afstik.distributed import chunking, open_engine  # noqa: E402
 
 
@@ -64,9 +67,18 @@ def _cpu() -> float:
     return t.user + t.system
 
 
+def _pid_cpu() -> tuple[int, float]:
+    return os.getpid(), _cpu()
+
+
 def cluster_cpu(client) -> float:
-    """CPU seconds used so far by this client process, the scheduler and every worker."""
-    return _cpu() + client.run_on_scheduler(_cpu) + sum(client.run(_cpu).values())
+    """CPU seconds used so far by this client process, the scheduler and every worker.
+
+    Each process counts once: a LocalCluster runs its scheduler inside the
+    client's process, so the two report the same CPU seconds.
+    """
+    procs = dict([_pid_cpu(), client.run_on_scheduler(_pid_cpu), *client.run(_pid_cpu).values()])
+    return sum(procs.values())
 
 
 def idle_cpu_per_s(client, seconds: float = 5.0) -> float:
@@ -76,17 +88,7 @@ def idle_cpu_per_s(client, seconds: float = 5.0) -> float:
     return (cluster_cpu(client) - c0) / seconds
 
 
-def overhead_on(client, sc, size: int, tmp: Path, idle: float) -> dict:
-    """What a Dask task costs on top of its chunk, on a 1-worker cluster.
-
-    * CPU: (CPU of client + scheduler + worker for the study on Dask) minus
-      (CPU of the same chunked study in-process, chunk files included) minus
-      (the cluster's idle CPU over the same wall time), per task. CPU
-      seconds do not grow when other processes share the cores, so this is
-      the figure the chunk size is chosen from.
-    * wall: (wall time - the chunks' own compute wall time measured on the
-      worker) per task; inflated on a loaded machine.
-    """
+def _overhead_once(client, sc, size: int, tmp: Path, idle: float) -> dict:
     t = time.process_time()
     run_batch(sc, chunk_size=size, checkpoint=tmp / "cpu-ref")
     cpu_here = time.process_time() - t
@@ -113,14 +115,87 @@ def overhead_on(client, sc, size: int, tmp: Path, idle: float) -> dict:
     }
 
 
+def overhead_on(client, sc, size: int, tmp: Path, idle: float, repeats: int = 3) -> dict:
+    """What a Dask task costs on top of its chunk, on a 1-worker cluster.
+
+    * CPU: (CPU of client + scheduler + worker for the study on Dask) minus
+      (CPU of the same chunked study in-process, chunk files included) minus
+      (the cluster's idle CPU over the same wall time), per task. CPU
+      seconds do not grow when other processes share the cores, so this is
+      the figure the chunk size is chosen from.
+    * wall: (wall time - the chunks' own compute wall time measured on the
+      worker) per task; inflated on a loaded machine.
+
+    The in-process and the Dask study alternate ``repeats`` times (each into a
+    fresh folder, so nothing is reused); every figure is the median over the
+    repeats, since one pair of CPU readings on a shared machine varies by
+    ~10 %. ``repeats_overhead_cpu_fraction`` lists them all.
+    """
+    reps = [_overhead_once(client, sc, size, tmp / f"rep{k}", idle) for k in range(repeats)]
+    out = {key: float(np.median([r[key] for r in reps])) for key in reps[0]}
+    out["tasks"], out["runs_per_task"] = reps[0]["tasks"], size
+    out["repeats_overhead_cpu_fraction"] = [r["overhead_cpu_fraction"] for r in reps]
+    return out
+
+
+def _timed_chunk(inp: dict) -> dict:
+    """The batch's chunk function, with its own wall and CPU time (on the worker)."""
+    from afstik.batch import _batch_chunk
+
+    t, c = time.perf_counter(), time.thread_time()
+    out = _batch_chunk(inp)
+    out["task_s"], out["task_cpu_s"] = time.perf_counter() - t, time.thread_time() - c
+    return out
+
+
+def round_trip(client, sc, size: int, repeats: int = 5) -> dict:
+    """One chunk at a time through Dask, as ``run_chunks`` sends it: the per-task overhead.
+
+    For each of ``repeats`` submissions of the same chunk (``size`` runs, one
+    task in flight, so nothing overlaps): round trip = submit to result on the
+    client (the version check, shipping the chunk's scenarios, scheduling,
+    shipping the run documents back), compute = the chunk function's own wall
+    time on the worker, overhead = round trip - compute. Medians. The compute
+    time is also compared with the same chunk run in this process (median of
+    ``repeats``), which is where a worker's own slowdowns (its profiler, its
+    event loop) would show.
+    """
+    import afstik
+    from afstik.distributed.versions import call_checked
+    from afstik.distributed.wire import pack, unpack
+
+    settings = {"transient": 2.0, "settle_tol": 1e-3, "backend": "auto"}
+    inp = _chunk_input(0, [s.to_dict() for s in sc[:size]], settings)
+    trips, comps = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fut = client.submit(call_checked, _timed_chunk, afstik.__version__, pack(inp), pure=False)
+        res = unpack(fut.result())
+        trips.append(time.perf_counter() - t)
+        comps.append(res["task_s"])
+    here = [_timed_chunk(inp)["task_s"] for _ in range(repeats)]
+    trip, comp = float(np.median(trips)), float(np.median(comps))
+    over = float(np.median(np.subtract(trips, comps)))
+    return {
+        "runs_per_task": size,
+        "round_trip_s": trip,
+        "compute_on_worker_s": comp,
+        "compute_in_process_s": float(np.median(here)),
+        "overhead_per_task_s": over,
+        "overhead_fraction": over / trip,
+        "repeats_overhead_s": [a - b for a, b in zip(trips, comps, strict=True)],
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="a sweep of 2 chunks instead of 4")
     args = ap.parse_args()
-    n_runs, duration = (1000, 2.0) if args.quick else (3000, 2.0)
-    sc = sweep(n_runs, duration)
+    duration = 2.0
     steps = int(round(duration / 1e-3)) + 1
     size = chunking.choose_chunk_size(steps)
+    n_runs = (2 if args.quick else 4) * size
+    sc = sweep(n_runs, duration)
     out: dict = {
         "machine": {
             "cpus": os.cpu_count(),
@@ -132,10 +207,18 @@ def main() -> None:
         "sweep": {"runs": n_runs, "duration_s": duration, "steps_per_run": steps},
         "chunk_size": size,
         "constants": {
-            "TASK_OVERHEAD_S": chunking.TASK_OVERHEAD_S,
-            "RUN_COST_S": chunking.RUN_COST_S,
-            "STEPS_PER_S": chunking.STEPS_PER_S,
-        },
+            name: getattr(chunking, name)
+            for name in (
+                "TASK_OVERHEAD_S",
+                "SHIP_COST_S",
+                "RUN_COST_S",
+                "STEPS_PER_S",
+                "OVERHEAD_FRACTION",
+                "SAFETY",
+            )
+        },  # fmt: skip
+        "predicted_overhead_fraction": chunking.overhead_seconds(size)
+        / (chunking.overhead_seconds(size) + chunking.chunk_seconds(size, steps)),
     }
     run_batch(sc[:20])  # load the compiled kernels
     tmp = Path(tempfile.mkdtemp(prefix="afstik-bench-"))
@@ -160,6 +243,8 @@ def main() -> None:
             rows.append((f"LocalCluster, {w} worker{'s' * (w > 1)} (runs.csv identical: {same})",
                          wall, res))  # fmt: skip
             if w == 1:
+                sizes = sorted({1, 300, size, 2 * size})
+                out["round_trip"] = [round_trip(eng.client, sc, k) for k in sizes]
                 tiny = sweep(300, 0.001)
                 idle = out["idle_cpu_per_s"] = idle_cpu_per_s(eng.client)
                 out["overhead_tiny"] = overhead_on(eng.client, tiny, 1, tmp / "tiny", idle)
@@ -187,11 +272,13 @@ def render(out: dict) -> str:
     sw = out["sweep"]
     lines = [
         f"From `python benchmarks/distributed_bench.py`, {out['machine']['date']}, "
-        f"{out['machine']['cpus']} CPUs, Python {out['machine']['python']}.",
+        f"{out['machine']['cpus']} CPUs, Python {out['machine']['python']}; load average at "
+        f"the start {out['machine']['load_average']}.",
         "",
         f"Sweep: {sw['runs']} planar2 rrbsi-afstik runs of {sw['duration_s']:g} s "
         f"({sw['steps_per_run']} steps each), random q0; chunk size "
-        f"{out['chunk_size']} runs (choose_chunk_size).",
+        f"{out['chunk_size']} runs (choose_chunk_size, predicted overhead "
+        f"{100 * out['predicted_overhead_fraction']:.1f} %).",
         "",
         "| case | wall | runs/s | robot-steps/s |",
         "|---|---|---|---|",
@@ -201,20 +288,40 @@ def render(out: dict) -> str:
             f"| {r['case']} | {r['wall_s']:.2f} s | {r['runs_per_s']:,.0f} | "
             f"{r['robot_steps_per_s']:.3g} |"
         )
-    lines += ["", "Per-task overhead on a 1-worker LocalCluster. CPU: (CPU seconds of client, "
+    lines += ["", "**Per-task overhead** on a 1-worker LocalCluster: one chunk at a time, as "
+              "`run_chunks` sends it (packed), 5 times each. Round trip: submit to result on "
+              "the client; compute: the chunk function's own time on the worker; overhead = "
+              "round trip - compute; medians. The last column is the same chunk's compute "
+              "time in this process.",
+              "", "| runs/task | round trip | compute on worker | overhead | overhead fraction "
+              "| compute in-process |", "|---|---|---|---|---|---|"]  # fmt: skip
+    for o in out["round_trip"]:
+        lines.append(
+            f"| {o['runs_per_task']} | {1e3 * o['round_trip_s']:.1f} ms | "
+            f"{1e3 * o['compute_on_worker_s']:.1f} ms | {1e3 * o['overhead_per_task_s']:.1f} ms "
+            f"| {100 * o['overhead_fraction']:.1f} % | {1e3 * o['compute_in_process_s']:.1f} ms |"
+        )
+    lines += ["", "Whole studies on a 1-worker LocalCluster. CPU: (CPU seconds of client, "
               "scheduler and worker on Dask - their idle CPU over the same time - CPU seconds "
               "of the same chunked study in-process) / tasks. Wall: (wall time - chunk "
-              "compute time measured on the worker) / tasks.",
+              "compute time measured on the worker) / tasks, which also counts the client's "
+              "work that does not overlap a chunk (validating the study before the first "
+              "task, storing the last chunk, assembling). Medians of 3 alternating "
+              "in-process / Dask repeats; the CPU fractions of the repeats are in the last "
+              "column: one pair of CPU readings on a shared machine varies by ~10 %, so "
+              "this table bounds the overhead only coarsely.",
               "", "| chunks | runs/chunk | tasks | CPU overhead per task | CPU overhead fraction "
-              "| wall overhead per task | wall overhead fraction |",
-              "|---|---|---|---|---|---|---|"]  # fmt: skip
+              "| wall overhead per task | wall overhead fraction | repeats |",
+              "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for name, key in (("1 run of 1 step", "overhead_tiny"), ("chosen size", "overhead_chosen")):
         o = out[key]
         lines.append(
             f"| {name} | {o['runs_per_task']} | {o['tasks']} | "
             f"{1e3 * o['overhead_cpu_per_task_s']:.1f} ms | "
             f"{100 * o['overhead_cpu_fraction']:.1f} % | "
-            f"{1e3 * o['overhead_per_task_s']:.1f} ms | {100 * o['overhead_fraction']:.1f} % |"
+            f"{1e3 * o['overhead_per_task_s']:.1f} ms | {100 * o['overhead_fraction']:.1f} % | "
+            + ", ".join(f"{100 * v:.1f} %" for v in o["repeats_overhead_cpu_fraction"])
+            + " |"
         )
     lines += [
         "",
@@ -224,9 +331,7 @@ def render(out: dict) -> str:
         f"(runs.json {out['runs_json_bytes_per_run']:,.0f} bytes per run). "
         f"Idle CPU of client + scheduler + worker: {out['idle_cpu_per_s']:.3f} s/s. "
         f"Scheduler rate for trivial tasks (client.map of 2000): "
-        f"{out['scheduler_tasks_per_s']:,.0f} tasks/s; load average at the start "
-        f"{out['machine']['load_average']} (the wall figures grow with it, the CPU "
-        "figures do not).",
+        f"{out['scheduler_tasks_per_s']:,.0f} tasks/s.",
         "",
     ]
     return "\n".join(lines)

@@ -232,3 +232,21 @@ def test_batch_plant_limits_match_single_runs(tmp_path):
         run_batch([Scenario(duration=0.1, qdd_max=-1.0)])
     with pytest.raises(InputError, match="delay_steps"):
         run_batch([Scenario(duration=0.1, delay_steps=-2)])
+
+
+def test_chunked_batch_gives_the_same_run_documents(tmp_path):
+    # chunks ship scenarios in short form and get them back in place (wire.py)
+    scen = expand(
+        {
+            "base": {"duration": 0.3},
+            "grid": {"method": ["cik", "rrbsi-afstik"], "q0": [[0.0, 2.8], [0.1, 2.9]]},
+        }
+    )
+    scen.append(Scenario(robot="planar3", method="csosm-aik", duration=0.2))  # fmt: skip
+    plain = run_batch(scen)
+    chunked = run_batch(scen, chunk_size=2, checkpoint=tmp_path)
+    assert chunked.chunks["chunks"] == 3
+    assert json.dumps(chunked.runs) == json.dumps(plain.runs)
+    again = run_batch(scen, chunk_size=2, checkpoint=tmp_path)
+    assert again.chunks["reused"] == 3
+    assert json.dumps(again.runs) == json.dumps(plain.runs)

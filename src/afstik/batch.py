@@ -450,8 +450,8 @@ def _run_chunked(
     size = chunk_size if chunk_size is not None else choose_chunk_size(steps / len(dicts))
     ranges = split(len(dicts), size)
     settings = {"transient": transient, "settle_tol": settle_tol, "backend": backend}
-    inputs = [{"start": a, "scenarios": dicts[a:b], "settings": settings} for a, b in ranges]
-    keys = [chunk_key("batch", settings, inp["scenarios"]) for inp in inputs]
+    inputs = [_chunk_input(a, dicts[a:b], settings) for a, b in ranges]
+    keys = [chunk_key("batch", settings, dicts[a:b]) for a, b in ranges]
     store = ChunkStore(
         checkpoint,
         "batch",
@@ -478,6 +478,7 @@ def _run_chunked(
     docs = [d for r in run.results for d in r["runs"]]
     counts: dict = {}
     for d in docs:
+        d["scenario"] = dicts[d["index"]]
         counts[d["status"]] = counts.get(d["status"], 0) + 1
     info = {
         "chunks": len(keys),
@@ -517,16 +518,28 @@ def _validate(s: Scenario, d: dict, seen: dict) -> int:
     return n_samples
 
 
+def _chunk_input(start: int, dicts: list[dict], settings: dict) -> dict:
+    """What a worker gets for the runs ``start ..`` (scenario dicts in short form)."""
+    from afstik.distributed.wire import shorten
+
+    return {"start": start, "scenarios": shorten(dicts), "settings": settings}
+
+
 def _batch_chunk(inp: dict) -> dict:
     """One chunk of a batch (runs on a worker): its run documents, indexed globally."""
+    from afstik.distributed.wire import lengthen
+
     res = run_batch(
-        [Scenario.from_dict(d) for d in inp["scenarios"]],
+        [Scenario.from_dict(d) for d in lengthen(inp["scenarios"])],
         transient=inp["settings"]["transient"],
         settle_tol=inp["settings"]["settle_tol"],
         backend=inp["settings"]["backend"],
     )
     for d in res.runs:
         d["index"] += inp["start"]
+        # the client holds the scenarios already: not shipped back, not stored
+        # in the chunk file (it puts them back in place, see _run_chunked)
+        d["scenario"] = None
     return {"runs": res.runs, "robot_steps": res.robot_steps, "elapsed_s": res.elapsed_s}
 
 

@@ -36,6 +36,7 @@ from typing import Any
 import afstik
 from afstik.distributed.store import ChunkStore
 from afstik.distributed.versions import call_checked, check_workers
+from afstik.distributed.wire import pack, unpack
 from afstik.errors import AfstikError, InputError
 
 __all__ = ["Engine", "ChunkRun", "open_engine", "run_chunks", "CONNECT_TIMEOUT_S"]
@@ -236,7 +237,7 @@ def _run_on_dask(client, func, inputs, todo, finish, name) -> None:
             call_checked,
             func,
             afstik.__version__,
-            inputs[i],
+            pack(inputs[i]),
             key=f"{name}-{i:06d}-{token}",
             pure=False,
         )
@@ -249,7 +250,7 @@ def _run_on_dask(client, func, inputs, todo, finish, name) -> None:
     try:
         for fut in ac:
             live.discard(fut)
-            raw = fut.result()  # re-raises a task's exception here
+            raw = unpack(fut.result())  # fut.result() re-raises a task's exception
             i = index.pop(fut.key)
             fut.release()
             if pending:

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 import afstik
+from afstik.distributed.wire import pack, unpack
 from afstik.errors import AfstikError
 
 __all__ = ["VersionMismatchError", "check_workers", "call_checked", "worker_info"]
@@ -72,10 +73,13 @@ def check_workers(client: Any, expected: str | None = None) -> dict:
     return info
 
 
-def call_checked(func: Callable[[Any], Any], expected: str, payload: Any) -> Any:
-    """Run ``func(payload)`` on a worker after checking its afstik version."""
+def call_checked(func: Callable[[Any], Any], expected: str, payload: bytes) -> bytes:
+    """On a worker: check its afstik version, then ``pack(func(unpack(payload)))``.
+
+    ``payload`` and the result are :func:`afstik.distributed.wire.pack` bytes.
+    """
     if afstik.__version__ != expected:
         raise VersionMismatchError(
             f"this worker runs afstik {afstik.__version__}, the client {expected}"
         )
-    return func(payload)
+    return pack(func(unpack(payload)))
