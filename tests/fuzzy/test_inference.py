@@ -116,3 +116,19 @@ def test_vectorised_equals_scalar(rng):
     kp, _ = sup.gains(E, ED)
     for idx in np.ndindex(E.shape):
         assert kp[idx] == sup.gains(np.array(E[idx]), np.array(ED[idx]))[0]
+
+
+@pytest.mark.parametrize("name", ["afstik", "rrb-afstik", "rrbsi-afstik"])
+@pytest.mark.parametrize("tnorm", ["product", "min"])
+def test_blocks_give_the_same_bits_as_one_evaluation(monkeypatch, name, tnorm, rng):
+    from afstik.fuzzy import inference
+
+    sup = FuzzySupervisor(name, tnorm=tnorm)
+    E = rng.uniform(-0.15, 0.15, size=(37, 29))
+    ED = rng.uniform(-0.15, 0.15, size=(29,))  # broadcast against E
+    whole = sup.gains(E, ED)
+    monkeypatch.setattr(inference, "BLOCK", 100)  # 11 blocks, the last one short
+    blocked = sup.gains(E, ED)
+    for a, b in zip(whole, blocked, strict=True):
+        assert a.shape == (37, 29)
+        np.testing.assert_array_equal(a, b)

@@ -620,8 +620,13 @@ def run(
     gains = ctrl.gains
     eps = ctrl.eps
     lmax = ctrl.lmax
-    # The inverse is a compile-time constant as well: a run-time switch made a
-    # step 1.2-1.6x slower (measured on planar2, cik and rrbsi-afstik, CPU time).
+    # The inverse is ``len(dims_inv) - 1``. The batch passes a tuple, which makes
+    # it a compile-time constant: a run-time switch made a planar2 step
+    # 1.2-1.4x slower (155 -> 201 ns cik, 206 -> 289 ns rrbsi-afstik, CPU). A
+    # single run passes an int64 array, which makes it a run-time value: one
+    # compilation serves both inverses, and `afstik reproduce`, whose runs
+    # spend ~0.2 s in this loop in all, compiles two variants instead of three
+    # on a fresh machine (~6 s each; benchmarks/compile_cost.py).
     inv_kind = len(dims_inv) - 1
     fz_n, fz_kind, fz_np = ctrl.fz_n, ctrl.fz_kind, ctrl.fz_np
     fz_P, fz_V, fz_cp, fz_cd = ctrl.fz_peaks, ctrl.fz_inv, ctrl.fz_cp, ctrl.fz_cd

@@ -77,7 +77,7 @@ def run_arrays(
         float(dt), N, float(error_bound), True,
         out["Q"], out["QD"], out["X"], out["E"], out["ED"], out["KP"], out["KD"], out["LAM"],
         metrics, 0.0, 0.0, fail, w_out,
-        (0,) * n, (0,) * m, (0,) * (inverse_kind(controller) + 1),
+        (0,) * n, (0,) * m, np.zeros(inverse_kind(controller) + 1, np.int64),  # inverse: run time
         lim,
     )  # fmt: skip
     if actuators is not None:

@@ -27,6 +27,8 @@ from afstik.fuzzy.membership import TriangularPartition
 __all__ = ["FuzzySystem", "TNORMS"]
 
 TNORMS = ("product", "min")
+#: Points per block when :meth:`FuzzySystem.outputs` evaluates a large input.
+BLOCK = 8192
 
 
 @dataclass(frozen=True)
@@ -76,7 +78,27 @@ class FuzzySystem:
         return mu_a * mu_b if self.tnorm == "product" else np.minimum(mu_a, mu_b)
 
     def outputs(self, inputs, centre_sets) -> tuple[np.ndarray, ...]:
-        """Centre averages for several sets of label centres, sharing one set of strengths."""
+        """Centre averages for several sets of label centres, sharing one set of strengths.
+
+        Large inputs are evaluated :data:`BLOCK` points at a time: the strengths
+        of a block (points x rules) stay in cache, where those of a whole
+        801 x 801 grid (250 MB for 49 rules) made the evaluation memory-bound
+        and ~2x slower. Every point's arithmetic is the same either way, so the
+        results are bit-identical.
+        """
+        arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in inputs))
+        shape = arrays[0].shape
+        if arrays[0].size <= BLOCK:
+            return self._outputs(arrays, centre_sets)
+        flat = [a.ravel() for a in arrays]
+        out = [np.empty(flat[0].size) for _ in centre_sets]
+        for start in range(0, flat[0].size, BLOCK):
+            part = self._outputs([a[start : start + BLOCK] for a in flat], centre_sets)
+            for o, p in zip(out, part, strict=True):
+                o[start : start + BLOCK] = p
+        return tuple(o.reshape(shape) for o in out)
+
+    def _outputs(self, inputs, centre_sets) -> tuple[np.ndarray, ...]:
         w = self.strengths(*inputs)
         idx = np.asarray(self.consequents)
         axes = tuple(range(-idx.ndim, 0))
