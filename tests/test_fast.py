@@ -303,3 +303,18 @@ def test_plant_limits_and_delay_match(method, robot, qd_max, qdd_max, delay):
         + sum(slow.actuators["qdd_saturations"].values())
         > 0
     )
+
+
+@pytest.mark.skipif(not hasattr(kernels.run, "signatures"), reason="NUMBA_DISABLE_JIT: no compiler")
+def test_both_inverses_share_one_compiled_single_run():
+    # the inverse is a run-time value of the single-run kernel (a compile-time
+    # one in the batch): a fresh machine compiles one variant for both, which
+    # keeps the first `afstik reproduce` short (benchmarks/compile_cost.py)
+    exp = EXPERIMENTS["planar2"]
+    traj = afstik.make_trajectory(exp.trajectory, 2)
+    for inverse in ("dls", "exact"):
+        ctrl = make_controller("cik", exp.kinematics(), inverse)
+        afstik.simulate(ctrl, traj, exp.q0, duration=0.01, backend="fast")
+        if inverse == "dls":
+            after_dls = len(kernels.run.signatures)
+    assert len(kernels.run.signatures) == after_dls
