@@ -206,17 +206,7 @@ def main() -> None:
         },
         "sweep": {"runs": n_runs, "duration_s": duration, "steps_per_run": steps},
         "chunk_size": size,
-        "constants": {
-            name: getattr(chunking, name)
-            for name in (
-                "TASK_OVERHEAD_S",
-                "SHIP_COST_S",
-                "RUN_COST_S",
-                "STEPS_PER_S",
-                "OVERHEAD_FRACTION",
-                "SAFETY",
-            )
-        },  # fmt: skip
+        "constants": {n: getattr(chunking, n) for n in chunking.__all__ if n.isupper()},
         "predicted_overhead_fraction": chunking.overhead_seconds(size)
         / (chunking.overhead_seconds(size) + chunking.chunk_seconds(size, steps)),
     }

@@ -4,14 +4,22 @@
     python tools/tuning_tables.py DIR [DIR ...] --write docs/tuning.md
 
 Each DIR is the ``--out`` of one ``afstik tune --method all`` run (its
-``tuning.json``, ``heldout.csv`` and ``heldout.md``). The section holds:
+``tuning.json``, ``heldout.csv`` and ``heldout.md``); several DIRs may hold
+the same robot tuned with other ``--seed`` values. The section holds:
 
-* a summary over all DIRs: per scenario class, the best tuned method (lowest
-  mean of the tune's metric over the held-out scenarios), its mean over tuned
-  CIK's, and the best fuzzy method's mean over tuned CIK's (the question "does
-  gain adaptation pay against the best fixed gains?");
-* each DIR's ``heldout.md``, its headings moved under the robot's, with the
-  command that made it (``--out`` written as ``study/ROBOT``).
+* when a robot was tuned with several seeds: per scenario class and method,
+  the method's held-out mean over the same seed's tuned CIK mean, as the
+  median and range over the seeds, and in how many seeds the method had
+  the lowest mean of the class (how much of a ranking survives another
+  optimizer run);
+* a summary of the lowest seed of each robot: per scenario class, the best
+  tuned method (lowest mean of the tune's metric over the held-out
+  scenarios), its mean over tuned CIK's, and the best fuzzy method's mean
+  over tuned CIK's (the question "does gain adaptation pay against the best
+  fixed gains?");
+* the lowest seed's ``heldout.md`` of each robot, its headings moved under
+  the robot's, with the command that made it (``--out`` written as
+  ``study/ROBOT``, or ``study/seedS/ROBOT`` with several seeds).
 
 ``--write FILE`` replaces the text between the lines ``<!-- tuning-tables:begin -->``
 and ``<!-- tuning-tables:end -->`` of FILE (both must be there).
@@ -55,11 +63,63 @@ def _g(v: float) -> str:
     return "diverged" if not math.isfinite(v) else f"{v:.3g}"
 
 
+def _settings(folder: Path) -> dict:
+    return json.loads((folder / "tuning.json").read_text())["settings"]
+
+
+def _by_robot(folders: list) -> dict:
+    """``{robot: [folders, lowest seed first]}`` in the order the robots first appear."""
+    out: dict = {}
+    for f in folders:
+        out.setdefault(_settings(f)["robot"], []).append(f)
+    for fs in out.values():
+        fs.sort(key=lambda f: _settings(f)["seed"])
+    return out
+
+
+def _study_dir(folder: Path, several: bool) -> str:
+    s = _settings(folder)
+    return f"study/seed{s['seed']}/{s['robot']}" if several else f"study/{s['robot']}"
+
+
+def across_seeds(robot: str, folders: list) -> str:
+    """Per class and method: median [range] of mean / tuned CIK mean over the seeds, and wins."""
+    cols = [means(f, _settings(f)["metric"]) for f in folders]
+    classes = list(dict.fromkeys(c for col in cols for c, _ in col))
+    methods = list(dict.fromkeys(m for col in cols for _, m in col))
+    n = len(cols)
+    lines = [
+        f"#### {robot}: {n} seeds ({', '.join(str(_settings(f)['seed']) for f in folders)})",
+        "",
+        "Each cell: the method's held-out mean over tuned CIK's mean of the same seed, as "
+        "median (lowest to highest) over the seeds, then in how many seeds it had the lowest "
+        "mean of the class.",
+        "",
+        "| class | " + " | ".join(methods) + " |",
+        "|---|" + "---|" * len(methods),
+    ]
+    for c in classes:
+        ratios: dict = {m: [] for m in methods}
+        wins = dict.fromkeys(methods, 0)
+        for col in cols:
+            row = {m: v for (cc, m), v in col.items() if cc == c}
+            wins[min(row, key=lambda m: row[m])] += 1
+            for m in methods:
+                ratios[m].append(row[m] / row["cik"])
+        cells = []
+        for m in methods:
+            r = sorted(ratios[m])
+            med = r[n // 2] if n % 2 else 0.5 * (r[n // 2 - 1] + r[n // 2])
+            cells.append(f"{_g(med)} ({_g(r[0])} to {_g(r[-1])}), {wins[m]}/{n}")
+        lines.append(f"| {c} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def summary(folders: list) -> str:
     """The winner table over every folder (one column group per robot)."""
     heads, cols = [], []
     for f in folders:
-        s = json.loads((f / "tuning.json").read_text())["settings"]
+        s = _settings(f)
         heads.append(s["robot"])
         cols.append(means(f, s["metric"]))
     classes = list(dict.fromkeys(c for col in cols for c, _ in col))
@@ -83,13 +143,14 @@ def summary(folders: list) -> str:
     return "\n".join(lines) + "\n"
 
 
-def robot_section(folder: Path) -> str:
+def robot_section(folder: Path, several: bool = False) -> str:
     """One folder's ``heldout.md`` under a ``### ROBOT`` heading."""
-    s = json.loads((folder / "tuning.json").read_text())["settings"]
-    robot = s["robot"]
-    cmd = re.sub(r"--out \S+", f"--out study/{robot}", s["command"])
-    out = [f"### {robot}", "", "```", cmd, "```", "",
-           f"Tables: `study/{robot}/heldout.md` as that command writes it.", ""]  # fmt: skip
+    s = _settings(folder)
+    robot, where = s["robot"], _study_dir(folder, several)
+    cmd = re.sub(r"--out \S+", f"--out {where}", s["command"])
+    seed = f" (seed {s['seed']})" if several else ""
+    out = [f"### {robot}{seed}", "", "```", cmd, "```", "",
+           f"Tables: `{where}/heldout.md` as that command writes it.", ""]  # fmt: skip
     for line in (folder / "heldout.md").read_text().splitlines()[1:]:
         if line.startswith("Command:"):
             continue
@@ -101,22 +162,28 @@ def robot_section(folder: Path) -> str:
 
 
 def section(folders: list) -> str:
-    """The whole generated section (summary, then one part per folder)."""
+    """The whole generated section (across seeds, summary, then one part per robot)."""
+    robots = _by_robot(folders)
+    several = any(len(fs) > 1 for fs in robots.values())
+    first = [fs[0] for fs in robots.values()]
     cmd = "python tools/tuning_tables.py " + " ".join(
-        f"study/{json.loads((f / 'tuning.json').read_text())['settings']['robot']}" for f in folders
+        _study_dir(f, several) for fs in robots.values() for f in fs
     )
-    parts = [
-        f"Generated by `{cmd} --write docs/tuning.md`.",
-        "",
-        "### Summary: who wins, by class",
+    parts = [f"Generated by `{cmd} --write docs/tuning.md`.", ""]
+    if several:
+        parts += ["### Across seeds", ""]
+        parts += [across_seeds(r, fs) for r, fs in robots.items() if len(fs) > 1]
+    seed = " (lowest seed of each robot)" if several else ""
+    parts += [
+        f"### Summary: who wins, by class{seed}",
         "",
         "Best tuned method per class (lowest mean over the held-out scenarios), its "
         "mean over tuned CIK's, and the best fuzzy method's mean over tuned CIK's "
         "(below 1: better than the best fixed gains found with the same budget).",
         "",
-        summary(folders),
+        summary(first),
     ]
-    parts += [robot_section(f) for f in folders]
+    parts += [robot_section(f, several) for f in first]
     return "\n".join(parts)
 
 

@@ -1,0 +1,78 @@
+"""tools/tuning_tables.py: the docs' study tables from tune folders, one seed or several."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+METHODS = ("cik", "csosm-aik", "rrbsi-afstik")
+
+
+@pytest.fixture(scope="module")
+def tool():
+    spec = importlib.util.spec_from_file_location(
+        "tuning_tables", ROOT / "tools" / "tuning_tables.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _folder(root: Path, robot: str, seed: int, iae: dict) -> Path:
+    """A tune folder whose tuned rows have the IAE ``iae[(class, method)]`` (None: diverged)."""
+    d = root / f"seed{seed}" / robot
+    d.mkdir(parents=True)
+    cmd = f"afstik tune --method all --robot {robot} --seed {seed} --out /tmp/x/{robot}"
+    settings = {"robot": robot, "seed": seed, "metric": "IAE", "command": cmd}
+    (d / "tuning.json").write_text(json.dumps({"settings": settings}))
+    rows = ["set,scenario,method,tuned,status,IAE,ISE,ITAE,rms_after_transient"]
+    for (cls, m), v in iae.items():
+        st, val = ("diverged", "nan") if v is None else ("ok", repr(v))
+        s, name = ("paper", "paper-x") if cls == "paper" else ("test", f"test-{cls}-00")
+        rows.append(f"{s},{name},{m},yes,{st},{val},0,0,0")
+        rows.append(f"{s},{name},{m},no,ok,99.0,0,0,0")  # defaults: not counted
+    (d / "heldout.csv").write_text("\n".join(rows) + "\n")
+    (d / "heldout.md").write_text(f"# heldout {robot} {seed}\n\nCommand: x\n\n## Tuned\n\nrow\n")
+    return d
+
+
+def test_several_seeds_give_medians_ranges_and_win_counts(tool, tmp_path):
+    seeds = [
+        {("nominal", "cik"): 1.0, ("nominal", "csosm-aik"): 0.5, ("nominal", "rrbsi-afstik"): 2.0},
+        {("nominal", "cik"): 2.0, ("nominal", "csosm-aik"): 4.0, ("nominal", "rrbsi-afstik"): 1.0},
+        {("nominal", "cik"): 1.0, ("nominal", "csosm-aik"): 0.8, ("nominal", "rrbsi-afstik"): None},
+    ]
+    dirs = [_folder(tmp_path, "planar2", s, v) for s, v in enumerate(seeds)]
+    text = tool.section(list(reversed(dirs)))  # order of the arguments does not matter
+    row = next(line for line in text.splitlines() if line.startswith("| nominal | 1 "))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[0] == "nominal"
+    assert cells[1] == "1 (1 to 1), 0/3"  # cik against itself
+    assert cells[2] == "0.8 (0.5 to 2), 2/3"  # ratios 0.5, 2, 0.8
+    assert cells[3] == "2 (0.5 to diverged), 1/3"  # ratios 2, 0.5, inf
+    assert "### planar2 (seed 0)" in text  # the lowest seed's heldout.md
+    assert "--out study/seed0/planar2" in text
+    assert "study/seed0/planar2 study/seed1/planar2 study/seed2/planar2 --write" in text
+
+
+def test_one_seed_per_robot_keeps_the_short_form(tool, tmp_path):
+    a = _folder(tmp_path, "planar2", 0, {("paper", "cik"): 2.0, ("paper", "rrbsi-afstik"): 1.0})
+    b = _folder(tmp_path, "planar3", 0, {("paper", "cik"): 1.0, ("paper", "rrbsi-afstik"): 3.0})
+    text = tool.section([a, b])
+    assert "Across seeds" not in text
+    assert (
+        "| paper | rrbsi-afstik | 0.5 | 0.5 (rrbsi-afstik) | cik | 1 | 3 (rrbsi-afstik) |" in text
+    )
+    assert "--out study/planar3" in text
+
+
+def test_write_replaces_only_the_marked_section(tool, tmp_path):
+    doc = tmp_path / "doc.md"
+    doc.write_text(f"head\n{tool.BEGIN}\nold\n{tool.END}\ntail\n")
+    d = _folder(tmp_path, "planar2", 0, {("paper", "cik"): 2.0, ("paper", "rrbsi-afstik"): 1.0})
+    assert tool.main([str(d), "--write", str(doc)]) == 0
+    text = doc.read_text()
+    assert text.startswith("head\n") and text.endswith("tail\n") and "old" not in text
+    assert tool.main([str(tmp_path / "missing")]) == 2
