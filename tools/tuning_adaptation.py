@@ -12,7 +12,7 @@ training objective (1 = untuned CIK):
 * CIK with the supervisor's final gains held fixed from the start
   (``kp``, ``kd`` averaged over x and y at the end of the paper run).
 
-It prints one Markdown table row per method, with the time after which the
+It prints one Markdown table row per folder and method, with the time after which the
 supervisor's gains stay within 1 % of their final value (s) and the range of
 Kp it visited (1/s^2). If the fuzzy objective beats tuned CIK but the
 fixed-at-final gains do worse, the edge is a schedule in time (the start
@@ -62,7 +62,7 @@ def rows(folder: Path) -> list:
         settle = max(_settle_time(res.t, res.kp[:, i]) for i in range(res.kp.shape[1]))
         fuzzy = obj.evaluate(doc["best"][method]).value
         fixed = obj.evaluate({"method": "cik", "kp": kp_end, "kd": kd_end}).value
-        out.append((robot, method, fuzzy, cik, fixed, kp_end, kd_end, settle,
+        out.append((robot, s["seed"], method, fuzzy, cik, fixed, kp_end, kd_end, settle,
                     float(res.kp.min()), float(res.kp.max())))  # fmt: skip
     return out
 
@@ -71,14 +71,24 @@ def main(argv: list) -> int:
     if not argv:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
-    print("| robot | method | objective: tuned fuzzy | tuned cik | cik at the fuzzy final gains"
-          " | final kp, kd | gains settled after (s) | kp visited |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+    print("| robot | seed | method | objective: tuned fuzzy | tuned cik | cik at the fuzzy final"
+          " gains | final kp, kd | gains settled after (s) | kp visited |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
+    ratios: dict = {}
     for d in argv:
         for r in rows(Path(d)):
-            robot, method, fz, cik, fixed, kp, kd, settle, lo, hi = r
-            print(f"| {robot} | {method} | {fz:.4g} | {cik:.4g} | {fixed:.4g} | {kp:.4g}, {kd:.4g}"
-                  f" | {settle:.3g} | {lo:.4g} to {hi:.4g} |")  # fmt: skip
+            robot, seed, method, fz, cik, fixed, kp, kd, settle, lo, hi = r
+            print(f"| {robot} | {seed} | {method} | {fz:.4g} | {cik:.4g} | {fixed:.4g} | "
+                  f"{kp:.4g}, {kd:.4g} | {settle:.3g} | {lo:.4g} to {hi:.4g} |")  # fmt: skip
+            ratios.setdefault(robot, []).append(fz / cik)
+    print()
+    for robot, v in ratios.items():
+        v = np.sort(v)
+        print(
+            f"- {robot}: tuned supervisor / tuned CIK on the training objective, over "
+            f"{v.size} tunes (methods x seeds): median {np.median(v):.3g}, {v[0]:.3g} to "
+            f"{v[-1]:.3g}; below 1 in {int(np.sum(v < 1))}."
+        )
     return 0
 
 

@@ -92,8 +92,9 @@ def across_seeds(robot: str, folders: list) -> str:
         f"#### {robot}: {n} seeds ({', '.join(str(_settings(f)['seed']) for f in folders)})",
         "",
         "Each cell: the method's held-out mean over tuned CIK's mean of the same seed, as "
-        "median (lowest to highest) over the seeds, then in how many seeds it had the lowest "
-        "mean of the class.",
+        "median (lowest to highest) over the seeds in which tuned CIK's mean is finite, then "
+        'in how many seeds the method had the lowest mean of the class ("diverged": a '
+        "diverged held-out run).",
         "",
         "| class | " + " | ".join(methods) + " |",
         "|---|" + "---|" * len(methods),
@@ -101,16 +102,27 @@ def across_seeds(robot: str, folders: list) -> str:
     for c in classes:
         ratios: dict = {m: [] for m in methods}
         wins = dict.fromkeys(methods, 0)
+        cik_diverged = 0
         for col in cols:
             row = {m: v for (cc, m), v in col.items() if cc == c}
             wins[min(row, key=lambda m: row[m])] += 1
+            if not math.isfinite(row["cik"]):
+                cik_diverged += 1
+                continue
             for m in methods:
                 ratios[m].append(row[m] / row["cik"])
         cells = []
         for m in methods:
             r = sorted(ratios[m])
-            med = r[n // 2] if n % 2 else 0.5 * (r[n // 2 - 1] + r[n // 2])
-            cells.append(f"{_g(med)} ({_g(r[0])} to {_g(r[-1])}), {wins[m]}/{n}")
+            if m == "cik":
+                note = f" (diverged in {cik_diverged})" if cik_diverged else ""
+                cells.append(f"1{note}, {wins[m]}/{n}")
+            elif not r:
+                cells.append(f"-, {wins[m]}/{n}")
+            else:
+                k = len(r)
+                med = r[k // 2] if k % 2 else 0.5 * (r[k // 2 - 1] + r[k // 2])
+                cells.append(f"{_g(med)} ({_g(r[0])} to {_g(r[-1])}), {wins[m]}/{n}")
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

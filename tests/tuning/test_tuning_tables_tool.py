@@ -46,13 +46,23 @@ def test_several_seeds_give_medians_ranges_and_win_counts(tool, tmp_path):
     ]
     dirs = [_folder(tmp_path, "planar2", s, v) for s, v in enumerate(seeds)]
     text = tool.section(list(reversed(dirs)))  # order of the arguments does not matter
-    row = next(line for line in text.splitlines() if line.startswith("| nominal | 1 "))
+    row = next(line for line in text.splitlines() if line.startswith("| nominal | 1,"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[0] == "nominal"
-    assert cells[1] == "1 (1 to 1), 0/3"  # cik against itself
+    assert cells[1] == "1, 0/3"  # cik against itself
     assert cells[2] == "0.8 (0.5 to 2), 2/3"  # ratios 0.5, 2, 0.8
     assert cells[3] == "2 (0.5 to diverged), 1/3"  # ratios 2, 0.5, inf
-    assert "### planar2 (seed 0)" in text  # the lowest seed's heldout.md
+    assert "### planar2 (seed 0)" in text
+    # a seed whose tuned CIK diverged gives no ratios, and says so
+    seeds.append({("nominal", "cik"): None, ("nominal", "csosm-aik"): 9.0,
+                  ("nominal", "rrbsi-afstik"): None})  # fmt: skip
+    dirs.append(_folder(tmp_path, "planar2", 3, seeds[-1]))
+    row = next(line for line in tool.section(dirs).splitlines() if line.startswith("| nominal |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1:3] == [
+        "1 (diverged in 1), 0/4",
+        "0.8 (0.5 to 2), 3/4",
+    ]  # the lowest seed's heldout.md
     assert "--out study/seed0/planar2" in text
     assert "study/seed0/planar2 study/seed1/planar2 study/seed2/planar2 --write" in text
 
