@@ -425,3 +425,27 @@ def test_unknown_tool_on_the_plant():
     res = simulate(make_controller("rrbsi-afstik", panda), path, q, duration=4.0, plant=plant)
     np.testing.assert_allclose(res.x[-1], plant.fk(res.q[-1]), atol=1e-12)  # measured on the plant
     assert np.linalg.norm(res.e[res.t >= 2.0][:, :3], axis=1).max() < 1e-3
+
+
+@pytest.mark.parametrize("backend", ["python", "fast"])
+def test_a_robot_with_one_joint(tmp_path, backend):
+    # eigenpy hands a 6 x 1 Jacobian over as shape (6,): it must stay a column
+    from afstik.paths3d import SelectAxes
+    from afstik.trajectories import Circle
+
+    (tmp_path / "one.urdf").write_text(planar_urdf([0.5]))
+    robot = load_robot(str(tmp_path / "one.urdf"), frame="tip", task="y")
+    q, qd = np.array([0.3]), np.array([0.7])
+    x, J, Jd = robot.evaluate(q, qd)
+    assert J.shape == Jd.shape == (1, 1)
+    np.testing.assert_allclose(J, numerical_jacobian(robot.fk, q), atol=1e-8)
+    np.testing.assert_allclose(Jd, numerical_jacobian_dot(robot.jacobian, q, qd), atol=1e-6)
+    traj = SelectAxes(Circle(cx=0.0, cy=0.0, radius=0.1, omega=1.0), columns=(1,))
+    res = simulate(make_controller("rrbsi-afstik", robot), traj, np.array([0.05]),
+                   duration=3.0, backend=backend)  # fmt: skip
+    assert res.status == "ok" and res.meta["backend"] == backend
+    # the paper's Kd = Kp = 450 leaves a slow pole near -1 1/s: e shrinks ~e^-t
+    assert abs(res.e[-1, 0]) < 0.1 * abs(res.e[0, 0])
+    ref = simulate(make_controller("rrbsi-afstik", robot), traj, np.array([0.05]),
+                   duration=3.0, backend="python")  # fmt: skip
+    np.testing.assert_allclose(res.e, ref.e, atol=1e-9)

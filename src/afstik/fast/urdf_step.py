@@ -764,9 +764,11 @@ def _pack(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, li
         R_ref_p = np.ascontiguousarray(plant.R_ref, dtype=float)
     else:
         Rj_p, pj_p, Rf_p, pf_p, R_ref_p = Rj, pj, Rf, pf, np.ascontiguousarray(robot.R_ref)
+    # with one joint eigenpy hands the 6 x 1 matrices over as shape (6,): the
+    # reshape is a view of the same memory, so the step still sees them live
     rob = _new_robot_record(
-        data.J,
-        data.dJ,
+        data.J.reshape(6, n),
+        data.dJ.reshape(6, n),
         Rj,
         pj,
         Rf,

@@ -360,11 +360,15 @@ class URDFRobot(Kinematics):
         p, R = self.placement(q)
         return self._coords(p, R)
 
+    def _six(self, J) -> np.ndarray:
+        """A Pinocchio 6 x nv matrix as such: with one joint, eigenpy returns shape (6,)."""
+        return np.asarray(J).reshape(6, self.n_joints)
+
     def jacobian(self, q):
         J = self._pin.computeFrameJacobian(
             self.model, self.data, np.asarray(q, dtype=float), self.frame_id, self._LWA
         )
-        return J[self._rows]
+        return self._six(J)[self._rows]
 
     def jacobian_dot(self, q, qd):
         return self.evaluate(q, qd)[2]
@@ -376,8 +380,8 @@ class URDFRobot(Kinematics):
             model, data, np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         )
         M = pin.updateFramePlacement(model, data, fid)
-        J = pin.getFrameJacobian(model, data, fid, self._LWA)
-        Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, self._LWA)
+        J = self._six(pin.getFrameJacobian(model, data, fid, self._LWA))
+        Jdot = self._six(pin.getFrameJacobianTimeVariation(model, data, fid, self._LWA))
         rows = self._rows
         return self._coords(M.translation, M.rotation), J[rows], Jdot[rows]
 
