@@ -305,7 +305,7 @@ def test_plant_limits_and_delay_match(method, robot, qd_max, qdd_max, delay):
     )
 
 
-@pytest.mark.skipif(not hasattr(kernels.run, "signatures"), reason="NUMBA_DISABLE_JIT: no compiler")
+@pytest.mark.compiler
 def test_both_inverses_share_one_compiled_single_run():
     # the inverse is a run-time value of the single-run kernel (a compile-time
     # one in the batch): a fresh machine compiles one variant for both, which
