@@ -16,6 +16,8 @@ chunks at the size ``afstik.distributed.choose_chunk_size`` picks:
   300 runs, the chosen size and twice that;
 * whole studies on Dask against the same study in-process, in CPU and wall
   seconds per task (:func:`overhead_on`);
+* one generation of ``afstik tune`` in-process and on each cluster, and the
+  per-task overhead of the tuner's tasks (:func:`tune_round_trips`);
 * the scheduler's task rate for trivial tasks (what limits a large cluster).
 
 Timings are of this machine at the time of the run; the lead regenerates
@@ -187,6 +189,73 @@ def round_trip(client, sc, size: int, repeats: int = 5) -> dict:
     }
 
 
+def _timed_tune(inp: dict) -> dict:
+    """The tuner's task function, with its own wall time (on the worker)."""
+    from afstik.tuning.objective import evaluate_payload
+
+    t = time.perf_counter()
+    out = evaluate_payload(inp)
+    out["task_s"] = time.perf_counter() - t
+    return out
+
+
+def tune_setup():
+    """One generation of ``afstik tune``: 10 CIK candidates, planar2's default training set."""
+    from afstik.tuning.scenarios import scenario_set
+
+    rng = np.random.default_rng(0)
+    cands = [{"method": "cik", "kp": float(kp), "kd": float(kd)}
+             for kp, kd in 10 ** rng.uniform([2, 1], [3.5, 2.5], size=(10, 2))]  # fmt: skip
+    return cands, scenario_set("train", "planar2", seed=0)
+
+
+def tune_wall(client, cands, train, repeats: int = 5) -> float:
+    """Median wall time (s) of ``Objective.evaluate_many`` of the generation (here or on Dask)."""
+    from afstik.tuning.objective import Objective
+
+    obj = Objective(train, "iae", client)
+    obj.evaluate_many(cands[:2])  # warm
+    walls = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        obj.evaluate_many(cands)
+        walls.append(time.perf_counter() - t)
+    return float(np.median(walls))
+
+
+def tune_round_trips(client, cands, train, repeats: int = 5) -> list:
+    """Per-task overhead of the tuner's tasks: the whole generation as one task, and half of it.
+
+    What 1 and 2 worker threads get (``Objective.evaluate_many`` sends one task
+    per thread). Round trip, the task's compute time on the worker, overhead =
+    their difference; medians of ``repeats``.
+    """
+    import afstik
+    from afstik.distributed.versions import call_checked
+    from afstik.distributed.wire import pack, unpack
+    from afstik.tuning.objective import Objective
+
+    obj = Objective(train, "iae")
+    rows = []
+    for k in (len(cands), len(cands) // 2):
+        inp = {"scenarios": train, "params": cands[:k], "metric": obj.metric,
+               "ref": obj.ref.tolist()}  # fmt: skip
+        trips, comps = [], []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            fut = client.submit(call_checked, _timed_tune, afstik.__version__, pack(inp),
+                                pure=False)  # fmt: skip
+            res = unpack(fut.result())
+            trips.append(time.perf_counter() - t)
+            comps.append(res["task_s"])
+        over = float(np.median(np.subtract(trips, comps)))
+        trip = float(np.median(trips))
+        rows.append({"candidates_per_task": k, "round_trip_s": trip,
+                     "compute_on_worker_s": float(np.median(comps)),
+                     "overhead_per_task_s": over, "overhead_fraction": over / trip})  # fmt: skip
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="a sweep of 2 chunks instead of 4")
@@ -223,6 +292,9 @@ def main() -> None:
     wall, res = timed(lambda: run_batch(sc, checkpoint=tmp / "inproc"))
     rows.append((f"in-process, chunked ({size} runs/chunk, chunk files)", wall, res))
     per_run = wall / n_runs
+    tune = tune_setup()
+    out["tune"] = {"candidates": len(tune[0]), "scenarios": len(tune[1]), "round_trip": [],
+                   "wall": {"in-process": tune_wall(None, *tune)}}  # fmt: skip
     for w in (1, 2):
         with open_engine(workers=w) as eng:
             run_batch(sc[: 2 * w], client=eng.client, chunk_size=1)  # warm the workers
@@ -232,7 +304,11 @@ def main() -> None:
             same = (tmp / f"lc{w}" / "runs.csv").read_bytes() == (ref / "runs.csv").read_bytes()
             rows.append((f"LocalCluster, {w} worker{'s' * (w > 1)} (runs.csv identical: {same})",
                          wall, res))  # fmt: skip
+            out["tune"]["wall"][f"LocalCluster, {w} worker{'s' * (w > 1)}"] = tune_wall(
+                eng.client, *tune
+            )
             if w == 1:
+                out["tune"]["round_trip"] = tune_round_trips(eng.client, *tune)
                 sizes = sorted({1, 300, size, 2 * size})
                 out["round_trip"] = [round_trip(eng.client, sc, k) for k in sizes]
                 tiny = sweep(300, 0.001)
@@ -290,6 +366,20 @@ def render(out: dict) -> str:
             f"| {o['runs_per_task']} | {1e3 * o['round_trip_s']:.1f} ms | "
             f"{1e3 * o['compute_on_worker_s']:.1f} ms | {1e3 * o['overhead_per_task_s']:.1f} ms "
             f"| {100 * o['overhead_fraction']:.1f} % | {1e3 * o['compute_in_process_s']:.1f} ms |"
+        )
+    tu = out["tune"]
+    lines += ["", f"**afstik tune on Dask**: one generation ({tu['candidates']} CIK candidates, "
+              f"planar2's {tu['scenarios']} training scenarios). `Objective.evaluate_many` "
+              "sends one task per worker thread; its wall time, median of 5: "
+              + ", ".join(f"{k} {1e3 * v:.0f} ms" for k, v in tu["wall"].items())
+              + ". Per-task overhead of those tasks on the 1-worker cluster (as above):",
+              "", "| candidates/task | round trip | compute on worker | overhead | overhead "
+              "fraction |", "|---|---|---|---|---|"]  # fmt: skip
+    for o in tu["round_trip"]:
+        lines.append(
+            f"| {o['candidates_per_task']} | {1e3 * o['round_trip_s']:.1f} ms | "
+            f"{1e3 * o['compute_on_worker_s']:.1f} ms | {1e3 * o['overhead_per_task_s']:.1f} ms "
+            f"| {100 * o['overhead_fraction']:.1f} % |"
         )
     lines += ["", "Whole studies on a 1-worker LocalCluster. CPU: (CPU seconds of client, "
               "scheduler and worker on Dask - their idle CPU over the same time - CPU seconds "

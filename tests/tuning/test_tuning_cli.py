@@ -112,10 +112,11 @@ def test_sigkill_leaves_a_folder_that_resumes(tmp_path):
     assert (out / "heldout.csv").read_text() == (ref / "heldout.csv").read_text()
 
 
-def test_on_a_local_dask_cluster_gives_the_same_evaluations(tmp_path):
+@pytest.mark.parametrize("workers", ["1", "2"])  # a generation in 1 task, or in 2 of 5
+def test_on_a_local_dask_cluster_gives_the_same_evaluations(tmp_path, workers):
     args = ["tune", "--quick", "--budget", "12", "--method", "cik"]
     assert main([*args, "--out", str(tmp_path / "here")]) == 0
-    assert main([*args, "--workers", "1", "--out", str(tmp_path / "dask")]) == 0
+    assert main([*args, "--workers", workers, "--out", str(tmp_path / "dask")]) == 0
     a = json.loads((tmp_path / "here" / "tuning.json").read_text())
     b = json.loads((tmp_path / "dask" / "tuning.json").read_text())
     assert a["methods"] == b["methods"] and a["best"] == b["best"]

@@ -23,8 +23,9 @@ of :data:`TRAIN_TRANSIENT` s.
 
 :class:`Objective` evaluates a generation's candidates one after another in
 this process or, given a Dask ``client`` (``afstik tune --workers N`` or
-``--scheduler ADDRESS``), as one :func:`afstik.distributed.run_chunks` task
-per candidate (:func:`evaluate_payload`); the values are the same either way.
+``--scheduler ADDRESS``), as :func:`afstik.distributed.run_chunks` tasks of
+consecutive candidates, one task per worker thread (:func:`evaluate_payload`);
+the values are the same either way.
 
 Example
 -------
@@ -123,9 +124,19 @@ def nominal_twin(s):
 
 
 def evaluate_payload(inp: dict) -> dict:
-    """:func:`evaluate_candidate` on plain inputs, for a Dask task; returns plain data."""
-    ev = evaluate_candidate(inp["scenarios"], inp["params"], inp["metric"], np.asarray(inp["ref"]))
-    return {"value": ev.value, "status": ev.status, "scores": list(ev.scores)}
+    """:func:`evaluate_candidate` for each of ``inp["params"]`` (a list), for a Dask task.
+
+    Returns plain data, ``{"evaluations": [{"value", "status", "scores"}, ...]}``
+    in the order of the candidates. Each candidate is its own
+    :func:`~afstik.batch.run_batch` call, exactly as in-process, so the values
+    do not depend on how the candidates were grouped into tasks.
+    """
+    ref = np.asarray(inp["ref"])
+    out = []
+    for params in inp["params"]:
+        ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref)
+        out.append({"value": ev.value, "status": ev.status, "scores": list(ev.scores)})
+    return {"evaluations": out}
 
 
 class Objective:
@@ -150,14 +161,25 @@ class Objective:
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref)
 
     def evaluate_many(self, candidates: list) -> list:
-        """Evaluations of ``candidates`` (in order): here, or one Dask task each."""
+        """Evaluations of ``candidates`` (in order): here, or on Dask.
+
+        On Dask the candidates go out in as many tasks as the cluster has
+        worker threads (at most one per candidate), consecutive candidates
+        together: one evaluation (~30 ms for the default training set) is
+        not much more than a task's own overhead (~10 ms,
+        ``benchmarks/distributed_bench.py``), and more tasks than threads only
+        queue. The values are the same however they are grouped.
+        """
         if self.client is None:
             return [self.evaluate(c) for c in candidates]
-        from afstik.distributed import ChunkStore, run_chunks
+        from afstik.distributed import ChunkStore, run_chunks, split
 
-        inputs = [{"scenarios": self.scenarios, "params": c, "metric": self.metric,
-                   "ref": self.ref.tolist()} for c in candidates]  # fmt: skip
-        store = ChunkStore(None, "tune", [f"candidate-{i:03d}" for i in range(len(inputs))])
+        threads = max(1, sum(self.client.nthreads().values()))
+        size = -(-len(candidates) // min(threads, max(1, len(candidates))))
+        inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
+                   "ref": self.ref.tolist()} for a, b in split(len(candidates), size)]  # fmt: skip
+        store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
         res = run_chunks(evaluate_payload, inputs, store=store, client=self.client,
                          name="afstik-tune")  # fmt: skip
-        return [Evaluation(r["value"], r["status"], tuple(r["scores"])) for r in res.results]
+        return [Evaluation(r["value"], r["status"], tuple(r["scores"]))
+                for chunk in res.results for r in chunk["evaluations"]]  # fmt: skip
