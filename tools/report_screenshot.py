@@ -13,6 +13,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+#: Headless chromium without the network, GPU or first-run work (the browser tests use these too).
 ARGS = [
     "--headless",
     "--no-sandbox",

@@ -7,8 +7,10 @@ console error and no request but its own file; its tables must equal
 of the run's q at that sample (1e-6 m); a screenshot must not be blank.
 """
 
+import importlib.util
 import io
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,16 +19,18 @@ from afstik.report import REPORT_NAME
 from afstik.report.folder import read_run
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+
+
+def _screenshot_tool():
+    path = Path(__file__).resolve().parents[2] / "tools" / "report_screenshot.py"
+    spec = importlib.util.spec_from_file_location("report_screenshot", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+#: The headless chromium flags, one list for these tests and tools/report_screenshot.py.
+ARGS = _screenshot_tool().ARGS
 
 
 @pytest.fixture(scope="module")
