@@ -162,27 +162,36 @@ def round_trip(client, sc, size: int, repeats: int = 5) -> dict:
     ``repeats``), which is where a worker's own slowdowns (its profiler, its
     event loop) would show.
     """
+    settings = {"transient": 2.0, "settle_tol": 1e-3, "backend": "auto"}
+    inp = _chunk_input(0, [s.to_dict() for s in sc[:size]], settings)
+    row = {"runs_per_task": size, **_trips(client, _timed_chunk, inp, repeats)}
+    row["compute_in_process_s"] = float(np.median([_timed_chunk(inp)["task_s"]
+                                                   for _ in range(repeats)]))  # fmt: skip
+    return row
+
+
+def _trips(client, func, inp, repeats: int) -> dict:
+    """``func(inp)`` submitted ``repeats`` times, one at a time, as ``run_chunks`` sends it.
+
+    ``func`` reports its own wall time as ``task_s``. Medians of the round trip,
+    of that compute time and of their difference (the overhead).
+    """
     import afstik
     from afstik.distributed.versions import call_checked
     from afstik.distributed.wire import pack, unpack
 
-    settings = {"transient": 2.0, "settle_tol": 1e-3, "backend": "auto"}
-    inp = _chunk_input(0, [s.to_dict() for s in sc[:size]], settings)
     trips, comps = [], []
     for _ in range(repeats):
         t = time.perf_counter()
-        fut = client.submit(call_checked, _timed_chunk, afstik.__version__, pack(inp), pure=False)
+        fut = client.submit(call_checked, func, afstik.__version__, pack(inp), pure=False)
         res = unpack(fut.result())
         trips.append(time.perf_counter() - t)
         comps.append(res["task_s"])
-    here = [_timed_chunk(inp)["task_s"] for _ in range(repeats)]
-    trip, comp = float(np.median(trips)), float(np.median(comps))
+    trip = float(np.median(trips))
     over = float(np.median(np.subtract(trips, comps)))
     return {
-        "runs_per_task": size,
         "round_trip_s": trip,
-        "compute_on_worker_s": comp,
-        "compute_in_process_s": float(np.median(here)),
+        "compute_on_worker_s": float(np.median(comps)),
         "overhead_per_task_s": over,
         "overhead_fraction": over / trip,
         "repeats_overhead_s": [a - b for a, b in zip(trips, comps, strict=True)],
@@ -230,9 +239,6 @@ def tune_round_trips(client, cands, train, repeats: int = 5) -> list:
     per thread). Round trip, the task's compute time on the worker, overhead =
     their difference; medians of ``repeats``.
     """
-    import afstik
-    from afstik.distributed.versions import call_checked
-    from afstik.distributed.wire import pack, unpack
     from afstik.tuning.objective import Objective
 
     obj = Objective(train, "iae")
@@ -240,19 +246,7 @@ def tune_round_trips(client, cands, train, repeats: int = 5) -> list:
     for k in (len(cands), len(cands) // 2):
         inp = {"scenarios": train, "params": cands[:k], "metric": obj.metric,
                "ref": obj.ref.tolist()}  # fmt: skip
-        trips, comps = [], []
-        for _ in range(repeats):
-            t = time.perf_counter()
-            fut = client.submit(call_checked, _timed_tune, afstik.__version__, pack(inp),
-                                pure=False)  # fmt: skip
-            res = unpack(fut.result())
-            trips.append(time.perf_counter() - t)
-            comps.append(res["task_s"])
-        over = float(np.median(np.subtract(trips, comps)))
-        trip = float(np.median(trips))
-        rows.append({"candidates_per_task": k, "round_trip_s": trip,
-                     "compute_on_worker_s": float(np.median(comps)),
-                     "overhead_per_task_s": over, "overhead_fraction": over / trip})  # fmt: skip
+        rows.append({"candidates_per_task": k, **_trips(client, _timed_tune, inp, repeats)})
     return rows
 
 
@@ -334,6 +328,13 @@ def main() -> None:
     print(md)
 
 
+def _trip_row(first, o: dict, extra: str = "") -> str:
+    return (
+        f"| {first} | {1e3 * o['round_trip_s']:.1f} ms | {1e3 * o['compute_on_worker_s']:.1f} ms "
+        f"| {1e3 * o['overhead_per_task_s']:.1f} ms | {100 * o['overhead_fraction']:.1f} % |{extra}"
+    )
+
+
 def render(out: dict) -> str:
     sw = out["sweep"]
     lines = [
@@ -362,11 +363,8 @@ def render(out: dict) -> str:
               "", "| runs/task | round trip | compute on worker | overhead | overhead fraction "
               "| compute in-process |", "|---|---|---|---|---|---|"]  # fmt: skip
     for o in out["round_trip"]:
-        lines.append(
-            f"| {o['runs_per_task']} | {1e3 * o['round_trip_s']:.1f} ms | "
-            f"{1e3 * o['compute_on_worker_s']:.1f} ms | {1e3 * o['overhead_per_task_s']:.1f} ms "
-            f"| {100 * o['overhead_fraction']:.1f} % | {1e3 * o['compute_in_process_s']:.1f} ms |"
-        )
+        here = f" {1e3 * o['compute_in_process_s']:.1f} ms |"
+        lines.append(_trip_row(o["runs_per_task"], o, here))
     tu = out["tune"]
     lines += ["", f"**afstik tune on Dask**: one generation ({tu['candidates']} CIK candidates, "
               f"planar2's {tu['scenarios']} training scenarios). `Objective.evaluate_many` "
@@ -376,11 +374,7 @@ def render(out: dict) -> str:
               "", "| candidates/task | round trip | compute on worker | overhead | overhead "
               "fraction |", "|---|---|---|---|---|"]  # fmt: skip
     for o in tu["round_trip"]:
-        lines.append(
-            f"| {o['candidates_per_task']} | {1e3 * o['round_trip_s']:.1f} ms | "
-            f"{1e3 * o['compute_on_worker_s']:.1f} ms | {1e3 * o['overhead_per_task_s']:.1f} ms "
-            f"| {100 * o['overhead_fraction']:.1f} % |"
-        )
+        lines.append(_trip_row(o["candidates_per_task"], o))
     lines += ["", "Whole studies on a 1-worker LocalCluster. CPU: (CPU seconds of client, "
               "scheduler and worker on Dask - their idle CPU over the same time - CPU seconds "
               "of the same chunked study in-process) / tasks. Wall: (wall time - chunk "
