@@ -86,10 +86,10 @@ class FuzzySystem:
         and ~2x slower. Every point's arithmetic is the same either way, so the
         results are bit-identical.
         """
+        if np.broadcast(*inputs).size <= BLOCK:  # every per-step call: as it always was
+            return self._outputs(inputs, centre_sets)
         arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in inputs))
         shape = arrays[0].shape
-        if arrays[0].size <= BLOCK:
-            return self._outputs(arrays, centre_sets)
         flat = [a.ravel() for a in arrays]
         out = [np.empty(flat[0].size) for _ in centre_sets]
         for start in range(0, flat[0].size, BLOCK):

@@ -170,12 +170,12 @@ class Objective:
         ``benchmarks/distributed_bench.py``), and more tasks than threads only
         queue. The values are the same however they are grouped.
         """
-        if self.client is None:
+        if self.client is None or not candidates:
             return [self.evaluate(c) for c in candidates]
         from afstik.distributed import ChunkStore, run_chunks, split
 
-        threads = max(1, sum(self.client.nthreads().values()))
-        size = -(-len(candidates) // min(threads, max(1, len(candidates))))
+        tasks = min(len(candidates), max(1, sum(self.client.nthreads().values())))
+        size = -(-len(candidates) // tasks)
         inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
                    "ref": self.ref.tolist()} for a, b in split(len(candidates), size)]  # fmt: skip
         store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
