@@ -35,9 +35,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from afstik import batch as afb  # noqa: E402
-from afstik.batch import Scenario  # noqa: E402
 from afstik.fast import batch_kernel as new_bk  # noqa: E402
+from afstik.studies import batch as afb  # noqa: E402
+from afstik.studies.batch import Scenario  # noqa: E402
 
 FILES = ("kernels.py", "pack.py", "batch_kernel.py")
 
@@ -67,7 +67,7 @@ def load_revision(rev: str):
 
 
 def built_runs(runs: int):
-    """The benchmarks' batch, built as afstik.batch.run_batch builds it."""
+    """The benchmarks' batch, built as afstik.studies.batch.run_batch builds it."""
     sc = [Scenario(q0=(0.0, 0.9 * np.pi + 1e-4 * i)) for i in range(runs)]
     built = [afb._build(s) for s in sc]
     c = built[0].controller

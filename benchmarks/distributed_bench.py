@@ -40,8 +40,8 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
-from afstik.batch import _chunk_input, expand, run_batch, write_batch  # noqa: E402
 from afstik.distributed import chunking, open_engine  # noqa: E402
+from afstik.studies.batch import _chunk_input, expand, run_batch, write_batch  # noqa: E402
 
 
 def sweep(runs: int, duration: float) -> list:
@@ -142,7 +142,7 @@ def overhead_on(client, sc, size: int, tmp: Path, idle: float, repeats: int = 3)
 
 def _timed_chunk(inp: dict) -> dict:
     """The batch's chunk function, with its own wall and CPU time (on the worker)."""
-    from afstik.batch import _batch_chunk
+    from afstik.studies.batch import _batch_chunk
 
     t, c = time.perf_counter(), time.thread_time()
     out = _batch_chunk(inp)

@@ -34,10 +34,10 @@ sys.path.insert(0, str(HERE.parent / "src"))
 
 from afstik.controllers import make_controller  # noqa: E402
 from afstik.kinematics.urdf import load_robot  # noqa: E402
-from afstik.limits import JointLimits  # noqa: E402
-from afstik.paths3d import path_for_robot  # noqa: E402
+from afstik.paths.spatial import path_for_robot  # noqa: E402
 from afstik.plants.mujoco import MujocoPlant  # noqa: E402
-from afstik.simulator import simulate  # noqa: E402
+from afstik.sim.limits import JointLimits  # noqa: E402
+from afstik.sim.simulator import simulate  # noqa: E402
 
 #: (label, method, gains) of the afstik rows.
 METHODS = (
@@ -101,7 +101,7 @@ def afstik_rows(payloads, duration: float, frame=None) -> list[dict]:
 def hand_check() -> str:
     """Exact model, no limits: MuJoCo under computed torque vs the kinematic plant, 1 s."""
     from afstik import planar2
-    from afstik.trajectories import FigureEight
+    from afstik.paths.planar import FigureEight
 
     panda = load_robot("panda")
     cases = [

@@ -39,8 +39,8 @@ import numpy as np
 
 from afstik.controllers import make_controller
 from afstik.kinematics.urdf import load_robot
-from afstik.limits import JointLimits
-from afstik.simulator import simulate
+from afstik.sim.limits import JointLimits
+from afstik.sim.simulator import simulate
 
 N_EVAL = 2000  # kinematics calls per timing
 PINK_SOLVER = "daqp"
@@ -57,7 +57,7 @@ def _best(fn, repeat):
 
 def cases():
     """(label, robot, trajectory) of each benchmarked set-up."""
-    from afstik.paths3d import path_for_robot
+    from afstik.paths.spatial import path_for_robot
 
     for name, task in (("panda", "position"), ("panda", "pose"), ("ur5", "pose")):
         robot = load_robot(name, task=task)  # pose: the default exact SO(3) error

@@ -48,10 +48,10 @@ sys.path.insert(0, str(HERE.parent / "src"))
 
 from afstik.controllers import make_controller  # noqa: E402
 from afstik.kinematics.urdf import load_robot  # noqa: E402
-from afstik.limits import JointLimits  # noqa: E402
-from afstik.paths3d import path_for_robot  # noqa: E402
+from afstik.paths.spatial import path_for_robot  # noqa: E402
 from afstik.plants.mjcf import compile_model, require_mujoco, urdf_for_mujoco  # noqa: E402
 from afstik.plants.mujoco import MujocoPlant  # noqa: E402
+from afstik.sim.limits import JointLimits  # noqa: E402
 
 #: (label, method, gains) of the afstik rows: the paper's defaults, and CIK's high-gain row.
 AFSTIK = (

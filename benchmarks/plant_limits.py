@@ -21,7 +21,7 @@ if (SRC / "afstik").is_dir():  # benchmark this checkout
 import numpy as np  # noqa: E402
 
 import afstik  # noqa: E402
-from afstik.actuators import ActuatorLimits  # noqa: E402
+from afstik.sim.actuators import ActuatorLimits  # noqa: E402
 
 
 def _run(kw: dict) -> None:

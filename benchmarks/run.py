@@ -40,13 +40,13 @@ sys.path.insert(0, str(HERE))
 import numpy as np  # noqa: E402
 
 import afstik  # noqa: E402
-from afstik.batch import Scenario, run_batch  # noqa: E402
 from afstik.controllers import make_controller  # noqa: E402
-from afstik.experiments import EXPERIMENTS  # noqa: E402
 from afstik.fast import kernels  # noqa: E402
 from afstik.fast.pack import pack_controller  # noqa: E402
 from afstik.fuzzy.supervisor import FuzzySupervisor  # noqa: E402
 from afstik.io import write_json, write_text  # noqa: E402
+from afstik.studies.batch import Scenario, run_batch  # noqa: E402
+from afstik.studies.experiments import EXPERIMENTS  # noqa: E402
 
 RULES = {"rrbsi-afstik": 7, "rrb-afstik": 16, "afstik": 49}
 FUZZYLITE_PY = os.environ.get("AFSTIK_FUZZYLITE_PYTHON", "/work/venv-bench/bin/python")
@@ -408,11 +408,11 @@ def bench_steps(quick: bool) -> dict:
     out["python_80001_est_s"] = out["python_per_step_s"] * 80_001
     out["single_ratio"] = out["python_80001_est_s"] / out["single_fast_s"]
     # profile of the single run: where the time goes
-    t = afstik.simulator.sample_times(1e-3, 80.0)
+    t = afstik.sim.simulator.sample_times(1e-3, 80.0)
     out["profile_traj_eval_s"] = median_time(lambda: traj.evaluate(t), 5)
     xd = traj.evaluate(t)[0]
     out["profile_reach_s"] = median_time(
-        lambda: afstik.trajectories.check_reachable(arm, traj, t, xd), 5
+        lambda: afstik.paths.planar.check_reachable(arm, traj, t, xd), 5
     )
     from afstik.fast.simulate_fast import run_arrays
 
@@ -495,7 +495,7 @@ _FIRST = """
 import time, numpy as np
 t0 = time.perf_counter()
 import afstik
-from afstik.batch import Scenario, run_batch
+from afstik.studies.batch import Scenario, run_batch
 arm = afstik.planar2()
 c = afstik.make_controller("rrbsi-afstik", arm)
 r = afstik.simulate(c, afstik.FigureEight(), [0.0, 0.9 * np.pi], duration=1.0)

@@ -4,7 +4,7 @@ Runs the paper's two-link arm on the figure-eight with fixed gains
 ``Kp = K`` (1/s^2) for eight values of K from 10 to 1000, once with the
 paper's ``Kd = Kp`` and once with the critically damped ``Kd = 2 sqrt(Kp)``
 (1/s): 16 runs in one :func:`afstik.run_batch` call (the compiled batch kernel
-runs them in parallel). The runs are written with :func:`afstik.batch.write_batch`
+runs them in parallel). The runs are written with :func:`afstik.studies.batch.write_batch`
 (``runs.csv``, ``runs.json``, ``summary.json``) and the IAE of the y error
 (m s) against K is plotted to ``iae_vs_gain.png``.
 
@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from afstik import Scenario, run_batch  # noqa: E402
-from afstik.batch import write_batch  # noqa: E402
+from afstik.studies.batch import write_batch  # noqa: E402
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/examples/batch_sweep")
 duration = float(os.environ.get("AFSTIK_EXAMPLE_DURATION", 10.0))  # s

@@ -25,7 +25,7 @@ import numpy as np
 
 from afstik import make_controller
 from afstik.kinematics.urdf import load_robot
-from afstik.paths3d import path_for_robot
+from afstik.paths.spatial import path_for_robot
 from afstik.plants.inverse_dynamics import PinocchioRNEA
 from afstik.plants.mjcf import compile_model, urdf_for_mujoco
 

@@ -20,8 +20,8 @@ import numpy as np
 
 import afstik
 from afstik.kinematics import load_robot
-from afstik.limits import JointLimits
-from afstik.paths3d import path_for_robot
+from afstik.paths.spatial import path_for_robot
+from afstik.sim.limits import JointLimits
 
 HERE = Path(__file__).resolve().parent
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/examples/urdf_pose_task")

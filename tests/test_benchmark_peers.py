@@ -42,10 +42,10 @@ def test_mink_task_site_is_pinocchios_task_frame(peers, panda):
 def test_the_benchmark_loop_is_simulate_on_the_same_plant(peers, panda):
     """afstik's rows from the benchmark's own loop equal afstik.simulate's run."""
     from afstik.controllers import make_controller
-    from afstik.limits import JointLimits
-    from afstik.paths3d import path_for_robot
+    from afstik.paths.spatial import path_for_robot
     from afstik.plants.mujoco import MujocoPlant
-    from afstik.simulator import simulate
+    from afstik.sim.limits import JointLimits
+    from afstik.sim.simulator import simulate
 
     row = peers.run("cik", 1.0, 0.05, panda)
     traj = path_for_robot(panda, panda.q_ref, "figure-eight")

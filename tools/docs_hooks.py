@@ -34,8 +34,8 @@ def on_pre_build(config, **kwargs):
 def on_files(files, config, **kwargs):
     from mkdocs.structure.files import File
 
-    from afstik.experiments import reproduce
     from afstik.report import build_report
+    from afstik.studies.experiments import reproduce
 
     duration = os.environ.get("AFSTIK_DOCS_REPRODUCE_DURATION")
     with tempfile.TemporaryDirectory() as tmp:

@@ -49,8 +49,8 @@ import afstik  # noqa: E402
 from afstik.controllers import METHODS  # noqa: E402
 from afstik.io import atomic_path  # noqa: E402
 from afstik.kinematics.urdf import load_robot  # noqa: E402
-from afstik.limits import JointLimits  # noqa: E402
-from afstik.paths3d import path_for_robot  # noqa: E402
+from afstik.paths.spatial import path_for_robot  # noqa: E402
+from afstik.sim.limits import JointLimits  # noqa: E402
 
 DATA = ROOT / "docs" / "data"
 IMG = ROOT / "docs" / "img"
@@ -168,8 +168,8 @@ def ideal_deviation(res, kp: float, kd: float) -> float:
 
 
 def _figure(res, robot, out_png: Path, title: str) -> None:
-    from afstik.plots import save_figure
-    from afstik.plots3d import plot_path3d
+    from afstik.plots.paper import save_figure
+    from afstik.plots.path3d import plot_path3d
 
     cols = {"t": res.t}
     for i, a in enumerate(res.axes):

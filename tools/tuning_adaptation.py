@@ -29,7 +29,7 @@ import numpy as np
 
 import afstik
 from afstik.controllers import make_controller
-from afstik.experiments import EXPERIMENTS
+from afstik.studies.experiments import EXPERIMENTS
 from afstik.tuning.objective import Objective
 from afstik.tuning.scenarios import scenario_set
 from afstik.tuning.spaces import FUZZY_METHODS, scenario_fields

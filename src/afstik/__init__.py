@@ -12,16 +12,14 @@ CSOSM-AIK baselines. SI units throughout: m, rad, s.
 ('ok', 1001)
 """
 
-from afstik.actuators import ActuatorLimits, MeasurementDelay
-from afstik.batch import Scenario, run_batch
+from afstik import _moved
+from afstik._version import __version__ as __version__
 from afstik.controllers import METHODS, Controller, make_controller
+from afstik.controllers.inverse import DampedLeastSquares, ExactInverse, make_inverse
 from afstik.errors import AfstikError, InputError, UnreachablePathError
 from afstik.fuzzy import FuzzySupervisor
-from afstik.inverse import DampedLeastSquares, ExactInverse, make_inverse
 from afstik.kinematics import Kinematics, PlanarArm, planar2, planar3
-from afstik.result import SimulationResult
-from afstik.simulator import simulate
-from afstik.trajectories import (
+from afstik.paths.planar import (
     Butterfly,
     ButterflyPrinted,
     Circle,
@@ -29,14 +27,12 @@ from afstik.trajectories import (
     WithOrientation,
     make_trajectory,
 )
+from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
+from afstik.sim.result import SimulationResult
+from afstik.sim.simulator import simulate
+from afstik.studies.batch import Scenario, run_batch
 
-try:  # single source: the installed package's metadata (pyproject.toml's version)
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as _version
-
-    __version__ = _version("afstik")
-except PackageNotFoundError:  # a source tree on sys.path, not installed
-    __version__ = "0+unknown"
+_moved.install()
 
 __all__ = [
     "METHODS",

@@ -17,10 +17,10 @@ import time
 import pytest
 from dask_cluster import child_env, free_port
 
-from afstik.batch import expand, run_batch, write_batch
 from afstik.distributed import VersionMismatchError, open_engine
 from afstik.distributed.engine import CONNECT_TIMEOUT_S
 from afstik.errors import InputError
+from afstik.studies.batch import expand, run_batch, write_batch
 
 SWEEP = {
     "base": {"duration": 0.5},
@@ -72,15 +72,15 @@ def _on_one_worker(client, code: str) -> str:
 
 def test_a_worker_with_another_afstik_or_none_is_refused(cluster):
     with cluster.client() as client:
-        addr = _on_one_worker(client, "import afstik; afstik._v = afstik.__version__; "
-                                      "afstik.__version__ = '0.0.0+other'")  # fmt: skip
+        addr = _on_one_worker(client, "import afstik; afstik._v = afstik._version.__version__; "
+                                      "afstik._version.__version__ = '0.0.0+other'")  # fmt: skip
         try:
             with pytest.raises(VersionMismatchError) as err, open_engine(client=client):
                 pass
             msg = str(err.value)
             assert "\n" not in msg and addr in msg and "0.0.0+other" in msg
         finally:
-            _on_one_worker(client, "import afstik; afstik.__version__ = afstik._v")
+            _on_one_worker(client, "import afstik; afstik._version.__version__ = afstik._v")
         _on_one_worker(client, "import sys; sys.modules['_afstik'] = sys.modules['afstik']; "
                                "sys.modules['afstik'] = None")  # fmt: skip
         try:
@@ -202,7 +202,7 @@ def test_cli_sigterm_keeps_finished_chunks_and_the_rerun_resumes(small, tmp_path
 
 
 def test_robustness_study_on_the_cluster_gives_the_same_table(cluster, tmp_path):
-    from afstik.robustness import run_study
+    from afstik.studies.robustness import run_study
 
     kw = {"scenarios": ["p2-exact", "p2-figure8-tool", "p3-exact"],
           "methods": ["cik", "csosm-aik"], "duration": 0.2, "figures": False}  # fmt: skip

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from afstik.batch import Scenario
 from afstik.distributed.wire import lengthen, pack, shorten, unpack
+from afstik.studies.batch import Scenario
 
 _values = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats(allow_nan=True) | st.text(max_size=5),

@@ -30,9 +30,9 @@ def test_example_runs_as_a_script():
 def test_example_loop_equals_simulate_with_the_mujoco_plant():
     from afstik import make_controller
     from afstik.kinematics.urdf import load_robot
-    from afstik.paths3d import path_for_robot
+    from afstik.paths.spatial import path_for_robot
     from afstik.plants.mujoco import MujocoPlant
-    from afstik.simulator import simulate
+    from afstik.sim.simulator import simulate
 
     mine = runpy.run_path(str(EXAMPLE))["main"](duration=0.3, method="cik", payload=1.0)
     robot = load_robot("panda")

@@ -7,9 +7,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from afstik import make_controller, planar2
+from afstik.paths.planar import FigureEight
 from afstik.plants import KinematicPlant, Plant
-from afstik.simulator import simulate
-from afstik.trajectories import FigureEight
+from afstik.sim.simulator import simulate
 
 finite = st.floats(-10, 10, allow_nan=False)
 

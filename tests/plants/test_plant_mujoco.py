@@ -23,10 +23,10 @@ pytest.importorskip("mujoco")
 
 from afstik import make_controller, planar2  # noqa: E402
 from afstik.errors import InputError  # noqa: E402
+from afstik.paths.planar import FigureEight  # noqa: E402
 from afstik.plants.mjcf import MuJoCoModelError  # noqa: E402
 from afstik.plants.mujoco import MujocoPlant  # noqa: E402
-from afstik.simulator import simulate  # noqa: E402
-from afstik.trajectories import FigureEight  # noqa: E402
+from afstik.sim.simulator import simulate  # noqa: E402
 
 Q0 = np.array([0.0, 0.9 * np.pi])
 
@@ -119,7 +119,7 @@ def test_torque_clips_are_recorded_and_respected(tmp_path):
 def test_panda_default_limits_are_the_urdf_effort_limits():
     pytest.importorskip("pinocchio")
     from afstik.kinematics.urdf import load_robot
-    from afstik.paths3d import path_for_robot
+    from afstik.paths.spatial import path_for_robot
 
     robot = load_robot("panda")
     err, bound, _ = _hand_check(

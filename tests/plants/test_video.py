@@ -10,10 +10,10 @@ pytest.importorskip("imageio_ffmpeg")
 
 from afstik import make_controller, planar2  # noqa: E402
 from afstik.errors import InputError  # noqa: E402
+from afstik.paths.planar import FigureEight  # noqa: E402
 from afstik.plants.mujoco import MujocoPlant  # noqa: E402
 from afstik.plants.video import VideoError, gl_backends, render_frame, render_video  # noqa: E402
-from afstik.simulator import simulate  # noqa: E402
-from afstik.trajectories import FigureEight  # noqa: E402
+from afstik.sim.simulator import simulate  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 
 import pytest
 
-from afstik.batch import run_batch
+from afstik.studies.batch import run_batch
 from afstik.tuning.objective import nominal_twin
 from afstik.tuning.scenarios import available_classes, scenario_set
 

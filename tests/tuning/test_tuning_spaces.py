@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from afstik.batch import Scenario, _build
 from afstik.errors import InputError
+from afstik.studies.batch import Scenario, _build
 from afstik.tuning.spaces import TUNABLE_METHODS, scenario_fields, space_for
 
 

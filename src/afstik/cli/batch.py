@@ -27,7 +27,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="many runs in one call (sweeps); per-run metrics and status",
         description=(
             "Simulate a sweep of scenarios. --config reads a JSON sweep (keys base, grid, "
-            "random, runs; see afstik.batch); the flags add to it: --set KEY=VALUE sets a "
+            "random, runs; see afstik.studies.batch); the flags add to it: --set KEY=VALUE sets a "
             "base field, --grid KEY=V1;V2;... sweeps a field, --runs N with --uniform "
             "KEY=LOW:HIGH draws N uniform samples per grid point (vectors as 0,0.9*pi). "
             "Writes summary.json, runs.json and runs.csv; exit code 0 even if some runs "
@@ -135,9 +135,9 @@ def cmd(a) -> int:
     """Run ``afstik batch``; returns the exit code."""
     import sys
 
-    from afstik.batch import expand, run_batch, write_batch
     from afstik.cli.report import require_report_extra, write_if_asked
     from afstik.progress import Progress
+    from afstik.studies.batch import expand, run_batch, write_batch
 
     backend = opt.backend(a)
     config = batch_config(a)

@@ -44,7 +44,7 @@ def simulate_and_save(out: Path, controller, trajectory, q0, **kwargs):
     :data:`EXIT_INTERRUPTED` after Ctrl-C (the samples finished so far are saved
     and the message says where).
     """
-    from afstik.simulator import SimulationInterrupted, simulate
+    from afstik.sim.simulator import SimulationInterrupted, simulate
 
     t0 = time.perf_counter()
     try:

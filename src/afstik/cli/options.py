@@ -25,12 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
+from afstik.controllers.inverse import INVERSES, make_inverse
 from afstik.errors import AfstikError, InputError, check_choice, check_positive
 from afstik.fast import BACKENDS
 from afstik.fuzzy.inference import TNORMS
 from afstik.fuzzy.spec import OUTPUT_MODES
 from afstik.fuzzy.supervisor import KD_MODES
-from afstik.inverse import INVERSES, make_inverse
 from afstik.parsing import parse_number, parse_vector
 
 __all__ = [
@@ -343,7 +343,7 @@ def add_uncertainty_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--config",
         help="TOML or JSON experiment file; keys are these long flags without the dashes "
-        "(see afstik.config); flags given here override the file",
+        "(see afstik.spec.config); flags given here override the file",
     )
     g.add_argument(
         "--link-errors",
@@ -392,7 +392,7 @@ _CONFIG_AWARE: dict[str, tuple[dict, set]] = {}
 
 def resolve_run_args(a, prog: str = "afstik run") -> None:
     """Fill ``a`` in place: command-line flags, then the --config file, then the defaults."""
-    from afstik.config import check_lengths, load_config, robot_joints, to_flag_text
+    from afstik.spec.config import check_lengths, load_config, robot_joints, to_flag_text
 
     defaults, required = _CONFIG_AWARE[prog]
     given = {d for d, v in vars(a).items() if v is not None and d != "command"}
@@ -417,8 +417,8 @@ def resolve_run_args(a, prog: str = "afstik run") -> None:
 
 
 def uncertainty_from_args(a, arm):
-    """The :class:`~afstik.uncertainty.Uncertainty` of the "plant vs model" flags."""
-    from afstik.uncertainty import Uncertainty
+    """The :class:`~afstik.sim.uncertainty.Uncertainty` of the "plant vs model" flags."""
+    from afstik.sim.uncertainty import Uncertainty
 
     n = arm.n_joints
     links = parse_vector("--link-errors", a.link_errors, n) if a.link_errors else None
@@ -442,14 +442,14 @@ def uncertainty_from_args(a, arm):
     )
 
 
-# -- actuator limits and measurement delay (afstik.actuators) ---------------------
+# -- actuator limits and measurement delay (afstik.sim.actuators) ---------------------
 
 
 def add_actuator_flags(p: argparse.ArgumentParser) -> None:
     """The "actuators" group: ``--qd-max``, ``--qdd-max``, ``--delay-steps``."""
     g = p.add_argument_group(
         "actuators",
-        "limits and delay of the true robot, unknown to the controller (see afstik.actuators)",
+        "limits and delay of the true robot, unknown to the controller (see afstik.sim.actuators)",
     )
     g.add_argument(
         "--qd-max",
@@ -504,7 +504,7 @@ def actuator_fields(a, n_joints: int | None = None) -> dict:
 
 def actuators_from_args(a, n_joints: int, names=None):
     """``(ActuatorLimits or None, delay_steps)`` of the "actuators" flags for a robot."""
-    from afstik.actuators import ActuatorLimits
+    from afstik.sim.actuators import ActuatorLimits
 
     f = actuator_fields(a, n_joints)
     lim = None

@@ -43,8 +43,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def cmd(a) -> int:
     """Run ``afstik reproduce``; returns the exit code."""
     from afstik.cli.report import require_report_extra, write_if_asked
-    from afstik.experiments import reproduce
     from afstik.progress import Progress
+    from afstik.studies.experiments import reproduce
 
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     if a.report:

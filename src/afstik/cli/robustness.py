@@ -67,8 +67,8 @@ def cmd(a) -> int:
     """Run ``afstik robustness``; returns the exit code."""
     from afstik.cli.report import require_report_extra, write_if_asked
     from afstik.progress import Progress
-    from afstik.robustness import run_study
-    from afstik.scenarios import SCENARIOS, describe_scenarios
+    from afstik.studies.robustness import run_study
+    from afstik.studies.scenarios import SCENARIOS, describe_scenarios
 
     if a.list:
         print(describe_scenarios())
@@ -81,7 +81,7 @@ def cmd(a) -> int:
     duration = None
     if a.duration is not None:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
-        from afstik.simulator import sample_times
+        from afstik.sim.simulator import sample_times
 
         sample_times(dt, duration)  # rejects a duration shorter than one step now
     actuators = opt.actuator_fields(a)

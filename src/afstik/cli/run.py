@@ -20,10 +20,10 @@ from afstik.cli import run_robot
 from afstik.cli.common import EXIT_OK, simulate_and_save
 from afstik.controllers import METHODS, make_controller
 from afstik.errors import AfstikError, InputError, check_choice, check_positive
-from afstik.experiments import EXPERIMENTS
 from afstik.kinematics import ROBOTS
 from afstik.parsing import parse_number, parse_vector
-from afstik.trajectories import TRAJECTORIES, make_trajectory
+from afstik.paths.planar import TRAJECTORIES, make_trajectory
+from afstik.studies.experiments import EXPERIMENTS
 
 __all__ = ["NAME", "add_parser", "cmd"]
 
@@ -89,7 +89,7 @@ def _planar_only(a) -> None:
 
 def cmd(a) -> int:
     """Run ``afstik run``; returns the exit code."""
-    from afstik.simulator import sample_times
+    from afstik.sim.simulator import sample_times
 
     opt.resolve_run_args(a)
     if a.robot not in ROBOTS:

@@ -36,7 +36,7 @@ from afstik.cli import plant as plant_opts
 from afstik.cli.common import EXIT_OK, simulate_and_save
 from afstik.controllers import make_controller
 from afstik.errors import InputError, check_choice, check_positive
-from afstik.paths3d import path_for_robot
+from afstik.paths.spatial import path_for_robot
 
 __all__ = ["add_urdf_flags", "cmd", "ROBOT_ONLY_FLAGS"]
 
@@ -116,13 +116,13 @@ def add_urdf_flags(r) -> None:
 
 def cmd(a) -> int:
     """Run one method on a URDF robot (``a`` already resolved by the run command)."""
+    from afstik.controllers.nullspace import SECONDARY, make_secondary
     from afstik.kinematics.so3 import ORIENTATION_ERRORS
     from afstik.kinematics.urdf import load_robot, with_tool_offset
-    from afstik.limits import HANDLINGS, JointLimits
-    from afstik.nullspace import SECONDARY, make_secondary
-    from afstik.orientations import ORIENTATIONS
     from afstik.parsing import parse_number, parse_vector
-    from afstik.paths3d import DEFAULT_PLANE_RPY, PATHS3D
+    from afstik.paths.orientation import ORIENTATIONS
+    from afstik.paths.spatial import DEFAULT_PLANE_RPY, PATHS3D
+    from afstik.sim.limits import HANDLINGS, JointLimits
 
     opts, bound = opt.controller_options(a)
     method, fz_meta = opts["method"], opt.fuzzy_meta(opts)

@@ -8,10 +8,10 @@ from afstik.controllers.base import Controller
 from afstik.controllers.cik import ConventionalCIK
 from afstik.controllers.csosm import CSOSMAIK
 from afstik.controllers.fuzzy import FuzzySelfTuningCIK
+from afstik.controllers.inverse import Inverse
 from afstik.errors import InputError, check_choice
 from afstik.fuzzy.spec import SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
-from afstik.inverse import Inverse
 from afstik.kinematics.base import Kinematics
 
 __all__ = [

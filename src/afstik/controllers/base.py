@@ -34,7 +34,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from afstik.inverse import Inverse, make_inverse
+from afstik.controllers.inverse import Inverse, make_inverse
 from afstik.kinematics.base import Kinematics
 
 __all__ = ["Controller"]
@@ -56,13 +56,13 @@ class Controller(ABC):
     After each :meth:`step`, ``x``, ``e``, ``e_dot``, ``kp`` and ``kd`` hold
     that step's task coordinates, per-axis error (task units), error rate
     (per s) and gains (1/s^2 and 1/s). Set ``secondary`` to a
-    :class:`~afstik.nullspace.NullSpaceTask` to add a null-space motion
+    :class:`~afstik.controllers.nullspace.NullSpaceTask` to add a null-space motion
     ``N qdd_0`` for redundant robots.
     """
 
     #: Method identifier, e.g. ``"cik"``.
     method: str = "controller"
-    #: Optional null-space task (:mod:`afstik.nullspace`), used when J is wide.
+    #: Optional null-space task (:mod:`afstik.controllers.nullspace`), used when J is wide.
     secondary = None
 
     def __init__(self, model: Kinematics, inverse: Inverse | str = "dls"):

@@ -33,7 +33,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-import afstik
+from afstik import _version
 from afstik.distributed.store import ChunkStore
 from afstik.distributed.versions import call_checked, check_workers
 from afstik.distributed.wire import pack, unpack
@@ -236,7 +236,7 @@ def _run_on_dask(client, func, inputs, todo, finish, name) -> None:
         fut = client.submit(
             call_checked,
             func,
-            afstik.__version__,
+            _version.__version__,
             pack(inputs[i]),
             key=f"{name}-{i:06d}-{token}",
             pure=False,

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-import afstik
+from afstik import _version
 from afstik.io import atomic_path, clean_stale_temps, write_json
 
 __all__ = ["ChunkStore", "chunk_key", "encode", "decode", "FORMAT"]
@@ -60,7 +60,7 @@ def _dumps(obj: Any, **kw: Any) -> str:
 
 def chunk_key(kind: str, settings: Any, inputs: Any) -> str:
     """SHA-256 (hex) of the afstik version, the study kind, its settings and a chunk's inputs."""
-    doc = {"afstik": afstik.__version__, "kind": kind, "settings": settings, "inputs": inputs}
+    doc = {"afstik": _version.__version__, "kind": kind, "settings": settings, "inputs": inputs}
     text = _dumps(doc, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -129,7 +129,7 @@ class ChunkStore:
         doc = {
             "format": FORMAT,
             "kind": kind,
-            "afstik": afstik.__version__,
+            "afstik": _version.__version__,
             "chunks": len(self.keys),
             "keys": self.keys,
             **(manifest or {}),

@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import afstik
+from afstik import _version
 from afstik.distributed.wire import pack, unpack
 from afstik.errors import AfstikError
 
@@ -27,11 +27,11 @@ def afstik_worker_probe():
     import os, sys
     info = {"python": sys.version.split()[0], "pid": os.getpid(), "afstik": None}
     try:
-        import afstik
+        import afstik._version
     except Exception as exc:
         info["error"] = f"{type(exc).__name__}: {exc}"
         return info
-    info["afstik"] = str(getattr(afstik, "__version__", "unknown"))
+    info["afstik"] = str(afstik._version.__version__)
     return info
 """
 
@@ -55,7 +55,7 @@ def check_workers(client: Any, expected: str | None = None) -> dict:
     without afstik or with a version other than ``expected`` (default: this
     process's ``afstik.__version__``).
     """
-    expected = afstik.__version__ if expected is None else expected
+    expected = _version.__version__ if expected is None else expected
     info = client.run(worker_info())
     bad = []
     for addr, doc in sorted(info.items()):
@@ -78,8 +78,8 @@ def call_checked(func: Callable[[Any], Any], expected: str, payload: bytes) -> b
 
     ``payload`` and the result are :func:`afstik.distributed.wire.pack` bytes.
     """
-    if afstik.__version__ != expected:
+    if _version.__version__ != expected:
         raise VersionMismatchError(
-            f"this worker runs afstik {afstik.__version__}, the client {expected}"
+            f"this worker runs afstik {_version.__version__}, the client {expected}"
         )
     return pack(func(unpack(payload)))

@@ -41,7 +41,7 @@ def run_group(built, key, transient, settle_tol) -> list[tuple]:
     Returns one ``(status, reason, samples, metrics, saturations)`` per
     scenario, in order (``saturations``: (2, n) velocity- and
     acceleration-limit counts per joint);
-    :mod:`afstik.batch` turns them into its result documents (this module
+    :mod:`afstik.studies.batch` turns them into its result documents (this module
     never imports it, so the two do not import each other).
     """
     m = key[1]
@@ -84,7 +84,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[tuple]:
         measure[r] = b.plant is not ctrl.model or b.noise is not None
         records.append(pack_controller(ctrl))
         pcode = path_code(b.trajectory)
-        assert pcode is not None, "afstik.batch sends only paths the kernel evaluates"
+        assert pcode is not None, "afstik.studies.batch sends only paths the kernel evaluates"
         traj_code[r], traj_p[r] = pcode
         if b.noise is not None:
             noise_start[r] = rows
@@ -157,7 +157,7 @@ def _shared_paths(built, traj_code, m):
 
 
 def _metrics(M, last, dt, axes) -> dict:
-    """The kernel's accumulated sums as :func:`afstik.metrics.tracking_metrics` reports them."""
+    """The kernel's accumulated sums as :func:`afstik.sim.metrics.tracking_metrics` reports them."""
     K = kernels
     out: dict[str, dict] = {"IAE": {}, "ISE": {}, "ITAE": {}, "max_abs_error": {}}
     out.update({"rms_after_transient": {}, "settling_time": {}})

@@ -462,7 +462,7 @@ def traj_eval(code, P, t, m, xd, vd, ad):
         xd[2], vd[2], ad[2] = P[7], 0.0, 0.0
 
 
-# -- the plant: actuator limits and measurement delay (afstik/actuators.py) ----------
+# -- the plant: actuator limits and measurement delay (afstik/sim/actuators.py) ----------
 #: The plant-limits record of :func:`run`: ``qd_max, qdd_max`` (n,) in rad/s and
 #: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
 #: (2, n) int64: row :data:`SAT_QD` velocity-limit, row :data:`SAT_QDD`
@@ -476,7 +476,7 @@ SAT_QD, SAT_QDD = 0, 1
 def saturated_step(lim, q, qd, qdd, dt, h2, n):
     """One zero-order-hold step of ``q, qd`` under the limits of ``lim`` (in place).
 
-    As :meth:`afstik.actuators.ActuatorLimits.step`: clip ``qdd`` to
+    As :meth:`afstik.sim.actuators.ActuatorLimits.step`: clip ``qdd`` to
     ``+-qdd_max``, then to ``[(-qd_max - qd) / dt, (qd_max - qd) / dt]``,
     integrate exactly with the applied value, clip ``qd`` to ``+-qd_max``.
     """

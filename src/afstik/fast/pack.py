@@ -16,12 +16,12 @@ import numpy as np
 from afstik.controllers.cik import ConventionalCIK
 from afstik.controllers.csosm import CSOSMAIK
 from afstik.controllers.fuzzy import FuzzySelfTuningCIK
+from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
 from afstik.fuzzy.spec import INPUT_KINDS, MAX_SETS, PAPER_SPECS, SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
-from afstik.inverse import DampedLeastSquares, ExactInverse
 from afstik.kinematics.planar import PlanarArm
-from afstik.trajectories import Butterfly, Circle, FigureEight, WithOrientation
-from afstik.uncertainty import PerturbedJacobian
+from afstik.paths.planar import Butterfly, Circle, FigureEight, WithOrientation
+from afstik.sim.uncertainty import PerturbedJacobian
 
 __all__ = [
     "unsupported_reason",
@@ -195,7 +195,7 @@ def stack_controllers(records: list):
 def pack_plant_limits(actuators, delay_steps: int, n: int):
     """The kernels' :data:`~afstik.fast.kernels.PlantLimits` record of one run.
 
-    ``actuators``: an :class:`~afstik.actuators.ActuatorLimits` or None (no
+    ``actuators``: an :class:`~afstik.sim.actuators.ActuatorLimits` or None (no
     limits: ``inf``); ``delay_steps``: samples; ``n``: joints. The ``counts``
     field is a fresh (2, n) buffer the kernel fills.
     """
@@ -228,7 +228,7 @@ def path_code(traj) -> tuple[int, np.ndarray] | None:
     radius`` in m, ``omega`` in rad/s, ``phase`` in rad), 2 butterfly (``sx, sy,
     cx, cy`` in m); ``P[7]`` holds the desired phi (rad) of a pose task.
 
-    >>> from afstik.trajectories import FigureEight
+    >>> from afstik.paths.planar import FigureEight
     >>> path_code(FigureEight())[0]
     0
     """

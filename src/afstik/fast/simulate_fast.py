@@ -1,7 +1,7 @@
 """The compiled loop behind ``simulate(..., backend="fast")``.
 
 :func:`run_arrays` takes the same validated inputs as the readable loop in
-:mod:`afstik.simulator` (sampled path, initial state, noise) and returns the
+:mod:`afstik.sim.simulator` (sampled path, initial state, noise) and returns the
 same arrays, computed by :func:`afstik.fast.kernels.run`.
 """
 
@@ -27,7 +27,7 @@ def run_arrays(
 ):  # fmt: skip
     """Simulate with the kernel; returns ``(arrays, status, reason, last)``.
 
-    ``actuators`` (:class:`~afstik.actuators.ActuatorLimits`, optional) and
+    ``actuators`` (:class:`~afstik.sim.actuators.ActuatorLimits`, optional) and
     ``delay_steps`` act as in the readable loop; the saturation counts are
     written back into ``actuators``. URDF robots run through
     :func:`afstik.fast.urdf_step.run_arrays` (which takes the joint ``limits``

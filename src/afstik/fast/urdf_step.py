@@ -28,7 +28,7 @@ that do not move the frame masked out), with ``p`` the frame origin (m):
 
 Joint limits: ``"enforce"`` is checked in the compiled step; when a joint
 leaves its limits the Python loop calls the very same
-:meth:`~afstik.limits.JointLimits.clamp` as the readable path, so every clamp
+:meth:`~afstik.sim.limits.JointLimits.clamp` as the readable path, so every clamp
 is recorded identically. ``"avoid"`` and ``"off"`` need nothing in the loop.
 The readable path stays the oracle: the tests run both to 1e-9.
 
@@ -112,7 +112,7 @@ class RobotRecord(structref.StructRefProxy):
     that move the frame; ``rows`` (m,): task axes among x, y, z, rx, ry, rz;
     ``R_ref``; ``rot_any`` / ``rot_full`` / ``rot0``: some / all three
     rotation axes, and the task index of the first; ``S`` (m x n): Jacobian
-    scale (a :class:`~afstik.uncertainty.PerturbedJacobian`, else ones).
+    scale (a :class:`~afstik.sim.uncertainty.PerturbedJacobian`, else ones).
     Plant: ``plant_fk`` (take x from another robot), its views ``Rj_p, pj_p``,
     frame ``Rf_p, pf_p`` and ``R_ref_p``; ``measure``: x from the plant
     and/or noise instead of the model.
@@ -545,7 +545,7 @@ def urdf_step(k, rob, ctl, run):
     ns_kind = ctl.ns_kind
     ns = ns_kind != NS_NONE and m < n
     if ns:
-        # qdd_0 of the secondary task (afstik.nullspace), then J qdd_0 into a1
+        # qdd_0 of the secondary task (afstik.controllers.nullspace), then J qdd_0 into a1
         ns_kp, ns_kd = ctl.ns_kp, ctl.ns_kd
         if ns_kind == NS_CENTRING:
             ns_c = ctl.ns_c
@@ -638,7 +638,7 @@ _DIVERGED = (BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E)
 def _urdf_of(kin):
     """``(robot, S)`` for a URDFRobot or a PerturbedJacobian of one, else ``(None, None)``."""
     from afstik.kinematics.urdf import URDFRobot
-    from afstik.uncertainty import PerturbedJacobian
+    from afstik.sim.uncertainty import PerturbedJacobian
 
     if type(kin) is URDFRobot:
         return kin, np.ones((kin.n_axes, kin.n_joints))
@@ -686,10 +686,10 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     tool offset).
     """
     from afstik.controllers.fuzzy import FuzzySelfTuningCIK
+    from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
+    from afstik.controllers.nullspace import JointCentring, JointLimitAvoidance
     from afstik.fast.pack import _METHOD
     from afstik.fuzzy.supervisor import FuzzySupervisor
-    from afstik.inverse import DampedLeastSquares, ExactInverse
-    from afstik.nullspace import JointCentring, JointLimitAvoidance
 
     if type(controller) not in _METHOD:
         return f"controller {type(controller).__name__} has no compiled form"
@@ -743,9 +743,9 @@ def _support_mask(robot) -> np.ndarray:
 
 def _pack(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits):
     """The three records and the Pinocchio objects of one run."""
+    from afstik.controllers.nullspace import JointCentring
     from afstik.fast.pack import inverse_kind, pack_controller
     from afstik.kinematics.urdf import TASK_AXES, require_pinocchio
-    from afstik.nullspace import JointCentring
 
     pin = require_pinocchio()
     robot, S = _urdf_of(controller.model)

@@ -16,7 +16,7 @@ exactly; a dynamic plant (:class:`~afstik.plants.mujoco.MujocoPlant`)
 converts it to joint torques through an inverse-dynamics model and realises
 whatever those torques produce on the "true" robot. A plant that records
 per-step signals (torques, clips) returns them from :meth:`Plant.finish`, and
-:func:`afstik.simulate` stores them in the :class:`~afstik.result.SimulationResult`.
+:func:`afstik.simulate` stores them in the :class:`~afstik.sim.result.SimulationResult`.
 
 Example
 -------
@@ -64,7 +64,7 @@ class Plant(ABC):
         """Advance ``(q, qd)`` over ``dt`` s under the commanded ``qdd``; return the new state."""
 
     def finish(self, last: int) -> dict:
-        """Per-run records for :class:`~afstik.result.SimulationResult`, rows ``0 .. last - 1``.
+        """Per-run records for :class:`~afstik.sim.result.SimulationResult`, rows ``0 .. last - 1``.
 
         Keys are result fields (``tau``, ``torque``); the default records nothing.
         """

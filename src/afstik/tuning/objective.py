@@ -42,8 +42,8 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from afstik.batch import run_batch
 from afstik.errors import check_choice
+from afstik.studies.batch import run_batch
 
 __all__ = [
     "Objective",
@@ -128,7 +128,7 @@ def evaluate_payload(inp: dict) -> dict:
 
     Returns plain data, ``{"evaluations": [{"value", "status", "scores"}, ...]}``
     in the order of the candidates. Each candidate is its own
-    :func:`~afstik.batch.run_batch` call, exactly as in-process, so the values
+    :func:`~afstik.studies.batch.run_batch` call, exactly as in-process, so the values
     do not depend on how the candidates were grouped into tasks.
     """
     ref = np.asarray(inp["ref"])
@@ -157,7 +157,7 @@ class Objective:
         self.ref = np.where((r > 0) & (r < PENALTY), r, 1.0)
 
     def evaluate(self, params: dict) -> Evaluation:
-        """One evaluation: one :func:`~afstik.batch.run_batch` call."""
+        """One evaluation: one :func:`~afstik.studies.batch.run_batch` call."""
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref)
 
     def evaluate_many(self, candidates: list) -> list:

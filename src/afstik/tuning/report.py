@@ -3,7 +3,7 @@
 Every method is run twice on the ``test`` and ``paper`` sets
 (:mod:`afstik.tuning.scenarios`): ``tuned = no`` with the paper's defaults and
 ``tuned = yes`` with the best parameters found on ``train``. All runs go
-through one :func:`afstik.batch.run_batch` call with the default transient of
+through one :func:`afstik.studies.batch.run_batch` call with the default transient of
 2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
 summed over the position axes x, y and the position RMS after the transient
 (the root of the sum of the squared per-axis RMS), in SI units.
@@ -23,7 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from afstik.batch import run_batch
+from afstik.studies.batch import run_batch
 from afstik.tuning.objective import run_metrics
 from afstik.tuning.scenarios import scenario_set
 from afstik.tuning.spaces import scenario_fields

@@ -35,11 +35,11 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from afstik.batch import Scenario
 from afstik.errors import check_choice
 from afstik.kinematics import ROBOTS, PlanarArm
-from afstik.scenarios import planar_ik
-from afstik.trajectories import TRAJECTORIES, WithOrientation
+from afstik.paths.planar import TRAJECTORIES, WithOrientation
+from afstik.studies.batch import Scenario
+from afstik.studies.scenarios import planar_ik
 
 __all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES"]
 

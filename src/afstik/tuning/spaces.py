@@ -1,7 +1,7 @@
 """Parameter spaces of ``afstik tune``: what each method may change, on the unit box.
 
 The optimizer works on ``u`` in the unit box ``[0, 1]^d``; :meth:`Space.decode`
-maps ``u`` to the fields of :class:`afstik.batch.Scenario` that the method
+maps ``u`` to the fields of :class:`afstik.studies.batch.Scenario` that the method
 reads. Three kinds of parameter:
 
 * ``log``: ``value = 10 ** (lo + u (hi - lo))`` (gains, half-widths);
@@ -173,7 +173,9 @@ def _fuzzy_params() -> tuple:
 
 
 def scenario_fields(params: dict) -> dict:
-    """The :class:`~afstik.batch.Scenario` fields of tuned settings (from :meth:`Space.decode`).
+    """The :class:`~afstik.studies.batch.Scenario` fields of tuned settings.
+
+    From :meth:`Space.decode`.
 
     Settings with ``levels`` become a ``supervisor`` spec built by
     :func:`afstik.fuzzy.spec.paper_spec` for the method's rule base.

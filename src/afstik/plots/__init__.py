@@ -1,0 +1,10 @@
+"""Static figures (matplotlib, PNG): the paper's figures and 3-D path plots.
+
+* :mod:`afstik.plots.paper`: the paper's figures (paths, errors, gains);
+* :mod:`afstik.plots.path3d`: the 3-D path figure of a spatial-robot run
+  (``python -m afstik.plots.path3d RUN_DIR OUT.png``).
+"""
+
+from afstik.plots.paper import plot_results, save_figure
+
+__all__ = ["plot_results", "save_figure"]

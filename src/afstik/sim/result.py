@@ -1,0 +1,164 @@
+"""The result of one simulated run: time series, metrics, plots and export.
+
+Modelled on python-control's response objects: the arrays are attributes,
+and the object knows how to summarise (:meth:`SimulationResult.metrics`),
+draw (:meth:`SimulationResult.plot`) and save itself
+(:meth:`SimulationResult.to_csv`, :meth:`SimulationResult.save`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from afstik.io import write_csv, write_json
+from afstik.sim.metrics import tracking_metrics
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["SimulationResult", "STATUSES"]
+
+#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed;
+#: ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
+STATUSES = ("ok", "diverged", "interrupted")
+
+
+@dataclass
+class SimulationResult:
+    """Samples ``t_k = k dt`` of one closed-loop IK run.
+
+    Attributes
+    ----------
+    t : (N,) s
+    q, qd : (N, n) joint positions (rad) and velocities (rad/s)
+    x_d, x : (N, m) desired and measured task coordinates (m, rad)
+    e, e_dot : (N, m) task error (m, rad) and error rate (per s)
+    kp, kd : (N, m) gains applied at each sample (1/s^2, 1/s)
+    damping : (N,) DLS damping lambda^2 used at each sample (0 if undamped)
+    axes : task axis names
+    meta : robot, trajectory, method, dt, duration and settings
+    status : one of :data:`STATUSES`; ``reason`` says why it stopped
+    joint_limits : how joint limits were handled (``handling``: enforce, avoid
+        or off), clamp counts and remaining violations; empty without limits
+    clamps : (K, 5) every clamp as (sample k, joint index, kind index into
+        :data:`afstik.sim.limits.CLAMP_KINDS`, value before, bound), or None
+    tau : (N, n) joint torques (N m, or N for prismatic joints) applied over
+        ``[t_k, t_{k+1})`` by a dynamic plant, or None (kinematic plant)
+    torque : the dynamic plant's torque report (limits, clips per joint,
+        max |tau| per joint); empty for the kinematic plant
+    tau_clips : (K, 4) every torque clip as (sample k, joint index, commanded
+        tau, limit), or None
+    actuators : the plant's actuator limits and measurement delay
+        (:mod:`afstik.sim.actuators`): ``delay_steps``, ``delay_s``, ``qd_max``,
+        ``qdd_max`` (null = none) and the counts ``qd_saturations``,
+        ``qdd_saturations`` per joint; empty without limits or delay
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    x_d: np.ndarray
+    x: np.ndarray
+    e: np.ndarray
+    e_dot: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    damping: np.ndarray
+    axes: tuple[str, ...]
+    meta: dict = field(default_factory=dict)
+    status: str = "ok"
+    reason: str = ""
+    joint_limits: dict = field(default_factory=dict)
+    clamps: np.ndarray | None = None
+    tau: np.ndarray | None = None
+    torque: dict = field(default_factory=dict)
+    tau_clips: np.ndarray | None = None
+    actuators: dict = field(default_factory=dict)
+
+    @property
+    def n_samples(self) -> int:
+        return len(self.t)
+
+    @property
+    def method(self) -> str:
+        return self.meta.get("method", "?")
+
+    def metrics(self, transient: float = 2.0, settle_tol: float = 1e-3) -> dict:
+        """IAE, ISE, ITAE, max |e|, RMS after ``transient`` s, settling time; per axis."""
+        return tracking_metrics(self.t, self.e, self.axes, transient, settle_tol)
+
+    def summary(self, **kw) -> dict:
+        """The ``metrics.json`` document: run description plus metrics."""
+        doc = {
+            "robot": self.meta.get("robot"),
+            "trajectory": self.meta.get("trajectory"),
+            "method": self.meta.get("method"),
+            "dt": self.meta.get("dt"),
+            "duration": self.meta.get("duration"),
+            "axes": list(self.axes),
+        }
+        doc.update(self.metrics(**kw))
+        doc["status"] = self.status
+        doc["reason"] = self.reason
+        doc["samples"] = self.n_samples
+        if self.joint_limits:
+            doc["joint_limits"] = self.joint_limits
+        if self.torque:
+            doc.update(self.torque)
+        if self.actuators:
+            doc["actuators"] = self.actuators
+        doc["settings"] = {
+            k: v
+            for k, v in self.meta.items()
+            if k not in ("robot", "trajectory", "method", "dt", "duration")
+        }
+        return doc
+
+    # -- export -----------------------------------------------------------
+    def columns(self) -> tuple[list[str], np.ndarray]:
+        """Header and data of ``timeseries.csv``."""
+        n = self.q.shape[1]
+        header = ["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
+        cols = [self.t[:, None], self.q, self.qd]
+        for i, a in enumerate(self.axes):
+            header += [f"xd_{a}", f"x_{a}", f"e_{a}", f"kp_{a}", f"kd_{a}"]
+            cols.append(
+                np.stack(
+                    [self.x_d[:, i], self.x[:, i], self.e[:, i], self.kp[:, i], self.kd[:, i]],
+                    axis=1,
+                )
+            )
+        if self.tau is not None:
+            header += [f"tau{i + 1}" for i in range(n)]
+            cols.append(self.tau)
+        return header, np.hstack(cols)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write ``timeseries.csv`` (one row per sample) atomically."""
+        header, data = self.columns()
+        return write_csv(path, header, data)
+
+    def save(self, out_dir: str | Path) -> tuple[Path, Path]:
+        """Write ``timeseries.csv`` and ``metrics.json`` into ``out_dir``."""
+        out = Path(out_dir)
+        csv = self.to_csv(out / "timeseries.csv")
+        js = write_json(out / "metrics.json", self.summary())
+        return csv, js
+
+    # -- plots ------------------------------------------------------------
+    def plot(self, kind: str = "errors", ax: Axes | None = None, **kw) -> Figure:
+        """Draw ``"errors"``, ``"path"``, ``"kp"`` or ``"kd"``; returns the figure."""
+        from afstik.plots import paper as plots
+
+        return plots.plot_results([self], kind=kind, ax=ax, **kw)
+
+    def __repr__(self) -> str:
+        return (
+            f"SimulationResult({self.meta.get('robot')}, {self.meta.get('trajectory')}, "
+            f"{self.method}, {self.n_samples} samples, status={self.status!r})"
+        )

@@ -1,0 +1,336 @@
+"""Fixed-step simulation of a closed-loop IK controller on a robot.
+
+The commanded joint acceleration is held over each sample (zero-order hold)
+and integrated exactly:
+
+    q_{k+1}  = q_k + dt qd_k + dt^2 / 2 qdd_k
+    qd_{k+1} = qd_k + dt qdd_k
+
+at samples ``t_k = k dt``, ``k = 0 .. N`` with ``N = round(duration / dt)``,
+by the default plant, :class:`afstik.plants.KinematicPlant`. Another
+:class:`afstik.plants.Plant` (for example the MuJoCo plant, which realises the
+command through joint torques) can take its place: ``plant.step(q, qd, qdd, dt)``
+gives the next state. The measured ``x_e`` comes from the plant's kinematics
+(the "true" robot), which defaults to the controller's own model.
+
+With ``limits`` (:class:`afstik.sim.limits.JointLimits`) whose handling is
+``"enforce"``, the state is clamped to the joint limits after each step and
+every clamp is recorded; the result's ``joint_limits`` reports the handling,
+the clamps and any remaining violations.
+
+With ``actuators`` (:class:`afstik.sim.actuators.ActuatorLimits`) the commanded
+``qdd`` is saturated to the joint acceleration and velocity limits before it
+is integrated (see :mod:`afstik.sim.actuators` for exactly how, within a step);
+with ``delay_steps = k`` the controller sees ``q, qd`` (and ``x_e``) of
+sample ``t_(i-k)``, the initial state for ``i < k``. The controller knows
+neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
+the controller saw. The result's ``actuators`` reports the limits, the delay
+and the saturation counts per joint.
+
+The run stops early, with ``status = "diverged"`` and a reason, when the state
+or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
+cannot be solved (an exactly singular J with the exact inverse); the samples
+computed so far are kept. Ctrl-C raises :class:`SimulationInterrupted`, which
+carries the samples finished so far (``status = "interrupted"``).
+
+Two backends compute the same loop: ``"python"`` (this module, readable, one
+``Controller.step`` per sample) and ``"fast"`` (:mod:`afstik.fast`, compiled
+with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
+run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
+which one ran.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from afstik.controllers.base import Controller
+from afstik.errors import InputError, check_positive, check_vector
+from afstik.kinematics.base import Kinematics
+from afstik.paths.planar import Trajectory, check_reachable
+from afstik.plants.base import Plant
+from afstik.plants.kinematic import KinematicPlant
+from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
+from afstik.sim.result import SimulationResult
+
+if TYPE_CHECKING:
+    from afstik.sim.limits import JointLimits
+
+__all__ = ["simulate", "sample_times", "SimulationInterrupted"]
+
+
+def sample_times(dt: float, duration: float) -> np.ndarray:
+    """Sample instants ``k dt`` for ``k = 0 .. round(duration / dt)`` (s)."""
+    dt = check_positive("dt", dt)
+    duration = check_positive("duration", duration)
+    n = int(round(duration / dt))
+    if n < 1:
+        raise InputError("duration", duration, f"at least one step of dt = {dt} s")
+    if n > 50_000_000:
+        raise InputError("duration", duration, f"at most 5e7 steps of dt = {dt} s")
+    return np.arange(n + 1) * dt
+
+
+def simulate(
+    controller: Controller,
+    trajectory: Trajectory,
+    q0: ArrayLike,
+    *,
+    dt: float = 1e-3,
+    duration: float | None = None,
+    qd0: ArrayLike | None = None,
+    plant: Kinematics | Plant | None = None,
+    error_bound: float = 10.0,
+    check_reach: bool = True,
+    noise: np.ndarray | None = None,
+    meta: dict | None = None,
+    limits: JointLimits | None = None,
+    backend: str = "auto",
+    actuators: ActuatorLimits | None = None,
+    delay_steps: int = 0,
+) -> SimulationResult:
+    """Run ``controller`` along ``trajectory`` from ``q0`` (rad).
+
+    Parameters
+    ----------
+    controller : Controller
+        Any afstik controller; it is reset first.
+    trajectory : Trajectory
+        Desired path with as many coordinates as the task has axes.
+    q0, qd0 : array_like
+        Initial joint positions (rad) and velocities (rad/s, default 0).
+    dt, duration : float
+        Step and length of the run (s); duration defaults to one period.
+    plant : Kinematics or Plant, optional
+        A :class:`~afstik.kinematics.base.Kinematics`: the robot ``x_e`` is
+        measured on, moved by the exact zero-order hold; a
+        :class:`~afstik.plants.Plant`: what turns the command into motion
+        (its ``kinematics``, if any, is measured). Default: the controller's
+        model under the exact zero-order hold.
+    error_bound : float
+        Largest allowed ``|e|`` on any axis (m or rad) before the run is
+        declared diverged.
+    check_reach : bool
+        Refuse a path that leaves the plant's workspace (default True).
+    noise : ndarray, shape (N, m), optional
+        Added to the measured ``x_e`` at each sample (see
+        :meth:`afstik.sim.uncertainty.Uncertainty.noise`).
+    limits : JointLimits, optional
+        Joint position and velocity limits, enforced by clamping when their
+        handling is ``"enforce"``, otherwise only reported.
+    backend : {"auto", "fast", "python"}
+        Compiled or readable loop (see the module docstring).
+    actuators : ActuatorLimits, optional
+        Joint velocity (rad/s) and acceleration (rad/s^2) limits applied to
+        the commanded ``qdd``; ``|qd0|`` must not exceed them.
+    delay_steps : int
+        Measurement delay in samples (>= 0; ``delay_steps * dt`` seconds).
+    """
+    from afstik.fast import choose_backend
+
+    model = controller.model
+    dynamics = plant if isinstance(plant, Plant) else KinematicPlant()
+    if isinstance(plant, Plant):
+        plant = plant.kinematics
+    plant = plant or model
+    n, m = model.n_joints, model.n_axes
+    q = check_vector("q0", q0, n).copy()
+    qd = np.zeros(n) if qd0 is None else check_vector("qd0", qd0, n).copy()
+    error_bound = check_positive("error_bound", error_bound)
+    delay = MeasurementDelay(delay_steps)
+    if actuators is not None:
+        if actuators.n_joints != n:
+            raise InputError("actuators", repr(actuators), f"limits for {n} joints")
+        actuators.check_start(qd)
+        actuators.reset()
+    if duration is None:
+        duration = trajectory.period
+    t = sample_times(dt, duration)
+    x_d, xd_d, xdd_d = trajectory.evaluate(t)
+    if check_reach:
+        check_reachable(plant, trajectory, t, x_d)
+    if x_d.shape[1] != m:
+        raise InputError("trajectory", trajectory.name, f"a path with {m} coordinates")
+
+    N = len(t)
+    if noise is not None and np.shape(noise) != (N, m):
+        raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
+    if limits is not None and limits.handling == "avoid":
+        from afstik.controllers.nullspace import JointLimitAvoidance
+
+        if not isinstance(controller.secondary, JointLimitAvoidance):
+            raise InputError(
+                "joint limits",
+                "avoid",
+                "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
+            )
+    if not isinstance(dynamics, KinematicPlant):
+        if backend == "fast":
+            raise InputError("backend", backend, f"auto or python with the {dynamics.name} plant")
+        backend = "python"
+    backend = choose_backend(
+        backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
+    )
+    dynamics.reset(N, n)
+    controller.reset()
+    if limits is not None:
+        limits.reset()
+        if limits.enforce:
+            q, qd = limits.clamp(q, qd, 0)
+    if backend == "fast":
+        from afstik.fast.simulate_fast import run_arrays
+
+        out, status, reason, last = run_arrays(
+            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound,
+            actuators, delay.steps, limits,
+        )  # fmt: skip
+    else:
+        delay.reset(q, qd)
+        out, status, reason, last = _python_loop(
+            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits,
+            actuators, delay, dynamics,
+        )  # fmt: skip
+    Q, QD, X, E, ED = out["Q"], out["QD"], out["X"], out["E"], out["ED"]
+    KP, KD, LAM = out["KP"], out["KD"], out["LAM"]
+    inverse = controller.inverse
+
+    info = {
+        "robot": plant.name,
+        "trajectory": trajectory.name,
+        "method": controller.method,
+        "dt": float(dt),
+        "duration": float(t[-1]),
+        "inverse": repr(inverse),
+        "q0": np.asarray(q0, dtype=float).tolist(),
+        "backend": backend,
+    }
+    if limits is not None:
+        info["joint_limits"] = limits.handling
+    if not isinstance(dynamics, KinematicPlant):
+        info.update(dynamics.settings())
+    plant_report = {}
+    if actuators is not None or delay.steps:
+        info["delay_steps"] = delay.steps
+        plant_report = {"delay_steps": delay.steps, "delay_s": delay.steps * float(dt)}
+        if actuators is not None:
+            plant_report.update(actuators.report())
+    info.update(meta or {})
+    s = slice(0, last)
+    lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
+    clamps = None if limits is None else limits.events_array()
+    result = SimulationResult(
+        t=t[s],
+        q=Q[s],
+        qd=QD[s],
+        x_d=x_d[s],
+        x=X[s],
+        e=E[s],
+        e_dot=ED[s],
+        kp=KP[s],
+        kd=KD[s],
+        damping=LAM[s],
+        axes=tuple(model.axes),
+        meta=info,
+        status=status,
+        reason=reason,
+        joint_limits=lim,
+        clamps=clamps,
+        actuators=plant_report,
+        **dynamics.finish(last),
+    )
+    if status == "interrupted":
+        raise SimulationInterrupted(result)
+    return result
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` holds the samples finished so far.
+
+    It is a :class:`KeyboardInterrupt`, so code that does not look for it
+    stops as usual; the CLI catches it to save the partial run.
+    """
+
+    def __init__(self, result: SimulationResult):
+        super().__init__(result.reason)
+        self.result = result
+
+
+def _python_loop(
+    controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None,
+    actuators=None, delay=None, dynamics=None,
+):  # fmt: skip
+    """The readable loop: one :meth:`Controller.step` and one ``dynamics.step`` per sample.
+
+    ``delay`` (a reset :class:`MeasurementDelay`) gives the state the
+    controller sees; ``actuators`` saturates ``qdd`` before integration.
+
+    Returns ``(arrays, status, reason, last)``; rows ``0 .. last - 1`` are valid.
+    Ctrl-C ends it with status ``"interrupted"`` and the rows finished so far.
+    """
+    model = controller.model
+    n, m = model.n_joints, model.n_axes
+    N = x_d.shape[0]
+    t = np.arange(N) * dt
+    Q, QD = np.empty((N, n)), np.empty((N, n))
+    X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
+    KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
+    measure = plant is not model or noise is not None
+    clamp = limits is not None and limits.enforce
+    status, reason, last = "ok", "", N
+    dynamics = dynamics or KinematicPlant()
+    inverse = controller.inverse
+    k = 0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # divergence is detected below
+            for k in range(N):
+                # what the controller sees: the state of delay.steps samples ago
+                qs, qds = (q, qd) if delay is None else delay.measure(q, qd)
+                x = None
+                if measure:
+                    x = plant.fk(qs) if noise is None else plant.fk(qs) + noise[k]
+                try:
+                    qdd = controller.step(qs, qds, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
+                except np.linalg.LinAlgError as exc:
+                    status, last = "diverged", k
+                    reason = f"t = {t[k]:.6g} s: solving J qdd = b failed ({exc}); J is singular"
+                    break
+                Q[k], QD[k] = q, qd
+                E[k], ED[k] = controller.e, controller.e_dot
+                X[k] = controller.x
+                KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
+                bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
+                if bad:
+                    status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
+                    break
+                if actuators is None:
+                    q, qd = dynamics.step(q, qd, qdd, dt)
+                elif isinstance(dynamics, KinematicPlant):
+                    # saturate the command, then the same exact integration
+                    q, qd = actuators.step(q, qd, qdd, dt)
+                else:  # a dynamic plant realises the saturated command
+                    q, qd = dynamics.step(q, qd, actuators.saturate(qd, qdd, dt), dt)
+                if clamp:
+                    q, qd = limits.clamp(q, qd, k + 1)
+    except KeyboardInterrupt:
+        # Rows 0 .. k-1 are complete; hand them over with the interrupt.
+        status, last = "interrupted", k
+        reason = f"interrupted at t = {t[k]:.6g} s"
+    out = {"Q": Q, "QD": QD, "X": X, "E": E, "ED": ED, "KP": KP, "KD": KD, "LAM": LAM}
+    return out, status, reason, last
+
+
+def _divergence(q, qd, qdd, e, bound, axes) -> str:
+    """Describe why the state is unacceptable, or return ``""``."""
+    if np.isfinite(q.sum() + qd.sum() + qdd.sum() + e.sum()) and np.abs(e).max() <= bound:
+        return ""
+    for name, v in (("q", q), ("qd", qd), ("qdd", qdd), ("e", e)):
+        if not np.all(np.isfinite(v)):
+            return f"{name} is not finite ({np.asarray(v).tolist()})"
+    big = np.abs(e) > bound
+    if np.any(big):
+        i = int(np.argmax(big))
+        return f"|e_{axes[i]}| = {abs(e[i]):.4g} exceeds the error bound {bound:g}"
+    return ""

@@ -1,0 +1,322 @@
+"""Experiment files for ``afstik run --config FILE``: schema, loader and checks.
+
+An experiment file is TOML (``.toml``) or JSON (``.json``) holding one flat
+table whose keys are the long flags of ``afstik run`` without the leading
+dashes; ``kd-mode`` may also be spelled ``kd_mode``. Flags given on the
+command line override the file. Example::
+
+    robot = "planar2"
+    trajectory = "circle"
+    method = "rrbsi-afstik"
+    duration = 10.0              # s
+    q0 = [0.3, "0.6*pi"]         # rad; numbers or strings with pi
+    tool-extension = 0.1         # m, an unknown grasped object
+    link-errors = [0.02, -0.01]  # m, true minus nominal link lengths
+    joint-offsets = [0.01, 0.0]  # rad, true joint zeros minus nominal
+    jacobian-error = 0.05        # relative error of the Jacobian estimate
+    noise-std = 0.001            # m (rad for phi), std of the noise on x_e
+    seed = 7
+    qdd-max = [20.0, 40.0]       # rad/s^2 per joint, or one number for all
+    qd-max = 2.0                 # rad/s
+    delay-steps = 5              # samples of measurement delay
+    out = "runs/tool"
+
+Every value is checked against :data:`RUN_SCHEMA`. A bad file raises
+:class:`~afstik.errors.InputError` naming the file, the key, the value and
+what is allowed, e.g. ``exp.toml: dt: got -1; allowed: a finite number > 0``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from afstik.controllers import METHODS
+from afstik.controllers.inverse import INVERSES
+from afstik.errors import AfstikError, InputError
+from afstik.fuzzy.inference import TNORMS
+from afstik.fuzzy.spec import OUTPUT_MODES
+from afstik.fuzzy.supervisor import KD_MODES
+from afstik.io import MAX_INPUT_BYTES, read_input_text
+from afstik.kinematics import ROBOTS
+from afstik.parsing import parse_number
+from afstik.paths.planar import TRAJECTORIES
+
+__all__ = ["Key", "RUN_SCHEMA", "ConfigError", "load_config", "check_value", "to_flag_text"]
+
+#: Largest experiment file read, in bytes.
+MAX_FILE_BYTES = MAX_INPUT_BYTES
+
+
+class ConfigError(AfstikError):
+    """An experiment file cannot be read or parsed (not a value problem)."""
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of an experiment file.
+
+    ``kind`` is one of ``choice``, ``positive`` (> 0), ``nonneg`` (>= 0),
+    ``finite``, ``vector`` (one number per joint), ``limits`` (a number > 0
+    or one per joint), ``count`` (integer >= 0), ``seed`` (integer in
+    [0, 2**63)) and ``path`` (non-empty string).
+    """
+
+    kind: str
+    choices: tuple[str, ...] = ()
+    unit: str = ""
+    help: str = ""
+
+    def allowed(self) -> str:
+        """What the key accepts, with its unit, for error messages."""
+        unit = f" ({self.unit})" if self.unit else ""
+        return {
+            "choice": "one of " + ", ".join(self.choices),
+            "positive": f"a finite number > 0{unit}",
+            "nonneg": f"a finite number >= 0{unit}",
+            "finite": f"a finite number{unit}",
+            "vector": f"a list of finite numbers{unit}, one per joint",
+            "range": f"two numbers min, max{unit} with 0 < min < max",
+            "seed": "an integer from 0 to 2**63 - 1",
+            "limits": f"a number > 0{unit} or a list of them, one per joint",
+            "count": f"an integer >= 0{unit}",
+            "path": "a non-empty string (a folder)",
+            "supervisor": "a .toml/.fll/.fis file name (relative to this file) or a table "
+            "with the keys of docs/supervisors.md",
+        }[self.kind]
+
+
+#: Keys of an experiment file (= the long flags of ``afstik run``).
+RUN_SCHEMA: dict[str, Key] = {
+    "robot": Key("choice", tuple(ROBOTS), help="robot"),
+    "trajectory": Key("choice", tuple(TRAJECTORIES), help="desired path"),
+    "method": Key("choice", METHODS, help="IK method"),
+    "dt": Key("positive", unit="s", help="time step"),
+    "duration": Key("positive", unit="s", help="length of the run"),
+    "kp": Key("positive", unit="1/s^2", help="fixed Kp of cik/csosm-aik"),
+    "kd": Key("positive", unit="1/s", help="fixed Kd of cik/csosm-aik"),
+    "ki": Key("positive", unit="1/s^2", help="super-twisting integral gain of csosm-aik"),
+    "k1": Key("positive", unit="1/s^2", help="super-twisting root gain of csosm-aik"),
+    "inverse": Key("choice", INVERSES, help="how J qdd = b is solved"),
+    "dls-eps": Key("positive", help="DLS threshold on sigma_min"),
+    "dls-lambda-max": Key("positive", help="DLS largest damping"),
+    "q0": Key("vector", unit="rad", help="initial joints"),
+    "phi": Key("finite", unit="rad", help="desired phi of pose tasks"),
+    "tnorm": Key("choice", TNORMS, help="fuzzy conjunction"),
+    "kd-mode": Key("choice", KD_MODES, help="fuzzy Kd mapping"),
+    "kp-range": Key("range", unit="1/s^2", help="fuzzy Kp universe"),
+    "kd-range": Key("range", unit="1/s", help="fuzzy Kd universe"),
+    "input-range": Key("positive", unit="m or rad", help="fuzzy input half-width"),
+    "output": Key("choice", OUTPUT_MODES, help="fuzzy output: absolute or increment (K0 + dK)"),
+    "supervisor": Key("supervisor", help="fuzzy supervisor spec: a file or an inline table"),
+    "error-bound": Key("positive", unit="m or rad", help="divergence bound on |e|"),
+    "out": Key("path", help="output folder"),
+    "link-errors": Key("vector", unit="m", help="true minus nominal link lengths"),
+    "tool-extension": Key("finite", unit="m", help="extra length of the last true link"),
+    "joint-offsets": Key("vector", unit="rad", help="true minus nominal joint zeros"),
+    "jacobian-error": Key("nonneg", help="relative error of the Jacobian estimate"),
+    "noise-std": Key("nonneg", unit="m or rad", help="std of the noise on measured x_e"),
+    "seed": Key("seed", help="seed of the Jacobian error and the noise"),
+    "plant": Key("choice", ("kinematic", "mujoco"), help="what moves the robot"),
+    "payload": Key("nonneg", unit="kg", help="unknown mass at the task frame (mujoco)"),
+    "friction-scale": Key("nonneg", help="factor on joint damping and friction (mujoco)"),
+    "torque-noise": Key("nonneg", unit="N m", help="std of joint-torque noise (mujoco)"),
+    "qd-max": Key("limits", unit="rad/s", help="actuator velocity limit per joint"),
+    "qdd-max": Key("limits", unit="rad/s^2", help="actuator acceleration limit per joint"),
+    "delay-steps": Key("count", unit="samples", help="measurement delay"),
+}
+
+#: Keys whose vectors have one entry per joint of the robot.
+JOINT_VECTORS = ("q0", "link-errors", "joint-offsets")
+#: Keys that hold one number for every joint or a list of one per joint.
+JOINT_LIMITS = ("qd-max", "qdd-max")
+
+
+def _number(field: str, value, allowed: str) -> float:
+    if isinstance(value, bool):
+        raise InputError(field, value, allowed)
+    if isinstance(value, str):
+        try:
+            v = parse_number(field, value)
+        except InputError:
+            raise InputError(field, value, allowed) from None
+    elif isinstance(value, int | float):
+        try:
+            v = float(value)
+        except OverflowError:
+            raise InputError(field, value, allowed) from None
+    else:
+        raise InputError(field, value, allowed)
+    if not math.isfinite(v):
+        raise InputError(field, value, allowed)
+    return v
+
+
+def check_value(field: str, key: Key, value):
+    """Check and normalise one value; ``field`` names it in errors.
+
+    Returns a str (choice, path), float (numbers), int (seed) or a tuple of
+    floats (vector). Vector lengths are checked later, once the robot is known
+    (:func:`check_lengths`).
+    """
+    allowed = key.allowed()
+    if key.kind == "choice":
+        if not isinstance(value, str) or value not in key.choices:
+            raise InputError(field, value, allowed)
+        return value
+    if key.kind == "path":
+        if not isinstance(value, str) or not value.strip() or "\x00" in value:
+            raise InputError(field, value, allowed)
+        return value
+    if key.kind == "seed":
+        if isinstance(value, str):
+            try:
+                value = int(value.strip(), 10)
+            except ValueError:
+                raise InputError(field, value, allowed) from None
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+            raise InputError(field, value, allowed)
+        return int(value)
+    if key.kind == "count":
+        if isinstance(value, str) and value.strip().isdigit():
+            value = int(value.strip())
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 10**6:
+            raise InputError(field, value, allowed)
+        return int(value)
+    if key.kind == "limits":
+        if isinstance(value, list | tuple) or (isinstance(value, str) and "," in value):
+            v = check_value(field, Key("vector"), value)
+            if any(x <= 0 for x in v):
+                raise InputError(field, value, allowed)
+            return v if len(v) > 1 else v[0]
+        v = _number(field, value, allowed)
+        if v <= 0:
+            raise InputError(field, value, allowed)
+        return v
+    if key.kind == "range":
+        lo_hi = check_value(field, Key("vector"), value)
+        if len(lo_hi) != 2 or not 0 < lo_hi[0] < lo_hi[1]:
+            raise InputError(field, value, allowed)
+        return lo_hi
+    if key.kind == "vector":
+        items = value
+        if isinstance(value, str):
+            items = value.split(",")
+            if any(not p.strip() for p in items):
+                raise InputError(field, value, allowed)
+        if not isinstance(items, list | tuple) or not items:
+            raise InputError(field, value, allowed)
+        try:
+            return tuple(_number(field, v, allowed) for v in items)
+        except InputError:
+            raise InputError(field, value, allowed) from None
+    v = _number(field, value, allowed)
+    if key.kind == "positive" and v <= 0:
+        raise InputError(field, value, allowed)
+    if key.kind == "nonneg" and v < 0:
+        raise InputError(field, value, allowed)
+    return v
+
+
+def _canonical(key: str) -> str:
+    return key.replace("_", "-")
+
+
+def load_config(path) -> dict:
+    """Read and check an experiment file; returns ``{key: value}`` (canonical keys).
+
+    Raises :class:`ConfigError` when the file cannot be read or parsed and
+    :class:`~afstik.errors.InputError` for a bad key or value.
+    """
+    name = str(path)
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in (".toml", ".json") or "\x00" in name:
+        raise InputError("--config", name, "a .toml or .json experiment file")
+    text = read_input_text(p, ConfigError(f"{name}: no such file"), ConfigError)
+    return parse_config(text, name, "json" if suffix == ".json" else "toml")
+
+
+def parse_config(text: str, name: str = "<config>", fmt: str = "toml") -> dict:
+    """Parse and check experiment-file ``text`` (``fmt`` is ``toml`` or ``json``)."""
+    try:
+        if fmt == "json":
+            doc = json.loads(text)
+        else:
+            doc = tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError, RecursionError, ValueError) as exc:
+        what = "JSON" if fmt == "json" else "TOML"
+        msg = " ".join(str(exc).split())[:200]
+        raise ConfigError(f"{name}: not valid {what}: {msg}") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{name}: top level", doc, "a table of keys (a JSON object)")
+    out: dict = {}
+    for raw_key, value in doc.items():
+        key = _canonical(str(raw_key))
+        if key not in RUN_SCHEMA:
+            raise InputError(f"{name}: key {raw_key!r}", value, "keys " + ", ".join(RUN_SCHEMA))
+        if key in out:
+            raise InputError(f"{name}: {raw_key}", value, "each key once (- and _ are the same)")
+        if key == "supervisor":
+            out[key] = _supervisor(name, raw_key, value)
+            continue
+        out[key] = check_value(f"{name}: {raw_key}", RUN_SCHEMA[key], value)
+    return out
+
+
+def _supervisor(name: str, raw_key: str, value):
+    """The ``supervisor`` key: a spec file (relative to the experiment file) or a table."""
+    from afstik.fuzzy import formats
+    from afstik.fuzzy.spec import SupervisorSpec
+
+    if isinstance(value, dict):
+        return SupervisorSpec.from_dict(value, where=f"{name}: {raw_key}")
+    if not isinstance(value, str) or not value.strip() or "\x00" in value:
+        raise InputError(f"{name}: {raw_key}", value, RUN_SCHEMA["supervisor"].allowed())
+    p = Path(value)
+    if not p.is_absolute() and not name.startswith("<"):
+        p = Path(name).parent / p
+    return formats.load(p)
+
+
+def check_lengths(values: dict, sources: dict, n_joints: int | None) -> None:
+    """Check the joint vectors against the robot's joint count; ``sources`` names them."""
+    if n_joints is None:
+        return
+    for key in JOINT_VECTORS:
+        v = values.get(key)
+        if v is not None and len(v) != n_joints:
+            allowed = f"{n_joints} numbers, one per joint of the robot"
+            raise InputError(sources.get(key, key), list(v), allowed)
+    for key in JOINT_LIMITS:
+        v = values.get(key)
+        if isinstance(v, tuple) and len(v) != n_joints:
+            allowed = f"one number > 0, or {n_joints}, one per joint of the robot"
+            raise InputError(sources.get(key, key), list(v), allowed)
+
+
+def to_flag_text(value):
+    """The command-line spelling of a checked value (lossless for floats).
+
+    A :class:`~afstik.fuzzy.spec.SupervisorSpec` (the ``supervisor`` key) is
+    passed on as it is.
+    """
+    if hasattr(value, "to_dict"):
+        return value
+    if isinstance(value, tuple | list):
+        return ",".join(repr(float(v)) for v in value)
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def robot_joints(robot: str | None) -> int | None:
+    """Joint count of a named built-in robot, or None if unknown."""
+    if robot in ROBOTS:
+        return ROBOTS[robot]().n_joints
+    return None

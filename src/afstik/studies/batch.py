@@ -1,0 +1,685 @@
+"""Many simulations in one call: sweeps over q0, gains, links, rule bases, paths.
+
+A :class:`Scenario` describes one run with plain values (what a JSON file
+holds). :func:`run_batch` validates every scenario, groups the runs that share
+a compiled kernel (same joints, task axes, rule base and input range) and runs
+each group in parallel over the CPU cores (numba ``prange``), returning per-run
+metrics and status. A diverged or unreachable run does not stop the others;
+:attr:`BatchResult.counts` counts each status. With ``timeseries=True`` every
+run is simulated one by one with :func:`afstik.simulate` (fast backend when
+available) and its full :class:`~afstik.sim.result.SimulationResult` is kept.
+
+:func:`expand` turns a sweep description into scenarios::
+
+    {"base":   {"robot": "planar2", "method": "rrbsi-afstik", "duration": 10},
+     "grid":   {"method": ["cik", "rrbsi-afstik"], "kp_range": [[1, 1000], [1, 500]]},
+     "random": {"runs": 100, "seed": 0,
+                "uniform": {"q0": [[-0.1, 2.7], [0.1, 3.0]]}},
+     "runs":   [{"q0": [0.0, 2.8]}, ...]}
+
+``grid`` is a Cartesian product over ``base``; ``random`` draws ``runs``
+uniform samples per grid point; ``runs`` lists explicit overrides of
+``base`` instead. Units: rad, m, s.
+
+``qd_max``, ``qdd_max`` (a number or one per joint, rad/s and rad/s^2) and
+``delay_steps`` (samples) put actuator limits and a measurement delay into the
+plant (:mod:`afstik.sim.actuators`); each run's document then carries
+``actuators`` with its saturation counts per joint, and ``runs.csv`` the
+columns ``qd_saturations_<joint>`` and ``qdd_saturations_<joint>``.
+
+Example
+-------
+>>> from afstik.studies.batch import Scenario, run_batch
+>>> res = run_batch([Scenario(duration=0.5, q0=(0.0, 2.8 + 0.01 * i)) for i in range(4)])
+>>> res.counts
+{'ok': 4}
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from afstik.controllers import METHODS, Controller, make_controller
+from afstik.controllers.inverse import make_inverse
+from afstik.errors import AfstikError, InputError, check_choice, check_positive
+from afstik.fast.pack import path_code as _traj_code
+from afstik.fuzzy.spec import SupervisorSpec
+from afstik.io import write_json, write_text
+from afstik.kinematics import ROBOTS, PlanarArm
+from afstik.paths.planar import (
+    TRAJECTORIES,
+    Trajectory,
+    WithOrientation,
+    check_reachable,
+)
+from afstik.sim.actuators import ActuatorLimits, check_delay_steps
+from afstik.sim.metrics import METRIC_NAMES
+from afstik.sim.uncertainty import Uncertainty
+from afstik.studies.experiments import EXPERIMENTS
+
+if TYPE_CHECKING:
+    from afstik.progress import Progress
+
+__all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_batch"]
+
+#: Smallest chunk of compiled runs between two moves of a progress bar (runs).
+BAR_CHUNK = 64
+
+#: ``ok``; ``diverged`` (stopped early, metrics over the samples computed);
+#: ``unreachable`` (the path leaves the plant's workspace; not simulated).
+STATUSES = ("ok", "diverged", "unreachable")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, in plain values. ``None`` means the paper's default for the robot.
+
+    ``trajectory_params`` are the fields of the path's class (e.g. ``ax``,
+    ``ay``, ``wx``, ``wy`` of the figure-eight, in m and rad/s);
+    ``link_lengths`` replaces the nominal model's lengths (m); ``uncertainty``
+    holds :class:`~afstik.sim.uncertainty.Uncertainty` fields.
+    """
+
+    robot: str = "planar2"
+    method: str = "rrbsi-afstik"
+    q0: tuple | None = None
+    qd0: tuple | None = None
+    link_lengths: tuple | None = None
+    trajectory: str | None = None
+    trajectory_params: dict = field(default_factory=dict)
+    phi: float = 0.0
+    dt: float = 1e-3
+    duration: float | None = None
+    inverse: str = "dls"
+    dls_eps: float = 0.05
+    dls_lambda_max: float = 0.05
+    kp: float | tuple | None = None
+    kd: float | tuple | None = None
+    ki: float | tuple | None = None
+    k1: float | tuple | None = None
+    tnorm: str = "product"
+    kd_mode: str = "paper"
+    kp_range: tuple = (1.0, 1000.0)
+    kd_range: tuple = (1.0, 1000.0)
+    input_range: float = 0.1
+    output: str = "absolute"
+    supervisor: object = None  # a SupervisorSpec or its dict (docs/supervisors.md)
+    error_bound: float = 10.0
+    uncertainty: dict | None = None
+    qd_max: float | tuple | None = None
+    qdd_max: float | tuple | None = None
+    delay_steps: int = 0
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Scenario:
+        """Build from a dict; unknown keys raise :class:`InputError`."""
+        names = {f.name for f in fields(cls)}
+        bad = sorted(set(d) - names)
+        if bad:
+            raise InputError("scenario", bad[0], "one of " + ", ".join(sorted(names)))
+        d = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        return cls(**d)
+
+    def to_dict(self) -> dict:
+        """Plain fields (a shallow copy; ``dataclasses.asdict`` costs 0.3 ms a run)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        for k in ("trajectory_params", "uncertainty"):
+            if isinstance(d[k], dict):
+                d[k] = dict(d[k])
+        if isinstance(d["supervisor"], SupervisorSpec):
+            d["supervisor"] = d["supervisor"].to_dict()
+        return d
+
+
+@dataclass
+class _Built:
+    """A validated scenario: the objects the simulator needs."""
+
+    scenario: Scenario
+    controller: Controller
+    plant: PlanarArm
+    trajectory: Trajectory
+    q0: np.ndarray
+    qd0: np.ndarray
+    n_samples: int
+    noise: np.ndarray | None
+    actuators: ActuatorLimits | None = None
+    delay_steps: int = 0
+
+    @property
+    def plant_limited(self) -> bool:
+        """True when the plant has actuator limits or a measurement delay."""
+        return self.actuators is not None or self.delay_steps > 0
+
+
+def _supervisor(sup):
+    """A scenario's supervisor: None, a SupervisorSpec or its plain-data form."""
+    if sup is None or isinstance(sup, SupervisorSpec):
+        return sup
+    if isinstance(sup, dict):
+        return SupervisorSpec.from_dict(sup, where="supervisor")
+    raise InputError("supervisor", sup, "a SupervisorSpec or its table (docs/supervisors.md)")
+
+
+def _build(s: Scenario) -> _Built:
+    robot = check_choice("robot", s.robot, ROBOTS)
+    check_choice("method", s.method, METHODS)
+    exp = EXPERIMENTS[robot]
+    nominal = ROBOTS[robot]()
+    if s.link_lengths is not None:
+        nominal = PlanarArm(s.link_lengths, task=nominal.task, name=nominal.name)
+    unc = Uncertainty(**(s.uncertainty or {})) if s.uncertainty is not None else Uncertainty()
+    model, plant = unc.model(nominal), unc.plant(nominal)
+    traj_name = check_choice("trajectory", s.trajectory or exp.trajectory, TRAJECTORIES)
+    try:
+        traj = TRAJECTORIES[traj_name](**dict(s.trajectory_params))
+    except TypeError as exc:
+        allowed = f"fields of {traj_name}"
+        raise InputError("trajectory_params", s.trajectory_params, allowed) from exc
+    if nominal.n_axes == 3:
+        traj = WithOrientation(traj, phi=s.phi)
+    dt = check_positive("dt", s.dt)
+    if s.duration is not None:
+        duration = check_positive("duration", s.duration)
+    else:
+        duration = exp.duration if traj_name == exp.trajectory else traj.period
+    n_samples = int(round(duration / dt)) + 1
+    inverse = make_inverse(s.inverse, eps=s.dls_eps, lambda_max=s.dls_lambda_max)
+    extra = {k: getattr(s, k) for k in ("ki", "k1") if getattr(s, k) is not None}
+    if extra and s.method != "csosm-aik":
+        raise InputError("ki/k1", extra, "only with method csosm-aik")
+    ctrl = make_controller(
+        s.method,
+        model,
+        inverse,
+        kp=s.kp,
+        kd=s.kd,
+        tnorm=s.tnorm,
+        kd_mode=s.kd_mode,
+        kp_range=s.kp_range,
+        kd_range=s.kd_range,
+        input_range=s.input_range,
+        output=s.output,
+        supervisor=_supervisor(s.supervisor),
+        **extra,
+    )
+    n = nominal.n_joints
+    q0 = np.asarray(exp.q0 if s.q0 is None else s.q0, dtype=float)
+    qd0 = np.zeros(n) if s.qd0 is None else np.asarray(s.qd0, dtype=float)
+    for name, v in (("q0", q0), ("qd0", qd0)):
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise InputError(name, v.tolist(), f"{n} finite numbers (rad or rad/s)")
+    check_positive("error_bound", s.error_bound)
+    noise = unc.noise(n_samples, nominal.n_axes)
+    actuators = None
+    if s.qd_max is not None or s.qdd_max is not None:
+        actuators = ActuatorLimits.from_values(s.qd_max, s.qdd_max, n_joints=n)
+        actuators.check_start(qd0)
+    delay = check_delay_steps("delay_steps", s.delay_steps)
+    return _Built(s, ctrl, plant, traj, q0, qd0, n_samples, noise, actuators, delay)
+
+
+@dataclass
+class BatchResult:
+    """Per-run documents (:attr:`runs`), status counts and timing of one batch."""
+
+    runs: list
+    counts: dict
+    elapsed_s: float
+    robot_steps: int
+    results: list | None = None
+    #: How the runs were chunked (``None`` when the batch ran in one piece):
+    #: ``chunks``, ``chunk_size``, ``reused``, ``computed``, ``engine``.
+    chunks: dict | None = None
+
+    @property
+    def steps_per_s(self) -> float:
+        """Simulated robot steps per second of wall time."""
+        return self.robot_steps / self.elapsed_s if self.elapsed_s > 0 else float("nan")
+
+    def summary(self) -> dict:
+        """Counts, timing and, for chunked batches, the chunks (reused and computed)."""
+        doc = {
+            "runs": len(self.runs),
+            "counts": self.counts,
+            "elapsed_s": self.elapsed_s,
+            "robot_steps": self.robot_steps,
+            "robot_steps_per_s": self.steps_per_s,
+        }
+        if self.chunks is not None:
+            doc["chunks"] = self.chunks
+        return doc
+
+    def metric(self, name: str, axis: str) -> np.ndarray:
+        """One metric of every run as an array (nan for unreachable runs)."""
+        return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
+
+
+def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None) -> dict:
+    """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
+    doc = {
+        "index": i,
+        "status": status,
+        "reason": reason,
+        "samples": samples,
+        "backend": backend,
+        "scenario": b.scenario.to_dict(),
+        "metrics": metrics,
+    }
+    if b.plant_limited and status != "unreachable":  # unreachable runs are not simulated
+        names = [f"q{j + 1}" for j in range(b.q0.size)]
+        counts = np.zeros((2, b.q0.size), dtype=int) if saturations is None else saturations
+        doc["actuators"] = {
+            "delay_steps": b.delay_steps,
+            "qd_saturations": dict(zip(names, map(int, counts[0]), strict=True)),
+            "qdd_saturations": dict(zip(names, map(int, counts[1]), strict=True)),
+        }
+    return doc
+
+
+def run_batch(
+    scenarios: Iterable[Scenario | dict],
+    *,
+    timeseries: bool = False,
+    transient: float = 2.0,
+    settle_tol: float = 1e-3,
+    backend: str = "auto",
+    client: Any = None,
+    checkpoint: str | Path | None = None,
+    chunk_size: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    bar: Progress | None = None,
+) -> BatchResult:
+    """Simulate every scenario; see the module docstring.
+
+    Parameters
+    ----------
+    scenarios : iterable of Scenario or dict
+    timeseries : bool
+        Keep every run's full :class:`SimulationResult` in ``results``.
+    transient, settle_tol : float
+        As in :meth:`SimulationResult.metrics` (s, and m or rad).
+    backend : {"auto", "fast", "python"}
+        ``"python"`` runs every scenario through the readable loop.
+    client : dask.distributed.Client, optional
+        Run the batch in chunks on this Dask cluster (see
+        :mod:`afstik.distributed`); the runs come back in scenario order,
+        with the same numbers as in-process.
+    checkpoint : path, optional
+        Folder for the chunk files (``checkpoint/chunks/``): each finished
+        chunk is written there at once, and a rerun of the same batch into
+        the same folder reuses them (``chunks["reused"]``).
+    chunk_size : int, optional
+        Runs per chunk (default: :func:`afstik.distributed.choose_chunk_size`).
+    progress : callable, optional
+        Called with a line of text as chunks finish.
+    bar : afstik.progress.Progress, optional
+        Counts the runs as they finish (chunked batches: as chunks finish).
+        When it draws, the compiled groups of an in-process batch run in
+        chunks of at least :data:`BAR_CHUNK` runs so that it can move.
+
+    Notes
+    -----
+    With any of ``client``, ``checkpoint``, ``chunk_size`` the batch runs in
+    chunks (in-process without a client) and every run document goes through
+    the chunk files' round trip, so the results do not depend on where the
+    chunks ran; ``timeseries`` is then not available.
+
+    Raises
+    ------
+    InputError
+        Before anything runs, if a scenario is invalid.
+    """
+    from afstik.fast import AVAILABLE, BACKENDS, unsupported_reason
+
+    check_choice("backend", backend, BACKENDS)
+    if client is not None or checkpoint is not None or chunk_size is not None:
+        if timeseries:
+            raise InputError("timeseries", True, "False for a chunked or distributed batch")
+        return _run_chunked(
+            scenarios,
+            transient,
+            settle_tol,
+            backend,
+            client,
+            checkpoint,
+            chunk_size,
+            progress,
+            bar,
+        )
+    t_start = time.perf_counter()
+    built = []
+    for i, s in enumerate(scenarios):
+        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
+        try:
+            built.append(_build(s))
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+    docs: list = [None] * len(built)
+    results: list | None = [None] * len(built) if timeseries else None
+    # Reachability once per distinct (plant lengths, task, path, samples).
+    reach: dict = {}
+    todo = []
+    for i, b in enumerate(built):
+        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if rkey not in reach:
+            t = np.arange(b.n_samples) * b.scenario.dt
+            try:
+                check_reachable(b.plant, b.trajectory, t)
+                reach[rkey] = ""
+            except AfstikError as exc:
+                reach[rkey] = str(exc)
+        if reach[rkey]:
+            docs[i] = _doc(i, b, "unreachable", reach[rkey], 0, {}, None)
+        else:
+            todo.append(i)
+    if bar is not None:
+        bar.set_total(len(built))
+        bar.advance(len(built) - len(todo))
+    fast = backend != "python" and AVAILABLE and not timeseries
+    kernel_runs = []
+    for i in todo:
+        b = built[i]
+        if (
+            fast
+            and not unsupported_reason(b.controller, b.plant)
+            and _traj_code(b.trajectory) is not None
+        ):
+            kernel_runs.append(i)
+        else:
+            docs[i], res = _run_one(i, b, backend, transient, settle_tol)
+            if results is not None:
+                results[i] = res
+            if bar is not None:
+                bar.advance()
+    if kernel_runs:
+        from afstik.fast.batch_kernel import run_group
+
+        groups: dict = {}
+        for i in kernel_runs:
+            c = built[i].controller
+            key = (c.model.n_joints, c.model.n_axes, 0 if c.inverse.name == "exact" else 1)
+            groups.setdefault(key, []).append(i)
+        for key, group in groups.items():
+            size = len(group)
+            if bar is not None and bar.drawing:
+                size = max(BAR_CHUNK, -(-len(group) // 50))
+            for start in range(0, len(group), size):
+                idx = group[start : start + size]
+                outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
+                for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
+                    docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
+                if bar is not None:
+                    bar.advance(len(idx))
+    counts: dict = {}
+    steps = 0
+    for d in docs:
+        counts[d["status"]] = counts.get(d["status"], 0) + 1
+        steps += d["samples"]
+    return BatchResult(docs, counts, time.perf_counter() - t_start, steps, results)
+
+
+def _run_chunked(
+    scenarios, transient, settle_tol, backend, client, checkpoint, chunk_size, progress, bar=None
+):
+    """run_batch in chunks through :mod:`afstik.distributed` (see run_batch)."""
+    from afstik.distributed.chunking import choose_chunk_size, split
+    from afstik.distributed.engine import run_chunks
+    from afstik.distributed.store import ChunkStore, chunk_key
+
+    t_start = time.perf_counter()
+    dicts, steps = [], 0
+    seen: dict = {}  # validate everything before anything runs, building each kind once
+    for i, s in enumerate(scenarios):
+        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
+        d = s.to_dict()
+        try:
+            steps += _validate(s, d, seen)
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+        dicts.append(d)
+    if not dicts:
+        return BatchResult([], {}, 0.0, 0, None, {"chunks": 0, "reused": 0, "computed": 0})
+    size = chunk_size if chunk_size is not None else choose_chunk_size(steps / len(dicts))
+    ranges = split(len(dicts), size)
+    settings = {"transient": transient, "settle_tol": settle_tol, "backend": backend}
+    inputs = [_chunk_input(a, dicts[a:b], settings) for a, b in ranges]
+    keys = [chunk_key("batch", settings, dicts[a:b]) for a, b in ranges]
+    store = ChunkStore(
+        checkpoint,
+        "batch",
+        keys,
+        {"runs": len(dicts), "chunk_size": size, "ranges": ranges, "settings": settings},
+    )
+    say = progress or (lambda msg: None)
+    last = [0.0]
+    if bar is not None:
+        bar.set_total(len(dicts))
+
+    def on_result(i, payload, reused):
+        if bar is not None:
+            bar.advance(ranges[i][1] - ranges[i][0])
+        n = len(store.done())
+        now = time.perf_counter()
+        if len(keys) > 1 and (n == len(keys) or now - last[0] > 1.0):
+            last[0] = now
+            say(f"chunks: {n}/{len(keys)} finished ({store.reused} reused)")
+
+    engine = "in-process" if client is None else f"dask {client.scheduler.address}"
+    run = run_chunks(_batch_chunk, inputs, store=store, client=client, on_result=on_result,
+                     name="afstik-batch")  # fmt: skip
+    docs = [d for r in run.results for d in r["runs"]]
+    counts: dict = {}
+    for d in docs:
+        d["scenario"] = dicts[d["index"]]
+        counts[d["status"]] = counts.get(d["status"], 0) + 1
+    info = {
+        "chunks": len(keys),
+        "chunk_size": size,
+        "reused": run.reused,
+        "computed": run.computed,
+        "engine": engine,
+    }
+    total = sum(d["samples"] for d in docs)
+    return BatchResult(docs, counts, time.perf_counter() - t_start, total, None, info)
+
+
+def _validate(s: Scenario, d: dict, seen: dict) -> int:
+    """Check a scenario as :func:`_build` would; return its sample count.
+
+    Scenarios that differ only in ``q0``/``qd0`` (a random sweep of initial
+    states) share one full build; the initial states are checked on their own.
+    """
+    key = repr({k: v for k, v in d.items() if k not in ("q0", "qd0")})
+    if key not in seen:
+        b = _build(s)
+        seen[key] = (b.n_samples, b.controller.model.n_joints, s.q0 is None, s.qd0 is None)
+        return b.n_samples
+    n_samples, n, q0_default, qd0_default = seen[key]
+    for name, v, default in (("q0", s.q0, q0_default), ("qd0", s.qd0, qd0_default)):
+        if v is None and default:
+            continue
+        if v is None:  # the paper's q0, valid by construction
+            _build(s)
+            continue
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(name, v, f"{n} finite numbers (rad or rad/s)") from None
+        if a.shape != (n,) or not np.all(np.isfinite(a)):
+            raise InputError(name, a.tolist(), f"{n} finite numbers (rad or rad/s)")
+    return n_samples
+
+
+def _chunk_input(start: int, dicts: list[dict], settings: dict) -> dict:
+    """What a worker gets for the runs ``start ..`` (scenario dicts in short form)."""
+    from afstik.distributed.wire import shorten
+
+    return {"start": start, "scenarios": shorten(dicts), "settings": settings}
+
+
+def _batch_chunk(inp: dict) -> dict:
+    """One chunk of a batch (runs on a worker): its run documents, indexed globally."""
+    from afstik.distributed.wire import lengthen
+
+    res = run_batch(
+        [Scenario.from_dict(d) for d in lengthen(inp["scenarios"])],
+        transient=inp["settings"]["transient"],
+        settle_tol=inp["settings"]["settle_tol"],
+        backend=inp["settings"]["backend"],
+    )
+    for d in res.runs:
+        d["index"] += inp["start"]
+        # the client holds the scenarios already: not shipped back, not stored
+        # in the chunk file (it puts them back in place, see _run_chunked)
+        d["scenario"] = None
+    return {"runs": res.runs, "robot_steps": res.robot_steps, "elapsed_s": res.elapsed_s}
+
+
+def _run_one(i, b: _Built, backend, transient, settle_tol):
+    from afstik.sim.simulator import simulate
+
+    res = simulate(
+        b.controller,
+        b.trajectory,
+        b.q0,
+        qd0=b.qd0,
+        dt=b.scenario.dt,
+        duration=(b.n_samples - 1) * b.scenario.dt,
+        plant=b.plant,
+        error_bound=b.scenario.error_bound,
+        check_reach=False,
+        noise=b.noise,
+        backend=backend,
+        actuators=b.actuators,
+        delay_steps=b.delay_steps,
+    )
+    met = res.metrics(transient=transient, settle_tol=settle_tol)
+    sat = None
+    if b.actuators is not None:
+        sat = np.stack([b.actuators.qd_saturations, b.actuators.qdd_saturations])
+    doc = _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat)
+    return doc, res
+
+
+# -- sweep descriptions -----------------------------------------------------------
+_SWEEP_KEYS = ("base", "grid", "random", "runs")
+
+
+def expand(config: dict) -> list[Scenario]:
+    """Scenarios of a sweep description (see the module docstring)."""
+    if not isinstance(config, dict):
+        raise InputError("config", type(config).__name__, "a JSON object")
+    bad = sorted(set(config) - set(_SWEEP_KEYS))
+    if bad:
+        raise InputError("config", bad[0], "keys among " + ", ".join(_SWEEP_KEYS))
+    base = Scenario.from_dict(config.get("base", {}))
+    if "runs" in config:
+        if not isinstance(config["runs"], list) or not config["runs"]:
+            raise InputError("runs", config["runs"], "a non-empty list of objects")
+        return [_override(base, r) for r in config["runs"]]
+    grid = config.get("grid", {})
+    if not isinstance(grid, dict) or any(not isinstance(v, list) or not v for v in grid.values()):
+        raise InputError("grid", grid, "an object of non-empty lists")
+    points = [dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())]
+    rnd = config.get("random")
+    out = []
+    rng = None
+    if rnd is not None:
+        if not isinstance(rnd, dict) or set(rnd) - {"runs", "seed", "uniform"}:
+            raise InputError("random", rnd, "an object with runs, seed, uniform")
+        n = rnd.get("runs", 1)
+        if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 10_000_000:
+            raise InputError("random.runs", n, "an integer from 1 to 10000000")
+        seed = rnd.get("seed", 0)
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise InputError("random.seed", seed, "an integer")
+        rng = np.random.default_rng(seed)
+        uniform = rnd.get("uniform", {})
+        if not isinstance(uniform, dict):
+            raise InputError("random.uniform", uniform, "an object of [low, high] pairs")
+        bounds = {}
+        for k, v in uniform.items():
+            try:
+                lo, hi = (np.asarray(x, dtype=float) for x in v)
+            except (TypeError, ValueError):
+                raise InputError(f"random.uniform.{k}", v, "[low, high]") from None
+            if lo.shape != hi.shape or not np.all(np.isfinite(lo) & np.isfinite(hi) & (lo <= hi)):
+                raise InputError(f"random.uniform.{k}", v, "finite [low, high] with low <= high")
+            bounds[k] = (lo, hi)
+    for p in points:
+        s = _override(base, p)
+        if rng is None:
+            out.append(s)
+            continue
+        for _ in range(n):
+            draw = {}
+            for k, (lo, hi) in bounds.items():
+                v = rng.uniform(lo, hi)
+                draw[k] = float(v) if v.ndim == 0 else tuple(v.tolist())
+            out.append(_override(s, draw))
+    return out
+
+
+def _override(s: Scenario, d) -> Scenario:
+    if not isinstance(d, dict):
+        raise InputError("run", d, "an object of scenario fields")
+    merged = {**s.to_dict(), **d}
+    return Scenario.from_dict(merged) if set(d) else replace(s)
+
+
+# -- output -------------------------------------------------------------------------
+def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> Path:
+    """Write ``summary.json``, ``runs.json``, ``runs.csv`` (and time series) atomically."""
+    out = Path(out_dir)
+    summary = result.summary()
+    if config is not None:
+        summary["config"] = config
+    write_json(out / "runs.json", result.runs)
+    axes_all = sorted({a for r in result.runs for a in r["metrics"].get("IAE", {})})
+    varying = _varying_fields(result.runs)
+    header = ["index", "status", "samples"] + varying
+    header += [f"{m}_{a}" for m in METRIC_NAMES for a in axes_all]
+    sat = [r.get("actuators", {}).get("qd_saturations", {}) for r in result.runs]
+    joints = list(dict.fromkeys(j for counts in sat for j in counts))
+    sat_cols = [(kind, j) for kind in ("qd_saturations", "qdd_saturations") for j in joints]
+    header += [f"{kind}_{j}" for kind, j in sat_cols]
+    lines = [",".join(header)]
+    for r in result.runs:
+        cells = [str(r["index"]), r["status"], str(r["samples"])]
+        cells += [_cell(r["scenario"][k]) for k in varying]
+        met = r["metrics"]
+        nan = float("nan")
+        cells += [f"{met.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]
+        act = r.get("actuators", {}) if r["status"] != "unreachable" else {}
+        cells += [str(act.get(kind, {}).get(j, "")) for kind, j in sat_cols]
+        lines.append(",".join(cells))
+    write_text(out / "runs.csv", "\n".join(lines) + "\n")
+    if result.results is not None:
+        for i, res in enumerate(result.results):
+            if res is not None:
+                res.save(out / "runs" / f"{i:05d}")
+    write_json(out / "summary.json", summary)
+    return out
+
+
+def _varying_fields(runs) -> list[str]:
+    if not runs:
+        return []
+    keys = list(runs[0]["scenario"])
+    return [k for k in keys if len({repr(r["scenario"][k]) for r in runs}) > 1]
+
+
+def _cell(v) -> str:
+    if isinstance(v, list | tuple):
+        return '"' + " ".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in v) + '"'
+    if isinstance(v, dict):
+        return '"' + " ".join(f"{k}={x}" for k, x in v.items()) + '"'
+    return f"{v:.10g}" if isinstance(v, float) else str(v)

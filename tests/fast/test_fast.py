@@ -1,0 +1,320 @@
+"""The compiled path against the readable one (the oracle), to 1e-9."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import afstik
+from afstik.controllers import make_controller
+from afstik.controllers.cik import ConventionalCIK
+from afstik.errors import InputError
+from afstik.fast import choose_backend, kernels
+from afstik.fast.pack import pack_controller
+from afstik.fuzzy.spec import example_spec, paper_spec
+from afstik.fuzzy.supervisor import RULE_BASES, FuzzySupervisor
+from afstik.kinematics import PlanarArm
+from afstik.sim.uncertainty import Uncertainty
+from afstik.studies.experiments import EXPERIMENTS
+
+#: A custom supervisor: non-uniform peaks, two inputs (abs_e, e_dot), min t-norm.
+CUSTOM = example_spec()
+FIELDS = ("t", "q", "qd", "x_d", "x", "e", "e_dot", "kp", "kd", "damping")
+TOL = 1e-9
+
+
+#: CSOSM-AIK's K1 |sigma|^(1/2) term is not Lipschitz at sigma = 0: while
+#: sigma is driven to zero in finite time, last-bit differences between numpy's
+#: BLAS dot products and the kernel's loops grow by orders of magnitude within a
+#: few steps (measured: 1e-17 -> 1e-7 in e_dot over 15 steps). The rates are
+#: therefore compared to 1e-5; positions, errors and gains stay to 1e-9.
+RATE_TOL_CSOSM = 1e-5
+
+
+def assert_same(fast, slow, tol=TOL, rate_tol=RATE_TOL_CSOSM):
+    assert fast.meta["backend"] == "fast" and slow.meta["backend"] == "python"
+    assert fast.status == slow.status
+    assert fast.reason == slow.reason
+    csosm = slow.meta["method"] == "csosm-aik"
+    for f in FIELDS:
+        a, b = getattr(fast, f), getattr(slow, f)
+        assert a.shape == b.shape, f
+        # gains are O(1000): compare relative to their scale
+        scale = max(1.0, float(np.nanmax(np.abs(b)))) if f in ("kp", "kd") else 1.0
+        atol = rate_tol if csosm and f in ("qd", "e_dot") else tol * scale
+        np.testing.assert_allclose(a, b, rtol=0, atol=atol, err_msg=f)
+
+
+def both(ctrl, traj, q0, **kw):
+    fast = afstik.simulate(ctrl, traj, q0, backend="fast", **kw)
+    slow = afstik.simulate(ctrl, traj, q0, backend="python", **kw)
+    return fast, slow
+
+
+def _uncertain(robot):
+    n = EXPERIMENTS[robot].kinematics().n_joints
+    return Uncertainty(
+        link_errors=tuple([0.02, 0.0, 0.0][:n]),  # equal links: the base stays reachable
+        tool_extension=0.02,
+        joint_offsets=tuple([0.01, -0.01, 0.005][:n]),
+        jacobian_error=0.05,
+        noise_std=1e-4,
+        seed=3,
+    )
+
+
+CASES = [
+    (method, robot, inverse, tnorm, unc)
+    for method in afstik.METHODS
+    for robot in ("planar2", "planar3")
+    for inverse in ("dls", "exact")
+    for tnorm in (("product", "min") if method in ("afstik", "rrb-afstik") else ("product",))
+    for unc in (False, True)
+]
+
+
+@pytest.mark.parametrize("method,robot,inverse,tnorm,unc", CASES)
+def test_same_time_series(method, robot, inverse, tnorm, unc):
+    exp = EXPERIMENTS[robot]
+    nominal = exp.kinematics()
+    kw = {"dt": 1e-3, "duration": 0.4}
+    model, plant = nominal, None
+    if unc:
+        u = _uncertain(robot)
+        model, plant = u.model(nominal), u.plant(nominal)
+        kw["noise"] = u.noise(401, nominal.n_axes)
+        kw["plant"] = plant
+    opts = {"tnorm": tnorm} if method.endswith("afstik") else {}
+    ctrl = make_controller(method, model, inverse, **opts)
+    q0 = np.array(exp.q0)
+    if method == "csosm-aik" and robot == "planar3":
+        q0[2] += 1e-3  # keep sigma_phi off round-off level: see test_csosm_sign_of_round_off
+    assert_same(*both(ctrl, exp.path(), q0, **kw))
+
+
+def test_csosm_sign_of_round_off():
+    """At the paper's planar3 q0, e_phi = e_dot_phi = 0 up to round-off, so CSOSM's
+    sign(sigma_phi) is the sign of round-off noise, and ``K1 |sigma|^(1/2)`` is not
+    Lipschitz there: a last-bit difference (numpy's BLAS dot vs the kernel's loop)
+    flips one sign, which moves qd by ``Ki dt``-sized steps times the small J^-1 terms.
+    Both paths are equally valid; they agree to ~1e-5 in qd and ~1e-8 in q."""
+    exp = EXPERIMENTS["planar3"]
+    ctrl = make_controller("csosm-aik", exp.kinematics())
+    fast, slow = both(ctrl, exp.path(), exp.q0, duration=0.4)
+    assert np.abs(fast.q - slow.q).max() < 1e-8
+    assert np.abs(fast.qd - slow.qd).max() < 1e-4
+    assert np.abs(slow.e[:, 2]).max() < 1e-3  # the phi axis only chatters
+
+
+@pytest.mark.parametrize("method", ["afstik", "rrbsi-afstik"])
+def test_critical_kd_and_custom_ranges(method):
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller(
+        method,
+        exp.kinematics(),
+        kd_mode="critical",
+        kp_range=(5.0, 600.0),
+        input_range=0.05,
+    )
+    assert_same(*both(ctrl, exp.path(), exp.q0, duration=0.5))
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        CUSTOM,
+        CUSTOM.replace(output="increment", k0=(100.0, 20.0)),
+        CUSTOM.replace(kd_mode="critical", tnorm="product"),
+        paper_spec("rrbsi-afstik", e_range=0.002, e_dot_range=0.03, output="increment"),
+    ],
+    ids=["custom", "custom-increment", "custom-critical", "rrbsi-increment"],
+)
+@pytest.mark.parametrize("robot", ["planar2", "planar3"])
+def test_custom_supervisors_run_compiled(spec, robot):
+    exp = EXPERIMENTS[robot]
+    ctrl = make_controller("afstik", exp.kinematics(), supervisor=spec)
+    assert choose_backend("auto", ctrl) == "fast"
+    assert_same(*both(ctrl, exp.path(), exp.q0, duration=0.5))
+
+
+def test_singular_crossing_with_dls():
+    """Through the base point (q2 = pi): damping active; both paths agree."""
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller("rrbsi-afstik", exp.kinematics(), "dls")
+    fast, slow = both(ctrl, exp.path(), [0.0, np.pi - 1e-3], duration=0.3)
+    assert fast.damping.max() > 0
+    assert_same(fast, slow)
+
+
+@pytest.mark.parametrize("bound", [1e-3, 0.05])
+def test_divergence_is_reported_the_same(bound):
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller("cik", exp.kinematics(), "exact", kp=50.0, kd=5.0)
+    fast, slow = both(ctrl, exp.path(), [0.3, 2.0], duration=0.5, error_bound=bound)
+    assert slow.status == "diverged"
+    assert_same(fast, slow)
+
+
+def test_redundant_arm_circle_and_joint_offsets():
+    arm = PlanarArm([0.8, 0.7, 0.5], task="position", joint_offsets=[0.01, 0.0, -0.02])
+    for method in ("csosm-aik", "afstik"):
+        for inverse in ("dls", "exact"):
+            ctrl = make_controller(method, arm, inverse)
+            traj = afstik.Circle(cx=1.0, cy=0.4, radius=0.3)
+            # CSOSM on a redundant arm: the round-off growth above also drifts q
+            # along the self-motion, which no feedback restores (measured 2e-7 rad
+            # in q, 5e-5 rad/s in qd).
+            tol, rate = (1e-6, 1e-4) if method == "csosm-aik" else (TOL, TOL)
+            assert_same(*both(ctrl, traj, [0.2, 0.9, 0.6], duration=0.4), tol=tol, rate_tol=rate)
+
+
+def test_controller_end_state_matches():
+    exp = EXPERIMENTS["planar2"]
+    c1 = make_controller("csosm-aik", exp.kinematics())
+    c2 = make_controller("csosm-aik", exp.kinematics())
+    afstik.simulate(c1, exp.path(), exp.q0, duration=0.2, backend="fast")
+    afstik.simulate(c2, exp.path(), exp.q0, duration=0.2, backend="python")
+    for f in ("e", "e_dot", "kp", "kd", "w"):
+        np.testing.assert_allclose(getattr(c1, f), getattr(c2, f), atol=1e-9)
+
+
+def test_backend_choice():
+    arm = afstik.planar2()
+
+    class Custom(ConventionalCIK):
+        def feedback(self, e, e_dot, dt):
+            return super().feedback(e, e_dot, dt)
+
+    ctrl = make_controller("cik", arm)
+    assert choose_backend("auto", ctrl) == "fast"
+    assert choose_backend("python", ctrl) == "python"
+    custom = Custom(arm)
+    assert choose_backend("auto", custom) == "python"
+    with pytest.raises(InputError):
+        choose_backend("fast", custom)
+    with pytest.raises(InputError):
+        choose_backend("numba", ctrl)
+    res = afstik.simulate(custom, afstik.FigureEight(), [0.0, 0.9 * np.pi], duration=0.01)
+    assert res.meta["backend"] == "python"
+
+
+# -- kernels on their own -------------------------------------------------------------
+finite = st.floats(-0.3, 0.3, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(finite, finite), min_size=1, max_size=40))
+def test_fuzzy_kernels_match_supervisor(points):
+    e = np.array([p[0] for p in points])
+    ed = np.array([p[1] for p in points])
+    specs = [paper_spec(rb, tnorm=t) for rb in RULE_BASES for t in ("product", "min")]
+    specs += [CUSTOM, CUSTOM.replace(output="increment", kd_mode="critical")]
+    for spec in specs:
+        sup = FuzzySupervisor(spec)
+        ref_kp, ref_kd = sup.gains(e, ed)
+        c = pack_controller(make_controller("rrbsi-afstik", afstik.planar2(), supervisor=spec))
+        for fn in (kernels.fuzzy_gains_many, kernels.fuzzy_gains_dense_many):
+            kp, kd = np.empty_like(e), np.empty_like(e)
+            fn(c, e, ed, kp, kd)
+            np.testing.assert_allclose(kp, ref_kp, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(kd, ref_kd, rtol=0, atol=1e-9)
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.integers(2, 3),
+    st.lists(st.floats(-3, 3, allow_nan=False), min_size=9, max_size=9),
+    st.floats(0.0, 1.0),
+)
+def test_sigma_min_matches_svd(m, vals, shrink):
+    J = np.array(vals[: m * m]).reshape(m, m)
+    J[-1] = J[0] + shrink * J[-1] * 1e-3  # near-singular examples too
+    G = J @ J.T
+    lam = kernels.sym_eig_min(G, m, np.empty((m, m)))
+    s = np.linalg.svd(J, compute_uv=False)[-1]
+    assert abs(lam - s**2) <= 1e-12 * max(1.0, np.abs(G).max())
+
+
+@pytest.mark.parametrize(
+    "traj",
+    [
+        afstik.FigureEight(),
+        afstik.Circle(cx=0.9, cy=0.3, radius=0.25, omega=0.7, phase=0.4),
+        afstik.Butterfly(),
+        afstik.WithOrientation(afstik.Butterfly(), phi=0.3),
+    ],
+    ids=["figure-eight", "circle", "butterfly", "butterfly+phi"],
+)
+def test_in_loop_paths_match_the_trajectory_classes(traj):
+    """kernels.traj_eval re-states trajectories.py for batch runs: same numbers, same codes."""
+    from afstik.studies.batch import _traj_code
+
+    code, P = _traj_code(traj)
+    assert (
+        code
+        == {
+            "figure-eight": kernels.FIGURE_EIGHT,
+            "circle": kernels.CIRCLE,
+            "butterfly": kernels.BUTTERFLY,
+        }[traj.name]
+    )
+    t = np.linspace(0.0, 40.0, 101)
+    X, V, A = traj.evaluate(t)
+    m = X.shape[1]
+    xd, vd, ad = np.empty(m), np.empty(m), np.empty(m)
+    for k, tk in enumerate(t):
+        kernels.traj_eval(code, P, tk, m, xd, vd, ad)
+        np.testing.assert_allclose([xd, vd, ad], [X[k], V[k], A[k]], rtol=0, atol=1e-12)
+
+
+# -- actuator limits and measurement delay (afstik.sim.actuators) ---------------------------
+PLANT_CASES = [
+    (method, robot, qd_max, qdd_max, delay)
+    for method in afstik.METHODS
+    for robot in ("planar2", "planar3")
+    for qd_max, qdd_max, delay in ((None, 20.0, 0), (1.2, None, 2), (1.5, 30.0, 1))
+]
+
+
+@pytest.mark.parametrize("method,robot,qd_max,qdd_max,delay", PLANT_CASES)
+def test_plant_limits_and_delay_match(method, robot, qd_max, qdd_max, delay):
+    from afstik.sim.actuators import ActuatorLimits
+
+    exp = EXPERIMENTS[robot]
+    model = exp.kinematics()
+    traj = afstik.make_trajectory("circle", model.n_axes)
+    q0 = np.array(exp.q0) + 0.05  # off the path: the limits bite
+    # csosm-aik: stop before sigma first reaches 0 (see RATE_TOL_CSOSM), at ~0.23 s here
+    duration = 0.2 if method == "csosm-aik" else 0.6
+    runs = []
+    for backend in ("fast", "python"):
+        lim = ActuatorLimits.from_values(qd_max, qdd_max, n_joints=model.n_joints)
+        ctrl = make_controller(method, model)
+        res = afstik.simulate(ctrl, traj, q0, duration=duration, actuators=lim, delay_steps=delay,
+                              backend=backend, check_reach=False)  # fmt: skip
+        runs.append(res)
+    fast, slow = runs
+    assert_same(fast, slow)
+    assert fast.actuators == slow.actuators
+    assert (
+        sum(slow.actuators["qd_saturations"].values())
+        + sum(slow.actuators["qdd_saturations"].values())
+        > 0
+    )
+
+
+@pytest.mark.compiler
+def test_both_inverses_share_one_compiled_single_run():
+    # the inverse is a run-time value of the single-run kernel (a compile-time
+    # one in the batch): a fresh machine compiles one variant for both, which
+    # keeps the first `afstik reproduce` short (benchmarks/compile_cost.py)
+    exp = EXPERIMENTS["planar2"]
+    traj = afstik.make_trajectory(exp.trajectory, 2)
+    for inverse in ("dls", "exact"):
+        ctrl = make_controller("cik", exp.kinematics(), inverse)
+        afstik.simulate(ctrl, traj, exp.q0, duration=0.01, backend="fast")
+        if inverse == "dls":
+            after_dls = len(kernels.run.signatures)
+    assert len(kernels.run.signatures) == after_dls
