@@ -8,6 +8,8 @@ whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from afstik.fast import kernels
@@ -17,9 +19,11 @@ from afstik.fast.pack import (
     pack_robot,
     path_code,
     stack_controllers,
+    stack_records,
 )
+from afstik.fast.records import Dims, Outcome, PlanarRobot, PlantLimits, Summary
 
-__all__ = ["run_group", "NOISE_BUDGET_BYTES", "PATH_BUDGET_BYTES"]
+__all__ = ["run_group", "GroupRun", "NOISE_BUDGET_BYTES", "PATH_BUDGET_BYTES"]
 
 #: Largest noise buffer handed to one kernel call (bytes).
 NOISE_BUDGET_BYTES = 256 * 2**20
@@ -35,17 +39,31 @@ _REASON = {
 }
 
 
-def run_group(built, key, transient, settle_tol) -> list[tuple]:
+class GroupRun(NamedTuple):
+    """The outcome of one batch run."""
+
+    #: ``"ok"`` or ``"diverged"``.
+    status: str
+    #: The divergence message, else ``""``.
+    reason: str
+    #: Samples computed.
+    samples: int
+    #: The tracking metrics, as :func:`afstik.sim.metrics.tracking_metrics` reports them.
+    metrics: dict
+    #: (2, n) velocity- and acceleration-limit saturation counts per joint.
+    saturations: np.ndarray
+
+
+def run_group(built, key, transient, settle_tol) -> list[GroupRun]:
     """Run every built scenario of one group.
 
-    Returns one ``(status, reason, samples, metrics, saturations)`` per
-    scenario, in order (``saturations``: (2, n) velocity- and
-    acceleration-limit counts per joint);
+    Returns one :class:`GroupRun` ``(status, reason, samples, metrics,
+    saturations)`` per scenario, in order;
     :mod:`afstik.studies.batch` turns them into its result documents (this module
     never imports it, so the two do not import each other).
     """
     m = key[1]
-    docs: list[tuple] = []
+    docs: list[GroupRun] = []
     chunk: list = []
     rows = 0
     for b in built:
@@ -60,29 +78,14 @@ def run_group(built, key, transient, settle_tol) -> list[tuple]:
     return docs
 
 
-def _run_chunk(built, key, transient, settle_tol) -> list[tuple]:
+def _run_chunk(built, key, transient, settle_tol) -> list[GroupRun]:
     n, m, inv = key
     R = len(built)
-    a_m, off_m, a_p, off_p = (np.empty((R, n)) for _ in range(4))
-    S = np.empty((R, m, n))
-    measure = np.empty(R, dtype=np.bool_)
-    records = []
+    noise_start = np.full(R, -1, dtype=np.int64)
     traj_code = np.empty(R, dtype=np.int64)
     traj_p = np.empty((R, 8))
-    noise_start = np.full(R, -1, dtype=np.int64)
-    q0, qd0 = np.empty((R, n)), np.empty((R, n))
-    dt = np.empty(R)
-    n_samples = np.empty(R, dtype=np.int64)
-    bound = np.empty(R)
-    qd_max, qdd_max = np.empty((R, n)), np.empty((R, n))
-    delay = np.zeros(R, dtype=np.int64)
     noise_parts, rows = [], 0
     for r, b in enumerate(built):
-        ctrl = b.controller
-        rob = pack_robot(ctrl.model, b.plant)
-        a_m[r], off_m[r], S[r], a_p[r], off_p[r] = rob.a_m, rob.off_m, rob.S, rob.a_p, rob.off_p
-        measure[r] = b.plant is not ctrl.model or b.noise is not None
-        records.append(pack_controller(ctrl))
         pcode = path_code(b.trajectory)
         assert pcode is not None, "afstik.studies.batch sends only paths the kernel evaluates"
         traj_code[r], traj_p[r] = pcode
@@ -90,43 +93,58 @@ def _run_chunk(built, key, transient, settle_tol) -> list[tuple]:
             noise_start[r] = rows
             noise_parts.append(b.noise)
             rows += b.noise.shape[0]
-        q0[r], qd0[r] = b.q0, b.qd0
-        dt[r], n_samples[r], bound[r] = b.scenario.dt, b.n_samples, b.scenario.error_bound
-        lim = pack_plant_limits(b.actuators, b.delay_steps, n)
-        qd_max[r], qdd_max[r], delay[r] = lim.qd_max, lim.qdd_max, lim.delay
-    noise = np.concatenate(noise_parts) if noise_parts else np.zeros((0, m))
-    paths, path_id = _shared_paths(built, traj_code, m)
-    ctrl = stack_controllers(records)
-    metrics = np.zeros((R, kernels.N_METRIC_ROWS, m))
-    out_last = np.zeros(R, dtype=np.int64)
-    out_code = np.zeros(R, dtype=np.int64)
-    out_axis = np.zeros(R, dtype=np.int64)
-    plant_lim = kernels.PlantLimits(qd_max, qdd_max, delay, np.zeros((R, 2, n), dtype=np.int64))
-    kernels.run_batch(
-        a_m, off_m, S, a_p, off_p, measure, ctrl,
-        traj_code, traj_p, paths, path_id, noise, noise_start,
-        q0, qd0, dt, n_samples, bound, float(transient), float(settle_tol),
-        metrics, out_last, out_code, out_axis,
-        (0,) * n, (0,) * m, (0,) * (inv + 1),
-        plant_lim,
+    robot = stack_records(
+        [
+            pack_robot(b.controller.model, b.plant, b.plant is not b.controller.model
+                       or b.noise is not None)
+            for b in built
+        ],
+        PlanarRobot,
     )  # fmt: skip
+    lim = stack_records([pack_plant_limits(b.actuators, b.delay_steps, n) for b in built],
+                        PlantLimits)  # fmt: skip
+    setup = kernels.BatchSetup(
+        np.array([b.q0 for b in built], dtype=float).reshape(R, n),
+        np.array([b.qd0 for b in built], dtype=float).reshape(R, n),
+        np.array([b.scenario.dt for b in built], dtype=float),
+        np.array([b.n_samples for b in built], dtype=np.int64),
+        np.array([b.scenario.error_bound for b in built], dtype=float),
+        np.concatenate(noise_parts) if noise_parts else np.zeros((0, m)),
+        noise_start,
+    )
+    samples, path_id = _shared_paths(built, traj_code, m)
+    summary = Summary(np.zeros((R, kernels.N_METRIC_ROWS, m)), float(transient),
+                      float(settle_tol), np.zeros((R, 4, max(n, m))), np.zeros((R, m)))  # fmt: skip
+    out = Outcome(*(np.zeros(R, dtype=np.int64) for _ in range(3)))
+    kernels.run_batch(
+        robot,
+        stack_controllers([pack_controller(b.controller) for b in built]),
+        kernels.BatchPaths(traj_code, traj_p, samples, path_id),
+        setup,
+        lim,
+        summary,
+        out,
+        Dims((0,) * n, (0,) * m, (0,) * (inv + 1)),
+    )
     axes = built[0].controller.model.axes
-    docs = []
-    for r in range(len(built)):
-        last, code = int(out_last[r]), int(out_code[r])
-        met = _metrics(metrics[r], last, dt[r], axes)
-        status, reason = "ok", ""
-        if code != kernels.OK:
-            status = "diverged"
-            t_k = (np.arange(last) * dt[r])[-1]
-            if code == kernels.BIG_E:
-                ax = axes[int(out_axis[r])]
-                why = f"|e_{ax}| exceeds the error bound {bound[r]:g}"
-            else:
-                why = _REASON[code]
-            reason = f"t = {t_k:.6g} s: {why}"
-        docs.append((status, reason, last, met, plant_lim.counts[r]))
-    return docs
+    return [
+        _outcome(int(out.last[r]), int(out.code[r]), int(out.axis[r]), setup.dt[r],
+                 setup.bound[r], axes, summary.metrics[r], lim.counts[r])
+        for r in range(R)
+    ]  # fmt: skip
+
+
+def _outcome(last, code, axis, dt, bound, axes, M, counts) -> GroupRun:
+    """One run's :class:`GroupRun` from the kernel's outputs."""
+    met = _metrics(M, last, dt, axes)
+    if code == kernels.OK:
+        return GroupRun("ok", "", last, met, counts)
+    t_k = (np.arange(last) * dt)[-1]
+    if code == kernels.BIG_E:
+        why = f"|e_{axes[axis]}| exceeds the error bound {bound:g}"
+    else:
+        why = _REASON[code]
+    return GroupRun("diverged", f"t = {t_k:.6g} s: {why}", last, met, counts)
 
 
 def _shared_paths(built, traj_code, m):

@@ -9,7 +9,7 @@ message from a kernel's divergence code.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -17,6 +17,7 @@ from afstik.controllers.cik import ConventionalCIK
 from afstik.controllers.csosm import CSOSMAIK
 from afstik.controllers.fuzzy import FuzzySelfTuningCIK
 from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
+from afstik.fast.records import GainLaw, PlanarRobot, PlantLimits, Recording
 from afstik.fuzzy.spec import INPUT_KINDS, MAX_SETS, PAPER_SPECS, SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics.planar import PlanarArm
@@ -31,9 +32,12 @@ __all__ = [
     "stack_controllers",
     "inverse_kind",
     "path_code",
-    "RobotArgs",
+    "stack_records",
     "divergence_reason",
     "pack_plant_limits",
+    "FastRun",
+    "new_recording",
+    "end_state",
 ]
 
 _METHOD: dict[type, int] = {ConventionalCIK: 0, CSOSMAIK: 1, FuzzySelfTuningCIK: 2}
@@ -74,28 +78,41 @@ def unsupported_reason(controller, plant=None) -> str:
     return ""
 
 
-@dataclass
-class RobotArgs:
-    """Model lengths (m), offsets (rad), Jacobian scale S, plant lengths and offsets."""
+def pack_robot(model, plant=None, measure: bool = False):
+    """The :data:`~afstik.fast.records.PlanarRobot` record of a planar ``model`` (and ``plant``).
 
-    a_m: np.ndarray
-    off_m: np.ndarray
-    S: np.ndarray
-    a_p: np.ndarray
-    off_p: np.ndarray
-
-
-def pack_robot(model, plant=None) -> RobotArgs:
-    """The compiled kernels' robot record of a planar ``model`` (and the true ``plant``)."""
+    ``measure``: the controller sees the plant's fk (plus noise), not the model's.
+    """
     arm, S = _planar_of(model)
     p_arm = arm if plant is None or plant is model else _planar_of(plant)[0]
-    return RobotArgs(
+    return PlanarRobot(
         np.ascontiguousarray(arm.a, dtype=float),
         np.ascontiguousarray(arm.joint_offsets, dtype=float),
         np.ascontiguousarray(S, dtype=float),
         np.ascontiguousarray(p_arm.a, dtype=float),
         np.ascontiguousarray(p_arm.joint_offsets, dtype=float),
+        bool(measure),
     )
+
+
+def stack_records(records: list, cls):
+    """One batch record of type ``cls``: every field of ``records`` stacked along a run axis.
+
+    Scalars become arrays of their type (bool, int64, float); arrays are stacked.
+    """
+    fields = {}
+    for name in cls._fields:
+        vals = [getattr(r, name) for r in records]
+        first = vals[0]
+        if isinstance(first, (bool, np.bool_)):
+            fields[name] = np.array(vals, dtype=np.bool_)
+        elif isinstance(first, (int, np.integer)):
+            fields[name] = np.array(vals, dtype=np.int64)
+        elif isinstance(first, (float, np.floating)):
+            fields[name] = np.array(vals, dtype=float)
+        else:
+            fields[name] = np.ascontiguousarray(np.stack(vals))
+    return cls(**fields)
 
 
 #: Kernel code of each fuzzy input kind (kernels.IN_*).
@@ -136,7 +153,7 @@ def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
 
 
 def pack_supervisor(sup) -> dict:
-    """The fuzzy fields of :data:`afstik.fast.kernels.Controller` for a FuzzySupervisor.
+    """The fuzzy fields of :data:`~afstik.fast.records.GainLaw` for a FuzzySupervisor.
 
     Cached per spec: the arrays are shared, read-only by convention.
     """
@@ -148,10 +165,8 @@ def inverse_kind(ctrl) -> int:
     return 1 if type(ctrl.inverse) is DampedLeastSquares else 0
 
 
-def pack_controller(ctrl):
-    """The :data:`afstik.fast.kernels.Controller` record of a controller."""
-    from afstik.fast.kernels import Controller
-
+def pack_controller(ctrl) -> GainLaw:
+    """The :data:`~afstik.fast.records.GainLaw` record of a controller."""
     m = ctrl.model.n_axes
     method = _METHOD[type(ctrl)]
     gains = np.ones((4, m))
@@ -165,7 +180,7 @@ def pack_controller(ctrl):
         fz = pack_supervisor(ctrl.supervisor)
     inv = ctrl.inverse
     dls = inverse_kind(ctrl) == 1
-    return Controller(
+    return GainLaw(
         method=int(method),
         gains=gains,
         eps=float(inv.eps) if dls else 0.0,
@@ -174,33 +189,18 @@ def pack_controller(ctrl):
     )
 
 
-def stack_controllers(records: list):
-    """One batch :data:`~afstik.fast.kernels.Controller` record: every field gets a run axis."""
-    from afstik.fast.kernels import Controller
-
-    fields = {}
-    for name in Controller._fields:
-        vals = [getattr(r, name) for r in records]
-        if name in ("fz_min", "fz_crit"):
-            fields[name] = np.array(vals, dtype=np.bool_)
-        elif name in ("method", "fz_n"):
-            fields[name] = np.array(vals, dtype=np.int64)
-        elif name in ("eps", "lmax"):
-            fields[name] = np.array(vals, dtype=float)
-        else:
-            fields[name] = np.ascontiguousarray(np.stack(vals))
-    return Controller(**fields)
+def stack_controllers(records: list) -> GainLaw:
+    """One batch :data:`~afstik.fast.records.GainLaw` record: every field gets a run axis."""
+    return stack_records(records, GainLaw)
 
 
 def pack_plant_limits(actuators, delay_steps: int, n: int):
-    """The kernels' :data:`~afstik.fast.kernels.PlantLimits` record of one run.
+    """The kernels' :data:`~afstik.fast.records.PlantLimits` record of one run.
 
     ``actuators``: an :class:`~afstik.sim.actuators.ActuatorLimits` or None (no
     limits: ``inf``); ``delay_steps``: samples; ``n``: joints. The ``counts``
     field is a fresh (2, n) buffer the kernel fills.
     """
-    from afstik.fast.kernels import PlantLimits
-
     inf = np.full(n, np.inf)
     return PlantLimits(
         inf if actuators is None else np.ascontiguousarray(actuators.qd_max, dtype=float),
@@ -246,3 +246,35 @@ def path_code(traj) -> tuple[int, np.ndarray] | None:
         P[:4] = traj.sx, traj.sy, traj.cx, traj.cy
         return 2, P
     return None
+
+
+class FastRun(NamedTuple):
+    """What a compiled run hands back to :func:`afstik.sim.simulator.simulate`."""
+
+    #: ``Q, QD, X, E, ED, KP, KD, LAM`` of the readable loop (all ``N`` rows
+    #: allocated, the first ``last`` filled).
+    arrays: dict
+    #: ``"ok"``, ``"diverged"`` or ``"interrupted"``.
+    status: str
+    #: Why it stopped early (the readable path's message), else ``""``.
+    reason: str
+    #: Samples computed.
+    last: int
+
+
+def new_recording(N: int, n: int, m: int) -> Recording:
+    """An empty :data:`~afstik.fast.records.Recording` of ``N`` rows (``record`` on)."""
+    f = np.empty
+    return Recording(True, f((N, n)), f((N, n)), f((N, m)), f((N, m)), f((N, m)), f((N, m)),
+                     f((N, m)), f(N))  # fmt: skip
+
+
+def end_state(controller, out: dict, last: int, w_int) -> None:
+    """Leave ``controller`` in the readable loop's end state (row ``last - 1`` of ``out``)."""
+    k = max(last - 1, 0)
+    controller.x = out["X"][k].copy()
+    controller.e, controller.e_dot = out["E"][k].copy(), out["ED"][k].copy()
+    controller.kp, controller.kd = out["KP"][k].copy(), out["KD"][k].copy()
+    controller.inverse.damping = float(out["LAM"][k])
+    if hasattr(controller, "w"):
+        controller.w = np.array(w_int, dtype=float)

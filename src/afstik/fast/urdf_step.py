@@ -13,9 +13,10 @@ is empty. Each sample ``k`` costs
    the rest of the readable path's step: the frame Jacobian and its rate in
    ``LOCAL_WORLD_ALIGNED``, the task coordinates and error (rotation vector
    ``log(R R_ref^T)``, orientation error ``log(R_d R^T)``), the controller
-   (CIK, CSOSM-AIK, the fuzzy gains through :func:`afstik.fast.kernels.fuzzy_gains`),
-   the inverse (DLS with variable damping, or exact), the null-space task,
-   divergence detection and the zero-order-hold integration.
+   (CIK, CSOSM-AIK, the fuzzy gains), the inverse (DLS with variable damping,
+   or exact), the null-space task, divergence detection and the
+   zero-order-hold integration: the step helpers of :mod:`afstik.fast.step`,
+   which the planar kernels call too.
 
 The frame Jacobian from the world-frame joint Jacobian, column ``j`` (joints
 that do not move the frame masked out), with ``p`` the frame origin (m):
@@ -46,21 +47,37 @@ import numpy as np
 from numba import njit, types
 from numba.experimental import structref
 
-from afstik.fast.kernels import (
+from afstik.fast.pack import (
+    FastRun,
+    divergence_reason,
+    end_state,
+    inverse_kind,
+    new_recording,
+    pack_controller,
+)
+from afstik.fast.records import (
     BAD_E,
     BAD_Q,
     BAD_QD,
     BAD_QDD,
     BIG_E,
-    CSOSM,
-    DLS,
-    FUZZY,
+    INLINE,
+    JIT,
+    NS_CENTRING,
+    NS_LIMITS,
+    NS_NONE,
     OK,
-    _check,
-    _solve_inplace,
-    damping_for,
-    fuzzy_gains,
-    sym_eig_min,
+    NullSpace,
+    Work,
+)
+from afstik.fast.step import (
+    divergence,
+    feedback,
+    hold,
+    record_row,
+    solve_inverse,
+    task_accel,
+    tracking_error,
 )
 
 __all__ = [
@@ -75,11 +92,9 @@ __all__ = [
 
 #: Return code of :func:`urdf_step`: the integrated state left the joint limits.
 NEED_CLAMP = 100
-#: Null-space task codes.
-NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
 
-_JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-_INLINE = dict(_JIT, inline="always")
+_JIT = JIT
+_INLINE = INLINE
 
 
 # -- records ---------------------------------------------------------------------------
@@ -115,43 +130,31 @@ class RobotRecord(structref.StructRefProxy):
     scale (a :class:`~afstik.sim.uncertainty.PerturbedJacobian`, else ones).
     Plant: ``plant_fk`` (take x from another robot), its views ``Rj_p, pj_p``,
     frame ``Rf_p, pf_p`` and ``R_ref_p``; ``measure``: x from the plant
-    and/or noise instead of the model.
+    and/or noise instead of the model; ``exact``: the exact SO(3) error terms.
     """
 
 
 class ControlRecord(structref.StructRefProxy):
-    """Controller, inverse, null-space task and joint-limit check parameters.
+    """Gain law, inverse, null-space task and joint-limit check of one run.
 
-    ``method`` (kernels.CIK/CSOSM/FUZZY), ``gains`` (4 x m: kp, kd, ki, k1),
-    the fuzzy supervisor ``fz_n, fz_kind, fz_np, fz_peaks, fz_inv, fz_cp,
-    fz_cd, fz_min, fz_crit`` (the fields of :data:`afstik.fast.kernels.Controller`,
-    from :func:`afstik.fast.pack.pack_controller`: any spec with 1-2 inputs
-    and up to 9 sets, absolute or increment output), inverse
-    ``inv_kind, eps, lmax``; null space ``ns_kind`` (NS_*), ``ns_kp``
-    (1/s^2), ``ns_kd`` (1/s), ``ns_c`` (centre), ``ns_lo, ns_hi, ns_m``
-    (limits and margin, rad or m); ``lim_check`` with ``lim_lo, lim_hi,
-    lim_vel``.
+    ``law``: the :data:`~afstik.fast.records.GainLaw` of
+    :func:`afstik.fast.pack.pack_controller` (any fuzzy spec with 1-2 inputs
+    and up to 9 sets, absolute or increment output); ``inv_kind``
+    (``EXACT``/``DLS``); ``ns``: the :data:`~afstik.fast.records.NullSpace`
+    task; ``lim_check`` with ``lim_lo, lim_hi, lim_vel`` (rad, rad/s).
     """
 
 
 class RunRecord(structref.StructRefProxy):
-    """Sampled path, state, scratch and output buffers of one run."""
+    """Sampled path, noise, state, the step's :data:`~afstik.fast.records.Work`, the recording."""
 
 
 _ROBOT_FIELDS = (
     "Jw dJw Rj pj Rf pf mask rows R_ref rot_any rot_full rot0 S "
     "plant_fk Rj_p pj_p Rf_p pf_p R_ref_p measure exact"
 ).split()
-_CONTROL_FIELDS = (
-    "method gains fz_n fz_kind fz_np fz_peaks fz_inv fz_cp fz_cd fz_min fz_crit "
-    "inv_kind eps lmax "
-    "ns_kind ns_kp ns_kd ns_c ns_lo ns_hi ns_m lim_check lim_lo lim_hi lim_vel"
-).split()
-_RUN_FIELDS = (
-    "XD VD AD noise dt bound q qd qdd w_int "
-    "R p J6 dJ6 xm x e ed kp kd b y J Jd G W a0 a1 T1 T2 "
-    "Q QD X E ED KP KD LAM fail so3v"
-).split()
+_CONTROL_FIELDS = "law inv_kind ns lim_check lim_lo lim_hi lim_vel".split()
+_RUN_FIELDS = "XD VD AD noise dt bound q qd work rec fail R p J6 dJ6 xm T1 T2 c3 v6 so3v".split()
 
 structref.define_proxy(RobotRecord, RobotRecordType, _ROBOT_FIELDS)
 structref.define_proxy(ControlRecord, ControlRecordType, _CONTROL_FIELDS)
@@ -390,244 +393,120 @@ def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
         dJ6[5, j] = az * mk
 
 
-@njit(**_INLINE)
-def _no_damping_needed(G, m, eps, W):
-    """True if ``G - eps^2 I`` is positive definite (Cholesky succeeds): ``sigma_min > eps``."""
-    e2 = eps * eps
-    ok = True
-    for i in range(m):
-        for j in range(m):
-            W[i, j] = G[i, j]
-        W[i, i] = W[i, i] - e2
-    for j in range(m):
-        if ok:
-            d = W[j, j]
-            for k in range(j):
-                d -= W[j, k] * W[j, k]
-            if d <= 0.0:
-                ok = False
-            else:
-                d = math.sqrt(d)
-                W[j, j] = d
-                for i in range(j + 1, m):
-                    acc = W[i, j]
-                    for k in range(j):
-                        acc -= W[i, k] * W[j, k]
-                    W[i, j] = acc / d
-    return ok
-
-
 # -- the step ---------------------------------------------------------------------------
-@njit(**_JIT)
-def urdf_step(k, rob, ctl, run):
-    """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
-
-    Returns ``OK``, a divergence code (``kernels.BAD_*``, ``BIG_E``; the row is
-    recorded, the state not advanced) or :data:`NEED_CLAMP` (the integrated
-    state left the joint limits: the caller clamps it).
-    """
-    # Every record field is read once into a local: an attribute access costs a
-    # reference-count update, which the loops below would otherwise repeat.
-    q, qd, qdd, w_int = run.q, run.qd, run.qdd, run.w_int
-    J, Jd, J6, dJ6 = run.J, run.Jd, run.J6, run.dJ6
-    x, xm, e, ed, kp, kd, b, y = run.x, run.xm, run.e, run.ed, run.kp, run.kd, run.b, run.y
-    R, p, T1, T2, G, W, a0, a1 = run.R, run.p, run.T1, run.T2, run.G, run.W, run.a0, run.a1
-    XD, VD, AD, noise, dt, bound = run.XD, run.VD, run.AD, run.noise, run.dt, run.bound
-    rows, S, rot_any = rob.rows, rob.S, rob.rot_any
-    method, gains = ctl.method, ctl.gains
-    fz_n, fz_kind, fz_np, fz_P, fz_V = ctl.fz_n, ctl.fz_kind, ctl.fz_np, ctl.fz_peaks, ctl.fz_inv
-    fz_cp, fz_cd, fz_min, fz_crit = ctl.fz_cp, ctl.fz_cd, ctl.fz_min, ctl.fz_crit
-    inv_kind = ctl.inv_kind
-    n = q.size
-    m = rows.size
-    v6 = a1  # 6 slots of scratch (a1 has max(n, 6) entries)
-    # kinematics of the model
+@njit(**_INLINE)
+def _model_kinematics(rob, run, w, n, m):
+    """Frame pose, LOCAL_WORLD_ALIGNED ``J, Jd`` (scaled by ``S``) and task coordinates ``xm``."""
+    R, p, J6, dJ6, J, Jd, S, rows = run.R, run.p, run.J6, run.dJ6, w.J, w.Jd, rob.S, rob.rows
     _frame_pose(rob.Rj, rob.pj, rob.Rf, rob.pf, R, p)
-    _frame_jacobians(rob.Jw, rob.dJw, p, rob.mask, qd, J6, dJ6, n)
-    _coords(R, p, rob.R_ref, rows, rot_any, xm, T1, v6)
+    _frame_jacobians(rob.Jw, rob.dJw, p, rob.mask, run.qd, J6, dJ6, n)
+    _coords(R, p, rob.R_ref, rows, rob.rot_any, run.xm, run.T1, run.v6)
     for i in range(m):
         r = rows[i]
         for j in range(n):
             J[i, j] = J6[r, j] * S[i, j]
             Jd[i, j] = dJ6[r, j] * S[i, j]
-    # measured x
-    if rob.measure:
-        if rob.plant_fk:
-            _frame_pose(rob.Rj_p, rob.pj_p, rob.Rf_p, rob.pf_p, R, p)
-            _coords(R, p, rob.R_ref_p, rows, rot_any, x, T1, v6)
-        else:
-            for i in range(m):
-                x[i] = xm[i]
-        if noise.shape[0] > 0:
-            for i in range(m):
-                x[i] = x[i] + noise[k, i]
+
+
+@njit(**_INLINE)
+def _measured_x(rob, run, k, x, m):
+    """The ``x`` the controller sees: the model's, or the plant's, plus ``noise[k]``."""
+    xm, noise = run.xm, run.noise
+    if rob.measure and rob.plant_fk:
+        _frame_pose(rob.Rj_p, rob.pj_p, rob.Rf_p, rob.pf_p, run.R, run.p)
+        _coords(run.R, run.p, rob.R_ref_p, rob.rows, rob.rot_any, x, run.T1, run.v6)
     else:
         for i in range(m):
             x[i] = xm[i]
-    # e = x_d - x (the orientation part log(R_d R^T)), e_dot = xd_d - J qd
-    for i in range(m):
-        e[i] = XD[k, i] - x[i]
-        acc = 0.0
-        for j in range(n):
-            acc += J[i, j] * qd[j]
-        ed[i] = VD[k, i] - acc
-    if rob.rot_full:
-        o = rob.rot0
-        for i in range(3):
-            y[i] = XD[k, o + i]
-        exp3(y, T1)
-        for i in range(3):
-            y[i] = x[o + i]
-        exp3(y, T2)
-        _mul_abt(T1, T2, R)
-        log3(R, e, o)
-        if rob.exact:
-            # exact SO(3) rate and the angular acceleration map G v + c (so3.py):
-            # e_dot rows <- A u, T2 <- G, y[0:3] <- c; w = J_ang qd into a0
-            for i in range(3):
-                acc = 0.0
-                for j in range(n):
-                    acc += J[o + i, j] * qd[j]
-                a0[i] = acc
-            so3_exact(R, e[o : o + 3], VD[k, o : o + 3], AD[k, o : o + 3], a0, ed[o : o + 3],
-                      T2, y, run.so3v)  # fmt: skip
-    # task-space feedback v into b
-    for i in range(m):
-        if method == FUZZY:
-            kp[i], kd[i] = fuzzy_gains(
-                fz_n, fz_kind, fz_np, fz_P, fz_V, fz_cp, fz_cd, fz_min, fz_crit, e[i], ed[i]
-            )
-        else:
-            kp[i] = gains[0, i]
-            kd[i] = gains[1, i]
-        if method == CSOSM:
-            sigma = kd[i] * ed[i] + kp[i] * e[i]
-            sgn = np.sign(sigma)
-            v = (kp[i] * ed[i] + gains[3, i] * math.sqrt(abs(sigma)) * sgn + w_int[i]) / kd[i]
-            w_int[i] = w_int[i] + gains[2, i] * sgn * dt
-        else:
-            v = kd[i] * ed[i] + kp[i] * e[i]
-        a1[i] = v
-    # task acceleration xdd_d + v (exact SO(3) rows: G v + c), minus Jdot qd
-    exact = rob.exact
+    if rob.measure and noise.shape[0] > 0:
+        for i in range(m):
+            x[i] = x[i] + noise[k, i]
+
+
+@njit(**_INLINE)
+def _orientation_error(rob, run, k, w, n):
+    """Full pose task: ``e`` rows ``log(R_d R^T)``; exact SO(3) rates and ``G, c`` (so3.py).
+
+    Exact: ``e_dot`` rows <- ``A u``, ``run.T2`` <- ``G``, ``run.c3`` <- ``c``
+    (the frame's angular acceleration is ``G v + c``).
+    """
     o = rob.rot0
-    for i in range(m):
+    XD, x, e, T1, T2, R, r3 = run.XD, w.x, w.e, run.T1, run.T2, run.R, run.v6
+    for i in range(3):
+        r3[i] = XD[k, o + i]
+    exp3(r3, T1)
+    for i in range(3):
+        r3[i] = x[o + i]
+    exp3(r3, T2)
+    _mul_abt(T1, T2, R)
+    log3(R, e, o)
+    if rob.exact:
+        J, qd, wv = w.J, run.qd, w.a0  # w = J_ang qd into a0 (scratch of n >= 3)
+        for i in range(3):
+            acc = 0.0
+            for j in range(n):
+                acc += J[o + i, j] * qd[j]
+            wv[i] = acc
+        so3_exact(R, e[o : o + 3], run.VD[k, o : o + 3], run.AD[k, o : o + 3], wv,
+                  w.ed[o : o + 3], T2, run.c3, run.so3v)  # fmt: skip
+
+
+@njit(**_INLINE)
+def _so3_accel(rob, run, w, qd, n):
+    """Exact SO(3) rows of ``b``: the angular acceleration ``G v + c`` minus ``Jdot qd``."""
+    o = rob.rot0
+    T2, c3, v, b, Jd = run.T2, run.c3, w.v, w.b, w.Jd
+    for r in range(3):
         acc = 0.0
         for j in range(n):
-            acc += Jd[i, j] * qd[j]
-        if exact and i >= o and i < o + 3:
-            r = i - o
-            a = y[r] + (T2[r, 0] * a1[o] + T2[r, 1] * a1[o + 1] + T2[r, 2] * a1[o + 2])
-        else:
-            a = AD[k, i] + a1[i]
-        b[i] = a - acc
-    # inverse: qdd = J^T (J J^T + lambda^2 I)^-1 b (DLS), J^-1 b or J^T (J J^T)^-1 b (exact)
-    square = inv_kind != DLS and m == n
-    for i in range(m):
-        y[i] = b[i]
-        for j in range(m):
-            if square:
-                G[i, j] = J[i, j]
-            else:
-                acc = 0.0
-                for c in range(n):
-                    acc += J[i, c] * J[j, c]
-                G[i, j] = acc
-    lam2 = 0.0
-    if inv_kind == DLS:
-        eps = ctl.eps
-        if not _no_damping_needed(G, m, eps, W):
-            lmin = sym_eig_min(G, m, W)
-            sigma_min = math.sqrt(lmin) if lmin > 0.0 else 0.0
-            lam2 = damping_for(sigma_min, eps, ctl.lmax)
-            for i in range(m):
-                G[i, i] = G[i, i] + lam2
-    ns_kind = ctl.ns_kind
-    ns = ns_kind != NS_NONE and m < n
-    if ns:
-        # qdd_0 of the secondary task (afstik.controllers.nullspace), then J qdd_0 into a1
-        ns_kp, ns_kd = ctl.ns_kp, ctl.ns_kd
-        if ns_kind == NS_CENTRING:
-            ns_c = ctl.ns_c
-            for j in range(n):
-                a0[j] = ns_kp * (ns_c[j] - q[j]) - ns_kd * qd[j]
-        else:
-            ns_lo, ns_hi, ns_m = ctl.ns_lo, ctl.ns_hi, ctl.ns_m
-            for j in range(n):
-                mg = ns_m[j]
-                d_lo = max(q[j] - ns_lo[j], 1e-3 * mg)
-                d_hi = max(ns_hi[j] - q[j], 1e-3 * mg)
-                push = 0.0
-                if d_lo < mg:
-                    push += mg * (mg / d_lo - 1.0)
-                if d_hi < mg:
-                    push -= mg * (mg / d_hi - 1.0)
-                a0[j] = ns_kp * push - ns_kd * qd[j]
-        for i in range(m):
-            acc = 0.0
-            for j in range(n):
-                acc += J[i, j] * a0[j]
-            a1[i] = acc
-        for i in range(m):
-            for j in range(m):
-                W[i, j] = G[i, j]
-        _solve_inplace(W, a1, m)
-    _solve_inplace(G, y, m)
+            acc += Jd[o + r, j] * qd[j]
+        a = c3[r] + (T2[r, 0] * v[o] + T2[r, 1] * v[o + 1] + T2[r, 2] * v[o + 2])
+        b[o + r] = a - acc
+
+
+@njit(**_INLINE)
+def _left_limits(ctl, q, qd, n):
+    """Whether ``q, qd`` left the enforced joint limits of ``ctl``."""
+    out = False
+    lo, hi, vmax = ctl.lim_lo, ctl.lim_hi, ctl.lim_vel
     for j in range(n):
-        if square:
-            qdd[j] = y[j]
-        else:
-            acc = 0.0
-            for i in range(m):
-                acc += J[i, j] * y[i]
-            qdd[j] = acc
-    if ns:
-        for j in range(n):
-            acc = 0.0
-            for i in range(m):
-                acc += J[i, j] * a1[i]
-            qdd[j] = qdd[j] + (a0[j] - acc)
-    # record
-    Q, QD, X, E, ED, KP, KD = run.Q, run.QD, run.X, run.E, run.ED, run.KP, run.KD
-    for j in range(n):
-        Q[k, j] = q[j]
-        QD[k, j] = qd[j]
+        if q[j] < lo[j] or q[j] > hi[j] or abs(qd[j]) > vmax[j]:
+            out = True
+    return out
+
+
+@njit(**_JIT)
+def urdf_step(k, rob, ctl, run):
+    """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
+
+    Returns ``OK``, a divergence code (``BAD_*``, ``BIG_E``; the row is
+    recorded, the state not advanced) or :data:`NEED_CLAMP` (the integrated
+    state left the joint limits: the caller clamps it).
+    """
+    q, qd, w, dt, law = run.q, run.qd, run.work, run.dt, ctl.law
+    XD, VD, AD, xd, vd, ad = run.XD, run.VD, run.AD, w.xd, w.vd, w.ad
+    n = q.size
+    m = rob.rows.size
+    _model_kinematics(rob, run, w, n, m)
+    _measured_x(rob, run, k, w.x, m)
     for i in range(m):
-        E[k, i] = e[i]
-        ED[k, i] = ed[i]
-        X[k, i] = x[i]
-        KP[k, i] = kp[i]
-        KD[k, i] = kd[i]
-    run.LAM[k] = lam2
-    # divergence (as the readable path's _divergence)
-    tot = 0.0
-    big = 0.0
-    for j in range(n):
-        tot += q[j] + qd[j] + qdd[j]
-    for i in range(m):
-        tot += e[i]
-        big = max(big, abs(e[i]))
-    code = OK
-    if tot - tot != 0.0 or big > bound:
-        code = _check(q, qd, qdd, e, bound, n, m)
-    if code != OK:
-        fail = run.fail
-        for j in range(n):
-            fail[0, j] = q[j]
-            fail[1, j] = qd[j]
-            fail[2, j] = qdd[j]
-        for i in range(m):
-            fail[3, i] = e[i]
-    else:
-        h2 = 0.5 * dt * dt
-        for j in range(n):
-            q[j] = q[j] + dt * qd[j] + h2 * qdd[j]
-            qd[j] = qd[j] + dt * qdd[j]
-        if ctl.lim_check:
-            lo, hi, vmax = ctl.lim_lo, ctl.lim_hi, ctl.lim_vel
-            for j in range(n):
-                if q[j] < lo[j] or q[j] > hi[j] or abs(qd[j]) > vmax[j]:
-                    code = NEED_CLAMP
+        xd[i] = XD[k, i]
+        vd[i] = VD[k, i]
+        ad[i] = AD[k, i]
+    tracking_error(w, qd, m, n)
+    if rob.rot_full:
+        _orientation_error(rob, run, k, w, n)
+    feedback(law, w, dt, m)
+    task_accel(w, qd, m, n)
+    if rob.rot_full and rob.exact:
+        _so3_accel(rob, run, w, qd, n)
+    lam2 = solve_inverse(ctl.inv_kind, law, ctl.ns, q, qd, w, m, n)
+    record_row(run.rec, k, q, qd, w, lam2, m, n)
+    code = divergence(q, qd, w.qdd, w.e, run.bound, run.fail, n, m)
+    if code == OK:
+        hold(q, qd, w.qdd, dt, n)
+        if ctl.lim_check and _left_limits(ctl, q, qd, n):
+            code = NEED_CLAMP
     return code
 
 
@@ -741,32 +620,23 @@ def _support_mask(robot) -> np.ndarray:
     return mask
 
 
-def _pack(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits):
-    """The three records and the Pinocchio objects of one run."""
-    from afstik.controllers.nullspace import JointCentring
-    from afstik.fast.pack import inverse_kind, pack_controller
-    from afstik.kinematics.urdf import TASK_AXES, require_pinocchio
+def _robot_record(controller, plant, data, pdata, measure):
+    """The :class:`RobotRecord` of one run: live views of ``data`` (and the plant's ``pdata``)."""
+    from afstik.kinematics.urdf import TASK_AXES
 
-    pin = require_pinocchio()
     robot, S = _urdf_of(controller.model)
-    n, m = robot.n_joints, robot.n_axes
-    data = robot.model.createData()  # the fast path's own, so the readable one stays untouched
-    pin.computeJointJacobiansTimeVariation(robot.model, data, q, qd)
+    n = robot.n_joints
     Rj, pj, Rf, pf = _views(robot, data)
     axes = tuple(robot.axes)
     rot = [i for i, a in enumerate(axes) if a.startswith("r")]
-    plant_fk = plant is not None and plant is not controller.model
-    pdata = None
-    if plant_fk:
-        pdata = plant.model.createData()
-        pin.forwardKinematics(plant.model, pdata, q)
+    if pdata is not None:
         Rj_p, pj_p, Rf_p, pf_p = _views(plant, pdata)
         R_ref_p = np.ascontiguousarray(plant.R_ref, dtype=float)
     else:
         Rj_p, pj_p, Rf_p, pf_p, R_ref_p = Rj, pj, Rf, pf, np.ascontiguousarray(robot.R_ref)
     # with one joint eigenpy hands the 6 x 1 matrices over as shape (6,): the
     # reshape is a view of the same memory, so the step still sees them live
-    rob = _new_robot_record(
+    return _new_robot_record(
         data.J.reshape(6, n),
         data.dJ.reshape(6, n),
         Rj,
@@ -780,98 +650,80 @@ def _pack(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, li
         len(rot) == 3,
         int(rot[0]) if rot else 0,
         np.ascontiguousarray(S, dtype=float),
-        plant_fk,
+        pdata is not None,
         Rj_p,
         pj_p,
         Rf_p,
         pf_p,
         R_ref_p,
-        plant_fk or noise is not None,
+        bool(measure),
         bool(getattr(robot, "exact_orientation", False)),
     )
-    c = pack_controller(controller)
-    sec = controller.secondary
-    zeros = np.zeros(n)
-    ns: tuple
+
+
+def null_space(sec, n: int) -> NullSpace:
+    """The :data:`~afstik.fast.records.NullSpace` record of a secondary task (or None)."""
+    from afstik.controllers.nullspace import JointCentring
+
+    z = np.zeros(n)
+    c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     if sec is None:
-        ns = (NS_NONE, 1.0, 1.0, zeros, zeros, zeros, zeros)
-    elif type(sec) is JointCentring:
-        ns = (NS_CENTRING, sec.kp, sec.kd, sec.centre, zeros, zeros, zeros)
-    else:
-        ns = (NS_LIMITS, sec.kp, sec.kd, zeros, sec.lower, sec.upper, sec.m)
-    ns = ns[:3] + tuple(np.ascontiguousarray(a, dtype=float) for a in ns[3:])
-    check = limits is not None and limits.enforce
-    lim = (limits.lower, limits.upper, limits.velocity) if limits is not None else (zeros,) * 3
-    ctl = _new_control_record(
-        int(c.method),
-        c.gains,
-        int(c.fz_n),
-        c.fz_kind,
-        c.fz_np,
-        c.fz_peaks,
-        c.fz_inv,
-        c.fz_cp,
-        c.fz_cd,
-        bool(c.fz_min),
-        bool(c.fz_crit),
+        return NullSpace(NS_NONE, 1.0, 1.0, z, z, z, z)
+    if type(sec) is JointCentring:
+        return NullSpace(NS_CENTRING, float(sec.kp), float(sec.kd), c(sec.centre), z, z, z)
+    return NullSpace(NS_LIMITS, float(sec.kp), float(sec.kd), z, c(sec.lower), c(sec.upper),
+                     c(sec.m))  # fmt: skip
+
+
+def _control_record(controller, limits, n: int):
+    """The :class:`ControlRecord` of one run."""
+    law = pack_controller(controller)
+    law = law._replace(method=int(law.method), fz_n=int(law.fz_n), eps=float(law.eps),
+                       lmax=float(law.lmax), fz_min=bool(law.fz_min),
+                       fz_crit=bool(law.fz_crit))  # fmt: skip
+    z = np.zeros(n)
+    lim = (limits.lower, limits.upper, limits.velocity) if limits is not None else (z, z, z)
+    return _new_control_record(
+        law,
         int(inverse_kind(controller)),
-        float(c.eps),
-        float(c.lmax),
-        int(ns[0]),
-        float(ns[1]),
-        float(ns[2]),
-        *ns[3:],
-        bool(check),
+        null_space(controller.secondary, n),
+        bool(limits is not None and limits.enforce),
         *(np.ascontiguousarray(a, dtype=float) for a in lim),
     )
-    N = x_d.shape[0]
-    f = lambda *shape: np.zeros(shape)  # noqa: E731
-    # Arrays the Python loop reads or writes too (the records share their memory).
-    arrays = {
-        "q": np.array(q, dtype=float),
-        "qd": np.array(qd, dtype=float),
-        "w_int": f(m),
-        "fail": f(4, max(n, m)),
-        **{key: np.empty((N, n)) for key in ("Q", "QD")},
-        **{key: np.empty((N, m)) for key in ("X", "E", "ED", "KP", "KD")},
-        "LAM": np.empty(N),
-    }
-    A = arrays
+
+
+def _work(n: int, m: int) -> Work:
+    """Zeroed :data:`~afstik.fast.records.Work` (the Python loop shares ``w_int``)."""
+    f = np.zeros
+    return Work(f(m), f(m), f(m), f(m), f(m), f(m), f(m), f(m), f(m), f((m, n)), f((m, n)),
+                f((m, m)), f((m, m)), f(m), f(m), f(n), f(m), f(max(n, 3)), f(m))  # fmt: skip
+
+
+def _run_record(q, qd, path, noise, dt, error_bound, n, m):
+    """The :class:`RunRecord` of one run (``path``: x_d, xd_d, xdd_d); the arrays it shares."""
+    f = np.zeros
+    c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    state = {"q": np.array(q, dtype=float), "qd": np.array(qd, dtype=float),
+             "work": _work(n, m), "rec": new_recording(path[0].shape[0], n, m),
+             "fail": f((4, max(n, m)))}  # fmt: skip
     run = _new_run_record(
-        np.ascontiguousarray(x_d, dtype=float),
-        np.ascontiguousarray(xd_d, dtype=float),
-        np.ascontiguousarray(xdd_d, dtype=float),
-        np.zeros((0, m)) if noise is None else np.ascontiguousarray(noise, dtype=float),
+        *(c(a) for a in path),
+        np.zeros((0, m)) if noise is None else c(noise),
         float(dt),
         float(error_bound),
-        A["q"],
-        A["qd"],
-        f(n),
-        A["w_int"],
-        f(3, 3),
+        *state.values(),
+        f((3, 3)),
         f(3),
-        f(6, n),
-        f(6, n),
+        f((6, n)),
+        f((6, n)),
         f(m),
-        f(m),
-        f(m),
-        f(m),
-        f(m),
-        f(m),
-        f(m),
-        f(max(m, 3)),
-        f(m, n),
-        f(m, n),
-        f(max(m, 3), max(m, 3)),
-        f(m, m),
-        f(n),
-        f(max(n, 6)),
-        f(3, 3),
-        f(3, 3),
-        *(A[key] for key in ("Q", "QD", "X", "E", "ED", "KP", "KD", "LAM", "fail")),
-        f(6, 3),
+        f((3, 3)),
+        f((3, 3)),
+        f(3),
+        f(6),
+        f((6, 3)),
     )
-    return pin, robot, data, pdata, rob, ctl, run, arrays
+    return run, state
 
 
 def _entry_point(dispatcher, args) -> Callable[..., int]:
@@ -890,20 +742,28 @@ def _entry_point(dispatcher, args) -> Callable[..., int]:
 
 
 def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
-    """Simulate a URDF run with the compiled step; returns ``(arrays, status, reason, last)``.
+    """Simulate a URDF run with the compiled step; returns a :class:`~afstik.fast.pack.FastRun`.
 
     The same contract as :func:`afstik.fast.simulate_fast.run_arrays`, plus
     ``limits``: with ``"enforce"`` the state is clamped through
     ``limits.clamp`` (which records every clamp) whenever the compiled step
     reports that it left the limits.
     """
-    from afstik.fast.pack import divergence_reason
+    from afstik.kinematics.urdf import require_pinocchio
 
-    pin, robot, data, pdata, rob, ctl, run, A = _pack(
-        controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits
-    )
-    N = x_d.shape[0]
+    pin = require_pinocchio()
+    robot, _ = _urdf_of(controller.model)
+    n, m, N = robot.n_joints, robot.n_axes, x_d.shape[0]
     model, jjtv = robot.model, pin.computeJointJacobiansTimeVariation
+    data = model.createData()  # the fast path's own, so the readable one stays untouched
+    jjtv(model, data, q, qd)
+    pdata = None
+    if plant is not None and plant is not controller.model:
+        pdata = plant.model.createData()
+        pin.forwardKinematics(plant.model, pdata, q)
+    rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
+    ctl = _control_record(controller, limits, n)
+    run, A = _run_record(q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, n, m)
     pmodel = plant.model if pdata is not None else None
     fk: Any = pin.forwardKinematics
     qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
@@ -928,18 +788,11 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
         reason = f"interrupted at t = {k * dt:.6g} s"
-    out = {key: A[key] for key in ("Q", "QD", "X", "E", "ED", "KP", "KD", "LAM")}
-    j = max(last - 1, 0)
-    controller.x = out["X"][j].copy()
-    controller.e, controller.e_dot = out["E"][j].copy(), out["ED"][j].copy()
-    controller.kp, controller.kd = out["KP"][j].copy(), out["KD"][j].copy()
-    controller.inverse.damping = float(out["LAM"][j])
-    if hasattr(controller, "w"):
-        controller.w = A["w_int"].copy()
+    out = dict(zip(("Q", "QD", "X", "E", "ED", "KP", "KD", "LAM"), A["rec"][1:], strict=True))
+    end_state(controller, out, last, A["work"].w_int)
     if code in _DIVERGED:
         fail = A["fail"]
-        n, m = robot.n_joints, robot.n_axes
         axis = int(np.argmax(np.abs(fail[3, :m]) > error_bound)) if code == BIG_E else -1
         why = divergence_reason(code, axis, fail, n, m, robot.axes, error_bound)
-        return out, "diverged", f"t = {(last - 1) * dt:.6g} s: {why}", last
-    return out, status, reason, last
+        return FastRun(out, "diverged", f"t = {(last - 1) * dt:.6g} s: {why}", last)
+    return FastRun(out, status, reason, last)

@@ -1,0 +1,120 @@
+"""The typed records the compiled kernels take, and the codes they use.
+
+Every kernel takes a few of these records instead of long positional lists
+(numba types a namedtuple field by field, so a record of arrays costs nothing
+in the loop). The planar single run (:func:`afstik.fast.kernels.run`), the
+planar batch (:func:`afstik.fast.kernels.run_batch`, the same records with a
+leading run axis on every field) and the URDF step
+(:func:`afstik.fast.urdf_step.urdf_step`, which keeps them in its structrefs)
+hand them to the same step helpers (:mod:`afstik.fast.step`).
+
+Units as everywhere in afstik: rad, m, s. Codes:
+
+* method: ``CIK = 0`` (fixed PD), ``CSOSM = 1`` (super-twisting
+  reconstruction), ``FUZZY = 2`` (a fuzzy supervisor);
+* fuzzy input kinds (:data:`afstik.fuzzy.spec.INPUT_KINDS` order): ``IN_E``,
+  ``IN_E_DOT``, ``IN_ABS_E``, ``IN_ABS_E_DOT``, ``IN_D``;
+* inverse: ``EXACT = 0``, ``DLS = 1``;
+* path (batch only; single runs take sampled arrays): ``TRAJ_ARRAYS = -1``,
+  ``FIGURE_EIGHT = 0``, ``CIRCLE = 1``, ``BUTTERFLY = 2``;
+* divergence: ``OK = 0``, ``BAD_Q = 1``, ``BAD_QD = 2``, ``BAD_QDD = 3``,
+  ``BAD_E = 4`` (not finite), ``BIG_E = 5`` (``|e| > error_bound``);
+* null-space task: ``NS_NONE``, ``NS_CENTRING``, ``NS_LIMITS``.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from typing import Any
+
+CIK, CSOSM, FUZZY = 0, 1, 2
+IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
+MAX_SETS = 9
+EXACT, DLS = 0, 1
+TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
+OK, BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E = 0, 1, 2, 3, 4, 5
+NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
+#: Rows of the metrics buffer, per task axis.
+M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
+N_METRIC_ROWS = 7
+#: Rows of :data:`PlantLimits` ``counts``.
+SAT_QD, SAT_QDD = 0, 1
+
+# error_model="numpy": x / 0 gives inf or nan as in the readable (numpy) path,
+# instead of raising; it also lets LLVM optimise the loop (measured ~2x).
+JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+# Small helpers are inlined into the loop at the Numba IR level: a plain call
+# passing arrays costs ~0.4 us here (measured), more than the work itself.
+INLINE = dict(JIT, inline="always")
+
+#: The gain law of one run (:func:`afstik.fast.pack.pack_controller`); named
+#: so as not to be confused with :class:`afstik.controllers.Controller`:
+#:
+#: * ``method`` (CIK, CSOSM or FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis
+#:   (CIK, CSOSM), ``eps``, ``lmax``: the DLS parameters;
+#: * the fuzzy supervisor (:class:`afstik.fuzzy.spec.SupervisorSpec`): ``fz_n``
+#:   inputs (1 or 2), their kinds ``fz_kind`` (2,) (``IN_*``), set counts
+#:   ``fz_np`` (2,), peaks ``fz_peaks`` (2, MAX_SETS) and inverse cell widths
+#:   ``fz_inv`` (2, MAX_SETS - 1); per-rule Kp and Kd centres in gain units
+#:   ``fz_cp``, ``fz_cd`` (MAX_SETS, MAX_SETS; row 0 for one input, ``k0``
+#:   already added in increment mode); ``fz_min`` (min t-norm), ``fz_crit``
+#:   (kd = 2 sqrt(kp)).
+GainLaw = namedtuple(
+    "GainLaw",
+    ["method", "gains", "eps", "lmax", "fz_n", "fz_kind", "fz_np", "fz_peaks", "fz_inv",
+     "fz_cp", "fz_cd", "fz_min", "fz_crit"],
+)  # fmt: skip
+
+#: Actuator limits and measurement delay: ``qd_max, qdd_max`` (n,) in rad/s and
+#: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
+#: (2, n) int64: row :data:`SAT_QD` velocity-limit, row :data:`SAT_QDD`
+#: acceleration-limit saturations per joint.
+PlantLimits = namedtuple("PlantLimits", ["qd_max", "qdd_max", "delay", "counts"])
+
+#: A planar robot: model lengths ``a_m`` (m), offsets ``off_m`` (rad), Jacobian
+#: scale ``S`` (m, n); plant ``a_p, off_p``; ``measure``: take ``x`` from the
+#: plant (plus the noise) instead of the model.
+PlanarRobot = namedtuple("PlanarRobot", ["a_m", "off_m", "S", "a_p", "off_p", "measure"])
+
+#: The desired path: sampled ``XD, VD, AD`` (N, m) when ``code == TRAJ_ARRAYS``,
+#: else a path code and its parameters ``P`` (8,), evaluated in the loop.
+Path = namedtuple("Path", ["code", "P", "XD", "VD", "AD"])
+
+#: Initial state ``q0, qd0`` (n,), period ``dt`` (s), ``n_samples``, the error
+#: bound (m or rad) and the measurement ``noise`` (N, m; zero rows: none).
+Setup = namedtuple("Setup", ["q0", "qd0", "dt", "n_samples", "bound", "noise"])
+
+#: The recorded time series (``record``: whether to write them): ``Q, QD`` (N,
+#: n), ``X, E, ED, KP, KD`` (N, m), ``LAM`` (N,) (the damping lambda^2).
+Recording = namedtuple("Recording", ["record", "Q", "QD", "X", "E", "ED", "KP", "KD", "LAM"])
+
+#: What every run returns besides the time series: the on-the-fly ``metrics``
+#: (N_METRIC_ROWS, m) with their ``transient`` (s) and ``settle_tol``, the last
+#: state on divergence ``fail`` (4, max(n, m): q, qd, qdd, e) and the final
+#: CSOSM integrator ``w_out`` (m,).
+Summary = namedtuple("Summary", ["metrics", "transient", "settle_tol", "fail", "w_out"])
+
+#: Batch outputs per run: samples computed, divergence code and axis.
+Outcome = namedtuple("Outcome", ["last", "code", "axis"])
+
+#: Compile-time sizes: tuples whose lengths are the joints ``n``, the task axes
+#: ``m`` and the inverse + 1. A tuple length is a constant to the compiler, so
+#: the small loops unroll (measured ~2x); ``inv`` may also be an int64 array,
+#: whose length is a run-time value (one compilation for both inverses).
+Dims = namedtuple("Dims", ["n", "m", "inv"])
+
+#: The secondary (null-space) task: ``kind`` (NS_*), gains ``kp`` (1/s^2) and
+#: ``kd`` (1/s), centring target ``c`` (n,), or limits ``lo, hi`` and the
+#: margin ``margin`` (n,) of limit avoidance (rad or m).
+NullSpace = namedtuple("NullSpace", ["kind", "kp", "kd", "c", "lo", "hi", "margin"])
+
+#: Per-step scratch of the step helpers: the measured task coordinates ``x``,
+#: the desired ``xd, vd, ad``, ``e, ed``, gains ``kp, kd`` and feedback ``v``
+#: (m,), ``J, Jd`` (m, n), the normal matrix ``G`` and scratch ``W`` (m, m),
+#: right-hand side ``b`` and solution ``y`` (m,), ``qdd`` (n,), the CSOSM
+#: integrator ``w_int`` (m,), null-space scratch ``a0`` (n,) and ``a1`` (m,).
+Work = namedtuple(
+    "Work",
+    ["x", "xd", "vd", "ad", "e", "ed", "kp", "kd", "v", "J", "Jd", "G", "W", "b", "y", "qdd",
+     "w_int", "a0", "a1"],
+)  # fmt: skip
