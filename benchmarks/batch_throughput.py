@@ -3,7 +3,8 @@
 Usage: ``python benchmarks/batch_throughput.py [--against REV] [--runs 1000] [--repeats 3]``
 
 The kernel files of ``REV`` (default: the merge-base of ``HEAD`` and
-``integrate``; ``src/afstik/fast/kernels.py``, ``pack.py``, ``batch_kernel.py``)
+``integrate``; ``src/afstik/fast/kernels.py``, ``pack.py``, ``batch_kernel.py`` and,
+where the revision has them, ``step.py`` and ``records.py``)
 are copied into a package of their own under /tmp and imported next to this
 checkout's, so both kernels run in the same process on the same packed runs
 (the benchmarks' batch: 1,000 planar2 runs, ``Scenario(q0=(0, 0.9 pi + 1e-4 i))``,
@@ -39,7 +40,8 @@ from afstik.fast import batch_kernel as new_bk  # noqa: E402
 from afstik.studies import batch as afb  # noqa: E402
 from afstik.studies.batch import Scenario  # noqa: E402
 
-FILES = ("kernels.py", "pack.py", "batch_kernel.py")
+FILES = ("kernels.py", "pack.py", "batch_kernel.py", "step.py", "records.py")
+_MODS = "|".join(f.removesuffix(".py") for f in FILES)
 
 
 def git(*args: str) -> str:
@@ -55,10 +57,13 @@ def load_revision(rev: str):
     pkg = Path("/tmp") / "afstik_batch_throughput" / name
     pkg.mkdir(parents=True, exist_ok=True)
     (pkg / "__init__.py").write_text("")
+    have = set(git("ls-tree", "--name-only", sha, "src/afstik/fast/").split())
     for f in FILES:
+        if f"src/afstik/fast/{f}" not in have:
+            continue
         src = git("show", f"{sha}:src/afstik/fast/{f}")
-        src = re.sub(r"from afstik\.fast import kernels", f"from {name} import kernels", src)
-        src = re.sub(r"from afstik\.fast\.pack import", f"from {name}.pack import", src)
+        src = re.sub(rf"from afstik\.fast import ({_MODS})\b", rf"from {name} import \1", src)
+        src = re.sub(rf"afstik\.fast\.({_MODS})\b", rf"{name}.\1", src)
         target = pkg / f
         if not target.exists() or target.read_text() != src + "\n":
             target.write_text(src + "\n")

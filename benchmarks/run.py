@@ -459,15 +459,15 @@ def _micro() -> dict:
     from numba import njit
 
     @njit
-    def eval_loop(N, a, off, S, q, qd):
+    def eval_loop(N, geo, q, qd, dims):
         x = np.zeros(2)
         J = np.zeros((2, 2))
         Jd = np.zeros((2, 2))
-        c, s, w = np.zeros(2), np.zeros(2), np.zeros(2)
+        cs = np.zeros((3, 2))
         acc = 0.0
         for _ in range(N):
             q[0] += 1e-6
-            kernels.planar_evaluate(a, off, S, q, qd, False, x, J, Jd, c, s, w, 2)
+            kernels.planar_evaluate(geo, q, qd, x, J, Jd, cs, dims)
             acc += x[0] + J[0, 0] + Jd[1, 1]
         return acc
 
@@ -477,15 +477,18 @@ def _micro() -> dict:
         acc = 0.0
         for _ in range(N):
             J[0, 0] += 1e-9
-            acc += kernels.solve_inverse(1, 0.05, 0.05, J, b, 2, 2, qdd, G, W, y) + qdd[0]
+            acc += kernels.normal_equations(1, 0.05, 0.05, J, G, W, 2, 2)
+            kernels.back_substitute(1, J, G, b, y, qdd, 2, 2)
+            acc += qdd[0]
         return acc
 
     N = 200_000
-    a, off, S = np.ones(2), np.zeros(2), np.ones((2, 2))
+    geo = np.vstack([np.ones(2), np.zeros(2), np.ones((2, 2))])  # lengths, offsets, S
+    dims = kernels.Dims((0, 0), (0, 0), (0, 0))
     q, qd = np.array([0.1, 2.0]), np.array([0.1, 0.2])
     J, b = np.array([[1.0, 0.3], [0.2, 1.0]]), np.ones(2)
     return {
-        "fk_J_Jdot": median_time(lambda: eval_loop(N, a, off, S, q, qd), 5) / N * 1e9,
+        "fk_J_Jdot": median_time(lambda: eval_loop(N, geo, q, qd, dims), 5) / N * 1e9,
         "dls_solve_2x2": median_time(lambda: dls_loop(N, J, b), 5) / N * 1e9,
     }
 

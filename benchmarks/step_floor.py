@@ -1,6 +1,6 @@
 """The 80,001-step planar2 figure-eight against a minimal compiled loop (its floor).
 
-    python benchmarks/step_floor.py [--repeat 15]
+    python benchmarks/step_floor.py [--repeat 15] [--against DIR]
 
 The floor is a compiled loop written here, independent of afstik's kernels,
 that does the arithmetic one step of the run needs and nothing else: read the
@@ -13,6 +13,11 @@ and the whole ``afstik.simulate`` call (set-up, path sampling and the result
 object included). Times are the minimum of ``--repeat`` rounds, the variants
 interleaved in each round so that load from other processes hits all of them.
 
+With ``--against DIR`` (the root of another checkout, e.g. a ``git worktree``
+of the base revision) that checkout's kernel files (``src/afstik/fast``) are
+imported into the same process as a package of their own and timed in the
+same rounds ("base kernel ...").
+
 Also the in-kernel fuzzy evaluation (ns per axis; ``fuzzy_gains_many`` on
 100,000 points). Prints one Markdown table and a JSON line.
 """
@@ -20,8 +25,10 @@ Also the in-kernel fuzzy evaluation (ns per axis; ``fuzzy_gains_many`` on
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -112,9 +119,30 @@ def floor_loop(a, XD, VD, AD, q0, fuzzy, kp0, kd0, cp, cd, eps, lmax):  # noqa: 
     return q0_ + q1 + v0 + v1 + lam_sum
 
 
+def load_fast(root: Path):
+    """``simulate_fast`` and ``pack`` of the checkout at ``root`` (as ``afstik_fast_other``)."""
+    name = "afstik_fast_other"
+    pkg = Path("/tmp") / "afstik_step_floor" / name
+    pkg.mkdir(parents=True, exist_ok=True)
+    (pkg / "__init__.py").write_text("")
+    mods = "kernels|pack|simulate_fast|batch_kernel|step|records"
+    for f in (root / "src" / "afstik" / "fast").glob("*.py"):
+        if f.stem not in mods.split("|"):
+            continue
+        src = f.read_text()
+        src = re.sub(rf"afstik\.fast\.({mods})\b", rf"{name}.\1", src)
+        src = re.sub(rf"from afstik\.fast import ({mods})\b", rf"from {name} import \1", src)
+        target = pkg / f.name
+        if not target.exists() or target.read_text() != src:
+            target.write_text(src)
+    sys.path.insert(0, str(pkg.parent))
+    return importlib.import_module(f"{name}.simulate_fast"), importlib.import_module(f"{name}.pack")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--against", default=None, help="root of another checkout to time alongside")
     args = ap.parse_args(argv)
     exp = EXPERIMENTS["planar2"]
     arm = exp.kinematics()
@@ -127,10 +155,12 @@ def main(argv=None) -> int:
     cd = np.linspace(0.0, 1.0, 7) * 40.0 + 10.0
     ctrls = {m: afstik.make_controller(m, arm) for m in ("cik", "rrbsi-afstik")}
     fl = {
-        "floor cik": lambda: floor_loop(a, x_d, xd_d, xdd_d, q0, False, 100.0, 20.0, cp, cd, 0.05,
-                                        0.05),  # fmt: skip
-        "floor fuzzy": lambda: floor_loop(a, x_d, xd_d, xdd_d, q0, True, 100.0, 20.0, cp, cd, 0.05,
-                                          0.05),  # fmt: skip
+        "floor cik": lambda: floor_loop(
+            a, x_d, xd_d, xdd_d, q0, False, 100.0, 20.0, cp, cd, 0.05, 0.05
+        ),  # fmt: skip
+        "floor fuzzy": lambda: floor_loop(
+            a, x_d, xd_d, xdd_d, q0, True, 100.0, 20.0, cp, cd, 0.05, 0.05
+        ),  # fmt: skip
     }
     variants = dict(fl)
     for m, c in ctrls.items():
@@ -138,11 +168,21 @@ def main(argv=None) -> int:
             c, arm, q0, np.zeros(2), x_d, xd_d, xdd_d, None, DT, 10.0
         )
         variants[f"simulate {m}"] = lambda c=c: afstik.simulate(c, traj, exp.q0, duration=80.0)
+    if args.against:
+        other, other_pack = load_fast(Path(args.against))
+        for m, c in ctrls.items():
+            variants[f"base kernel {m}"] = lambda c=c: other.run_arrays(
+                c, arm, q0, np.zeros(2), x_d, xd_d, xdd_d, None, DT, 10.0
+            )
     c7 = pack_controller(ctrls["rrbsi-afstik"])
     rng = np.random.default_rng(0)
     E, ED = rng.uniform(-0.2, 0.2, 100_000), rng.uniform(-2, 2, 100_000)
     KP, KD = np.empty_like(E), np.empty_like(E)
     variants["fuzzy_gains_many"] = lambda: kernels.fuzzy_gains_many(c7, E, ED, KP, KD)
+    if args.against:
+        ok = importlib.import_module(other_pack.__name__.replace(".pack", ".kernels"))
+        o7 = other_pack.pack_controller(ctrls["rrbsi-afstik"])
+        variants["base fuzzy_gains_many"] = lambda: ok.fuzzy_gains_many(o7, E, ED, KP, KD)
     for fn in variants.values():
         fn()  # compile / load from cache
     best = dict.fromkeys(variants, float("inf"))
@@ -152,13 +192,18 @@ def main(argv=None) -> int:
             fn()
             best[name] = min(best[name], time.perf_counter() - t0)
     fuzzy_ns = best.pop("fuzzy_gains_many") / E.size * 1e9
+    base_fuzzy_ns = best.pop("base fuzzy_gains_many", float("nan")) / E.size * 1e9
     rows = ["| variant | ms | vs floor |", "|---|---:|---:|"]
     for name, s in best.items():
         ref = best["floor fuzzy" if "afstik" in name or "fuzzy" in name else "floor cik"]
         rows.append(f"| {name} | {s * 1e3:.2f} | {s / ref:.2f}x |")
     rows.append(f"| fuzzy_gains_many, ns per axis | {fuzzy_ns:.1f} | |")
+    if args.against:
+        rows.append(f"| base fuzzy_gains_many, ns per axis | {base_fuzzy_ns:.1f} | |")
     print("\n".join(rows))
-    print(json.dumps({"best_s": best, "fuzzy_ns_per_axis": fuzzy_ns}))
+    print(
+        json.dumps({"best_s": best, "fuzzy_ns_per_axis": fuzzy_ns, "base_fuzzy_ns": base_fuzzy_ns})
+    )
     return 0
 
 

@@ -55,14 +55,13 @@ from afstik.fast.records import (  # noqa: F401  (re-exported: the kernels' code
     M_MAX,
     MAX_SETS,
     N_METRIC_ROWS,
-    NS_NONE,
     OK,
     SAT_QD,
     SAT_QDD,
+    T_ROWS,
     TRAJ_ARRAYS,
     Dims,
     GainLaw,
-    NullSpace,
     Outcome,
     Path,
     PlanarRobot,
@@ -73,6 +72,7 @@ from afstik.fast.records import (  # noqa: F401  (re-exported: the kernels' code
 )
 from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests call them)
     accumulate_metrics,
+    back_substitute,
     big_axis,
     delay_ring,
     delayed_state,
@@ -84,11 +84,10 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
     fuzzy_gains_many,
     hold,
     limits_active,
-    new_work,
+    normal_equations,
     record_row,
     reset_metrics,
     saturated_step,
-    solve_inverse,
     sym_eig_min,
     task_accel,
     tracking_error,
@@ -116,15 +115,18 @@ def planar_fk(a, off, q, pose, x, n):
 
 
 @njit(**_INLINE)
-def planar_evaluate(robot, q, qd, x, J, Jd, cs, dims):
-    """``x``, ``J * S`` and ``Jdot * S`` of the model arm of ``robot`` (``cs``: (3, n) scratch)."""
+def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
+    """``x``, ``J * S`` and ``Jdot * S`` of a planar arm; ``cs``: (3, n) scratch.
+
+    ``geo`` (2 + m, n): link lengths (m), joint offsets (rad) and the rows of
+    the Jacobian scale ``S`` (:func:`arm_geometry`).
+    """
     n = len(dims.n)
     pose = len(dims.m) == 3
-    a, off, S = robot.a_m, robot.off_m, robot.S
     th = 0.0
     thd = 0.0
     for i in range(n):
-        th = th + (q[i] + off[i])
+        th = th + (q[i] + geo[1, i])
         thd = thd + qd[i]
         cs[0, i] = math.cos(th)
         cs[1, i] = math.sin(th)
@@ -132,8 +134,8 @@ def planar_evaluate(robot, q, qd, x, J, Jd, cs, dims):
     px = 0.0
     py = 0.0
     for i in range(n):
-        px = px + a[i] * cs[0, i]
-        py = py + a[i] * cs[1, i]
+        px = px + geo[0, i] * cs[0, i]
+        py = py + geo[0, i] * cs[1, i]
     x[0] = px
     x[1] = py
     if pose:
@@ -144,34 +146,31 @@ def planar_evaluate(robot, q, qd, x, J, Jd, cs, dims):
     scw = 0.0
     ssw = 0.0
     for j in range(n - 1, -1, -1):
-        ac = a[j] * cs[0, j]
-        as_ = a[j] * cs[1, j]
+        ac = geo[0, j] * cs[0, j]
+        as_ = geo[0, j] * cs[1, j]
         sc = sc + ac
         ss = ss + as_
         scw = scw + ac * cs[2, j]
         ssw = ssw + as_ * cs[2, j]
-        J[0, j] = -ss * S[0, j]
-        J[1, j] = sc * S[1, j]
-        Jd[0, j] = -scw * S[0, j]
-        Jd[1, j] = -ssw * S[1, j]
+        J[0, j] = -ss * geo[2, j]
+        J[1, j] = sc * geo[3, j]
+        Jd[0, j] = -scw * geo[2, j]
+        Jd[1, j] = -ssw * geo[3, j]
         if pose:
-            J[2, j] = 1.0 * S[2, j]
-            Jd[2, j] = 0.0 * S[2, j]
+            J[2, j] = 1.0 * geo[4, j]
+            Jd[2, j] = 0.0 * geo[4, j]
 
 
 @njit(**_INLINE)
-def _measure(robot, noise, q, k, xm, x, dims):
-    """The ``x`` the controller sees: the model's ``xm``, or the plant's fk plus ``noise[k]``."""
-    n = len(dims.n)
-    m = len(dims.m)
-    if robot.measure:
-        planar_fk(robot.a_p, robot.off_p, q, m == 3, x, n)
-        if noise.shape[0] > 0:
-            for i in range(m):
-                x[i] = x[i] + noise[k, i]
-    else:
+def arm_geometry(a, off, S, n, m):
+    """The ``geo`` array of :func:`planar_evaluate` (2 + m, n) from lengths, offsets and ``S``."""
+    geo = np.empty((2 + m, n))
+    for j in range(n):
+        geo[0, j] = a[j]
+        geo[1, j] = off[j]
         for i in range(m):
-            x[i] = xm[i]
+            geo[2 + i, j] = S[i, j]
+    return geo
 
 
 # -- desired paths evaluated in the loop (batch runs) ---------------------------------
@@ -214,21 +213,38 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 
 
 
-@njit(**_INLINE)
-def desired(path, t, k, w, m):
-    """``w.xd, w.vd, w.ad`` at sample ``k`` (time ``t``, s): sampled, or evaluated in the loop."""
-    xd, vd, ad = w.xd, w.vd, w.ad
-    if path.code == TRAJ_ARRAYS:
-        XD, VD, AD = path.XD, path.VD, path.AD
-        for i in range(m):
-            xd[i] = XD[k, i]
-            vd[i] = VD[k, i]
-            ad[i] = AD[k, i]
-    else:
-        traj_eval(path.code, path.P, t, m, xd, vd, ad)
-
-
 # -- the closed loop ---------------------------------------------------------------
+@njit(**_INLINE)
+def _measure(pgeo, noise, q, k, xm, x, dims):
+    """The ``x`` the controller sees: the model's ``xm``, or the plant's fk plus ``noise[k]``.
+
+    ``pgeo``: the plant's lengths and offsets (2, n), or no rows: take ``xm``.
+    """
+    n = len(dims.n)
+    m = len(dims.m)
+    if pgeo.shape[0] > 0:
+        planar_fk(pgeo[0], pgeo[1], q, m == 3, x, n)
+        if noise.shape[0] > 0:
+            for i in range(m):
+                x[i] = x[i] + noise[k, i]
+    else:
+        for i in range(m):
+            x[i] = xm[i]
+
+
+@njit(**_INLINE)
+def _desired(code, P, XD, VD, AD, t, k, d3):
+    """``d3`` (3, m) <- ``x_d, xd_d, xdd_d`` at sample ``k`` (time ``t``): sampled or evaluated."""
+    m = d3.shape[1]
+    if code == TRAJ_ARRAYS:
+        for i in range(m):
+            d3[0, i] = XD[k, i]
+            d3[1, i] = VD[k, i]
+            d3[2, i] = AD[k, i]
+    else:
+        traj_eval(code, P, t, m, d3[0], d3[1], d3[2])
+
+
 @njit(**_JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
     """Simulate one run of a planar arm; returns an :data:`Outcome` (samples, code, axis).
@@ -254,58 +270,59 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     # compilation serves both inverses, and `afstik reproduce`, whose runs
     # spend ~0.2 s in this loop in all, compiles two variants instead of three
     # on a fresh machine (~6 s each; benchmarks/compile_cost.py).
-    inv_kind = len(dims.inv) - 1
-    dt = setup.dt
+    inv = len(dims.inv) - 1
+    # Every record field the loop needs is read here, once: a field read inside
+    # the loop costs a reference-count update per step (measured 7x, fuzzy gains).
+    geo = arm_geometry(robot.a_m, robot.off_m, robot.S, n, m)
+    pgeo = arm_geometry(robot.a_p, robot.off_p, robot.S, n, 0)[: 2 if robot.measure else 0]
+    method, gains, eps, lmax, meta, tab = law
+    code_p, P, XD, VD, AD = path
+    q0, qd0, dt, N, bound, noise = setup
+    qd_max, qdd_max, delay, counts = plant
+    record, QQ, XE, LAM = rec
+    M, transient, settle_tol, fail, w_out = summary
     # qt, qdt: the true state; q, qd: what the controller sees (the same arrays
     # without delay, else filled from the ring buffers of delay + 1 rows).
-    qt = setup.q0.copy()
-    qdt = setup.qd0.copy()
-    delay = plant.delay
-    q = qt if delay == 0 else setup.q0.copy()
-    qd = qdt if delay == 0 else setup.qd0.copy()
-    ring = delay_ring(setup.q0, setup.qd0, delay, n)
-    saturate = limits_active(plant, n)
-    for j in range(n):
-        plant.counts[SAT_QD, j] = 0
-        plant.counts[SAT_QDD, j] = 0
-    w = new_work(n, m)
-    zn = np.zeros(n)
-    ns = NullSpace(NS_NONE, 0.0, 0.0, zn, zn, zn, zn)
-    xm = np.zeros(m)
-    cs = np.zeros((3, n))
-    prev_ae = np.zeros(m)
-    reset_metrics(summary.metrics, m)
+    qt, qdt = q0.copy(), qd0.copy()
+    q = qt if delay == 0 else q0.copy()
+    qd = qdt if delay == 0 else qd0.copy()
+    hq, hqd = delay_ring(q0, qd0, delay, n)
+    saturate = limits_active(qd_max, qdd_max, n)
+    counts[:] = 0
+    reset_metrics(M, m)
+    x, xm, b, y, w_int = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    J, Jd, G, W = np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))
+    d3, tk, cs, qdd = np.zeros((3, m)), np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
+    xd, vd, ad = d3[0], d3[1], d3[2]
     prev_t = 0.0
-    last = setup.n_samples
-    code = OK
-    axis = -1
-    for k in range(setup.n_samples):
+    last, code, axis = N, OK, -1
+    for k in range(N):
         t = k * dt
         if delay > 0:
-            delayed_state(ring, qt, qdt, q, qd, k, n)
-        desired(path, t, k, w, m)
-        planar_evaluate(robot, q, qd, xm, w.J, w.Jd, cs, dims)
-        _measure(robot, setup.noise, q, k, xm, w.x, dims)
-        tracking_error(w, qd, m, n)
-        feedback(law, w, dt, m)
-        task_accel(w, qd, m, n)
-        lam2 = solve_inverse(inv_kind, law, ns, q, qd, w, m, n)
-        if rec.record:
-            record_row(rec, k, qt, qdt, w, lam2, m, n)
-        accumulate_metrics(summary, w.e, prev_ae, k, t, prev_t, m)
+            delayed_state(hq, hqd, qt, qdt, q, qd, k, n)
+        _desired(code_p, P, XD, VD, AD, t, k, d3)
+        planar_evaluate(geo, q, qd, xm, J, Jd, cs, dims)
+        _measure(pgeo, noise, q, k, xm, x, dims)
+        tracking_error(x, xd, vd, J, qd, tk, m, n)
+        feedback(method, gains, meta, tab, tk, w_int, dt, m)
+        task_accel(ad, Jd, qd, tk, b, m, n)
+        lam2 = normal_equations(inv, eps, lmax, J, G, W, m, n)
+        back_substitute(inv, J, G, b, y, qdd, m, n)
+        if record:
+            record_row(QQ, XE, LAM, k, qt, qdt, tk, lam2)
+        accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m)
         prev_t = t
-        code = divergence(qt, qdt, w.qdd, w.e, setup.bound, summary.fail, n, m)
+        code = divergence(qt, qdt, qdd, tk, bound, fail, n, m)
         if code != OK:
             last = k + 1
             if code == BIG_E:
-                axis = big_axis(w.e, setup.bound, m)
+                axis = big_axis(fail, bound, m)
             break
         if saturate:
-            saturated_step(plant, qt, qdt, w.qdd, dt, n)
+            saturated_step(qd_max, qdd_max, counts, qt, qdt, qdd, dt, n)
         else:
-            hold(qt, qdt, w.qdd, dt, n)
-    for i in range(m):
-        summary.w_out[i] = w.w_int[i]
+            hold(qt, qdt, qdd, dt, n)
+    w_out[:] = w_int
     return Outcome(last, code, axis)
 
 
@@ -342,14 +359,13 @@ BatchSetup = collections.namedtuple("BatchSetup", [*Setup._fields, "noise_start"
 
 
 @njit(**_INLINE)
-def _run_of(robot, law, setup, plant, summary, r):
+def _run_of(robot, law, plant, summary, r):
     """Run ``r``'s records from the batch records (every field indexed by ``r``)."""
     return (
         PlanarRobot(robot.a_m[r], robot.off_m[r], robot.S[r], robot.a_p[r], robot.off_p[r],
                     robot.measure[r]),
-        GainLaw(law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_n[r],
-                law.fz_kind[r], law.fz_np[r], law.fz_peaks[r], law.fz_inv[r], law.fz_cp[r],
-                law.fz_cd[r], law.fz_min[r], law.fz_crit[r]),
+        GainLaw(law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_meta[r],
+                law.fz_tab[r]),
         PlantLimits(plant.qd_max[r], plant.qdd_max[r], plant.delay[r], plant.counts[r]),
         Summary(summary.metrics[r], summary.transient, summary.settle_tol, summary.fail[r],
                 summary.w_out[r]),
@@ -379,14 +395,14 @@ def run_batch(robot, law, paths, setup, plant, summary, out, dims):
         px, pv, pa = empty, empty, empty
         if pid >= 0:
             px, pv, pa = paths.samples[pid, 0], paths.samples[pid, 1], paths.samples[pid, 2]
-        rob, lw, lim, summ = _run_of(robot, law, setup, plant, summary, r)
+        rob, lw, lim, summ = _run_of(robot, law, plant, summary, r)
         res = _run_batch_loop(
             rob,
             lw,
             Path(paths.code[r], paths.P[r], px, pv, pa),
             Setup(setup.q0[r], setup.qd0[r], setup.dt[r], N, setup.bound[r], nz),
             lim,
-            Recording(False, empty, empty, empty, empty, empty, empty, empty, np.zeros(0)),
+            Recording(False, np.zeros((2, 0, 0)), np.zeros((5, 0, 0)), np.zeros(0)),
             summ,
             dims,
         )

@@ -37,6 +37,7 @@ __all__ = [
     "pack_plant_limits",
     "FastRun",
     "new_recording",
+    "recorded_arrays",
     "end_state",
 ]
 
@@ -121,35 +122,28 @@ _INPUT_CODE = {k: i for i, k in enumerate(INPUT_KINDS)}
 
 @functools.lru_cache(maxsize=256)
 def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
-    """The fuzzy fields of the controller record for one spec (cached; read-only)."""
+    """The fuzzy fields ``fz_meta``, ``fz_tab`` of the gain-law record of one spec (cached)."""
+    from afstik.fast import records as R
+
     S = MAX_SETS
-    kinds = np.zeros(2, dtype=np.int64)
-    sizes = np.full(2, 2, dtype=np.int64)
-    peaks = np.zeros((2, S))
-    peaks[:, 1:] = 1.0
-    inv = np.ones((2, S - 1))
+    meta = np.zeros(R.FZ_META_SIZE, dtype=np.int64)
+    tab = np.zeros((4, S, S))
+    meta[R.FZ_NP : R.FZ_NP + 2] = 2
+    tab[R.TB_PEAKS, :2, 1:] = 1.0
+    tab[R.TB_INV, :2, : S - 1] = 1.0
     for k, inp in enumerate(spec.inputs):
         p = np.asarray(inp.peaks, dtype=float)
-        kinds[k], sizes[k] = _INPUT_CODE[inp.kind], p.size
-        peaks[k, : p.size] = p
-        peaks[k, p.size :] = p[-1]
-        inv[k, : p.size - 1] = 1.0 / np.diff(p)
+        meta[R.FZ_KIND + k], meta[R.FZ_NP + k] = _INPUT_CODE[inp.kind], p.size
+        tab[R.TB_PEAKS, k, : p.size] = p
+        tab[R.TB_PEAKS, k, p.size :] = p[-1]
+        tab[R.TB_INV, k, : p.size - 1] = 1.0 / np.diff(p)
     cp, cd = (np.atleast_2d(c) for c in spec.rule_centres())
-    CP = np.zeros((S, S))
-    CD = np.zeros((S, S))
-    CP[: cp.shape[0], : cp.shape[1]] = cp
-    CD[: cd.shape[0], : cd.shape[1]] = cd
-    return {
-        "fz_n": len(spec.inputs),
-        "fz_kind": kinds,
-        "fz_np": sizes,
-        "fz_peaks": peaks,
-        "fz_inv": inv,
-        "fz_cp": CP,
-        "fz_cd": CD,
-        "fz_min": spec.tnorm == "min",
-        "fz_crit": spec.kd_mode == "critical",
-    }
+    tab[R.TB_CP, : cp.shape[0], : cp.shape[1]] = cp
+    tab[R.TB_CD, : cd.shape[0], : cd.shape[1]] = cd
+    meta[R.FZ_N] = len(spec.inputs)
+    meta[R.FZ_MIN] = spec.tnorm == "min"
+    meta[R.FZ_CRIT] = spec.kd_mode == "critical"
+    return {"fz_meta": meta, "fz_tab": tab}
 
 
 def pack_supervisor(sup) -> dict:
@@ -264,9 +258,14 @@ class FastRun(NamedTuple):
 
 def new_recording(N: int, n: int, m: int) -> Recording:
     """An empty :data:`~afstik.fast.records.Recording` of ``N`` rows (``record`` on)."""
-    f = np.empty
-    return Recording(True, f((N, n)), f((N, n)), f((N, m)), f((N, m)), f((N, m)), f((N, m)),
-                     f((N, m)), f(N))  # fmt: skip
+    return Recording(True, np.empty((2, N, n)), np.empty((5, N, m)), np.empty(N))
+
+
+def recorded_arrays(rec: Recording) -> dict:
+    """``Q, QD, X, E, ED, KP, KD, LAM`` of a recording (contiguous views)."""
+    QQ, XE = rec.QQ, rec.XE
+    return {"Q": QQ[0], "QD": QQ[1], "X": XE[0], "E": XE[1], "ED": XE[2], "KP": XE[3],
+            "KD": XE[4], "LAM": rec.LAM}  # fmt: skip
 
 
 def end_state(controller, out: dict, last: int, w_int) -> None:

@@ -39,6 +39,14 @@ M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
 N_METRIC_ROWS = 7
 #: Rows of :data:`PlantLimits` ``counts``.
 SAT_QD, SAT_QDD = 0, 1
+#: Rows of the per-step task array ``tk`` (T_ROWS, m) of :mod:`afstik.fast.step`.
+T_X, T_E, T_ED, T_KP, T_KD, T_V, T_PREV = range(7)
+T_ROWS = 7
+#: Entries of a supervisor's ``fz_meta`` (int64): inputs, kinds, set counts, t-norm, Kd mode.
+FZ_N, FZ_KIND, FZ_NP, FZ_MIN, FZ_CRIT = 0, 1, 3, 5, 6
+FZ_META_SIZE = 7
+#: Planes of a supervisor's ``fz_tab`` (4, MAX_SETS, MAX_SETS).
+TB_PEAKS, TB_INV, TB_CP, TB_CD = 0, 1, 2, 3
 
 # error_model="numpy": x / 0 gives inf or nan as in the readable (numpy) path,
 # instead of raising; it also lets LLVM optimise the loop (measured ~2x).
@@ -49,21 +57,16 @@ INLINE = dict(JIT, inline="always")
 
 #: The gain law of one run (:func:`afstik.fast.pack.pack_controller`); named
 #: so as not to be confused with :class:`afstik.controllers.Controller`:
-#:
-#: * ``method`` (CIK, CSOSM or FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis
-#:   (CIK, CSOSM), ``eps``, ``lmax``: the DLS parameters;
-#: * the fuzzy supervisor (:class:`afstik.fuzzy.spec.SupervisorSpec`): ``fz_n``
-#:   inputs (1 or 2), their kinds ``fz_kind`` (2,) (``IN_*``), set counts
-#:   ``fz_np`` (2,), peaks ``fz_peaks`` (2, MAX_SETS) and inverse cell widths
-#:   ``fz_inv`` (2, MAX_SETS - 1); per-rule Kp and Kd centres in gain units
-#:   ``fz_cp``, ``fz_cd`` (MAX_SETS, MAX_SETS; row 0 for one input, ``k0``
-#:   already added in increment mode); ``fz_min`` (min t-norm), ``fz_crit``
-#:   (kd = 2 sqrt(kp)).
-GainLaw = namedtuple(
-    "GainLaw",
-    ["method", "gains", "eps", "lmax", "fz_n", "fz_kind", "fz_np", "fz_peaks", "fz_inv",
-     "fz_cp", "fz_cd", "fz_min", "fz_crit"],
-)  # fmt: skip
+#: ``method`` (CIK, CSOSM or FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis
+#: (CIK, CSOSM), ``eps``, ``lmax``: the DLS parameters; the fuzzy supervisor
+#: (:class:`afstik.fuzzy.spec.SupervisorSpec`) as two arrays: ``fz_meta``
+#: (int64, FZ_META_SIZE): ``FZ_N`` inputs (1 or 2), their kinds ``FZ_KIND + r``
+#: (``IN_*``), set counts ``FZ_NP + r``, ``FZ_MIN`` (min t-norm), ``FZ_CRIT``
+#: (kd = 2 sqrt(kp)); ``fz_tab`` (4, MAX_SETS, MAX_SETS): peaks
+#: ``[TB_PEAKS, r, :]``, inverse cell widths ``[TB_INV, r, :]``, per-rule Kp
+#: and Kd centres in gain units ``[TB_CP]``, ``[TB_CD]`` (row 0 for one input,
+#: ``k0`` already added in increment mode).
+GainLaw = namedtuple("GainLaw", ["method", "gains", "eps", "lmax", "fz_meta", "fz_tab"])
 
 #: Actuator limits and measurement delay: ``qd_max, qdd_max`` (n,) in rad/s and
 #: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
@@ -84,9 +87,10 @@ Path = namedtuple("Path", ["code", "P", "XD", "VD", "AD"])
 #: bound (m or rad) and the measurement ``noise`` (N, m; zero rows: none).
 Setup = namedtuple("Setup", ["q0", "qd0", "dt", "n_samples", "bound", "noise"])
 
-#: The recorded time series (``record``: whether to write them): ``Q, QD`` (N,
-#: n), ``X, E, ED, KP, KD`` (N, m), ``LAM`` (N,) (the damping lambda^2).
-Recording = namedtuple("Recording", ["record", "Q", "QD", "X", "E", "ED", "KP", "KD", "LAM"])
+#: The recorded time series (``record``: whether to write them): ``QQ`` (2, N,
+#: n): q, qd; ``XE`` (5, N, m): x, e, e_dot, kp, kd; ``LAM`` (N,): the damping
+#: lambda^2 (each plane a contiguous (N, .) array).
+Recording = namedtuple("Recording", ["record", "QQ", "XE", "LAM"])
 
 #: What every run returns besides the time series: the on-the-fly ``metrics``
 #: (N_METRIC_ROWS, m) with their ``transient`` (s) and ``settle_tol``, the last
@@ -107,14 +111,3 @@ Dims = namedtuple("Dims", ["n", "m", "inv"])
 #: ``kd`` (1/s), centring target ``c`` (n,), or limits ``lo, hi`` and the
 #: margin ``margin`` (n,) of limit avoidance (rad or m).
 NullSpace = namedtuple("NullSpace", ["kind", "kp", "kd", "c", "lo", "hi", "margin"])
-
-#: Per-step scratch of the step helpers: the measured task coordinates ``x``,
-#: the desired ``xd, vd, ad``, ``e, ed``, gains ``kp, kd`` and feedback ``v``
-#: (m,), ``J, Jd`` (m, n), the normal matrix ``G`` and scratch ``W`` (m, m),
-#: right-hand side ``b`` and solution ``y`` (m,), ``qdd`` (n,), the CSOSM
-#: integrator ``w_int`` (m,), null-space scratch ``a0`` (n,) and ``a1`` (m,).
-Work = namedtuple(
-    "Work",
-    ["x", "xd", "vd", "ad", "e", "ed", "kp", "kd", "v", "J", "Jd", "G", "W", "b", "y", "qdd",
-     "w_int", "a0", "a1"],
-)  # fmt: skip

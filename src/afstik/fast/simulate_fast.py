@@ -19,6 +19,7 @@ from afstik.fast.pack import (
     pack_controller,
     pack_plant_limits,
     pack_robot,
+    recorded_arrays,
 )
 from afstik.fast.records import Dims, Path, Setup, Summary
 
@@ -74,7 +75,7 @@ def run_arrays(
     if actuators is not None:
         actuators.qd_saturations[:] = lim.counts[kernels.SAT_QD]
         actuators.qdd_saturations[:] = lim.counts[kernels.SAT_QDD]
-    out = dict(zip(("Q", "QD", "X", "E", "ED", "KP", "KD", "LAM"), rec[1:], strict=True))
+    out = recorded_arrays(rec)
     last, code, axis = int(res[0]), int(res[1]), int(res[2])
     end_state(controller, out, last, summary.w_out)
     if code == kernels.OK:

@@ -6,9 +6,15 @@ fuzzy gains, the tracking error, the feedback laws (CIK, CSOSM, fuzzy), the
 task acceleration, the inverse (exact or DLS with variable damping) with the
 null-space term, row recording, on-the-fly metrics, the divergence test and
 the integration (exact zero-order hold, optionally under actuator limits and
-a measurement delay). They take the records of :mod:`afstik.fast.records`
-and are inlined into the loops (a call passing arrays costs more than the
-work itself).
+a measurement delay). They take arrays (the fields of the records of
+:mod:`afstik.fast.records`, which a kernel reads once, before its loop) and
+are inlined into the loops: a call passing arrays costs more than the work
+itself, and reading a record's field inside the loop costs a reference-count
+update per field and step (measured 7x on the fuzzy gains).
+
+The per-axis task quantities of one step live in one array ``tk`` (T_ROWS, m):
+rows ``T_X`` (measured x), ``T_E``, ``T_ED``, ``T_KP``, ``T_KD``, ``T_V``
+(feedback) and ``T_PREV`` (``|e|`` of the previous sample, for the metrics).
 
 They repeat, step for step and in the same floating-point order where it
 matters, what the readable path does (``fuzzy/``, ``controllers/``,
@@ -33,6 +39,11 @@ from afstik.fast.records import (
     DLS,
     EXACT,
     FUZZY,
+    FZ_CRIT,
+    FZ_KIND,
+    FZ_MIN,
+    FZ_N,
+    FZ_NP,
     IN_ABS_E,
     IN_ABS_E_DOT,
     IN_E,
@@ -49,11 +60,20 @@ from afstik.fast.records import (
     MAX_SETS,
     N_METRIC_ROWS,
     NS_CENTRING,
-    NS_NONE,
     OK,
     SAT_QD,
     SAT_QDD,
-    Work,
+    T_E,
+    T_ED,
+    T_KD,
+    T_KP,
+    T_PREV,
+    T_V,
+    T_X,
+    TB_CD,
+    TB_CP,
+    TB_INV,
+    TB_PEAKS,
 )
 
 _JIT = JIT
@@ -61,16 +81,21 @@ _INLINE = INLINE
 
 
 # -- fuzzy supervisor ---------------------------------------------------------------
+# The supervisor is two arrays of the GainLaw record: ``meta`` (int64: FZ_N
+# inputs, their kinds FZ_KIND + r, set counts FZ_NP + r, FZ_MIN, FZ_CRIT) and
+# ``tab`` (4, MAX_SETS, MAX_SETS): peaks ``tab[TB_PEAKS, r, k]``, inverse cell
+# widths ``tab[TB_INV, r, k]``, per-rule Kp and Kd centres ``tab[TB_CP]``,
+# ``tab[TB_CD]`` (row 0 for one input).
 @njit(**_INLINE)
-def _fz_input(kind, P, r, n, e, ed):
-    """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to ``[P[r, 0], P[r, n-1]]``.
+def _fz_input(kind, tab, r, n, e, ed):
+    """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
 
-    As :meth:`afstik.fuzzy.spec.FuzzyInput.value`; ``d = min(|e|, P[r, n-1]) -
-    min(|e_dot|, -P[r, 0])``. (Rows are indexed, never sliced: a slice is a new
+    As :meth:`afstik.fuzzy.spec.FuzzyInput.value`; ``d = min(|e|, hi) -
+    min(|e_dot|, -lo)``. (Rows are indexed, never sliced: a slice is a new
     array, and its reference counting in the loop cost 2x, measured.)
     """
-    lo = P[r, 0]
-    hi = P[r, n - 1]
+    lo = tab[TB_PEAKS, r, 0]
+    hi = tab[TB_PEAKS, r, n - 1]
     if kind == IN_E:
         x = e
     elif kind == IN_E_DOT:
@@ -85,130 +110,127 @@ def _fz_input(kind, P, r, n, e, ed):
 
 
 @njit(**_INLINE)
-def _locate(P, V, r, x, n):
-    """Cell ``k`` with ``P[r, k] <= x < P[r, k+1]`` (last cell: ``<=``) for a clipped ``x``.
+def _locate(tab, r, x, n):
+    """Cell ``k`` with ``P[k] <= x < P[k+1]`` (last cell: ``<=``) of input ``r``, ``x`` clipped.
 
     Guessed from the first cell's width (exact for uniform partitions), then
-    corrected; the same cell as ``searchsorted(P[r, :n], x, "right") - 1``.
+    corrected; the same cell as ``searchsorted(P[:n], x, "right") - 1``.
     """
     last = n - 2
-    k = int((x - P[r, 0]) * V[r, 0])
+    k = int((x - tab[TB_PEAKS, r, 0]) * tab[TB_INV, r, 0])
     k = min(max(k, 0), last)
-    while k > 0 and x < P[r, k]:
+    while k > 0 and x < tab[TB_PEAKS, r, k]:
         k -= 1
-    while k < last and x >= P[r, k + 1]:
+    while k < last and x >= tab[TB_PEAKS, r, k + 1]:
         k += 1
     return k
 
 
 @njit(**_INLINE)
-def _memberships(P, V, r, x, n):
+def _memberships(tab, r, x, n):
     """For a clipped ``x``: ``(k, mu_k, mu_k+1)``, the two live triangles of input ``r``."""
-    k = _locate(P, V, r, x, n)
-    d0 = x - P[r, k]
-    d1 = x - P[r, k + 1]
+    k = _locate(tab, r, x, n)
+    d0 = x - tab[TB_PEAKS, r, k]
+    d1 = x - tab[TB_PEAKS, r, k + 1]
     # The readable path's formula: max(min(1 + d / w_left, 1 - d / w_right), 0).
-    mu0 = 1.0 - d0 * V[r, k]
-    mu1 = 1.0 + d1 * V[r, k]
+    mu0 = 1.0 - d0 * tab[TB_INV, r, k]
+    mu1 = 1.0 + d1 * tab[TB_INV, r, k]
     return k, max(mu0, 0.0), max(mu1, 0.0)
 
 
 @njit(**_INLINE)
-def fuzzy_gains(law, e, ed):
-    """Gains ``(kp, kd)`` of one axis from the fuzzy fields of a :data:`GainLaw` record.
+def fuzzy_gains(meta, tab, e, ed):
+    """Gains ``(kp, kd)`` of one axis from a supervisor's ``meta`` and ``tab`` (above).
 
     Centre average over the rules that fire (at most 2 for one input, 4 for
     two): every other rule has zero strength and adds nothing. (Inlined
     helpers keep a single ``return``: several returns made this loop 7x
     slower, measured.)
     """
-    P = law.fz_peaks
-    V = law.fz_inv
-    Cp = law.fz_cp
-    Cd = law.fz_cd
-    n0 = law.fz_np[0]
-    x0 = _fz_input(law.fz_kind[0], P, 0, n0, e, ed)
-    i, a0, a1 = _memberships(P, V, 0, x0, n0)
-    if law.fz_n == 1:
+    n0 = meta[FZ_NP]
+    x0 = _fz_input(meta[FZ_KIND], tab, 0, n0, e, ed)
+    i, a0, a1 = _memberships(tab, 0, x0, n0)
+    if meta[FZ_N] == 1:
         den = a0 + a1
-        kp = (a0 * Cp[0, i] + a1 * Cp[0, i + 1]) / den
-        kd = (a0 * Cd[0, i] + a1 * Cd[0, i + 1]) / den
+        kp = (a0 * tab[TB_CP, 0, i] + a1 * tab[TB_CP, 0, i + 1]) / den
+        kd = (a0 * tab[TB_CD, 0, i] + a1 * tab[TB_CD, 0, i + 1]) / den
     else:
-        n1 = law.fz_np[1]
-        x1 = _fz_input(law.fz_kind[1], P, 1, n1, e, ed)
-        j, b0, b1 = _memberships(P, V, 1, x1, n1)
-        if law.fz_min:
+        n1 = meta[FZ_NP + 1]
+        x1 = _fz_input(meta[FZ_KIND + 1], tab, 1, n1, e, ed)
+        j, b0, b1 = _memberships(tab, 1, x1, n1)
+        if meta[FZ_MIN]:
             w00, w01, w10, w11 = min(a0, b0), min(a0, b1), min(a1, b0), min(a1, b1)
         else:
             w00, w01, w10, w11 = a0 * b0, a0 * b1, a1 * b0, a1 * b1
         den = w00 + w01 + w10 + w11
-        kp = (w00 * Cp[i, j] + w01 * Cp[i, j + 1] + w10 * Cp[i + 1, j]
-              + w11 * Cp[i + 1, j + 1]) / den  # fmt: skip
-        kd = (w00 * Cd[i, j] + w01 * Cd[i, j + 1] + w10 * Cd[i + 1, j]
-              + w11 * Cd[i + 1, j + 1]) / den  # fmt: skip
-    if law.fz_crit:
+        kp = (w00 * tab[TB_CP, i, j] + w01 * tab[TB_CP, i, j + 1] + w10 * tab[TB_CP, i + 1, j]
+              + w11 * tab[TB_CP, i + 1, j + 1]) / den  # fmt: skip
+        kd = (w00 * tab[TB_CD, i, j] + w01 * tab[TB_CD, i, j + 1] + w10 * tab[TB_CD, i + 1, j]
+              + w11 * tab[TB_CD, i + 1, j + 1]) / den  # fmt: skip
+    if meta[FZ_CRIT]:
         kd = 2.0 * math.sqrt(kp)
     return kp, kd
 
 
 @njit(**_INLINE)
-def _dense_mu(P, V, r, x, n, out):
+def _dense_mu(tab, r, x, n, out):
     """Every triangle's membership of ``x`` in input ``r`` (the readable path's formula)."""
     for k in range(n):
-        d = x - P[r, k]
-        il = V[r, k - 1] if k > 0 else 0.0
-        ir = V[r, k] if k < n - 1 else 0.0
+        d = x - tab[TB_PEAKS, r, k]
+        il = tab[TB_INV, r, k - 1] if k > 0 else 0.0
+        ir = tab[TB_INV, r, k] if k < n - 1 else 0.0
         out[k] = max(min(1.0 + d * il, 1.0 - d * ir), 0.0)
 
 
 @njit(**_INLINE)
-def fuzzy_gains_dense(c, e, ed, mua, mub):
+def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     """As :func:`fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
 
     This is the textbook cost model behind the paper's complexity claim; the
     simulation uses :func:`fuzzy_gains`. ``mua, mub``: scratch buffers.
     """
-    P = c.fz_peaks
-    V = c.fz_inv
-    n0 = c.fz_np[0]
-    _dense_mu(P, V, 0, _fz_input(c.fz_kind[0], P, 0, n0, e, ed), n0, mua)
+    n0 = meta[FZ_NP]
+    _dense_mu(tab, 0, _fz_input(meta[FZ_KIND], tab, 0, n0, e, ed), n0, mua)
     num_p = 0.0
     num_d = 0.0
     den = 0.0
-    if c.fz_n == 1:
+    if meta[FZ_N] == 1:
         for k in range(n0):
-            num_p += mua[k] * c.fz_cp[0, k]
-            num_d += mua[k] * c.fz_cd[0, k]
+            num_p += mua[k] * tab[TB_CP, 0, k]
+            num_d += mua[k] * tab[TB_CD, 0, k]
             den += mua[k]
     else:
-        n1 = c.fz_np[1]
-        _dense_mu(P, V, 1, _fz_input(c.fz_kind[1], P, 1, n1, e, ed), n1, mub)
+        n1 = meta[FZ_NP + 1]
+        _dense_mu(tab, 1, _fz_input(meta[FZ_KIND + 1], tab, 1, n1, e, ed), n1, mub)
         for i in range(n0):
             for j in range(n1):
-                w = min(mua[i], mub[j]) if c.fz_min else mua[i] * mub[j]
-                num_p += w * c.fz_cp[i, j]
-                num_d += w * c.fz_cd[i, j]
+                w = min(mua[i], mub[j]) if meta[FZ_MIN] else mua[i] * mub[j]
+                num_p += w * tab[TB_CP, i, j]
+                num_d += w * tab[TB_CD, i, j]
                 den += w
     kp = num_p / den
-    kd = 2.0 * math.sqrt(kp) if c.fz_crit else num_d / den
+    kd = 2.0 * math.sqrt(kp) if meta[FZ_CRIT] else num_d / den
     return kp, kd
 
 
 @njit(**_JIT)
-def fuzzy_gains_many(c, e, ed, kp, kd):
-    """:func:`fuzzy_gains` over arrays ``e``, ``ed`` (any length), into ``kp``, ``kd``."""
+def fuzzy_gains_many(law, e, ed, kp, kd):
+    """:func:`fuzzy_gains` of a :data:`GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
+    meta = law.fz_meta
+    tab = law.fz_tab
     for k in range(e.size):
-        kp[k], kd[k] = fuzzy_gains(c, e[k], ed[k])
+        kp[k], kd[k] = fuzzy_gains(meta, tab, e[k], ed[k])
 
 
 @njit(**_JIT)
-def fuzzy_gains_dense_many(c, e, ed, kp, kd):
+def fuzzy_gains_dense_many(law, e, ed, kp, kd):
     """:func:`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
+    meta = law.fz_meta
+    tab = law.fz_tab
     mua = np.empty(MAX_SETS)
     mub = np.empty(MAX_SETS)
     for k in range(e.size):
-        kp[k], kd[k] = fuzzy_gains_dense(c, e[k], ed[k], mua, mub)
-
+        kp[k], kd[k] = fuzzy_gains_dense(meta, tab, e[k], ed[k], mua, mub)
 
 
 # -- linear algebra ------------------------------------------------------------------
@@ -360,73 +382,67 @@ def _no_damping_needed(G, m, eps, W):
 
 # -- the step -------------------------------------------------------------------------
 @njit(**_INLINE)
-def new_work(n, m):
-    """Zeroed :data:`~afstik.fast.records.Work` for ``n`` joints and ``m`` task axes."""
-    return Work(
-        np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
-        np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, n)), np.zeros((m, n)),
-        np.zeros((m, m)), np.zeros((m, m)), np.zeros(m), np.zeros(m), np.zeros(n),
-        np.zeros(m), np.zeros(n), np.zeros(m),
-    )  # fmt: skip
-
-
-@njit(**_INLINE)
-def tracking_error(w, qd, m, n):
-    """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``w.e``, ``w.ed``."""
-    x, xd, vd, e, ed, J = w.x, w.xd, w.vd, w.e, w.ed, w.J
+def tracking_error(x, xd, vd, J, qd, tk, m, n):
+    """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``tk`` (and ``x`` into its row T_X)."""
     for i in range(m):
-        e[i] = xd[i] - x[i]
+        tk[T_X, i] = x[i]
+        tk[T_E, i] = xd[i] - x[i]
         acc = 0.0
         for j in range(n):
             acc += J[i, j] * qd[j]
-        ed[i] = vd[i] - acc
+        tk[T_ED, i] = vd[i] - acc
 
 
 @njit(**_INLINE)
-def feedback(law, w, dt, m):
-    """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (``w``).
+def feedback(method, gains, meta, tab, tk, w_int, dt, m):
+    """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (rows of ``tk``).
 
-    CIK and the fuzzy methods: ``v = kd e_dot + kp e`` (``controllers/cik.py``,
-    ``controllers/fuzzy.py``); CSOSM-AIK: the super-twisting reconstruction on
-    ``sigma = kd e_dot + kp e`` (``controllers/csosm.py``), whose integrator
-    ``w.w_int`` advances by ``dt``.
+    CIK and the fuzzy methods (``meta``, ``tab``: the supervisor): ``v = kd
+    e_dot + kp e`` (``controllers/cik.py``, ``controllers/fuzzy.py``);
+    CSOSM-AIK: the super-twisting reconstruction on ``sigma = kd e_dot + kp
+    e`` (``controllers/csosm.py``), whose integrator ``w_int`` advances by ``dt``.
+    ``gains`` (4, m): kp, kd, ki, k1.
     """
-    method = law.method
-    gains = law.gains
-    e, ed, kp, kd, v, w_int = w.e, w.ed, w.kp, w.kd, w.v, w.w_int
     for i in range(m):
+        e = tk[T_E, i]
+        ed = tk[T_ED, i]
         if method == FUZZY:
-            kp[i], kd[i] = fuzzy_gains(law, e[i], ed[i])
+            kp, kd = fuzzy_gains(meta, tab, e, ed)
         else:
-            kp[i] = gains[0, i]
-            kd[i] = gains[1, i]
+            kp = gains[0, i]
+            kd = gains[1, i]
         if method == CSOSM:
-            sigma = kd[i] * ed[i] + kp[i] * e[i]
+            sigma = kd * ed + kp * e
             sgn = np.sign(sigma)
-            v[i] = (kp[i] * ed[i] + gains[3, i] * math.sqrt(abs(sigma)) * sgn + w_int[i]) / kd[i]
+            v = (kp * ed + gains[3, i] * math.sqrt(abs(sigma)) * sgn + w_int[i]) / kd
             w_int[i] = w_int[i] + gains[2, i] * sgn * dt
         else:
-            v[i] = kd[i] * ed[i] + kp[i] * e[i]
+            v = kd * ed + kp * e
+        tk[T_KP, i] = kp
+        tk[T_KD, i] = kd
+        tk[T_V, i] = v
 
 
 @njit(**_INLINE)
-def task_accel(w, qd, m, n):
-    """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b`` into ``w.b``."""
-    ad, v, b, Jd = w.ad, w.v, w.b, w.Jd
+def task_accel(ad, Jd, qd, tk, b, m, n):
+    """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b``."""
     for i in range(m):
         acc = 0.0
         for j in range(n):
             acc += Jd[i, j] * qd[j]
-        b[i] = ad[i] + v[i] - acc
+        b[i] = ad[i] + tk[T_V, i] - acc
 
 
 @njit(**_INLINE)
-def _normal_equations(kind, law, w, m, n):
-    """``G`` (``J`` if square exact, else ``J J^T + lambda^2 I``), ``y = b``; returns lambda^2."""
-    J, G, y, b = w.J, w.G, w.y, w.b
+def normal_equations(kind, eps, lmax, J, G, W, m, n):
+    """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
+
+    ``EXACT``: ``J^-1 b`` (square) or ``J^T (J J^T)^-1 b`` (= ``J^+ b`` at full
+    rank) follows from :func:`back_substitute`; ``DLS``: ``J^T (J J^T +
+    lambda^2 I)^-1 b`` with the variable damping of :func:`dls_damping`.
+    """
     square = kind == EXACT and m == n
     for i in range(m):
-        y[i] = b[i]
         for j in range(m):
             if square:
                 G[i, j] = J[i, j]
@@ -437,56 +453,21 @@ def _normal_equations(kind, law, w, m, n):
                 G[i, j] = acc
     lam2 = 0.0
     if kind == DLS:
-        lam2 = dls_damping(G, m, law.eps, law.lmax, w.W)
+        lam2 = dls_damping(G, m, eps, lmax, W)
         for i in range(m):
             G[i, i] = G[i, i] + lam2
     return lam2
 
 
 @njit(**_INLINE)
-def _nullspace_task(ns, q, qd, w, m, n):
-    """``a0 = qdd_0`` of the secondary task (controllers/nullspace.py), ``a1 = G^-1 J qdd_0``."""
-    a0, a1, J, G, W = w.a0, w.a1, w.J, w.G, w.W
-    if ns.kind == NS_CENTRING:
-        for j in range(n):
-            a0[j] = ns.kp * (ns.c[j] - q[j]) - ns.kd * qd[j]
-    else:
-        for j in range(n):
-            mg = ns.margin[j]
-            d_lo = max(q[j] - ns.lo[j], 1e-3 * mg)
-            d_hi = max(ns.hi[j] - q[j], 1e-3 * mg)
-            push = 0.0
-            if d_lo < mg:
-                push += mg * (mg / d_lo - 1.0)
-            if d_hi < mg:
-                push -= mg * (mg / d_hi - 1.0)
-            a0[j] = ns.kp * push - ns.kd * qd[j]
-    for i in range(m):
-        acc = 0.0
-        for j in range(n):
-            acc += J[i, j] * a0[j]
-        a1[i] = acc
-    for i in range(m):
-        for j in range(m):
-            W[i, j] = G[i, j]
-    _solve_inplace(W, a1, m)
+def back_substitute(kind, J, G, b, y, qdd, m, n):
+    """``qdd`` from ``G`` of :func:`normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
-
-@njit(**_INLINE)
-def solve_inverse(kind, law, ns, q, qd, w, m, n):
-    """``w.qdd`` from ``J qdd = w.b`` (m <= n), plus the null-space term; returns ``lambda^2``.
-
-    ``EXACT``: ``J^-1 b`` (square) or ``J^T (J J^T)^-1 b`` (= ``J^+ b`` at full
-    rank). ``DLS``: ``J^T (J J^T + lambda^2 I)^-1 b``. One LU solve either way.
-    With a secondary task ``ns`` (:data:`~afstik.fast.records.NullSpace`, ``m < n``):
-    ``+ (I - J^T G^-1 J) qdd_0``.
+    (``qdd = y`` when ``J`` is square and the inverse exact.)
     """
-    J, y, qdd = w.J, w.y, w.qdd
-    lam2 = _normal_equations(kind, law, w, m, n)
-    use_ns = ns.kind != NS_NONE and m < n
-    if use_ns:
-        _nullspace_task(ns, q, qd, w, m, n)
-    _solve_inplace(w.G, y, m)
+    for i in range(m):
+        y[i] = b[i]
+    _solve_inplace(G, y, m)
     square = kind == EXACT and m == n
     for j in range(n):
         if square:
@@ -496,58 +477,99 @@ def solve_inverse(kind, law, ns, q, qd, w, m, n):
             for i in range(m):
                 acc += J[i, j] * y[i]
             qdd[j] = acc
-    if use_ns:
-        a0, a1 = w.a0, w.a1
+
+
+@njit(**_INLINE)
+def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
+    """``a0 = qdd_0`` of the secondary task (controllers/nullspace.py) and ``a1 = J qdd_0``.
+
+    ``kind`` (NS_CENTRING or NS_LIMITS), ``gains`` (kp in 1/s^2, kd in 1/s),
+    ``vecs`` (4, n): the centre, lower and upper limits and the margin.
+    """
+    n = q.size
+    kp = gains[0]
+    kd = gains[1]
+    if kind == NS_CENTRING:
         for j in range(n):
-            acc = 0.0
-            for i in range(m):
-                acc += J[i, j] * a1[i]
-            qdd[j] = qdd[j] + (a0[j] - acc)
-    return lam2
+            a0[j] = kp * (vecs[0, j] - q[j]) - kd * qd[j]
+    else:
+        for j in range(n):
+            mg = vecs[3, j]
+            d_lo = max(q[j] - vecs[1, j], 1e-3 * mg)
+            d_hi = max(vecs[2, j] - q[j], 1e-3 * mg)
+            push = 0.0
+            if d_lo < mg:
+                push += mg * (mg / d_lo - 1.0)
+            if d_hi < mg:
+                push -= mg * (mg / d_hi - 1.0)
+            a0[j] = kp * push - kd * qd[j]
+    for i in range(a1.size):
+        acc = 0.0
+        for j in range(n):
+            acc += J[i, j] * a0[j]
+        a1[i] = acc
 
 
 @njit(**_INLINE)
-def record_row(rec, k, q, qd, w, lam2, m, n):
-    """Row ``k`` of a :data:`~afstik.fast.records.Recording`: state, x, e, gains, damping."""
-    Q, QD, X, E, ED, KP, KD = rec.Q, rec.QD, rec.X, rec.E, rec.ED, rec.KP, rec.KD
-    x, e, ed, kp, kd = w.x, w.e, w.ed, w.kp, w.kd
-    for j in range(n):
-        Q[k, j] = q[j]
-        QD[k, j] = qd[j]
+def nullspace_solve(G, W, a1, m):
+    """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before :func:`back_substitute` factorises G)."""
     for i in range(m):
-        E[k, i] = e[i]
-        ED[k, i] = ed[i]
-        X[k, i] = x[i]
-        KP[k, i] = kp[i]
-        KD[k, i] = kd[i]
-    rec.LAM[k] = lam2
+        for j in range(m):
+            W[i, j] = G[i, j]
+    _solve_inplace(W, a1, m)
 
 
 @njit(**_INLINE)
-def accumulate_metrics(summary, e, prev_ae, k, t, prev_t, m):
-    """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics of ``summary``.
+def nullspace_add(J, a0, a1, qdd, m, n):
+    """``qdd += (I - J^T G^-1 J) qdd_0`` with ``a0 = qdd_0`` and ``a1 = G^-1 J qdd_0``."""
+    for j in range(n):
+        acc = 0.0
+        for i in range(m):
+            acc += J[i, j] * a1[i]
+        qdd[j] = qdd[j] + (a0[j] - acc)
+
+
+@njit(**_INLINE)
+def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
+    """Row ``k`` of a :data:`~afstik.fast.records.Recording`: state, x, e, e_dot, gains, damping."""
+    for j in range(q.size):
+        QQ[0, k, j] = q[j]
+        QQ[1, k, j] = qd[j]
+    for i in range(tk.shape[1]):
+        XE[0, k, i] = tk[T_X, i]
+        XE[1, k, i] = tk[T_E, i]
+        XE[2, k, i] = tk[T_ED, i]
+        XE[3, k, i] = tk[T_KP, i]
+        XE[4, k, i] = tk[T_KD, i]
+    LAM[k] = lam2
+
+
+@njit(**_INLINE)
+def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
+    """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics ``M`` (rows ``M_*``).
 
     Trapezoidal IAE, ISE, ITAE over ``t_0 .. t_k``, the largest ``|e|``, the
-    squares after the transient (late RMS) and the last sample outside the
-    settling band (``afstik.sim.metrics.tracking_metrics``); ``prev_ae``:
-    ``|e|`` of the previous sample, updated.
+    squares after ``transient`` (late RMS) and the last sample outside the
+    band ``settle_tol`` (``afstik.sim.metrics.tracking_metrics``); ``tk``
+    row T_PREV holds ``|e|`` of the previous sample (updated).
     """
-    M = summary.metrics
     for i in range(m):
-        ae = abs(e[i])
+        e = tk[T_E, i]
+        ae = abs(e)
+        pa = tk[T_PREV, i]
         if k > 0:
             h = t - prev_t
-            M[M_IAE, i] += 0.5 * (ae + prev_ae[i]) * h
-            M[M_ISE, i] += 0.5 * (ae * ae + prev_ae[i] * prev_ae[i]) * h
-            M[M_ITAE, i] += 0.5 * (t * ae + prev_t * prev_ae[i]) * h
+            M[M_IAE, i] += 0.5 * (ae + pa) * h
+            M[M_ISE, i] += 0.5 * (ae * ae + pa * pa) * h
+            M[M_ITAE, i] += 0.5 * (t * ae + prev_t * pa) * h
         if ae > M[M_MAX, i] or ae != ae:
             M[M_MAX, i] = ae
-        if t >= summary.transient:
-            M[M_LATE_SQ, i] += e[i] * e[i]
+        if t >= transient:
+            M[M_LATE_SQ, i] += e * e
             M[M_LATE_N, i] += 1.0
-        if ae > summary.settle_tol or ae != ae:
+        if ae > settle_tol or ae != ae:
             M[M_LAST_ABOVE, i] = k
-        prev_ae[i] = ae
+        tk[T_PREV, i] = ae
 
 
 @njit(**_INLINE)
@@ -560,7 +582,7 @@ def reset_metrics(M, m):
 
 
 @njit(**_INLINE)
-def divergence(q, qd, qdd, e, bound, fail, n, m):
+def divergence(q, qd, qdd, tk, bound, fail, n, m):
     """Divergence code (``OK``, ``BAD_*``, ``BIG_E``); on failure q, qd, qdd, e go to ``fail``.
 
     One cheap test per step (a sum is finite, the largest ``|e|`` within the
@@ -571,50 +593,40 @@ def divergence(q, qd, qdd, e, bound, fail, n, m):
     for j in range(n):
         tot += q[j] + qd[j] + qdd[j]
     for i in range(m):
-        tot += e[i]
-        big = max(big, abs(e[i]))
+        tot += tk[T_E, i]
+        big = max(big, abs(tk[T_E, i]))
     code = OK
     if tot - tot != 0.0 or big > bound:
-        code = _check(q, qd, qdd, e, bound, n, m)
-    if code != OK:
         for j in range(n):
             fail[0, j] = q[j]
             fail[1, j] = qd[j]
             fail[2, j] = qdd[j]
         for i in range(m):
-            fail[3, i] = e[i]
+            fail[3, i] = tk[T_E, i]
+        code = _check(fail, bound, n, m)
     return code
 
 
-@njit(**_JIT)
-def _all_finite(v, n):
-    for j in range(n):
-        if not math.isfinite(v[j]):
-            return False
-    return True
-
-
 @njit(**_JIT)  # only called on failure: not inlined
-def _check(q, qd, qdd, e, bound, n, m):
-    if not _all_finite(q, n):
-        return BAD_Q
-    if not _all_finite(qd, n):
-        return BAD_QD
-    if not _all_finite(qdd, n):
-        return BAD_QDD
-    if not _all_finite(e, m):
-        return BAD_E
-    for i in range(m):
-        if abs(e[i]) > bound:
-            return BIG_E
-    return OK
+def _check(fail, bound, n, m):
+    """The code of the first test that fails on ``fail`` (q, qd, qdd, e rows)."""
+    code = OK
+    for r, bad in ((0, BAD_Q), (1, BAD_QD), (2, BAD_QDD), (3, BAD_E)):
+        for j in range(m if r == 3 else n):
+            if code == OK and not math.isfinite(fail[r, j]):
+                code = bad
+    if code == OK:
+        for i in range(m):
+            if abs(fail[3, i]) > bound:
+                code = BIG_E
+    return code
 
 
 @njit(**_JIT)  # only called on failure
-def big_axis(e, bound, m):
-    """The first axis with ``|e| > bound``, else -1."""
+def big_axis(fail, bound, m):
+    """The first axis with ``|e| > bound`` in the ``fail`` rows, else -1."""
     for i in range(m):
-        if abs(e[i]) > bound:
+        if abs(fail[3, i]) > bound:
             return i
     return -1
 
@@ -630,40 +642,39 @@ def hold(q, qd, qdd, dt, n):
 
 
 @njit(**_INLINE)
-def saturated_step(lim, q, qd, qdd, dt, n):
-    """One zero-order-hold step of ``q, qd`` under the limits of ``lim`` (in place).
+def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
+    """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
     As :meth:`afstik.sim.actuators.ActuatorLimits.step`: clip ``qdd`` to
     ``+-qdd_max``, then to ``[(-qd_max - qd) / dt, (qd_max - qd) / dt]``,
-    integrate exactly with the applied value, clip ``qd`` to ``+-qd_max``.
+    integrate exactly with the applied value, clip ``qd`` to ``+-qd_max``;
+    ``counts`` (rows SAT_QD, SAT_QDD) counts the saturations per joint.
     """
     h2 = 0.5 * dt * dt
-    vmax = lim.qd_max
-    amax = lim.qdd_max
     for j in range(n):
         a = qdd[j]
         a0 = a
-        a = max(a, -amax[j])
-        a = min(a, amax[j])
+        a = max(a, -qdd_max[j])
+        a = min(a, qdd_max[j])
         if a != a0:
-            lim.counts[SAT_QDD, j] += 1
+            counts[SAT_QDD, j] += 1
         a1 = a
-        a = max(a, (-vmax[j] - qd[j]) / dt)
-        a = min(a, (vmax[j] - qd[j]) / dt)
+        a = max(a, (-qd_max[j] - qd[j]) / dt)
+        a = min(a, (qd_max[j] - qd[j]) / dt)
         if a != a1:
-            lim.counts[SAT_QD, j] += 1
+            counts[SAT_QD, j] += 1
         q[j] = q[j] + dt * qd[j] + h2 * a
         v = qd[j] + dt * a
-        v = max(v, -vmax[j])
-        qd[j] = min(v, vmax[j])
+        v = max(v, -qd_max[j])
+        qd[j] = min(v, qd_max[j])
 
 
 @njit(**_INLINE)
-def limits_active(lim, n):
-    """True when some joint of ``lim`` has a finite velocity or acceleration limit."""
+def limits_active(qd_max, qdd_max, n):
+    """True when some joint has a finite velocity or acceleration limit."""
     on = False
     for j in range(n):
-        if math.isfinite(lim.qd_max[j]) or math.isfinite(lim.qdd_max[j]):
+        if math.isfinite(qd_max[j]) or math.isfinite(qdd_max[j]):
             on = True
     return on
 
@@ -681,9 +692,8 @@ def delay_ring(q0, qd0, delay, n):
 
 
 @njit(**_INLINE)
-def delayed_state(ring, qt, qdt, q, qd, k, n):
+def delayed_state(hq, hqd, qt, qdt, q, qd, k, n):
     """Store the true state of sample ``k``; ``q, qd`` <- the one ``delay`` samples ago."""
-    hq, hqd = ring
     rows = hq.shape[0]
     w_slot = k % rows
     r_slot = (k + 1) % rows

@@ -54,6 +54,7 @@ from afstik.fast.pack import (
     inverse_kind,
     new_recording,
     pack_controller,
+    recorded_arrays,
 )
 from afstik.fast.records import (
     BAD_E,
@@ -67,15 +68,22 @@ from afstik.fast.records import (
     NS_LIMITS,
     NS_NONE,
     OK,
+    T_E,
+    T_ED,
+    T_ROWS,
+    T_V,
     NullSpace,
-    Work,
 )
 from afstik.fast.step import (
+    back_substitute,
     divergence,
     feedback,
     hold,
+    normal_equations,
+    nullspace_add,
+    nullspace_solve,
+    nullspace_task,
     record_row,
-    solve_inverse,
     task_accel,
     tracking_error,
 )
@@ -137,24 +145,32 @@ class RobotRecord(structref.StructRefProxy):
 class ControlRecord(structref.StructRefProxy):
     """Gain law, inverse, null-space task and joint-limit check of one run.
 
-    ``law``: the :data:`~afstik.fast.records.GainLaw` of
-    :func:`afstik.fast.pack.pack_controller` (any fuzzy spec with 1-2 inputs
-    and up to 9 sets, absolute or increment output); ``inv_kind``
-    (``EXACT``/``DLS``); ``ns``: the :data:`~afstik.fast.records.NullSpace`
-    task; ``lim_check`` with ``lim_lo, lim_hi, lim_vel`` (rad, rad/s).
+    The fields of the :data:`~afstik.fast.records.GainLaw` of
+    :func:`afstik.fast.pack.pack_controller` (``method, gains, eps, lmax,
+    fz_meta, fz_tab``: any fuzzy spec with 1-2 inputs and up to 9 sets,
+    absolute or increment output); ``inv_kind`` (``EXACT``/``DLS``); the
+    :data:`~afstik.fast.records.NullSpace` task as ``ns_kind``, ``ns_gain``
+    (kp, kd) and ``ns_vecs`` (4, n: centre, lower, upper, margin);
+    ``lim_check`` with ``lim_lo, lim_hi, lim_vel`` (rad, rad/s).
     """
 
 
 class RunRecord(structref.StructRefProxy):
-    """Sampled path, noise, state, the step's :data:`~afstik.fast.records.Work`, the recording."""
+    """Sampled path, noise, state, the step helpers' scratch and the recording of one run."""
 
 
 _ROBOT_FIELDS = (
     "Jw dJw Rj pj Rf pf mask rows R_ref rot_any rot_full rot0 S "
     "plant_fk Rj_p pj_p Rf_p pf_p R_ref_p measure exact"
 ).split()
-_CONTROL_FIELDS = "law inv_kind ns lim_check lim_lo lim_hi lim_vel".split()
-_RUN_FIELDS = "XD VD AD noise dt bound q qd work rec fail R p J6 dJ6 xm T1 T2 c3 v6 so3v".split()
+_CONTROL_FIELDS = (
+    "method gains eps lmax fz_meta fz_tab inv_kind ns_kind ns_gain ns_vecs "
+    "lim_check lim_lo lim_hi lim_vel"
+).split()
+_RUN_FIELDS = (
+    "XD VD AD noise dt bound q qd w_int QQ XE LAM fail "
+    "qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 ed3 wv so3v"
+).split()
 
 structref.define_proxy(RobotRecord, RobotRecordType, _ROBOT_FIELDS)
 structref.define_proxy(ControlRecord, ControlRecordType, _CONTROL_FIELDS)
@@ -395,9 +411,9 @@ def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
 
 # -- the step ---------------------------------------------------------------------------
 @njit(**_INLINE)
-def _model_kinematics(rob, run, w, n, m):
+def _model_kinematics(rob, run, n, m):
     """Frame pose, LOCAL_WORLD_ALIGNED ``J, Jd`` (scaled by ``S``) and task coordinates ``xm``."""
-    R, p, J6, dJ6, J, Jd, S, rows = run.R, run.p, run.J6, run.dJ6, w.J, w.Jd, rob.S, rob.rows
+    R, p, J6, dJ6, J, Jd, S, rows = run.R, run.p, run.J6, run.dJ6, run.J, run.Jd, rob.S, rob.rows
     _frame_pose(rob.Rj, rob.pj, rob.Rf, rob.pf, R, p)
     _frame_jacobians(rob.Jw, rob.dJw, p, rob.mask, run.qd, J6, dJ6, n)
     _coords(R, p, rob.R_ref, rows, rob.rot_any, run.xm, run.T1, run.v6)
@@ -409,9 +425,9 @@ def _model_kinematics(rob, run, w, n, m):
 
 
 @njit(**_INLINE)
-def _measured_x(rob, run, k, x, m):
-    """The ``x`` the controller sees: the model's, or the plant's, plus ``noise[k]``."""
-    xm, noise = run.xm, run.noise
+def _measured_x(rob, run, k, m):
+    """``run.x``, what the controller sees: the model's, or the plant's, plus ``noise[k]``."""
+    x, xm, noise = run.x, run.xm, run.noise
     if rob.measure and rob.plant_fk:
         _frame_pose(rob.Rj_p, rob.pj_p, rob.Rf_p, rob.pf_p, run.R, run.p)
         _coords(run.R, run.p, rob.R_ref_p, rob.rows, rob.rot_any, x, run.T1, run.v6)
@@ -424,14 +440,14 @@ def _measured_x(rob, run, k, x, m):
 
 
 @njit(**_INLINE)
-def _orientation_error(rob, run, k, w, n):
+def _orientation_error(rob, run, k, n):
     """Full pose task: ``e`` rows ``log(R_d R^T)``; exact SO(3) rates and ``G, c`` (so3.py).
 
     Exact: ``e_dot`` rows <- ``A u``, ``run.T2`` <- ``G``, ``run.c3`` <- ``c``
     (the frame's angular acceleration is ``G v + c``).
     """
     o = rob.rot0
-    XD, x, e, T1, T2, R, r3 = run.XD, w.x, w.e, run.T1, run.T2, run.R, run.v6
+    XD, x, tk, T1, T2, R, r3, e3 = run.XD, run.x, run.tk, run.T1, run.T2, run.R, run.v6, run.e3
     for i in range(3):
         r3[i] = XD[k, o + i]
     exp3(r3, T1)
@@ -439,29 +455,33 @@ def _orientation_error(rob, run, k, w, n):
         r3[i] = x[o + i]
     exp3(r3, T2)
     _mul_abt(T1, T2, R)
-    log3(R, e, o)
+    log3(R, e3, 0)
+    for i in range(3):
+        tk[T_E, o + i] = e3[i]
     if rob.exact:
-        J, qd, wv = w.J, run.qd, w.a0  # w = J_ang qd into a0 (scratch of n >= 3)
+        J, qd, wv, ed3 = run.J, run.qd, run.wv, run.ed3  # w = J_ang qd
         for i in range(3):
             acc = 0.0
             for j in range(n):
                 acc += J[o + i, j] * qd[j]
             wv[i] = acc
-        so3_exact(R, e[o : o + 3], run.VD[k, o : o + 3], run.AD[k, o : o + 3], wv,
-                  w.ed[o : o + 3], T2, run.c3, run.so3v)  # fmt: skip
+        so3_exact(R, e3, run.VD[k, o : o + 3], run.AD[k, o : o + 3], wv, ed3, T2, run.c3,
+                  run.so3v)  # fmt: skip
+        for i in range(3):
+            tk[T_ED, o + i] = ed3[i]
 
 
 @njit(**_INLINE)
-def _so3_accel(rob, run, w, qd, n):
+def _so3_accel(rob, run, n):
     """Exact SO(3) rows of ``b``: the angular acceleration ``G v + c`` minus ``Jdot qd``."""
     o = rob.rot0
-    T2, c3, v, b, Jd = run.T2, run.c3, w.v, w.b, w.Jd
+    T2, c3, tk, b, Jd, qd = run.T2, run.c3, run.tk, run.b, run.Jd, run.qd
     for r in range(3):
         acc = 0.0
         for j in range(n):
             acc += Jd[o + r, j] * qd[j]
-        a = c3[r] + (T2[r, 0] * v[o] + T2[r, 1] * v[o + 1] + T2[r, 2] * v[o + 2])
-        b[o + r] = a - acc
+        v = T2[r, 0] * tk[T_V, o] + T2[r, 1] * tk[T_V, o + 1] + T2[r, 2] * tk[T_V, o + 2]
+        b[o + r] = (c3[r] + v) - acc
 
 
 @njit(**_INLINE)
@@ -483,28 +503,37 @@ def urdf_step(k, rob, ctl, run):
     recorded, the state not advanced) or :data:`NEED_CLAMP` (the integrated
     state left the joint limits: the caller clamps it).
     """
-    q, qd, w, dt, law = run.q, run.qd, run.work, run.dt, ctl.law
-    XD, VD, AD, xd, vd, ad = run.XD, run.VD, run.AD, w.xd, w.vd, w.ad
+    q, qd, qdd, tk, d3, dt = run.q, run.qd, run.qdd, run.tk, run.d3, run.dt
+    J, Jd, G, W, b, y = run.J, run.Jd, run.G, run.W, run.b, run.y
+    XD, VD, AD = run.XD, run.VD, run.AD
     n = q.size
     m = rob.rows.size
-    _model_kinematics(rob, run, w, n, m)
-    _measured_x(rob, run, k, w.x, m)
+    _model_kinematics(rob, run, n, m)
+    _measured_x(rob, run, k, m)
     for i in range(m):
-        xd[i] = XD[k, i]
-        vd[i] = VD[k, i]
-        ad[i] = AD[k, i]
-    tracking_error(w, qd, m, n)
+        d3[0, i] = XD[k, i]
+        d3[1, i] = VD[k, i]
+        d3[2, i] = AD[k, i]
+    tracking_error(run.x, d3[0], d3[1], J, qd, tk, m, n)
     if rob.rot_full:
-        _orientation_error(rob, run, k, w, n)
-    feedback(law, w, dt, m)
-    task_accel(w, qd, m, n)
-    if rob.rot_full and rob.exact:
-        _so3_accel(rob, run, w, qd, n)
-    lam2 = solve_inverse(ctl.inv_kind, law, ctl.ns, q, qd, w, m, n)
-    record_row(run.rec, k, q, qd, w, lam2, m, n)
-    code = divergence(q, qd, w.qdd, w.e, run.bound, run.fail, n, m)
+        _orientation_error(rob, run, k, n)
+    feedback(ctl.method, ctl.gains, ctl.fz_meta, ctl.fz_tab, tk, run.w_int, dt, m)
+    task_accel(d3[2], Jd, qd, tk, b, m, n)
+    if rob.exact:
+        _so3_accel(rob, run, n)
+    inv = ctl.inv_kind
+    lam2 = normal_equations(inv, ctl.eps, ctl.lmax, J, G, W, m, n)
+    ns = ctl.ns_kind != NS_NONE and m < n
+    if ns:
+        nullspace_task(ctl.ns_kind, ctl.ns_gain, ctl.ns_vecs, q, qd, J, run.a0, run.a1)
+        nullspace_solve(G, W, run.a1, m)
+    back_substitute(inv, J, G, b, y, qdd, m, n)
+    if ns:
+        nullspace_add(J, run.a0, run.a1, qdd, m, n)
+    record_row(run.QQ, run.XE, run.LAM, k, q, qd, tk, lam2)
+    code = divergence(q, qd, qdd, tk, run.bound, run.fail, n, m)
     if code == OK:
-        hold(q, qd, w.qdd, dt, n)
+        hold(q, qd, qdd, dt, n)
         if ctl.lim_check and _left_limits(ctl, q, qd, n):
             code = NEED_CLAMP
     return code
@@ -678,52 +707,45 @@ def null_space(sec, n: int) -> NullSpace:
 def _control_record(controller, limits, n: int):
     """The :class:`ControlRecord` of one run."""
     law = pack_controller(controller)
-    law = law._replace(method=int(law.method), fz_n=int(law.fz_n), eps=float(law.eps),
-                       lmax=float(law.lmax), fz_min=bool(law.fz_min),
-                       fz_crit=bool(law.fz_crit))  # fmt: skip
+    ns = null_space(controller.secondary, n)
     z = np.zeros(n)
     lim = (limits.lower, limits.upper, limits.velocity) if limits is not None else (z, z, z)
     return _new_control_record(
-        law,
+        int(law.method),
+        law.gains,
+        float(law.eps),
+        float(law.lmax),
+        law.fz_meta,
+        law.fz_tab,
         int(inverse_kind(controller)),
-        null_space(controller.secondary, n),
+        int(ns.kind),
+        np.array([ns.kp, ns.kd], dtype=float),
+        np.ascontiguousarray(np.stack([ns.c, ns.lo, ns.hi, ns.margin]), dtype=float),
         bool(limits is not None and limits.enforce),
         *(np.ascontiguousarray(a, dtype=float) for a in lim),
     )
-
-
-def _work(n: int, m: int) -> Work:
-    """Zeroed :data:`~afstik.fast.records.Work` (the Python loop shares ``w_int``)."""
-    f = np.zeros
-    return Work(f(m), f(m), f(m), f(m), f(m), f(m), f(m), f(m), f(m), f((m, n)), f((m, n)),
-                f((m, m)), f((m, m)), f(m), f(m), f(n), f(m), f(max(n, 3)), f(m))  # fmt: skip
 
 
 def _run_record(q, qd, path, noise, dt, error_bound, n, m):
     """The :class:`RunRecord` of one run (``path``: x_d, xd_d, xdd_d); the arrays it shares."""
     f = np.zeros
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
-    state = {"q": np.array(q, dtype=float), "qd": np.array(qd, dtype=float),
-             "work": _work(n, m), "rec": new_recording(path[0].shape[0], n, m),
-             "fail": f((4, max(n, m)))}  # fmt: skip
+    rec = new_recording(path[0].shape[0], n, m)
+    state = {"q": np.array(q, dtype=float), "qd": np.array(qd, dtype=float), "w_int": f(m),
+             "QQ": rec.QQ, "XE": rec.XE, "LAM": rec.LAM, "fail": f((4, max(n, m)))}  # fmt: skip
+    # qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 ed3 wv so3v
+    scratch = (f(n), f((T_ROWS, m)), f(m), f(m), f((3, m)), f(m), f(m), f((m, n)), f((m, n)),
+               f((m, m)), f((m, m)), f(n), f(m), f((3, 3)), f(3), f((6, n)), f((6, n)),
+               f((3, 3)), f((3, 3)), f(3), f(6), f(3), f(3), f(3), f((6, 3)))  # fmt: skip
     run = _new_run_record(
         *(c(a) for a in path),
         np.zeros((0, m)) if noise is None else c(noise),
         float(dt),
         float(error_bound),
         *state.values(),
-        f((3, 3)),
-        f(3),
-        f((6, n)),
-        f((6, n)),
-        f(m),
-        f((3, 3)),
-        f((3, 3)),
-        f(3),
-        f(6),
-        f((6, 3)),
+        *scratch,
     )
-    return run, state
+    return run, state, rec
 
 
 def _entry_point(dispatcher, args) -> Callable[..., int]:
@@ -763,7 +785,7 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
         pin.forwardKinematics(plant.model, pdata, q)
     rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
     ctl = _control_record(controller, limits, n)
-    run, A = _run_record(q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, n, m)
+    run, A, rec = _run_record(q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, n, m)
     pmodel = plant.model if pdata is not None else None
     fk: Any = pin.forwardKinematics
     qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
@@ -788,8 +810,8 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
         reason = f"interrupted at t = {k * dt:.6g} s"
-    out = dict(zip(("Q", "QD", "X", "E", "ED", "KP", "KD", "LAM"), A["rec"][1:], strict=True))
-    end_state(controller, out, last, A["work"].w_int)
+    out = recorded_arrays(rec)
+    end_state(controller, out, last, A["w_int"])
     if code in _DIVERGED:
         fail = A["fail"]
         axis = int(np.argmax(np.abs(fail[3, :m]) > error_bound)) if code == BIG_E else -1
