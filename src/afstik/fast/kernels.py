@@ -211,8 +211,6 @@ def traj_eval(code, P, t, m, xd, vd, ad):
         xd[2], vd[2], ad[2] = P[7], 0.0, 0.0
 
 
-
-
 # -- the closed loop ---------------------------------------------------------------
 @njit(**_INLINE)
 def _measure(pgeo, noise, q, k, xm, x, dims):

@@ -28,7 +28,7 @@ __all__ = ["run_arrays"]
 
 def run_arrays(
     controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound,
-    actuators=None, delay_steps=0, limits=None,
+    *, actuators=None, delay_steps=0, limits=None,
 ) -> FastRun:  # fmt: skip
     """Simulate with the kernel; returns a :class:`FastRun` ``(arrays, status, reason, last)``.
 

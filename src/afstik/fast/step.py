@@ -336,8 +336,6 @@ def damping_for(sigma_min, eps, lmax):
     return lam2
 
 
-
-
 @njit(**_INLINE)
 def dls_damping(G, m, eps, lmax, W):
     """Variable DLS damping ``lambda^2`` of ``G = J J^T`` (m x m; ``W``: scratch).

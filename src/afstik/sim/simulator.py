@@ -185,7 +185,7 @@ def simulate(
 
         out, status, reason, last = run_arrays(
             controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound,
-            actuators, delay.steps, limits,
+            actuators=actuators, delay_steps=delay.steps, limits=limits,
         )  # fmt: skip
     else:
         delay.reset(q, qd)
