@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from afstik.fast import kernels
+from afstik.fast import kernels, records
 from afstik.fast.pack import (
     pack_controller,
     pack_plant_limits,
@@ -32,10 +32,10 @@ NOISE_BUDGET_BYTES = 256 * 2**20
 PATH_BUDGET_BYTES = 256 * 2**20
 
 _REASON = {
-    kernels.BAD_Q: "q is not finite",
-    kernels.BAD_QD: "qd is not finite",
-    kernels.BAD_QDD: "qdd is not finite",
-    kernels.BAD_E: "e is not finite",
+    records.BAD_Q: "q is not finite",
+    records.BAD_QD: "qd is not finite",
+    records.BAD_QDD: "qdd is not finite",
+    records.BAD_E: "e is not finite",
 }
 
 
@@ -176,7 +176,7 @@ def _shared_paths(built, traj_code, m):
 
 def _metrics(M, last, dt, axes) -> dict:
     """The kernel's accumulated sums as :func:`afstik.sim.metrics.tracking_metrics` reports them."""
-    K = kernels
+    K = records
     out: dict[str, dict] = {"IAE": {}, "ISE": {}, "ITAE": {}, "max_abs_error": {}}
     out.update({"rms_after_transient": {}, "settling_time": {}})
     for i, a in enumerate(axes):

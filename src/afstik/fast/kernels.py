@@ -25,35 +25,13 @@ import types
 import numpy as np
 from numba import njit, prange
 
-from afstik.fast.records import (  # noqa: F401  (re-exported: the kernels' codes and records)
-    BAD_E,
-    BAD_Q,
-    BAD_QD,
-    BAD_QDD,
+from afstik.fast.records import (  # noqa: F401  (re-exported: the codes and records of the kernels)
     BIG_E,
     BUTTERFLY,
-    CIK,
     CIRCLE,
-    CSOSM,
-    DLS,
-    EXACT,
     FIGURE_EIGHT,
-    FUZZY,
-    IN_ABS_E,
-    IN_ABS_E_DOT,
-    IN_D,
-    IN_E,
-    IN_E_DOT,
     INLINE,
     JIT,
-    M_IAE,
-    M_ISE,
-    M_ITAE,
-    M_LAST_ABOVE,
-    M_LATE_N,
-    M_LATE_SQ,
-    M_MAX,
-    MAX_SETS,
     N_METRIC_ROWS,
     OK,
     SAT_QD,
@@ -93,12 +71,9 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
     tracking_error,
 )
 
-_JIT = JIT
-_INLINE = INLINE
-
 
 # -- planar kinematics ------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def planar_fk(a, off, q, pose, x, n):
     """Forward kinematics of a planar arm into ``x`` (m, m[, rad])."""
     th = 0.0
@@ -114,7 +89,7 @@ def planar_fk(a, off, q, pose, x, n):
         x[2] = th
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
     """``x``, ``J * S`` and ``Jdot * S`` of a planar arm; ``cs``: (3, n) scratch.
 
@@ -161,7 +136,7 @@ def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
             Jd[2, j] = 0.0 * geo[4, j]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def arm_geometry(a, off, S, n, m):
     """The ``geo`` array of :func:`planar_evaluate` (2 + m, n) from lengths, offsets and ``S``."""
     geo = np.empty((2 + m, n))
@@ -174,7 +149,7 @@ def arm_geometry(a, off, S, n, m):
 
 
 # -- desired paths evaluated in the loop (batch runs) ---------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def traj_eval(code, P, t, m, xd, vd, ad):
     """Desired ``x_d, xd_d, xdd_d`` at time ``t`` (s) for a path code and parameters ``P``.
 
@@ -212,7 +187,7 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 
 
 # -- the closed loop ---------------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def _measure(pgeo, noise, q, k, xm, x, dims):
     """The ``x`` the controller sees: the model's ``xm``, or the plant's fk plus ``noise[k]``.
 
@@ -230,7 +205,7 @@ def _measure(pgeo, noise, q, k, xm, x, dims):
             x[i] = xm[i]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _desired(code, P, XD, VD, AD, t, k, d3):
     """``d3`` (3, m) <- ``x_d, xd_d, xdd_d`` at sample ``k`` (time ``t``): sampled or evaluated."""
     m = d3.shape[1]
@@ -243,7 +218,7 @@ def _desired(code, P, XD, VD, AD, t, k, d3):
         traj_eval(code, P, t, m, d3[0], d3[1], d3[2])
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
     """Simulate one run of a planar arm; returns an :data:`Outcome` (samples, code, axis).
 
@@ -340,7 +315,7 @@ def _renamed(f, name):
 
 # With NUMBA_DISABLE_JIT=1 (the coverage run) ``njit`` returns the Python
 # function itself, which has no ``py_func``.
-_run_batch_loop = njit(**_JIT, fastmath={"contract"})(
+_run_batch_loop = njit(**JIT, fastmath={"contract"})(
     _renamed(getattr(run, "py_func", run), "_run_batch_loop")
 )
 
@@ -356,7 +331,7 @@ BatchPaths = collections.namedtuple("BatchPaths", ["code", "P", "samples", "path
 BatchSetup = collections.namedtuple("BatchSetup", [*Setup._fields, "noise_start"])
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _run_of(robot, law, plant, summary, r):
     """Run ``r``'s records from the batch records (every field indexed by ``r``)."""
     return (

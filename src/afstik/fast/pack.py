@@ -44,13 +44,21 @@ __all__ = [
 _METHOD: dict[type, int] = {ConventionalCIK: 0, CSOSMAIK: 1, FuzzySelfTuningCIK: 2}
 
 
-def _planar_of(kin):
-    """``(arm, S)`` for a PlanarArm or a PerturbedJacobian of one, else ``(None, None)``."""
-    if type(kin) is PlanarArm:
+def model_of(kin, cls):
+    """``(robot, S)`` for a ``cls`` or a PerturbedJacobian of one, else ``(None, None)``.
+
+    ``S`` (m, n): the Jacobian scale of the perturbed model, else ones.
+    """
+    if type(kin) is cls:
         return kin, np.ones((kin.n_axes, kin.n_joints))
-    if type(kin) is PerturbedJacobian and type(kin.base) is PlanarArm:
+    if type(kin) is PerturbedJacobian and type(kin.base) is cls:
         return kin.base, np.asarray(kin.scale, dtype=float)
     return None, None
+
+
+def _planar_of(kin):
+    """``(arm, S)`` for a PlanarArm or a PerturbedJacobian of one, else ``(None, None)``."""
+    return model_of(kin, PlanarArm)
 
 
 def unsupported_reason(controller, plant=None) -> str:

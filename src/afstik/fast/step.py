@@ -76,9 +76,6 @@ from afstik.fast.records import (
     TB_PEAKS,
 )
 
-_JIT = JIT
-_INLINE = INLINE
-
 
 # -- fuzzy supervisor ---------------------------------------------------------------
 # The supervisor is two arrays of the GainLaw record: ``meta`` (int64: FZ_N
@@ -86,7 +83,7 @@ _INLINE = INLINE
 # ``tab`` (4, MAX_SETS, MAX_SETS): peaks ``tab[TB_PEAKS, r, k]``, inverse cell
 # widths ``tab[TB_INV, r, k]``, per-rule Kp and Kd centres ``tab[TB_CP]``,
 # ``tab[TB_CD]`` (row 0 for one input).
-@njit(**_INLINE)
+@njit(**INLINE)
 def _fz_input(kind, tab, r, n, e, ed):
     """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
 
@@ -109,7 +106,7 @@ def _fz_input(kind, tab, r, n, e, ed):
     return min(max(x, lo), hi)
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _locate(tab, r, x, n):
     """Cell ``k`` with ``P[k] <= x < P[k+1]`` (last cell: ``<=``) of input ``r``, ``x`` clipped.
 
@@ -126,7 +123,7 @@ def _locate(tab, r, x, n):
     return k
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _memberships(tab, r, x, n):
     """For a clipped ``x``: ``(k, mu_k, mu_k+1)``, the two live triangles of input ``r``."""
     k = _locate(tab, r, x, n)
@@ -138,7 +135,7 @@ def _memberships(tab, r, x, n):
     return k, max(mu0, 0.0), max(mu1, 0.0)
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def fuzzy_gains(meta, tab, e, ed):
     """Gains ``(kp, kd)`` of one axis from a supervisor's ``meta`` and ``tab`` (above).
 
@@ -172,7 +169,7 @@ def fuzzy_gains(meta, tab, e, ed):
     return kp, kd
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _dense_mu(tab, r, x, n, out):
     """Every triangle's membership of ``x`` in input ``r`` (the readable path's formula)."""
     for k in range(n):
@@ -182,7 +179,7 @@ def _dense_mu(tab, r, x, n, out):
         out[k] = max(min(1.0 + d * il, 1.0 - d * ir), 0.0)
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     """As :func:`fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
 
@@ -213,7 +210,7 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     return kp, kd
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def fuzzy_gains_many(law, e, ed, kp, kd):
     """:func:`fuzzy_gains` of a :data:`GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
@@ -222,7 +219,7 @@ def fuzzy_gains_many(law, e, ed, kp, kd):
         kp[k], kd[k] = fuzzy_gains(meta, tab, e[k], ed[k])
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def fuzzy_gains_dense_many(law, e, ed, kp, kd):
     """:func:`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
@@ -234,7 +231,7 @@ def fuzzy_gains_dense_many(law, e, ed, kp, kd):
 
 
 # -- linear algebra ------------------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def _solve_inplace(A, b, m):
     """Solve ``A y = b`` (m x m) by Gaussian elimination with partial pivoting; ``b`` <- y."""
     for col in range(m):
@@ -264,7 +261,7 @@ def _solve_inplace(A, b, m):
         b[r] = acc / A[r, r]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def sym_eig_min(G, m, W):
     """Smallest eigenvalue of the symmetric m x m ``G`` by cyclic Jacobi (``W``: scratch).
 
@@ -278,7 +275,7 @@ def sym_eig_min(G, m, W):
     return lo
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _jacobi_min(G, m, W):
     """Smallest eigenvalue of a symmetric m x m matrix by cyclic Jacobi rotations."""
     for i in range(m):
@@ -326,7 +323,7 @@ def _jacobi_min(G, m, W):
     return lo
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def damping_for(sigma_min, eps, lmax):
     """Variable DLS damping ``lambda^2`` (as :meth:`DampedLeastSquares.damping_for`)."""
     lam2 = 0.0
@@ -336,7 +333,7 @@ def damping_for(sigma_min, eps, lmax):
     return lam2
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def dls_damping(G, m, eps, lmax, W):
     """Variable DLS damping ``lambda^2`` of ``G = J J^T`` (m x m; ``W``: scratch).
 
@@ -351,7 +348,7 @@ def dls_damping(G, m, eps, lmax, W):
     return lam2
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _no_damping_needed(G, m, eps, W):
     """True if ``G - eps^2 I`` is positive definite (Cholesky succeeds): ``sigma_min > eps``."""
     e2 = eps * eps
@@ -379,7 +376,7 @@ def _no_damping_needed(G, m, eps, W):
 
 
 # -- the step -------------------------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def tracking_error(x, xd, vd, J, qd, tk, m, n):
     """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``tk`` (and ``x`` into its row T_X)."""
     for i in range(m):
@@ -391,7 +388,7 @@ def tracking_error(x, xd, vd, J, qd, tk, m, n):
         tk[T_ED, i] = vd[i] - acc
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def feedback(method, gains, meta, tab, tk, w_int, dt, m):
     """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (rows of ``tk``).
 
@@ -421,7 +418,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, m):
         tk[T_V, i] = v
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def task_accel(ad, Jd, qd, tk, b, m, n):
     """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b``."""
     for i in range(m):
@@ -431,7 +428,7 @@ def task_accel(ad, Jd, qd, tk, b, m, n):
         b[i] = ad[i] + tk[T_V, i] - acc
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def normal_equations(kind, eps, lmax, J, G, W, m, n):
     """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
 
@@ -457,7 +454,7 @@ def normal_equations(kind, eps, lmax, J, G, W, m, n):
     return lam2
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def back_substitute(kind, J, G, b, y, qdd, m, n):
     """``qdd`` from ``G`` of :func:`normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
@@ -477,7 +474,7 @@ def back_substitute(kind, J, G, b, y, qdd, m, n):
             qdd[j] = acc
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
     """``a0 = qdd_0`` of the secondary task (controllers/nullspace.py) and ``a1 = J qdd_0``.
 
@@ -508,7 +505,7 @@ def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
         a1[i] = acc
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def nullspace_solve(G, W, a1, m):
     """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before :func:`back_substitute` factorises G)."""
     for i in range(m):
@@ -517,7 +514,7 @@ def nullspace_solve(G, W, a1, m):
     _solve_inplace(W, a1, m)
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def nullspace_add(J, a0, a1, qdd, m, n):
     """``qdd += (I - J^T G^-1 J) qdd_0`` with ``a0 = qdd_0`` and ``a1 = G^-1 J qdd_0``."""
     for j in range(n):
@@ -527,7 +524,7 @@ def nullspace_add(J, a0, a1, qdd, m, n):
         qdd[j] = qdd[j] + (a0[j] - acc)
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
     """Row ``k`` of a :data:`~afstik.fast.records.Recording`: state, x, e, e_dot, gains, damping."""
     for j in range(q.size):
@@ -542,7 +539,7 @@ def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
     LAM[k] = lam2
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
     """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics ``M`` (rows ``M_*``).
 
@@ -570,7 +567,7 @@ def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
         tk[T_PREV, i] = ae
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def reset_metrics(M, m):
     """Zero the metrics buffer (no sample outside the settling band yet: -1)."""
     for i in range(m):
@@ -579,7 +576,7 @@ def reset_metrics(M, m):
         M[M_LAST_ABOVE, i] = -1.0
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def divergence(q, qd, qdd, tk, bound, fail, n, m):
     """Divergence code (``OK``, ``BAD_*``, ``BIG_E``); on failure q, qd, qdd, e go to ``fail``.
 
@@ -605,7 +602,7 @@ def divergence(q, qd, qdd, tk, bound, fail, n, m):
     return code
 
 
-@njit(**_JIT)  # only called on failure: not inlined
+@njit(**JIT)  # only called on failure: not inlined
 def _check(fail, bound, n, m):
     """The code of the first test that fails on ``fail`` (q, qd, qdd, e rows)."""
     code = OK
@@ -620,7 +617,7 @@ def _check(fail, bound, n, m):
     return code
 
 
-@njit(**_JIT)  # only called on failure
+@njit(**JIT)  # only called on failure
 def big_axis(fail, bound, m):
     """The first axis with ``|e| > bound`` in the ``fail`` rows, else -1."""
     for i in range(m):
@@ -630,7 +627,7 @@ def big_axis(fail, bound, m):
 
 
 # -- integration: zero-order hold, actuator limits, measurement delay ------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def hold(q, qd, qdd, dt, n):
     """One exact zero-order-hold step of ``q, qd`` under a constant ``qdd`` (in place)."""
     h2 = 0.5 * dt * dt
@@ -639,7 +636,7 @@ def hold(q, qd, qdd, dt, n):
         qd[j] = qd[j] + dt * qdd[j]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
@@ -667,7 +664,7 @@ def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
         qd[j] = min(v, qd_max[j])
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def limits_active(qd_max, qdd_max, n):
     """True when some joint has a finite velocity or acceleration limit."""
     on = False
@@ -677,7 +674,7 @@ def limits_active(qd_max, qdd_max, n):
     return on
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def delay_ring(q0, qd0, delay, n):
     """Ring buffers ``(hq, hqd)`` of ``delay + 1`` rows, filled with the initial state."""
     hq = np.empty((delay + 1, n))
@@ -689,7 +686,7 @@ def delay_ring(q0, qd0, delay, n):
     return hq, hqd
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def delayed_state(hq, hqd, qt, qdt, q, qd, k, n):
     """Store the true state of sample ``k``; ``q, qd`` <- the one ``delay`` samples ago."""
     rows = hq.shape[0]

@@ -52,6 +52,7 @@ from afstik.fast.pack import (
     divergence_reason,
     end_state,
     inverse_kind,
+    model_of,
     new_recording,
     pack_controller,
     recorded_arrays,
@@ -100,9 +101,6 @@ __all__ = [
 
 #: Return code of :func:`urdf_step`: the integrated state left the joint limits.
 NEED_CLAMP = 100
-
-_JIT = JIT
-_INLINE = INLINE
 
 
 # -- records ---------------------------------------------------------------------------
@@ -195,7 +193,7 @@ def _new_run_record(*fields):
 
 
 # -- SO(3) ------------------------------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def exp3(r, R):
     """Rotation matrix ``R = exp([r]x)`` of a rotation vector ``r`` (rad), Rodrigues."""
     t2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
@@ -220,7 +218,7 @@ def exp3(r, R):
     R[2, 1] = b * y * z + a * x
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def log3(R, out, o):
     """Rotation vector ``out[o:o+3] = log(R)`` (rad), angle in [0, pi].
 
@@ -268,7 +266,7 @@ def log3(R, out, o):
         out[o + 2] = sg * th * n2
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _cross_into(a, b, out):
     """``out = a x b`` (3-vectors)."""
     x = a[1] * b[2] - a[2] * b[1]
@@ -279,7 +277,7 @@ def _cross_into(a, b, out):
     out[2] = z
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
     """Exact SO(3) error terms (:mod:`afstik.kinematics.so3`, eqs. 2-5) for ``e = log(E)``.
 
@@ -348,7 +346,7 @@ def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
         c[i] = acc + G[i, 0] * t3[0] + G[i, 1] * t3[1] + G[i, 2] * t3[2]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _mul_abt(A, B, C):
     """``C = A B^T`` (3 x 3)."""
     for i in range(3):
@@ -356,7 +354,7 @@ def _mul_abt(A, B, C):
             C[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _frame_pose(Rj, pj, Rf, pf, R, p):
     """World placement of the frame: ``R = Rj Rf``, ``p = Rj pf + pj``."""
     for i in range(3):
@@ -365,7 +363,7 @@ def _frame_pose(Rj, pj, Rf, pf, R, p):
             R[i, j] = Rj[i, 0] * Rf[0, j] + Rj[i, 1] * Rf[1, j] + Rj[i, 2] * Rf[2, j]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _coords(R, p, R_ref, rows, rot_any, x, T1, v6):
     """Task coordinates: ``(p, log(R R_ref^T))`` at ``rows`` into ``x``."""
     for i in range(3):
@@ -377,7 +375,7 @@ def _coords(R, p, R_ref, rows, rot_any, x, T1, v6):
         x[i] = v6[rows[i]]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
     """LOCAL_WORLD_ALIGNED frame Jacobian and its time variation (module docstring)."""
     for j in range(n):
@@ -410,7 +408,7 @@ def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
 
 
 # -- the step ---------------------------------------------------------------------------
-@njit(**_INLINE)
+@njit(**INLINE)
 def _model_kinematics(rob, run, n, m):
     """Frame pose, LOCAL_WORLD_ALIGNED ``J, Jd`` (scaled by ``S``) and task coordinates ``xm``."""
     R, p, J6, dJ6, J, Jd, S, rows = run.R, run.p, run.J6, run.dJ6, run.J, run.Jd, rob.S, rob.rows
@@ -424,7 +422,7 @@ def _model_kinematics(rob, run, n, m):
             Jd[i, j] = dJ6[r, j] * S[i, j]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _measured_x(rob, run, k, m):
     """``run.x``, what the controller sees: the model's, or the plant's, plus ``noise[k]``."""
     x, xm, noise = run.x, run.xm, run.noise
@@ -439,7 +437,7 @@ def _measured_x(rob, run, k, m):
             x[i] = x[i] + noise[k, i]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _orientation_error(rob, run, k, n):
     """Full pose task: ``e`` rows ``log(R_d R^T)``; exact SO(3) rates and ``G, c`` (so3.py).
 
@@ -471,7 +469,7 @@ def _orientation_error(rob, run, k, n):
             tk[T_ED, o + i] = ed3[i]
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _so3_accel(rob, run, n):
     """Exact SO(3) rows of ``b``: the angular acceleration ``G v + c`` minus ``Jdot qd``."""
     o = rob.rot0
@@ -484,7 +482,7 @@ def _so3_accel(rob, run, n):
         b[o + r] = (c3[r] + v) - acc
 
 
-@njit(**_INLINE)
+@njit(**INLINE)
 def _left_limits(ctl, q, qd, n):
     """Whether ``q, qd`` left the enforced joint limits of ``ctl``."""
     out = False
@@ -495,7 +493,7 @@ def _left_limits(ctl, q, qd, n):
     return out
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def urdf_step(k, rob, ctl, run):
     """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
 
@@ -546,13 +544,8 @@ _DIVERGED = (BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E)
 def _urdf_of(kin):
     """``(robot, S)`` for a URDFRobot or a PerturbedJacobian of one, else ``(None, None)``."""
     from afstik.kinematics.urdf import URDFRobot
-    from afstik.sim.uncertainty import PerturbedJacobian
 
-    if type(kin) is URDFRobot:
-        return kin, np.ones((kin.n_axes, kin.n_joints))
-    if type(kin) is PerturbedJacobian and type(kin.base) is URDFRobot:
-        return kin.base, np.asarray(kin.scale, dtype=float)
-    return None, None
+    return model_of(kin, URDFRobot)
 
 
 def is_urdf_model(kin) -> bool:
