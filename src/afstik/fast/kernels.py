@@ -328,7 +328,9 @@ BatchPaths = collections.namedtuple("BatchPaths", ["code", "P", "samples", "path
 #: :data:`Setup` with a run axis on every field; ``noise`` is one flat
 #: ``(rows, m)`` buffer, run ``r`` reads rows ``noise_start[r] ..`` when
 #: ``noise_start[r] >= 0``.
-BatchSetup = collections.namedtuple("BatchSetup", [*Setup._fields, "noise_start"])
+BatchSetup = collections.namedtuple(
+    "BatchSetup", ["q0", "qd0", "dt", "n_samples", "bound", "noise", "noise_start"]
+)
 
 
 @njit(**INLINE)
