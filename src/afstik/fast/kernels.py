@@ -333,20 +333,6 @@ BatchSetup = collections.namedtuple(
 )
 
 
-@njit(**INLINE)
-def _run_of(robot, law, plant, summary, r):
-    """Run ``r``'s records from the batch records (every field indexed by ``r``)."""
-    return (
-        PlanarRobot(robot.a_m[r], robot.off_m[r], robot.S[r], robot.a_p[r], robot.off_p[r],
-                    robot.measure[r]),
-        GainLaw(law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_meta[r],
-                law.fz_tab[r]),
-        PlantLimits(plant.qd_max[r], plant.qdd_max[r], plant.delay[r], plant.counts[r]),
-        Summary(summary.metrics[r], summary.transient, summary.settle_tol, summary.fail[r],
-                summary.w_out[r]),
-    )  # fmt: skip
-
-
 @njit(parallel=True, cache=True, error_model="numpy")
 def run_batch(robot, law, paths, setup, plant, summary, out, dims):
     """Many runs in parallel (``prange``), metrics only; every record has a leading run axis.
@@ -370,15 +356,31 @@ def run_batch(robot, law, paths, setup, plant, summary, out, dims):
         px, pv, pa = empty, empty, empty
         if pid >= 0:
             px, pv, pa = paths.samples[pid, 0], paths.samples[pid, 1], paths.samples[pid, 2]
-        rob, lw, lim, summ = _run_of(robot, law, plant, summary, r)
+        # the per-run records are built here, not unpacked from a helper's tuple:
+        # numba's parfor array analysis rejects that unpacking (dimension mismatch)
         res = _run_batch_loop(
-            rob,
-            lw,
+            PlanarRobot(
+                robot.a_m[r],
+                robot.off_m[r],
+                robot.S[r],
+                robot.a_p[r],
+                robot.off_p[r],
+                robot.measure[r],
+            ),
+            GainLaw(
+                law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_meta[r], law.fz_tab[r]
+            ),
             Path(paths.code[r], paths.P[r], px, pv, pa),
             Setup(setup.q0[r], setup.qd0[r], setup.dt[r], N, setup.bound[r], nz),
-            lim,
+            PlantLimits(plant.qd_max[r], plant.qdd_max[r], plant.delay[r], plant.counts[r]),
             Recording(False, np.zeros((2, 0, 0)), np.zeros((5, 0, 0)), np.zeros(0)),
-            summ,
+            Summary(
+                summary.metrics[r],
+                summary.transient,
+                summary.settle_tol,
+                summary.fail[r],
+                summary.w_out[r],
+            ),
             dims,
         )
         out.last[r] = res.last
