@@ -56,6 +56,7 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
     delayed_state,
     divergence,
     feedback,
+    first_failure,
     fuzzy_gains,
     fuzzy_gains_dense,
     fuzzy_gains_dense_many,
@@ -187,37 +188,6 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 
 
 # -- the closed loop ---------------------------------------------------------------
-@njit(**INLINE)
-def _measure(pgeo, noise, q, k, xm, x, dims):
-    """The ``x`` the controller sees: the model's ``xm``, or the plant's fk plus ``noise[k]``.
-
-    ``pgeo``: the plant's lengths and offsets (2, n), or no rows: take ``xm``.
-    """
-    n = len(dims.n)
-    m = len(dims.m)
-    if pgeo.shape[0] > 0:
-        planar_fk(pgeo[0], pgeo[1], q, m == 3, x, n)
-        if noise.shape[0] > 0:
-            for i in range(m):
-                x[i] = x[i] + noise[k, i]
-    else:
-        for i in range(m):
-            x[i] = xm[i]
-
-
-@njit(**INLINE)
-def _desired(code, P, XD, VD, AD, t, k, d3):
-    """``d3`` (3, m) <- ``x_d, xd_d, xdd_d`` at sample ``k`` (time ``t``): sampled or evaluated."""
-    m = d3.shape[1]
-    if code == TRAJ_ARRAYS:
-        for i in range(m):
-            d3[0, i] = XD[k, i]
-            d3[1, i] = VD[k, i]
-            d3[2, i] = AD[k, i]
-    else:
-        traj_eval(code, P, t, m, d3[0], d3[1], d3[2])
-
-
 @njit(**JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
     """Simulate one run of a planar arm; returns an :data:`Outcome` (samples, code, axis).
@@ -247,7 +217,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     # Every record field the loop needs is read here, once: a field read inside
     # the loop costs a reference-count update per step (measured 7x, fuzzy gains).
     geo = arm_geometry(robot.a_m, robot.off_m, robot.S, n, m)
-    pgeo = arm_geometry(robot.a_p, robot.off_p, robot.S, n, 0)[: 2 if robot.measure else 0]
+    a_p, off_p, measure = robot.a_p, robot.off_p, robot.measure
     method, gains, eps, lmax, meta, tab = law
     code_p, P, XD, VD, AD = path
     q0, qd0, dt, N, bound, noise = setup
@@ -267,15 +237,32 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     J, Jd, G, W = np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))
     d3, tk, cs, qdd = np.zeros((3, m)), np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
     xd, vd, ad = d3[0], d3[1], d3[2]
+    has_noise = noise.shape[0] > 0
     prev_t = 0.0
     last, code, axis = N, OK, -1
     for k in range(N):
         t = k * dt
         if delay > 0:
             delayed_state(hq, hqd, qt, qdt, q, qd, k, n)
-        _desired(code_p, P, XD, VD, AD, t, k, d3)
+        # (the path and the measurement are written out here, not in helpers: an
+        # inlined helper with branches over array arguments costs reference-count
+        # updates per step that numba cannot prune, measured 2x on this loop)
+        if code_p == TRAJ_ARRAYS:
+            for i in range(m):
+                xd[i] = XD[k, i]
+                vd[i] = VD[k, i]
+                ad[i] = AD[k, i]
+        else:
+            traj_eval(code_p, P, t, m, xd, vd, ad)
         planar_evaluate(geo, q, qd, xm, J, Jd, cs, dims)
-        _measure(pgeo, noise, q, k, xm, x, dims)
+        if measure:
+            planar_fk(a_p, off_p, q, m == 3, x, n)
+            if has_noise:
+                for i in range(m):
+                    x[i] = x[i] + noise[k, i]
+        else:
+            for i in range(m):
+                x[i] = xm[i]
         tracking_error(x, xd, vd, J, qd, tk, m, n)
         feedback(method, gains, meta, tab, tk, w_int, dt, m)
         task_accel(ad, Jd, qd, tk, b, m, n)
@@ -285,8 +272,8 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
             record_row(QQ, XE, LAM, k, qt, qdt, tk, lam2)
         accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m)
         prev_t = t
-        code = divergence(qt, qdt, qdd, tk, bound, fail, n, m)
-        if code != OK:
+        if divergence(qt, qdt, qdd, tk, bound, fail, n, m):
+            code = first_failure(fail, bound, n, m)
             last = k + 1
             if code == BIG_E:
                 axis = big_axis(fail, bound, m)
@@ -333,6 +320,50 @@ BatchSetup = collections.namedtuple(
 )
 
 
+@njit(**JIT)
+def _batch_run(r, batch, dims):
+    """Run ``r`` of :func:`run_batch` (``batch``: its records) through the loop, into ``out[r]``.
+
+    (A function of its own, so that the prange body holds one call: numba's
+    parfor array analysis rejected these slices and records in the body, and
+    the run's outputs written there from a returned record were lost.)
+    """
+    robot, law, paths, setup, plant, summary, out = batch
+    m = len(dims.m)
+    empty = np.zeros((0, m))
+    N = setup.n_samples[r]
+    nz = empty
+    if setup.noise_start[r] >= 0:
+        nz = setup.noise[setup.noise_start[r] : setup.noise_start[r] + N]
+    pid = paths.path_id[r]
+    px, pv, pa = empty, empty, empty
+    if pid >= 0:
+        px, pv, pa = paths.samples[pid, 0], paths.samples[pid, 1], paths.samples[pid, 2]
+    res = _run_batch_loop(
+        PlanarRobot(
+            robot.a_m[r], robot.off_m[r], robot.S[r], robot.a_p[r], robot.off_p[r], robot.measure[r]
+        ),
+        GainLaw(
+            law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_meta[r], law.fz_tab[r]
+        ),
+        Path(paths.code[r], paths.P[r], px, pv, pa),
+        Setup(setup.q0[r], setup.qd0[r], setup.dt[r], N, setup.bound[r], nz),
+        PlantLimits(plant.qd_max[r], plant.qdd_max[r], plant.delay[r], plant.counts[r]),
+        Recording(False, np.zeros((2, 0, 0)), np.zeros((5, 0, 0)), np.zeros(0)),
+        Summary(
+            summary.metrics[r],
+            summary.transient,
+            summary.settle_tol,
+            summary.fail[r],
+            summary.w_out[r],
+        ),
+        dims,
+    )
+    out.last[r] = res.last
+    out.code[r] = res.code
+    out.axis[r] = res.axis
+
+
 @njit(parallel=True, cache=True, error_model="numpy")
 def run_batch(robot, law, paths, setup, plant, summary, out, dims):
     """Many runs in parallel (``prange``), metrics only; every record has a leading run axis.
@@ -345,44 +376,10 @@ def run_batch(robot, law, paths, setup, plant, summary, out, dims):
     are shared by all runs of one call. Each run is the loop of :func:`run`,
     compiled with FMA contraction (``_run_batch_loop``).
     """
-    m = len(dims.m)
+    # The prange body takes records of arrays and scalars only: numba's parfor
+    # lowering passes a record's fields one by one, and a field that is itself
+    # a tuple (those of ``dims``) failed to compile. The sizes go in as tuples
+    # of ints and are rebuilt into a Dims in the body.
+    dn, dm, di = dims
     for r in prange(setup.q0.shape[0]):
-        empty = np.zeros((0, m))
-        N = setup.n_samples[r]
-        nz = empty
-        if setup.noise_start[r] >= 0:
-            nz = setup.noise[setup.noise_start[r] : setup.noise_start[r] + N]
-        pid = paths.path_id[r]
-        px, pv, pa = empty, empty, empty
-        if pid >= 0:
-            px, pv, pa = paths.samples[pid, 0], paths.samples[pid, 1], paths.samples[pid, 2]
-        # the per-run records are built here, not unpacked from a helper's tuple:
-        # numba's parfor array analysis rejects that unpacking (dimension mismatch)
-        res = _run_batch_loop(
-            PlanarRobot(
-                robot.a_m[r],
-                robot.off_m[r],
-                robot.S[r],
-                robot.a_p[r],
-                robot.off_p[r],
-                robot.measure[r],
-            ),
-            GainLaw(
-                law.method[r], law.gains[r], law.eps[r], law.lmax[r], law.fz_meta[r], law.fz_tab[r]
-            ),
-            Path(paths.code[r], paths.P[r], px, pv, pa),
-            Setup(setup.q0[r], setup.qd0[r], setup.dt[r], N, setup.bound[r], nz),
-            PlantLimits(plant.qd_max[r], plant.qdd_max[r], plant.delay[r], plant.counts[r]),
-            Recording(False, np.zeros((2, 0, 0)), np.zeros((5, 0, 0)), np.zeros(0)),
-            Summary(
-                summary.metrics[r],
-                summary.transient,
-                summary.settle_tol,
-                summary.fail[r],
-                summary.w_out[r],
-            ),
-            dims,
-        )
-        out.last[r] = res.last
-        out.code[r] = res.code
-        out.axis[r] = res.axis
+        _batch_run(r, (robot, law, paths, setup, plant, summary, out), Dims(dn, dm, di))

@@ -169,6 +169,15 @@ def fuzzy_gains(meta, tab, e, ed):
     return kp, kd
 
 
+# What the feedback calls: the same function, compiled as a call of its own,
+# not inlined. Inlined, its array arguments (passed down through the nested
+# helpers above) took reference-count updates per axis and step that numba
+# could not prune. With the call the planar2 run went from 1.56x to 0.76x the
+# time of the previous kernels' (RRBSI-AFSTIK; CIK 1.09x to 0.82x), side by
+# side (benchmarks/step_floor.py --against).
+_fuzzy_gains_call = njit(**JIT)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
+
+
 @njit(**INLINE)
 def _dense_mu(tab, r, x, n, out):
     """Every triangle's membership of ``x`` in input ``r`` (the readable path's formula)."""
@@ -402,7 +411,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, m):
         e = tk[T_E, i]
         ed = tk[T_ED, i]
         if method == FUZZY:
-            kp, kd = fuzzy_gains(meta, tab, e, ed)
+            kp, kd = _fuzzy_gains_call(meta, tab, e, ed)
         else:
             kp = gains[0, i]
             kd = gains[1, i]
@@ -578,10 +587,13 @@ def reset_metrics(M, m):
 
 @njit(**INLINE)
 def divergence(q, qd, qdd, tk, bound, fail, n, m):
-    """Divergence code (``OK``, ``BAD_*``, ``BIG_E``); on failure q, qd, qdd, e go to ``fail``.
+    """True when the step diverged; then q, qd, qdd, e go to ``fail``.
 
     One cheap test per step (a sum is finite, the largest ``|e|`` within the
-    bound), the details only on failure (as the readable path's ``_divergence``).
+    bound); the caller takes the code from :func:`first_failure` on failure
+    only (as the readable path's ``_divergence``). (No call in here: an
+    inlined helper that calls out keeps its array arguments' reference counts
+    in the loop, measured.)
     """
     tot = 0.0
     big = 0.0
@@ -590,21 +602,20 @@ def divergence(q, qd, qdd, tk, bound, fail, n, m):
     for i in range(m):
         tot += tk[T_E, i]
         big = max(big, abs(tk[T_E, i]))
-    code = OK
-    if tot - tot != 0.0 or big > bound:
+    bad = tot - tot != 0.0 or big > bound
+    if bad:
         for j in range(n):
             fail[0, j] = q[j]
             fail[1, j] = qd[j]
             fail[2, j] = qdd[j]
         for i in range(m):
             fail[3, i] = tk[T_E, i]
-        code = _check(fail, bound, n, m)
-    return code
+    return bad
 
 
 @njit(**JIT)  # only called on failure: not inlined
-def _check(fail, bound, n, m):
-    """The code of the first test that fails on ``fail`` (q, qd, qdd, e rows)."""
+def first_failure(fail, bound, n, m):
+    """The divergence code (``BAD_*``, ``BIG_E``; ``OK``: none) of the rows q, qd, qdd, e."""
     code = OK
     for r, bad in ((0, BAD_Q), (1, BAD_QD), (2, BAD_QDD), (3, BAD_E)):
         for j in range(m if r == 3 else n):

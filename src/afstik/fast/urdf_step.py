@@ -79,6 +79,7 @@ from afstik.fast.step import (
     back_substitute,
     divergence,
     feedback,
+    first_failure,
     hold,
     normal_equations,
     nullspace_add,
@@ -529,7 +530,9 @@ def urdf_step(k, rob, ctl, run):
     if ns:
         nullspace_add(J, run.a0, run.a1, qdd, m, n)
     record_row(run.QQ, run.XE, run.LAM, k, q, qd, tk, lam2)
-    code = divergence(q, qd, qdd, tk, run.bound, run.fail, n, m)
+    code = OK
+    if divergence(q, qd, qdd, tk, run.bound, run.fail, n, m):
+        code = first_failure(run.fail, run.bound, n, m)
     if code == OK:
         hold(q, qd, qdd, dt, n)
         if ctl.lim_check and _left_limits(ctl, q, qd, n):
