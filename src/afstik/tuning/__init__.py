@@ -1,4 +1,9 @@
-"""``afstik tune``: every method tuned alike, judged on held-out scenarios (issue 8).
+"""``afstik tune``: every method tuned alike, judged on held-out scenarios.
+
+The paper's defaults are one point in a large design space; the fair
+question is whether fuzzy self-tuning beats fixed gains when every method is
+tuned by the same optimizer, with the same budget, on the same training
+scenarios, and judged on scenarios it has not seen.
 
 One concept per module:
 
