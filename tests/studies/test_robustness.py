@@ -11,7 +11,7 @@ from afstik.paths.planar import Circle, check_reachable
 from afstik.sim.simulator import sample_times
 from afstik.sim.uncertainty import Uncertainty
 from afstik.studies.robustness import COLUMNS, run_study
-from afstik.studies.scenarios import SCENARIOS, Scenario, describe_scenarios, planar_ik
+from afstik.studies.scenarios import SCENARIOS, RobustnessScenario, describe_scenarios, planar_ik
 
 
 def test_scenario_set_covers_the_issue():
@@ -79,7 +79,7 @@ def test_planar_ik_round_trip():
 
 def test_reduced_study(tmp_path, monkeypatch):
     """A diverging scenario does not stop the others; every status is counted."""
-    diverging = Scenario(
+    diverging = RobustnessScenario(
         "test-diverge", "starts exactly folded with the exact inverse", "singular", "planar2",
         Circle(cx=0.2, cy=0.0, radius=0.2), 0.2, q0=(0.0, np.pi), inverses=("exact",),
     )  # fmt: skip

@@ -45,7 +45,7 @@ from afstik.controllers.inverse import make_inverse
 from afstik.errors import AfstikError, UnreachablePathError, check_choice
 from afstik.io import clean_stale_temps, write_json, write_text
 from afstik.sim.simulator import sample_times, simulate
-from afstik.studies.scenarios import SCENARIOS, Scenario
+from afstik.studies.scenarios import SCENARIOS, RobustnessScenario
 
 if TYPE_CHECKING:
     from afstik.progress import Progress
@@ -75,7 +75,7 @@ COLUMNS = (
     "reason",
 )
 
-#: Default seconds excluded from the "late" metrics (see ``Scenario.transient``).
+#: Default seconds excluded from the "late" metrics (see ``RobustnessScenario.transient``).
 TRANSIENT = 1.0
 
 
@@ -120,7 +120,7 @@ def _true_error(res, plant) -> np.ndarray:
 
 
 def run_scenario_method(
-    sc: Scenario, method: str, inverse: str = "dls", *, dt: float = 1e-3, duration=None
+    sc: RobustnessScenario, method: str, inverse: str = "dls", *, dt: float = 1e-3, duration=None
 ):
     """Simulate one method on one scenario; returns ``(result, plant)``.
 
@@ -154,13 +154,23 @@ def run_scenario_method(
     return res, plant
 
 
-def _plant(sc: Scenario):
+def _plant(sc: RobustnessScenario):
     """The true robot of a scenario (the nominal arm when its kinematics are exact)."""
     nominal = sc.model()
     return sc.uncertainty.plant(nominal) if sc.uncertainty.changes_plant else nominal
 
 
-def _plan(scenarios, methods, actuators=None) -> list[tuple[Scenario, str, str]]:
+def _key_text(sc: RobustnessScenario) -> str:
+    """The scenario's field values as chunk-key text.
+
+    The text starts with ``Scenario(``, the class's name when the first
+    studies were stored, so that study folders written before the class was
+    renamed keep their chunks on a rerun.
+    """
+    return "Scenario" + repr(sc).removeprefix(type(sc).__name__)
+
+
+def _plan(scenarios, methods, actuators=None) -> list[tuple[RobustnessScenario, str, str]]:
     plan = []
     given = {k: v for k, v in (actuators or {}).items() if v is not None and v != 0}
     for name in scenarios:
@@ -180,7 +190,9 @@ def _saturations(res) -> dict:
     }
 
 
-def _row(sc: Scenario, method: str, inverse: str, status: str, reason: str, met: dict) -> dict:
+def _row(
+    sc: RobustnessScenario, method: str, inverse: str, status: str, reason: str, met: dict
+) -> dict:
     row: dict[str, Any] = {
         "scenario": sc.name,
         "robot": sc.robot,
@@ -336,7 +348,7 @@ def exact_vs_dls(rows: list[dict]) -> list[str]:
     return lines
 
 
-def _figure(out: Path, sc: Scenario, results: list) -> None:
+def _figure(out: Path, sc: RobustnessScenario, results: list) -> None:
     """|e_xy|(t) per method; one panel per inverse."""
     from afstik.plots import paper as plots
 
@@ -451,7 +463,7 @@ def run_study(
     inputs = [{"scenario": sc, "method": m, "inverse": inv, "dt": dt, "duration": duration}
               for sc, m, inv in plan]  # fmt: skip
     keys = [
-        chunk_key("robustness", {"dt": dt, "duration": duration}, [repr(sc), m, inv])
+        chunk_key("robustness", {"dt": dt, "duration": duration}, [_key_text(sc), m, inv])
         for sc, m, inv in plan
     ]
     names = [f"{sc.name}/{m}-{inv}" for sc, m, inv in plan]

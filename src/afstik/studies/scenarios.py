@@ -1,6 +1,6 @@
 """The named robustness scenarios: uncertain kinematics, noise and singular paths.
 
-Each :class:`Scenario` fixes a robot (the paper's planar arms, all nominal
+Each :class:`RobustnessScenario` fixes a robot (the paper's planar arms, all nominal
 links 1 m), a desired path, the initial joints, a duration and an
 :class:`~afstik.sim.uncertainty.Uncertainty` (how the true robot and the
 measurement differ from the controller's model). Singular scenarios also run
@@ -57,11 +57,11 @@ from afstik.kinematics import ROBOTS, PlanarArm
 from afstik.paths.planar import Butterfly, Circle, FigureEight, Trajectory, WithOrientation
 from afstik.sim.uncertainty import Uncertainty
 
-__all__ = ["Scenario", "SCENARIOS", "get_scenario", "describe_scenarios", "planar_ik"]
+__all__ = ["RobustnessScenario", "SCENARIOS", "get_scenario", "describe_scenarios", "planar_ik"]
 
 
 @dataclass(frozen=True)
-class Scenario:
+class RobustnessScenario:
     """One named robustness case.
 
     Attributes
@@ -204,71 +204,72 @@ _BUTTERFLY = WithOrientation(Butterfly(), phi=0.0)
 _BOTH = ("dls", "exact")
 
 
-def _set() -> dict[str, Scenario]:
+def _set() -> dict[str, RobustnessScenario]:
+    S = RobustnessScenario  # a short name keeps the table below one case per block
     s = [
-        Scenario("p2-exact", "circle, exact model (control case)", "uncertainty", "planar2",
+        S("p2-exact", "circle, exact model (control case)", "uncertainty", "planar2",
                  _CIRCLE, 6.0),
-        Scenario("p2-mild", "circle, links +1/-1 cm, joint zeros +0.01/-0.005 rad, Jacobian 2 %",
+        S("p2-mild", "circle, links +1/-1 cm, joint zeros +0.01/-0.005 rad, Jacobian 2 %",
                  "uncertainty", "planar2", _CIRCLE, 6.0, _MILD2),
-        Scenario("p2-severe",
+        S("p2-severe",
                  "circle, links +10/-5 cm, joint zeros +0.05/-0.05 rad, Jacobian 20 %",
                  "uncertainty", "planar2", _CIRCLE, 6.0, _SEVERE2),
-        Scenario("p2-noise", "circle, 1 mm Gaussian noise on the measured x_e", "noise",
+        S("p2-noise", "circle, 1 mm Gaussian noise on the measured x_e", "noise",
                  "planar2", _CIRCLE, 6.0, _NOISE),
-        Scenario("p2-tool", "circle, unknown 15 cm tool on the last link", "tool", "planar2",
+        S("p2-tool", "circle, unknown 15 cm tool on the last link", "tool", "planar2",
                  _CIRCLE, 6.0, _TOOL),
-        Scenario("p2-near-base", "circle passing 2.4 cm from the base (elbow almost folded)",
+        S("p2-near-base", "circle passing 2.4 cm from the base (elbow almost folded)",
                  "singular", "planar2",
                  Circle(cx=0.3, cy=0.3, radius=0.4, omega=2 * np.pi / 6.0, phase=np.pi / 4),
                  6.0, inverses=_BOTH),
-        Scenario("p2-near-reach", "circle reaching 1.999 m of the 2 m reach (almost stretched)",
+        S("p2-near-reach", "circle reaching 1.999 m of the 2 m reach (almost stretched)",
                  "singular", "planar2",
                  Circle(cx=1.2, cy=0.0, radius=0.799, omega=2 * np.pi / 6.0, phase=np.pi),
                  6.0, inverses=_BOTH),
-        Scenario("p2-through-base",
+        S("p2-through-base",
                  "paper's figure-eight 5x faster (period 16 s) from the paper's q(0); "
                  "exactly through the base at t = 8 s",
                  "singular", "planar2",
                  FigureEight(wx=0.25 * np.pi, wy=0.125 * np.pi), 10.0,
                  q0=(0.0, 0.9 * np.pi), inverses=_BOTH, transient=6.0),
-        Scenario("p2-figure8-tool",
+        S("p2-figure8-tool",
                  "paper's figure-eight with a 10 cm tool: a1 != a2 puts the base point "
                  "outside the true workspace, so the run is refused",
                  "refused", "planar2", FigureEight(), 80.0,
                  Uncertainty(tool_extension=0.1), q0=(0.0, 0.9 * np.pi)),
-        Scenario("p3-exact", "butterfly (phi_d = 0), exact model (control case)", "uncertainty",
+        S("p3-exact", "butterfly (phi_d = 0), exact model (control case)", "uncertainty",
                  "planar3", _BUTTERFLY, 6.0, elbow=-1),
-        Scenario("p3-mild", "butterfly, links +1/-1/+1 cm, joint zeros 0.01/-0.005/0.005 rad, "
+        S("p3-mild", "butterfly, links +1/-1/+1 cm, joint zeros 0.01/-0.005/0.005 rad, "
                  "Jacobian 2 %", "uncertainty", "planar3", _BUTTERFLY, 6.0, _MILD3, elbow=-1),
-        Scenario("p3-severe", "butterfly, links +10/-5/+5 cm, joint zeros 0.05/-0.05/0.05 rad, "
+        S("p3-severe", "butterfly, links +10/-5/+5 cm, joint zeros 0.05/-0.05/0.05 rad, "
                  "Jacobian 20 %", "uncertainty", "planar3", _BUTTERFLY, 6.0, _SEVERE3,
                  elbow=-1),
-        Scenario("p3-noise", "butterfly, 1 mm / 1 mrad Gaussian noise on the measured x_e",
+        S("p3-noise", "butterfly, 1 mm / 1 mrad Gaussian noise on the measured x_e",
                  "noise", "planar3", _BUTTERFLY, 6.0, _NOISE, elbow=-1),
-        Scenario("p3-tool", "butterfly, unknown 15 cm tool on the last link", "tool", "planar3",
+        S("p3-tool", "butterfly, unknown 15 cm tool on the last link", "tool", "planar3",
                  _BUTTERFLY, 6.0, _TOOL, elbow=-1),
-        Scenario("p3-near-wrist", "circle (phi_d = 0) whose wrist passes 2 cm from the base",
+        S("p3-near-wrist", "circle (phi_d = 0) whose wrist passes 2 cm from the base",
                  "singular", "planar3",
                  WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.48, omega=2 * np.pi / 6.0,
                                         phase=np.pi / 2)),
                  6.0, inverses=_BOTH),
-        Scenario("p3-through-wrist",
+        S("p3-through-wrist",
                  "circle (phi_d = 0) whose wrist passes exactly through the base at t = 3 s",
                  "singular", "planar3",
                  WithOrientation(Circle(cx=1.0, cy=0.5, radius=0.5, omega=2 * np.pi / 6.0,
                                         phase=np.pi / 2)),
                  6.0, inverses=_BOTH),
-        Scenario("p2-sat-qdd", "circle, |qdd| <= 0.8 rad/s^2 per joint (path needs 0.91)",
+        S("p2-sat-qdd", "circle, |qdd| <= 0.8 rad/s^2 per joint (path needs 0.91)",
                  "saturation", "planar2", _CIRCLE, 6.0, qdd_max=0.8),
-        Scenario("p2-sat-qd", "circle, |qd| <= 0.55 rad/s per joint (path needs 0.62)",
+        S("p2-sat-qd", "circle, |qd| <= 0.55 rad/s per joint (path needs 0.62)",
                  "saturation", "planar2", _CIRCLE, 6.0, qd_max=0.55),
-        Scenario("p2-delay-5ms", "circle, q and qd measured 5 samples late (5 ms at dt = 1 ms)",
+        S("p2-delay-5ms", "circle, q and qd measured 5 samples late (5 ms at dt = 1 ms)",
                  "delay", "planar2", _CIRCLE, 6.0, delay_steps=5),
-        Scenario("p3-sat-qdd", "butterfly, |qdd| <= 10 rad/s^2 per joint (path needs 13)",
+        S("p3-sat-qdd", "butterfly, |qdd| <= 10 rad/s^2 per joint (path needs 13)",
                  "saturation", "planar3", _BUTTERFLY, 6.0, elbow=-1, qdd_max=10.0),
-        Scenario("p3-sat-qd", "butterfly, |qd| <= 2 rad/s per joint (path needs 2.15)",
+        S("p3-sat-qd", "butterfly, |qd| <= 2 rad/s per joint (path needs 2.15)",
                  "saturation", "planar3", _BUTTERFLY, 6.0, elbow=-1, qd_max=2.0),
-        Scenario("p3-delay-5ms",
+        S("p3-delay-5ms",
                  "butterfly, q and qd measured 5 samples late (5 ms at dt = 1 ms)", "delay",
                  "planar3", _BUTTERFLY, 6.0, elbow=-1, delay_steps=5),
     ]  # fmt: skip
@@ -276,10 +277,10 @@ def _set() -> dict[str, Scenario]:
 
 
 #: Every scenario by name, in table order.
-SCENARIOS: dict[str, Scenario] = _set()
+SCENARIOS: dict[str, RobustnessScenario] = _set()
 
 
-def get_scenario(name: str) -> Scenario:
+def get_scenario(name: str) -> RobustnessScenario:
     """The scenario called ``name``."""
     check_choice("scenario", name, SCENARIOS)
     return SCENARIOS[name]
