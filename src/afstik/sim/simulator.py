@@ -42,13 +42,16 @@ which one ran.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
+from afstik.controllers.nullspace import JointLimitAvoidance
 from afstik.errors import InputError, check_positive, check_vector
+from afstik.fast import choose_backend
 from afstik.kinematics.base import Kinematics
 from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
@@ -72,6 +75,51 @@ def sample_times(dt: float, duration: float) -> np.ndarray:
     if n > 50_000_000:
         raise InputError("duration", duration, f"at most 5e7 steps of dt = {dt} s")
     return np.arange(n + 1) * dt
+
+
+class Reference(NamedTuple):
+    """The desired path at every sample: ``x_d`` (m, rad), ``xd_d`` (per s), ``xdd_d`` (per s^2).
+
+    Each array has shape ``(N, m)``: one row per sample, one column per task axis.
+    """
+
+    x_d: np.ndarray
+    xd_d: np.ndarray
+    xdd_d: np.ndarray
+
+
+@dataclass(frozen=True)
+class PlantSide:
+    """What stands between the command and the measurement, for the readable loop.
+
+    ``kinematics`` is the robot ``x_e`` is measured on, ``noise`` (shape
+    ``(N, m)`` or None) is added to that measurement, ``dynamics`` turns the
+    (saturated) command into the next state, ``actuators`` saturates the
+    command, ``delay`` (reset) gives the state the controller sees and
+    ``limits`` clamps the state after each step when enforced.
+    """
+
+    kinematics: Kinematics
+    dynamics: Plant
+    noise: np.ndarray | None = None
+    limits: JointLimits | None = None
+    actuators: ActuatorLimits | None = None
+    delay: MeasurementDelay | None = None
+
+
+class LoopOutput(NamedTuple):
+    """What a loop hands back: the recorded rows, the run status and how many rows are valid.
+
+    ``arrays`` maps ``Q, QD`` (shape ``(N, n)``), ``X, E, ED, KP, KD``
+    (``(N, m)``) and ``LAM`` (``(N,)``) to their buffers; rows
+    ``0 .. last - 1`` are valid. ``status`` is ``"ok"``, ``"diverged"`` or
+    ``"interrupted"`` and ``reason`` says why (``""`` when ok).
+    """
+
+    arrays: dict[str, np.ndarray]
+    status: str
+    reason: str
+    last: int
 
 
 def simulate(
@@ -129,51 +177,27 @@ def simulate(
     delay_steps : int
         Measurement delay in samples (>= 0; ``delay_steps * dt`` seconds).
     """
-    from afstik.fast import choose_backend
-
     model = controller.model
-    dynamics = plant if isinstance(plant, Plant) else KinematicPlant()
-    if isinstance(plant, Plant):
-        plant = plant.kinematics
-    plant = plant or model
+    dynamics, plant = _split_plant(plant, model)
     n, m = model.n_joints, model.n_axes
     q = check_vector("q0", q0, n).copy()
     qd = np.zeros(n) if qd0 is None else check_vector("qd0", qd0, n).copy()
     error_bound = check_positive("error_bound", error_bound)
     delay = MeasurementDelay(delay_steps)
-    if actuators is not None:
-        if actuators.n_joints != n:
-            raise InputError("actuators", repr(actuators), f"limits for {n} joints")
-        actuators.check_start(qd)
-        actuators.reset()
+    _check_actuators(actuators, n, qd)
     if duration is None:
         duration = trajectory.period
     t = sample_times(dt, duration)
-    x_d, xd_d, xdd_d = trajectory.evaluate(t)
+    ref = Reference(*trajectory.evaluate(t))
     if check_reach:
-        check_reachable(plant, trajectory, t, x_d)
-    if x_d.shape[1] != m:
+        check_reachable(plant, trajectory, t, ref.x_d)
+    if ref.x_d.shape[1] != m:
         raise InputError("trajectory", trajectory.name, f"a path with {m} coordinates")
-
     N = len(t)
     if noise is not None and np.shape(noise) != (N, m):
         raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
-    if limits is not None and limits.handling == "avoid":
-        from afstik.controllers.nullspace import JointLimitAvoidance
-
-        if not isinstance(controller.secondary, JointLimitAvoidance):
-            raise InputError(
-                "joint limits",
-                "avoid",
-                "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
-            )
-    if not isinstance(dynamics, KinematicPlant):
-        if backend == "fast":
-            raise InputError("backend", backend, f"auto or python with the {dynamics.name} plant")
-        backend = "python"
-    backend = choose_backend(
-        backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
-    )
+    _check_avoidance(controller, limits)
+    backend = _pick_backend(backend, controller, plant, dynamics, limits, actuators, delay)
     dynamics.reset(N, n)
     controller.reset()
     if limits is not None:
@@ -181,29 +205,93 @@ def simulate(
         if limits.enforce:
             q, qd = limits.clamp(q, qd, 0)
     if backend == "fast":
+        # The compiled kernels take a noticeable time to import; only fast runs pay it.
         from afstik.fast.simulate_fast import run_arrays
 
-        out, status, reason, last = run_arrays(
-            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound,
-            actuators, delay.steps, limits,
+        loop = LoopOutput(
+            *run_arrays(
+                controller, plant, q, qd, *ref, noise, dt, error_bound,
+                actuators, delay.steps, limits,
+            )
         )  # fmt: skip
     else:
         delay.reset(q, qd)
-        out, status, reason, last = _python_loop(
-            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits,
-            actuators, delay, dynamics,
-        )  # fmt: skip
-    Q, QD, X, E, ED = out["Q"], out["QD"], out["X"], out["E"], out["ED"]
-    KP, KD, LAM = out["KP"], out["KD"], out["LAM"]
-    inverse = controller.inverse
+        side = PlantSide(plant, dynamics, noise, limits, actuators, delay)
+        loop = _python_loop(controller, side, q, qd, ref, dt, error_bound)
+    info = _run_info(controller, plant, trajectory, q0, dt, t, backend, limits, dynamics)
+    plant_report = _plant_report(actuators, delay, dt)
+    if plant_report:
+        info["delay_steps"] = delay.steps
+    info.update(meta or {})
+    result = _result(t, ref, loop, model.axes, info, limits, plant_report, dynamics)
+    if loop.status == "interrupted":
+        raise SimulationInterrupted(result)
+    return result
 
+
+def _split_plant(plant: Kinematics | Plant | None, model: Kinematics) -> tuple[Plant, Kinematics]:
+    """``(dynamics, kinematics)`` of ``simulate``'s ``plant`` argument.
+
+    A :class:`Plant` moves the robot and its ``kinematics`` (if any) is
+    measured; a :class:`Kinematics` is measured and moved by the exact
+    zero-order hold; with neither, the controller's ``model`` is.
+    """
+    dynamics = plant if isinstance(plant, Plant) else KinematicPlant()
+    if isinstance(plant, Plant):
+        plant = plant.kinematics
+    return dynamics, plant or model
+
+
+def _check_actuators(actuators: ActuatorLimits | None, n: int, qd: np.ndarray) -> None:
+    """Refuse actuator limits for another number of joints or a start above them; reset them."""
+    if actuators is None:
+        return
+    if actuators.n_joints != n:
+        raise InputError("actuators", repr(actuators), f"limits for {n} joints")
+    actuators.check_start(qd)
+    actuators.reset()
+
+
+def _check_avoidance(controller: Controller, limits: JointLimits | None) -> None:
+    """Joint-limit handling ``"avoid"`` needs a controller that avoids them."""
+    if limits is None or limits.handling != "avoid":
+        return
+    if not isinstance(controller.secondary, JointLimitAvoidance):
+        raise InputError(
+            "joint limits",
+            "avoid",
+            "a controller whose secondary task is JointLimitAvoidance (or enforce / off)",
+        )
+
+
+def _pick_backend(
+    backend: str,
+    controller: Controller,
+    plant: Kinematics,
+    dynamics: Plant,
+    limits: JointLimits | None,
+    actuators: ActuatorLimits | None,
+    delay: MeasurementDelay,
+) -> str:
+    """The loop that runs: a dynamic plant has only the readable one."""
+    if not isinstance(dynamics, KinematicPlant):
+        if backend == "fast":
+            raise InputError("backend", backend, f"auto or python with the {dynamics.name} plant")
+        backend = "python"
+    return choose_backend(
+        backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
+    )
+
+
+def _run_info(controller, plant, trajectory, q0, dt, t, backend, limits, dynamics) -> dict:
+    """The result's ``meta``: what ran, on what, for how long (s)."""
     info = {
         "robot": plant.name,
         "trajectory": trajectory.name,
         "method": controller.method,
         "dt": float(dt),
         "duration": float(t[-1]),
-        "inverse": repr(inverse),
+        "inverse": repr(controller.inverse),
         "q0": np.asarray(q0, dtype=float).tolist(),
         "backend": backend,
     }
@@ -211,39 +299,45 @@ def simulate(
         info["joint_limits"] = limits.handling
     if not isinstance(dynamics, KinematicPlant):
         info.update(dynamics.settings())
-    plant_report = {}
-    if actuators is not None or delay.steps:
-        info["delay_steps"] = delay.steps
-        plant_report = {"delay_steps": delay.steps, "delay_s": delay.steps * float(dt)}
-        if actuators is not None:
-            plant_report.update(actuators.report())
-    info.update(meta or {})
-    s = slice(0, last)
+    return info
+
+
+def _plant_report(actuators: ActuatorLimits | None, delay: MeasurementDelay, dt: float) -> dict:
+    """The result's ``actuators``: the delay (samples, s) and saturation counts, or {}."""
+    if actuators is None and not delay.steps:
+        return {}
+    report = {"delay_steps": delay.steps, "delay_s": delay.steps * float(dt)}
+    if actuators is not None:
+        report.update(actuators.report())
+    return report
+
+
+def _result(t, ref, loop, axes, info, limits, plant_report, dynamics) -> SimulationResult:
+    """The :class:`SimulationResult` of the valid rows ``0 .. loop.last - 1``."""
+    out, s = loop.arrays, slice(0, loop.last)
+    Q, QD = out["Q"], out["QD"]
     lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
     clamps = None if limits is None else limits.events_array()
-    result = SimulationResult(
+    return SimulationResult(
         t=t[s],
         q=Q[s],
         qd=QD[s],
-        x_d=x_d[s],
-        x=X[s],
-        e=E[s],
-        e_dot=ED[s],
-        kp=KP[s],
-        kd=KD[s],
-        damping=LAM[s],
-        axes=tuple(model.axes),
+        x_d=ref.x_d[s],
+        x=out["X"][s],
+        e=out["E"][s],
+        e_dot=out["ED"][s],
+        kp=out["KP"][s],
+        kd=out["KD"][s],
+        damping=out["LAM"][s],
+        axes=tuple(axes),
         meta=info,
-        status=status,
-        reason=reason,
+        status=loop.status,
+        reason=loop.reason,
         joint_limits=lim,
         clamps=clamps,
         actuators=plant_report,
-        **dynamics.finish(last),
+        **dynamics.finish(loop.last),
     )
-    if status == "interrupted":
-        raise SimulationInterrupted(result)
-    return result
 
 
 class SimulationInterrupted(KeyboardInterrupt):
@@ -259,28 +353,33 @@ class SimulationInterrupted(KeyboardInterrupt):
 
 
 def _python_loop(
-    controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None,
-    actuators=None, delay=None, dynamics=None,
-):  # fmt: skip
+    controller: Controller,
+    side: PlantSide,
+    q: np.ndarray,
+    qd: np.ndarray,
+    ref: Reference,
+    dt: float,
+    error_bound: float,
+) -> LoopOutput:
     """The readable loop: one :meth:`Controller.step` and one ``dynamics.step`` per sample.
 
-    ``delay`` (a reset :class:`MeasurementDelay`) gives the state the
-    controller sees; ``actuators`` saturates ``qdd`` before integration.
-
-    Returns ``(arrays, status, reason, last)``; rows ``0 .. last - 1`` are valid.
-    Ctrl-C ends it with status ``"interrupted"`` and the rows finished so far.
+    ``side.delay`` (a reset :class:`MeasurementDelay`, or None) gives the
+    state the controller sees; ``side.actuators`` saturates ``qdd`` before
+    integration. Rows ``0 .. last - 1`` of the output are valid. Ctrl-C ends
+    it with status ``"interrupted"`` and the rows finished so far.
     """
     model = controller.model
     n, m = model.n_joints, model.n_axes
+    plant, noise, limits, delay = side.kinematics, side.noise, side.limits, side.delay
+    x_d, xd_d, xdd_d = ref
     N = x_d.shape[0]
     t = np.arange(N) * dt
     Q, QD = np.empty((N, n)), np.empty((N, n))
     X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
     KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
     measure = plant is not model or noise is not None
-    clamp = limits is not None and limits.enforce
+    clamp = limits.clamp if limits is not None and limits.enforce else None
     status, reason, last = "ok", "", N
-    dynamics = dynamics or KinematicPlant()
     inverse = controller.inverse
     k = 0
     try:
@@ -305,21 +404,27 @@ def _python_loop(
                 if bad:
                     status, reason, last = "diverged", f"t = {t[k]:.6g} s: {bad}", k + 1
                     break
-                if actuators is None:
-                    q, qd = dynamics.step(q, qd, qdd, dt)
-                elif isinstance(dynamics, KinematicPlant):
-                    # saturate the command, then the same exact integration
-                    q, qd = actuators.step(q, qd, qdd, dt)
-                else:  # a dynamic plant realises the saturated command
-                    q, qd = dynamics.step(q, qd, actuators.saturate(qd, qdd, dt), dt)
-                if clamp:
-                    q, qd = limits.clamp(q, qd, k + 1)
+                q, qd = _advance(side, q, qd, qdd, dt)
+                if clamp is not None:
+                    q, qd = clamp(q, qd, k + 1)
     except KeyboardInterrupt:
         # Rows 0 .. k-1 are complete; hand them over with the interrupt.
         status, last = "interrupted", k
         reason = f"interrupted at t = {t[k]:.6g} s"
     out = {"Q": Q, "QD": QD, "X": X, "E": E, "ED": ED, "KP": KP, "KD": KD, "LAM": LAM}
-    return out, status, reason, last
+    return LoopOutput(out, status, reason, last)
+
+
+def _advance(side: PlantSide, q, qd, qdd, dt) -> tuple[np.ndarray, np.ndarray]:
+    """The next ``(q, qd)``: the plant realises the command, saturated when there are limits."""
+    actuators, dynamics = side.actuators, side.dynamics
+    if actuators is None:
+        return dynamics.step(q, qd, qdd, dt)
+    if isinstance(dynamics, KinematicPlant):
+        # saturate the command, then the same exact integration
+        return actuators.step(q, qd, qdd, dt)
+    # a dynamic plant realises the saturated command
+    return dynamics.step(q, qd, actuators.saturate(qd, qdd, dt), dt)
 
 
 def _divergence(q, qd, qdd, e, bound, axes) -> str:
