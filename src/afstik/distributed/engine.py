@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from afstik import _version
+from afstik._extras import require_extra
 from afstik.distributed.store import ChunkStore
 from afstik.distributed.versions import call_checked, check_workers
 from afstik.distributed.wire import pack, unpack
@@ -65,14 +66,12 @@ class Engine:
 
 
 def _import_distributed():
-    try:
-        import distributed
-    except ImportError:
-        raise AfstikError(
-            'Dask is not installed: pip install "afstik[distributed]" '
-            "(needed for --scheduler, --workers and client=)"
-        ) from None
-    return distributed
+    return require_extra(
+        "distributed",
+        "distributed",
+        "--scheduler, --workers and client= need Dask",
+        "dask[distributed]",
+    )
 
 
 @contextlib.contextmanager

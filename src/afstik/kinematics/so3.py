@@ -67,7 +67,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from afstik.errors import AfstikError
+from afstik._extras import require_extra
 
 __all__ = [
     "ORIENTATION_ERRORS",
@@ -94,11 +94,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _pin():
-    try:
-        import pinocchio as pin
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise AfstikError("the SO(3) error needs Pinocchio: pip install 'afstik[robots]'") from None
-    return pin
+    """Pinocchio (the ``robots`` extra), or a one-line error."""
+    return require_extra("pinocchio", "robots", "the SO(3) error needs Pinocchio")
 
 
 def jlog3_rate(E: np.ndarray, e: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -71,6 +71,7 @@ from pathlib import Path
 
 import numpy as np
 
+from afstik._extras import require_extra
 from afstik.errors import AfstikError, InputError, check_choice, check_vector
 from afstik.kinematics.base import ErrorTerms, Kinematics
 from afstik.kinematics.so3 import ORIENTATION_ERRORS, exact_error_terms
@@ -97,14 +98,9 @@ class RobotModelError(AfstikError, ValueError):
 
 def require_pinocchio():
     """Import and return :mod:`pinocchio`, or explain how to install it."""
-    try:
-        import pinocchio as pin
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise AfstikError(
-            "URDF robots need Pinocchio: pip install 'afstik[robots]' "
-            "(pin, example-robot-data, scipy)"
-        ) from None
-    return pin
+    return require_extra(
+        "pinocchio", "robots", "URDF robots need Pinocchio", "pin, example-robot-data, scipy"
+    )
 
 
 def example_robot_data_root() -> Path:

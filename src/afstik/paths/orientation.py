@@ -52,7 +52,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from afstik.errors import AfstikError, InputError, check_vector
+from afstik._extras import require_extra
+from afstik.errors import InputError, check_vector
 from afstik.kinematics.so3 import jlog3_rate
 from afstik.paths.planar import Trajectory
 
@@ -80,13 +81,8 @@ UNIT_TOLERANCE = 1e-4
 
 
 def _pin():
-    try:
-        import pinocchio as pin
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise AfstikError(
-            "orientation paths need Pinocchio: pip install 'afstik[robots]'"
-        ) from None
-    return pin
+    """Pinocchio (the ``robots`` extra), or a one-line error."""
+    return require_extra("pinocchio", "robots", "orientation paths need Pinocchio")
 
 
 def quaternion_rotations(quaternions, field: str = "quaternions", first_row: int = 1) -> np.ndarray:

@@ -61,7 +61,9 @@ from pathlib import Path
 
 import numpy as np
 
+from afstik._extras import require_extra
 from afstik.errors import AfstikError, InputError, check_finite, check_vector
+from afstik.kinematics.urdf import example_robot_data_root
 
 __all__ = [
     "LINK_DENSITY",
@@ -201,8 +203,6 @@ def _resolve_mesh(filename: str, urdf_dir: Path, roots: list[Path]) -> Path | No
 def _package_roots(urdf_path: Path) -> list[Path]:
     roots = list(urdf_path.resolve().parents)
     try:
-        from afstik.kinematics.urdf import example_robot_data_root
-
         erd = example_robot_data_root()
         roots += [erd.parent.parent, erd.parent]  # .../share and .../share/example-robot-data
     except AfstikError:
@@ -359,8 +359,4 @@ def compile_model(xml: str, what: str):
 
 def require_mujoco():
     """Import and return :mod:`mujoco`, or explain how to install it."""
-    try:
-        import mujoco
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise AfstikError("the MuJoCo plant needs MuJoCo: pip install 'afstik[mujoco]'") from None
-    return mujoco
+    return require_extra("mujoco", "mujoco", "the MuJoCo plant needs MuJoCo")
