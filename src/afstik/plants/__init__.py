@@ -21,6 +21,8 @@ __all__ = ["Plant", "KinematicPlant", "MujocoPlant"]
 
 
 def __getattr__(name: str):
+    # On first use: the MuJoCo modules (XML model building, the torque layer)
+    # would add a noticeable share to ``import afstik``, which loads this package.
     if name == "MujocoPlant":
         from afstik.plants.mujoco import MujocoPlant
 

@@ -31,9 +31,14 @@ array([2.6669, 0.8334])
 
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
 
 import numpy as np
+
+from afstik.errors import InputError
+from afstik.kinematics.planar import PlanarArm
+from afstik.plants.mjcf import compile_model, planar_mjcf, require_mujoco
 
 __all__ = ["InverseDynamics", "PinocchioRNEA", "MujocoInverse", "nominal_inverse_dynamics"]
 
@@ -84,10 +89,7 @@ class MujocoInverse(InverseDynamics):
     name = "mujoco mj_inverse (nominal model)"
 
     def __init__(self, model):
-        import copy
-
-        import mujoco
-
+        mujoco = require_mujoco()
         self._mj = mujoco
         m = copy.copy(model)
         m.dof_damping[:] = 0.0
@@ -109,14 +111,8 @@ class MujocoInverse(InverseDynamics):
 
 def nominal_inverse_dynamics(robot) -> InverseDynamics:
     """The torque layer for a controller model: RNEA for URDF robots, mj_inverse for planar arms."""
-    from afstik.kinematics.planar import PlanarArm
-
     if isinstance(robot, PlanarArm):
-        from afstik.plants.mjcf import compile_model, planar_mjcf
-
         return MujocoInverse(compile_model(planar_mjcf(robot), robot.name))
     if hasattr(robot, "model") and hasattr(robot, "_pin"):
         return PinocchioRNEA(robot)
-    from afstik.errors import InputError
-
     raise InputError("robot", getattr(robot, "name", robot), "a planar arm or a URDF robot")

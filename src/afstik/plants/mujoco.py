@@ -52,6 +52,7 @@ import numpy as np
 
 from afstik.errors import InputError, check_choice, check_finite, check_positive, check_vector
 from afstik.kinematics.base import Kinematics
+from afstik.kinematics.planar import PlanarArm
 from afstik.plants.base import Plant
 from afstik.plants.inverse_dynamics import InverseDynamics, nominal_inverse_dynamics
 from afstik.plants.mjcf import compile_model, planar_mjcf, require_mujoco, urdf_for_mujoco
@@ -121,19 +122,9 @@ class MujocoPlant(Plant):
         inverse_dynamics: InverseDynamics | None = None,
         kinematics: Kinematics | None = None,
     ):
-        from afstik.kinematics.planar import PlanarArm
-
         mujoco = require_mujoco()
         self._mj = mujoco
-        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
-            raise InputError("substeps", substeps, "an integer >= 1")
-        self.substeps = int(substeps)
-        self.friction_scale = check_finite("friction_scale", friction_scale)
-        if self.friction_scale < 0:
-            raise InputError("friction_scale", friction_scale, "a factor >= 0")
-        self.torque_noise = check_finite("torque_noise", torque_noise)
-        if self.torque_noise < 0:
-            raise InputError("torque_noise", torque_noise, "a standard deviation >= 0 N m")
+        self._check_settings(substeps, friction_scale, torque_noise)
         self.seed = int(seed)
         self.payload = check_finite("payload", payload)
         self.payload_com = check_vector(
@@ -143,21 +134,7 @@ class MujocoPlant(Plant):
         self.kinematics = kinematics
         n = robot.n_joints
         planar = isinstance(robot, PlanarArm)
-        if planar:
-            for field, v in (("damping", damping), ("friction", friction)):
-                if check_finite(field, v) < 0:
-                    raise InputError(field, v, "a value >= 0")
-            self.xml = planar_mjcf(
-                robot, payload=payload, payload_com=payload_com, damping=damping, friction=friction
-            )
-            what = f"the {robot.name} model"
-        else:
-            if damping or friction:
-                raise InputError(
-                    "damping", damping, "0 for URDF robots (their URDF gives damping and friction)"
-                )
-            self.xml = urdf_for_mujoco(robot, payload=payload, payload_com=payload_com)
-            what = f"URDF {getattr(robot, 'urdf_path', None) or robot.name}"
+        self.xml, what = self._model_text(robot, planar, payload, payload_com, damping, friction)
         self.model = compile_model(self.xml, what)
         m = self.model
         if m.nv != n or m.nq != n:
@@ -176,6 +153,40 @@ class MujocoPlant(Plant):
         self.reset(0, n)
 
     # -- set-up -----------------------------------------------------------
+    def _check_settings(self, substeps, friction_scale: float, torque_noise: float) -> None:
+        """Check and keep the MuJoCo step count, friction scale and torque noise (N m)."""
+        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+            raise InputError("substeps", substeps, "an integer >= 1")
+        self.substeps = int(substeps)
+        self.friction_scale = check_finite("friction_scale", friction_scale)
+        if self.friction_scale < 0:
+            raise InputError("friction_scale", friction_scale, "a factor >= 0")
+        self.torque_noise = check_finite("torque_noise", torque_noise)
+        if self.torque_noise < 0:
+            raise InputError("torque_noise", torque_noise, "a standard deviation >= 0 N m")
+
+    @staticmethod
+    def _model_text(robot, planar: bool, payload, payload_com, damping, friction):
+        """``(xml, what)``: the true robot's MJCF (planar) or URDF text, and its name for errors.
+
+        Planar arms are built with the given joint ``damping`` (N m s/rad) and
+        ``friction`` (N m); URDF robots take both from their URDF.
+        """
+        if planar:
+            for field, v in (("damping", damping), ("friction", friction)):
+                if check_finite(field, v) < 0:
+                    raise InputError(field, v, "a value >= 0")
+            xml = planar_mjcf(
+                robot, payload=payload, payload_com=payload_com, damping=damping, friction=friction
+            )
+            return xml, f"the {robot.name} model"
+        if damping or friction:
+            raise InputError(
+                "damping", damping, "0 for URDF robots (their URDF gives damping and friction)"
+            )
+        xml = urdf_for_mujoco(robot, payload=payload, payload_com=payload_com)
+        return xml, f"URDF {getattr(robot, 'urdf_path', None) or robot.name}"
+
     def _joint_order(self, robot, planar: bool) -> np.ndarray:
         """MuJoCo qpos index of each of the robot's joints (by name for URDF robots)."""
         m, mj = self.model, self._mj
