@@ -111,10 +111,25 @@ _RULE = re.compile(r"^([\d\s]+),([\d\s]+)\(\s*([^)]*)\)\s*:\s*(\d+)\s*$")
 
 def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
     """Parse ``.fis`` text written by :func:`dumps` (or an equivalent system) into a spec."""
+    meta, sections, rules = _sections(text, name)
+    system = sections.get("System")
+    if system is None:
+        raise _bad(name, "[System]", None, "a [System] section")
+    n_in, tnorm = _system(system, name)
+    fin = [_input(sections.get(f"Input{k}"), k, n_in, name) for k in range(1, n_in + 1)]
+    out_labels, centres = _outputs(sections, name)
+    cells = _rule_cells(rules, tuple(i.size for i in fin), len(out_labels), name)
+    engine = system.get("Name")
+    return _spec_from(name, meta, engine, "", fin, cells, out_labels, centres, tnorm or "product")
 
-    def bad(field: str, value, allowed: str):
-        return InputError(f"{name}: {field}", value, allowed)
 
+def _bad(name: str, field: str, value, allowed: str) -> InputError:
+    """The one-line error of a field of the file ``name``."""
+    return InputError(f"{name}: {field}", value, allowed)
+
+
+def _sections(text: str, name: str) -> tuple[dict, dict[str, dict], list[str]]:
+    """``(meta, sections, rules)``: the afstik comment, each section's keys and MFs, the rules."""
     meta: dict = {}
     sections: dict[str, dict] = {}
     rules: list[str] = []
@@ -125,7 +140,7 @@ def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
             try:
                 meta = json.loads(line[len(META_PREFIX) :])
             except json.JSONDecodeError:
-                raise bad("afstik comment", line, "a JSON object") from None
+                raise _bad(name, "afstik comment", line, "a JSON object") from None
             continue
         if not line or line[0] in "%#":
             continue
@@ -143,63 +158,84 @@ def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
         m = _KV.match(line)
         if m and cur is not None:
             sections[cur][m.group(1)] = m.group(2).strip().strip("'")
-    system = sections.get("System")
-    if system is None:
-        raise bad("[System]", None, "a [System] section")
+    return meta, sections, rules
+
+
+def _system(system: dict, name: str) -> tuple[int, str | None]:
+    """``(number of inputs, t-norm)`` of ``[System]``; only a system afstik evaluates passes."""
     if system.get("Type") != "sugeno" or system.get("DefuzzMethod") != "wtaver":
-        raise bad("Type/DefuzzMethod", (system.get("Type"), system.get("DefuzzMethod")),
-                  "sugeno with wtaver")  # fmt: skip
+        raise _bad(name, "Type/DefuzzMethod", (system.get("Type"), system.get("DefuzzMethod")),
+                   "sugeno with wtaver")  # fmt: skip
     if system.get("AggMethod", "sum") != "sum":
-        raise bad("AggMethod", system.get("AggMethod"), "sum (keeps the centre average)")
+        raise _bad(name, "AggMethod", system.get("AggMethod"), "sum (keeps the centre average)")
     tnorm = {"prod": "product", "min": "min"}.get(system.get("AndMethod", ""))
     n_in = int(_nums(name, "NumInputs", system.get("NumInputs", ""))[0])
     if n_in not in (1, 2):
-        raise bad("NumInputs", n_in, "1 or 2")
+        raise _bad(name, "NumInputs", n_in, "1 or 2")
     if n_in == 2 and tnorm is None:
-        raise bad("AndMethod", system.get("AndMethod"), "prod or min")
-    fin = []
-    for k in range(1, n_in + 1):
-        sec = sections.get(f"Input{k}")
-        if sec is None:
-            raise bad(f"[Input{k}]", None, f"{n_in} input sections")
-        kind = sec.get("Name", "")
-        peaks, labels = [], []
-        for lab, typ, par in sec["mfs"]:
-            if typ != "trimf" or len(par) != 3:
-                raise bad(f"{kind}: MF {lab}", (typ, par), "trimf [a b c]")
-            labels.append(lab)
-            peaks.append(par[1])
-        inp = FuzzyInput(kind, tuple(peaks), tuple(labels))
-        for k2, ((lab, _, par), (a, b, c)) in enumerate(
-            zip(sec["mfs"], triangles(inp.peaks), strict=True)
-        ):
-            ok_a = par[0] == a if k2 > 0 else par[0] <= b
-            ok_c = par[2] == c if k2 < inp.size - 1 else par[2] >= b
-            if not (ok_a and ok_c):
-                raise bad(
-                    f"{kind}: MF {lab}", par, "triangles whose vertices are the neighbouring peaks"
-                )
-        rng = tuple(_nums(name, f"{kind}: Range", sec.get("Range", "").strip("[]")))
-        if rng != (inp.peaks[0], inp.peaks[-1]):
-            raise bad(f"{kind}: Range", rng, "[first peak, last peak]")
-        fin.append(inp)
-    out_labels, centres = None, {}
+        raise _bad(name, "AndMethod", system.get("AndMethod"), "prod or min")
+    return n_in, tnorm
+
+
+def _input(sec: dict | None, k: int, n_in: int, name: str) -> FuzzyInput:
+    """Input ``k``: triangles whose vertices are the neighbouring peaks, over [first, last peak]."""
+    if sec is None:
+        raise _bad(name, f"[Input{k}]", None, f"{n_in} input sections")
+    kind = sec.get("Name", "")
+    peaks, labels = [], []
+    for lab, typ, par in sec["mfs"]:
+        if typ != "trimf" or len(par) != 3:
+            raise _bad(name, f"{kind}: MF {lab}", (typ, par), "trimf [a b c]")
+        labels.append(lab)
+        peaks.append(par[1])
+    inp = FuzzyInput(kind, tuple(peaks), tuple(labels))
+    for k2, ((lab, _, par), (a, b, c)) in enumerate(
+        zip(sec["mfs"], triangles(inp.peaks), strict=True)
+    ):
+        ok_a = par[0] == a if k2 > 0 else par[0] <= b
+        ok_c = par[2] == c if k2 < inp.size - 1 else par[2] >= b
+        if not (ok_a and ok_c):
+            raise _bad(
+                name,
+                f"{kind}: MF {lab}",
+                par,
+                "triangles whose vertices are the neighbouring peaks",
+            )
+    rng = tuple(_nums(name, f"{kind}: Range", sec.get("Range", "").strip("[]")))
+    if rng != (inp.peaks[0], inp.peaks[-1]):
+        raise _bad(name, f"{kind}: Range", rng, "[first peak, last peak]")
+    return inp
+
+
+def _outputs(sections: dict[str, dict], name: str) -> tuple[list, dict[str, list]]:
+    """``(labels, centres)`` of the constant outputs ``kp`` and ``kd`` (same labels)."""
+    out_labels: list | None = None
+    centres: dict[str, list] = {}
     for k, key in ((1, "kp"), (2, "kd")):
         sec = sections.get(f"Output{k}")
         if sec is None or sec.get("Name") != key:
-            raise bad(
-                f"[Output{k}]", None if sec is None else sec.get("Name"), f"an output named {key}"
+            raise _bad(
+                name,
+                f"[Output{k}]",
+                None if sec is None else sec.get("Name"),
+                f"an output named {key}",
             )
         labs, cs = [], []
         for lab, typ, par in sec["mfs"]:
             if typ != "constant" or len(par) != 1:
-                raise bad(f"{key}: MF {lab}", (typ, par), "constant [value]")
+                raise _bad(name, f"{key}: MF {lab}", (typ, par), "constant [value]")
             labs.append(lab)
             cs.append(par[0])
         if out_labels is not None and labs != out_labels:
-            raise bad(f"{key}: MFs", labs, f"the labels of kp: {out_labels}")
+            raise _bad(name, f"{key}: MFs", labs, f"the labels of kp: {out_labels}")
         out_labels, centres[key] = labs, cs
-    shape = tuple(i.size for i in fin)
+    assert out_labels is not None
+    return out_labels, centres
+
+
+def _rule_cells(rules: list[str], shape: tuple[int, ...], n_out: int, name: str) -> tuple:
+    """The rule table (output label index per input cell) from one rule line per cell."""
+    n_in = len(shape)
     table: dict = {}
     for r in rules:
         m = _RULE.match(r)
@@ -210,18 +246,17 @@ def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
             assert float(m.group(3)) == 1.0 and int(m.group(4)) == 1
             assert len(ante) == n_in and len(cons) == 2 and cons[0] == cons[1]
             assert all(1 <= a <= s for a, s in zip(ante, shape, strict=True))
-            assert 1 <= cons[0] <= len(out_labels)  # type: ignore[arg-type]
+            assert 1 <= cons[0] <= n_out
         except (AssertionError, ValueError):
-            raise bad("rule", r, "'i [j], c c (1) : 1' (weight 1, AND, same label)") from None
+            raise _bad(
+                name, "rule", r, "'i [j], c c (1) : 1' (weight 1, AND, same label)"
+            ) from None
         table[tuple(a - 1 for a in ante)] = cons[0] - 1
     if len(table) != len(rules) or len(table) != math.prod(shape):
-        raise bad("[Rules]", len(rules), f"one rule per cell of {shape}")
+        raise _bad(name, "[Rules]", len(rules), f"one rule per cell of {shape}")
     if n_in == 1:
-        cells = tuple(table[(i,)] for i in range(shape[0]))
-    else:
-        cells = tuple(tuple(table[(i, j)] for j in range(shape[1])) for i in range(shape[0]))
-    engine = system.get("Name")
-    return _spec_from(name, meta, engine, "", fin, cells, out_labels, centres, tnorm or "product")
+        return tuple(table[(i,)] for i in range(shape[0]))
+    return tuple(tuple(table[(i, j)] for j in range(shape[1])) for i in range(shape[0]))
 
 
 def _nums(name: str, field: str, text: str) -> list[float]:
