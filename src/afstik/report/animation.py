@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import html
 import json
+from typing import NamedTuple
 
 import numpy as np
 
+from afstik._extras import require_extra
 from afstik.report.arm import joint_points
 from afstik.report.folder import RunData
 
@@ -42,14 +44,58 @@ def _bounds(arrays: list[np.ndarray], dim: int) -> list[list[float]]:
     return [[float(c - half), float(c + half)] for c in centre]
 
 
+class Frames(NamedTuple):
+    """The animation's data: one entry per drawable run, their points and the desired path.
+
+    ``entries`` holds each run's name, status, frame times (s), sample
+    indices and joint points (m); ``arrays`` the same points as arrays (for
+    the axis ranges); ``desired`` the desired path at the first run's frames
+    (shape ``(F, 3)``, m) or None; ``kind`` is ``"planar"`` or ``"spatial"``.
+    """
+
+    entries: list[dict]
+    arrays: list[np.ndarray]
+    desired: np.ndarray | None
+    kind: str | None
+
+
 def arm_animation(runs: list[RunData], div_id: str, max_frames: int = 300) -> str | None:
     """HTML for the animation of the runs of one group, or None if none can be drawn.
 
     The fragment holds the controls, the plotly figure (``div_id``) and the
     JSON data; :data:`ANIMATION_JS` (once per page) makes it move.
     """
-    import plotly.graph_objects as go
+    go = require_extra("plotly.graph_objects", "report", "the report needs plotly")
+    entries, arrays, desired, kind = _frames(runs, max_frames)
+    if not entries:
+        return None
+    dim = 2 if kind == "planar" else 3
+    if desired is not None:
+        arrays.append(desired[None])
+    rng = _bounds(arrays, dim)
+    p0 = np.asarray(entries[0]["points"][0])
+    dx = desired if desired is not None else np.zeros((0, 3))
+    traces, layout = (_planar_figure if dim == 2 else _spatial_figure)(go, dx, p0, rng)
+    layout.update(
+        {
+            "height": 480,
+            "margin": {"l": 50, "r": 20, "t": 30, "b": 40},
+            "title": {"text": "arm"},
+            "uirevision": "keep",
+        }
+    )
+    fig = go.Figure(traces, layout)
+    plot = fig.to_html(
+        full_html=False,
+        include_plotlyjs=False,
+        div_id=div_id,
+        config={"displaylogo": False, "responsive": True},
+    )
+    return _fragment(entries, dim, div_id, plot)
 
+
+def _frames(runs: list[RunData], max_frames: int) -> Frames:
+    """The frames of every run that has joint columns and is drawn like the first such run."""
     entries, arrays, desired = [], [], None
     kind = None
     for r in runs:
@@ -76,92 +122,80 @@ def arm_animation(runs: list[RunData], div_id: str, max_frames: int = 300) -> st
             d = r.block(cols)[samples]
             desired = np.zeros((d.shape[0], 3))
             desired[:, : d.shape[1]] = d
-    if not entries:
-        return None
-    dim = 2 if kind == "planar" else 3
-    if desired is not None:
-        arrays.append(desired[None])
-    rng = _bounds(arrays, dim)
-    p0 = np.asarray(entries[0]["points"][0])
-    dx = desired if desired is not None else np.zeros((0, 3))
-    if dim == 2:
-        traces = [
-            go.Scatter(
-                x=dx[:, 0],
-                y=dx[:, 1],
-                mode="lines",
-                name="desired path",
-                line={"dash": "dash", "color": "gray"},
-            ),
-            go.Scatter(
-                x=[p0[-1, 0]],
-                y=[p0[-1, 1]],
-                mode="lines",
-                name="tip trace",
-                line={"color": "#d62728"},
-            ),
-            go.Scatter(
-                x=p0[:, 0],
-                y=p0[:, 1],
-                mode="lines+markers",
-                name="arm",
-                line={"width": 6, "color": "#1f77b4"},
-                marker={"size": 10},
-            ),
-        ]
-        layout: dict[str, object] = {
-            "xaxis": {"range": rng[0], "title": {"text": "x (m)"}},
-            "yaxis": {"range": rng[1], "title": {"text": "y (m)"}, "scaleanchor": "x"},
-        }
-    else:
-        traces = [
-            go.Scatter3d(
-                x=dx[:, 0],
-                y=dx[:, 1],
-                z=dx[:, 2],
-                mode="lines",
-                name="desired path",
-                line={"dash": "dash", "color": "gray"},
-            ),
-            go.Scatter3d(
-                x=[p0[-1, 0]],
-                y=[p0[-1, 1]],
-                z=[p0[-1, 2]],
-                mode="lines",
-                name="tip trace",
-                line={"color": "#d62728", "width": 4},
-            ),
-            go.Scatter3d(
-                x=p0[:, 0],
-                y=p0[:, 1],
-                z=p0[:, 2],
-                mode="lines+markers",
-                name="arm",
-                line={"width": 8, "color": "#1f77b4"},
-                marker={"size": 4},
-            ),
-        ]
-        axes = [
-            {"range": r, "title": {"text": f"{a} (m)"}} for r, a in zip(rng, "xyz", strict=True)
-        ]
-        layout = {
-            "scene": {"xaxis": axes[0], "yaxis": axes[1], "zaxis": axes[2], "aspectmode": "cube"},
-        }
-    layout.update(
-        {
-            "height": 480,
-            "margin": {"l": 50, "r": 20, "t": 30, "b": 40},
-            "title": {"text": "arm"},
-            "uirevision": "keep",
-        }
-    )
-    fig = go.Figure(traces, layout)
-    plot = fig.to_html(
-        full_html=False,
-        include_plotlyjs=False,
-        div_id=div_id,
-        config={"displaylogo": False, "responsive": True},
-    )
+    return Frames(entries, arrays, desired, kind)
+
+
+def _planar_figure(go, dx: np.ndarray, p0: np.ndarray, rng) -> tuple[list, dict]:
+    """2-D traces (desired path, tip trace, arm at frame 0) and axes, equal scales (m)."""
+    traces = [
+        go.Scatter(
+            x=dx[:, 0],
+            y=dx[:, 1],
+            mode="lines",
+            name="desired path",
+            line={"dash": "dash", "color": "gray"},
+        ),
+        go.Scatter(
+            x=[p0[-1, 0]],
+            y=[p0[-1, 1]],
+            mode="lines",
+            name="tip trace",
+            line={"color": "#d62728"},
+        ),
+        go.Scatter(
+            x=p0[:, 0],
+            y=p0[:, 1],
+            mode="lines+markers",
+            name="arm",
+            line={"width": 6, "color": "#1f77b4"},
+            marker={"size": 10},
+        ),
+    ]
+    layout: dict[str, object] = {
+        "xaxis": {"range": rng[0], "title": {"text": "x (m)"}},
+        "yaxis": {"range": rng[1], "title": {"text": "y (m)"}, "scaleanchor": "x"},
+    }
+    return traces, layout
+
+
+def _spatial_figure(go, dx: np.ndarray, p0: np.ndarray, rng) -> tuple[list, dict]:
+    """3-D traces (desired path, tip trace, arm at frame 0) in a cube scene (m)."""
+    traces = [
+        go.Scatter3d(
+            x=dx[:, 0],
+            y=dx[:, 1],
+            z=dx[:, 2],
+            mode="lines",
+            name="desired path",
+            line={"dash": "dash", "color": "gray"},
+        ),
+        go.Scatter3d(
+            x=[p0[-1, 0]],
+            y=[p0[-1, 1]],
+            z=[p0[-1, 2]],
+            mode="lines",
+            name="tip trace",
+            line={"color": "#d62728", "width": 4},
+        ),
+        go.Scatter3d(
+            x=p0[:, 0],
+            y=p0[:, 1],
+            z=p0[:, 2],
+            mode="lines+markers",
+            name="arm",
+            line={"width": 8, "color": "#1f77b4"},
+            marker={"size": 4},
+        ),
+    ]
+    axes = [{"range": r, "title": {"text": f"{a} (m)"}} for r, a in zip(rng, "xyz", strict=True)]
+    layout: dict[str, object] = {
+        "scene": {"xaxis": axes[0], "yaxis": axes[1], "zaxis": axes[2], "aspectmode": "cube"},
+    }
+    return traces, layout
+
+
+def _fragment(entries: list[dict], dim: int, div_id: str, plot: str) -> str:
+    """The controls (run selector, play, slider, time), the figure and the JSON data."""
     options = "".join(
         f'<option value="{i}">{html.escape(e["name"])} ({html.escape(e["status"])})</option>'
         for i, e in enumerate(entries)
