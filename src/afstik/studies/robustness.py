@@ -42,8 +42,11 @@ import numpy as np
 
 from afstik.controllers import METHODS, make_controller
 from afstik.controllers.inverse import make_inverse
+from afstik.distributed.engine import run_chunks
+from afstik.distributed.store import ChunkStore, chunk_key
 from afstik.errors import AfstikError, UnreachablePathError, check_choice
 from afstik.io import clean_stale_temps, write_json, write_text
+from afstik.plots import paper as plots
 from afstik.sim.simulator import sample_times, simulate
 from afstik.studies.scenarios import SCENARIOS, RobustnessScenario
 
@@ -350,8 +353,6 @@ def exact_vs_dls(rows: list[dict]) -> list[str]:
 
 def _figure(out: Path, sc: RobustnessScenario, results: list) -> None:
     """|e_xy|(t) per method; one panel per inverse."""
-    from afstik.plots import paper as plots
-
     plt = plots.plt
     inverses = [inv for inv in sc.inverses if any(r[1] == inv for r in results)]
     if not inverses:
@@ -373,8 +374,6 @@ def _figure(out: Path, sc: RobustnessScenario, results: list) -> None:
 
 
 def _overview(out: Path, rows: list[dict], methods) -> None:
-    from afstik.plots import paper as plots
-
     plt = plots.plt
     names = list(dict.fromkeys(r["scenario"] for r in rows if r["inverse"] == "dls"))
     if not names:
@@ -436,9 +435,6 @@ def run_study(
     (``summary["chunks"]["reused"]``); the tables are assembled from the
     chunk files in plan order, whatever order the runs finished in.
     """
-    from afstik.distributed.engine import run_chunks
-    from afstik.distributed.store import ChunkStore, chunk_key
-
     scenarios = list(scenarios or SCENARIOS)
     methods = list(methods or METHODS)
     for name in scenarios:
@@ -452,7 +448,6 @@ def run_study(
     plan = _plan(scenarios, methods, actuators)
     if bar is not None:
         bar.set_total(len(plan))
-    meta = {"dt": dt, "duration": duration}
     settings = {
         "dt": dt,
         "duration": duration,
@@ -468,42 +463,7 @@ def run_study(
     ]
     names = [f"{sc.name}/{m}-{inv}" for sc, m, inv in plan]
     store = ChunkStore(out, "robustness", keys, {"plan": names, "settings": settings})
-    t_start = time.perf_counter()
-    payloads: dict[int, dict] = {}
-    fresh: set[str] = set()
-    left: dict[str, int] = {}
-    for sc, _, _ in plan:
-        left[sc.name] = left.get(sc.name, 0) + 1
-
-    def before_store(i, raw):
-        # The run's own files first: a run counts in the tables only once they exist.
-        res = raw.pop("result", None)
-        sc, method, inverse = plan[i]
-        if res is not None:
-            res.save(out / "runs" / sc.name / f"{method}-{inverse}")
-        return raw
-
-    def on_result(i, payload, reused):
-        payloads[i] = payload
-        if bar is not None:
-            bar.advance()
-        sc = plan[i][0]
-        summary = _assemble(plan, payloads, settings, store, t_start, complete=False)
-        _write_csv(out / "robustness.csv", summary.pop("_rows"))
-        write_json(out / "summary.json", summary)
-        left[sc.name] -= 1
-        if not reused:
-            fresh.add(sc.name)
-            say(f"[{len(payloads)}/{len(plan)}] {payload['line']}")
-        last = left[sc.name] == 0
-        drawn = (out / "figures" / f"{sc.name}.png").exists()
-        if figures and last and (sc.name in fresh or not drawn):
-            runs = [(plan[j][1], plan[j][2], payloads[j]) for j in range(len(plan))
-                    if plan[j][0].name == sc.name and not payloads[j]["refused"]]  # fmt: skip
-            curves = [(m, inv, p["arrays"]["t"], p["arrays"]["ep"], p["row"]["status"])
-                      for m, inv, p in runs if p["row"]["status"] != "error"]  # fmt: skip
-            _figure(out, sc, curves)
-
+    progress_files = _ProgressFiles(out, plan, settings, store, figures, say, bar)
     interrupted = False
     try:
         run = run_chunks(
@@ -511,8 +471,8 @@ def run_study(
             inputs,
             store=store,
             client=client,
-            on_result=on_result,
-            before_store=before_store,
+            on_result=progress_files.on_result,
+            before_store=progress_files.before_store,
             name="afstik-robustness",
         )
         reused = run.reused
@@ -520,23 +480,83 @@ def run_study(
         interrupted = True
         reused = store.reused
         clean_stale_temps(out)  # a write cut short may not have cleaned up
-    summary = _assemble(plan, payloads, settings, store, t_start, complete=not interrupted)
+    summary = progress_files.summary(complete=not interrupted)
     summary["interrupted"] = interrupted
     summary["chunks"] = {
         "chunks": len(plan),
         "reused": reused,
-        "computed": len(payloads) - reused,
+        "computed": len(progress_files.payloads) - reused,
         "engine": "in-process" if client is None else f"dask {client.scheduler.address}",
     }
     rows = summary.pop("_rows")
     # The final documents; rewritten atomically, so a second Ctrl-C loses nothing.
     _write_csv(out / "robustness.csv", rows)
-    write_text(out / "robustness.md", markdown_report(rows, meta))
+    write_text(out / "robustness.md", markdown_report(rows, {"dt": dt, "duration": duration}))
     write_json(out / "summary.json", summary)
     if figures and rows and not interrupted:
         _overview(out, rows, methods)
     say(f"done in {summary['elapsed_s']:.1f} s; results in {out}")
     return summary
+
+
+class _ProgressFiles:
+    """The study's files while it runs: each run's folder, the tables after every run, the figures.
+
+    ``on_result`` rewrites ``robustness.csv`` and ``summary.json`` after each
+    finished (or reused) chunk and draws a scenario's figure once its last
+    run is in, so a study stopped at any moment leaves complete files.
+    """
+
+    def __init__(self, out: Path, plan, settings: dict, store, figures: bool, say, bar) -> None:
+        self.out, self.plan, self.settings, self.store = out, plan, settings, store
+        self.figures, self.say, self.bar = figures, say, bar
+        self.t_start = time.perf_counter()
+        self.payloads: dict[int, dict] = {}
+        self.fresh: set[str] = set()
+        self.left: dict[str, int] = {}
+        for sc, _, _ in plan:
+            self.left[sc.name] = self.left.get(sc.name, 0) + 1
+
+    def summary(self, complete: bool) -> dict:
+        """The summary of the runs finished so far (rows under ``_rows``)."""
+        return _assemble(
+            self.plan, self.payloads, self.settings, self.store, self.t_start, complete=complete
+        )
+
+    def before_store(self, i: int, raw: dict) -> dict:
+        """Write run ``i``'s own folder: a run counts in the tables only once it exists."""
+        res = raw.pop("result", None)
+        sc, method, inverse = self.plan[i]
+        if res is not None:
+            res.save(self.out / "runs" / sc.name / f"{method}-{inverse}")
+        return raw
+
+    def on_result(self, i: int, payload: dict, reused: bool) -> None:
+        """Record run ``i``; rewrite the tables; draw its scenario once its last run is in."""
+        out, plan = self.out, self.plan
+        self.payloads[i] = payload
+        if self.bar is not None:
+            self.bar.advance()
+        sc = plan[i][0]
+        summary = self.summary(complete=False)
+        _write_csv(out / "robustness.csv", summary.pop("_rows"))
+        write_json(out / "summary.json", summary)
+        self.left[sc.name] -= 1
+        if not reused:
+            self.fresh.add(sc.name)
+            self.say(f"[{len(self.payloads)}/{len(plan)}] {payload['line']}")
+        last = self.left[sc.name] == 0
+        drawn = (out / "figures" / f"{sc.name}.png").exists()
+        if self.figures and last and (sc.name in self.fresh or not drawn):
+            self._draw(sc)
+
+    def _draw(self, sc: RobustnessScenario) -> None:
+        plan, payloads = self.plan, self.payloads
+        runs = [(plan[j][1], plan[j][2], payloads[j]) for j in range(len(plan))
+                if plan[j][0].name == sc.name and not payloads[j]["refused"]]  # fmt: skip
+        curves = [(m, inv, p["arrays"]["t"], p["arrays"]["ep"], p["row"]["status"])
+                  for m, inv, p in runs if p["row"]["status"] != "error"]  # fmt: skip
+        _figure(self.out, sc, curves)
 
 
 def _assemble(plan, payloads: dict, settings: dict, store, t_start: float, complete: bool) -> dict:
