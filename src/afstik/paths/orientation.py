@@ -175,8 +175,9 @@ class SplineOrientation(OrientationProfile):
     kind = "waypoints"
 
     def __init__(self, times, quaternions, first_row: int = 1):
-        from scipy.interpolate import CubicSpline
-
+        CubicSpline = require_extra(
+            "scipy.interpolate", "robots", "orientation splines need SciPy"
+        ).CubicSpline
         pin = _pin()
         t = check_vector("waypoint times", times)
         if t.size < 2 or np.any(np.diff(t) <= 0):

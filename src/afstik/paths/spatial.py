@@ -42,7 +42,15 @@ from pathlib import Path
 
 import numpy as np
 
-from afstik.errors import InputError, check_positive, check_vector
+from afstik._extras import require_extra
+from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.paths.orientation import (
+    ORIENTATIONS,
+    PosePath,
+    SplineOrientation,
+    TangentOrientation,
+    quaternion_rotations,
+)
 from afstik.paths.planar import Butterfly, Circle, FigureEight, Trajectory
 
 __all__ = [
@@ -205,8 +213,9 @@ class Waypoints(Trajectory):
     dim = 3
 
     def __init__(self, times, points, bc: str = "clamped"):
-        from scipy.interpolate import CubicSpline
-
+        CubicSpline = require_extra(
+            "scipy.interpolate", "robots", "waypoint paths need SciPy"
+        ).CubicSpline
         t = check_vector("waypoint times", times)
         p = np.asarray(points, dtype=float)
         if t.size < 2 or p.shape != (t.size, 3) or not np.all(np.isfinite(p)):
@@ -268,8 +277,6 @@ class Waypoints(Trajectory):
             )
         out = cls(data[:, 0], data[:, 1:4], bc=bc)
         if ncol == 8:
-            from afstik.paths.orientation import quaternion_rotations
-
             quaternion_rotations(data[:, 4:], "waypoint quaternion", first)  # refuse bad rows now
             out.quaternions = data[:, 4:]
             out.first_row = first
@@ -376,8 +383,6 @@ def make_path3d(
     ``origin`` None the path is shifted so that it starts at ``start``;
     otherwise ``origin`` is the world point of its centre.
     """
-    from afstik.errors import check_choice
-
     check_choice("trajectory", name, PATHS3D)
     start = check_vector("start", start, 3)
     R = plane_rotation(rpy)
@@ -433,9 +438,6 @@ def path_for_robot(
     >>> path_for_robot(panda, panda.q_ref, "circle").dim            # doctest: +SKIP
     6
     """
-    from afstik.errors import check_choice
-    from afstik.paths.orientation import ORIENTATIONS
-
     check_choice("orientation", orientation, ORIENTATIONS)
     p0, R0 = robot.placement(q0)
     path = make_path3d(name, p0, **path_options)
@@ -455,8 +457,6 @@ def path_for_robot(
 
 def _oriented(robot, path: Trajectory, orientation: str, rpy) -> Trajectory | None:
     """The pose path of a varying orientation, or None for a fixed one."""
-    from afstik.paths.orientation import PosePath, SplineOrientation, TangentOrientation
-
     if isinstance(path, Waypoints):
         if orientation == "tangent":
             raise InputError(

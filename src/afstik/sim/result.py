@@ -153,6 +153,7 @@ class SimulationResult:
     # -- plots ------------------------------------------------------------
     def plot(self, kind: str = "errors", ax: Axes | None = None, **kw) -> Figure:
         """Draw ``"errors"``, ``"path"``, ``"kp"`` or ``"kd"``; returns the figure."""
+        # matplotlib on first use, so that ``import afstik`` does not load it
         from afstik.plots import paper as plots
 
         return plots.plot_results([self], kind=kind, ax=ax, **kw)

@@ -25,6 +25,7 @@ from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.io import clean_stale_temps, write_json, write_text
 from afstik.kinematics import ROBOTS
 from afstik.paths.planar import make_trajectory
+from afstik.sim.simulator import simulate
 
 if TYPE_CHECKING:
     from afstik.progress import Progress
@@ -110,8 +111,6 @@ def run_experiment(
 
     ``dt`` and ``duration`` (s) default to the experiment's (1 ms; 80 s or 12 pi s).
     """
-    from afstik.sim.simulator import simulate
-
     check_choice("experiment", name, EXPERIMENTS)
     exp = EXPERIMENTS[name]
     arm = exp.kinematics()
@@ -322,6 +321,8 @@ def reproduce(
     sensitivity of the singular crossing at t = 40 s to dt and the inverse.
     ``bar`` (:class:`afstik.progress.Progress`) counts the runs as they finish.
     """
+    # matplotlib on first use: this module loads with ``import afstik`` (batch runs use
+    # its experiments), which should not pay for the plotting library.
     from afstik.plots import paper as plots
 
     out = Path(out_dir)

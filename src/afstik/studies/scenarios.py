@@ -55,6 +55,7 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.kinematics import ROBOTS, PlanarArm
 from afstik.paths.planar import Butterfly, Circle, FigureEight, Trajectory, WithOrientation
+from afstik.sim.actuators import ActuatorLimits
 from afstik.sim.uncertainty import Uncertainty
 
 __all__ = ["RobustnessScenario", "SCENARIOS", "get_scenario", "describe_scenarios", "planar_ik"]
@@ -124,12 +125,10 @@ class RobustnessScenario:
             what.append(f"delay {self.delay_steps} sample{'s' if self.delay_steps > 1 else ''}")
         return ", ".join(what)
 
-    def actuator_limits(self):
+    def actuator_limits(self) -> ActuatorLimits | None:
         """The scenario's :class:`~afstik.sim.actuators.ActuatorLimits`, or None without limits."""
         if self.qd_max is None and self.qdd_max is None:
             return None
-        from afstik.sim.actuators import ActuatorLimits
-
         n = self.model().n_joints
         return ActuatorLimits.from_values(self.qd_max, self.qdd_max, n_joints=n)
 
