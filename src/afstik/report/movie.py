@@ -11,11 +11,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
+import matplotlib
 
-from afstik.errors import InputError, check_positive
-from afstik.report.arm import joint_points
-from afstik.report.folder import read_run
+# The file animations draw off screen; force=False keeps a backend pyplot already uses.
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import animation  # noqa: E402
+
+from afstik._extras import require_extra  # noqa: E402
+from afstik.errors import InputError, check_positive  # noqa: E402
+from afstik.io import atomic_path  # noqa: E402
+from afstik.report.arm import joint_points  # noqa: E402
+from afstik.report.folder import read_run  # noqa: E402
 
 __all__ = ["animate", "movie_samples", "FORMATS"]
 
@@ -45,14 +53,6 @@ def animate(run_dir, out, fps: float = 20.0, speed: float = 1.0) -> Path:
     time per second of film. Written atomically (a temporary file, then
     renamed).
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
-
-    from afstik.io import atomic_path
-
     out = Path(out)
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
@@ -114,18 +114,7 @@ def animate(run_dir, out, fps: float = 20.0, speed: float = 1.0) -> Path:
         return arm, trace, title
 
     anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
-    writer: animation.AbstractMovieWriter
-    if suffix == ".gif":
-        writer = animation.PillowWriter(fps=fps)  # type: ignore[arg-type]
-    else:
-        import imageio_ffmpeg
-
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        writer = animation.FFMpegWriter(
-            fps=fps,  # type: ignore[arg-type]
-            codec="libx264",
-            extra_args=["-pix_fmt", "yuv420p"],
-        )
+    writer = _writer(suffix, fps)
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         with atomic_path(out, suffix=".tmp" + suffix) as tmp:  # ffmpeg reads the format from it
@@ -133,3 +122,16 @@ def animate(run_dir, out, fps: float = 20.0, speed: float = 1.0) -> Path:
     finally:
         plt.close(fig)
     return out
+
+
+def _writer(suffix: str, fps: float) -> animation.AbstractMovieWriter:
+    """The GIF writer (pillow) or the MP4 writer (H.264 through imageio-ffmpeg's ffmpeg)."""
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)  # type: ignore[arg-type]
+    ffmpeg = require_extra("imageio_ffmpeg", "report", "MP4 files need imageio-ffmpeg")
+    matplotlib.rcParams["animation.ffmpeg_path"] = ffmpeg.get_ffmpeg_exe()
+    return animation.FFMpegWriter(
+        fps=fps,  # type: ignore[arg-type]
+        codec="libx264",
+        extra_args=["-pix_fmt", "yuv420p"],
+    )
