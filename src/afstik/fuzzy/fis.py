@@ -35,6 +35,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from typing import NamedTuple
 
 from afstik.errors import InputError
 from afstik.fuzzy.fll import _spec_from, check_exportable, triangles
@@ -128,7 +129,15 @@ def _bad(name: str, field: str, value, allowed: str) -> InputError:
     return InputError(f"{name}: {field}", value, allowed)
 
 
-def _sections(text: str, name: str) -> tuple[dict, dict[str, dict], list[str]]:
+class _Parsed(NamedTuple):
+    """A ``.fis`` file read line by line: the afstik comment's JSON, the sections, the rules."""
+
+    meta: dict
+    sections: dict[str, dict]
+    rules: list[str]
+
+
+def _sections(text: str, name: str) -> _Parsed:
     """``(meta, sections, rules)``: the afstik comment, each section's keys and MFs, the rules."""
     meta: dict = {}
     sections: dict[str, dict] = {}
@@ -158,7 +167,7 @@ def _sections(text: str, name: str) -> tuple[dict, dict[str, dict], list[str]]:
         m = _KV.match(line)
         if m and cur is not None:
             sections[cur][m.group(1)] = m.group(2).strip().strip("'")
-    return meta, sections, rules
+    return _Parsed(meta, sections, rules)
 
 
 def _system(system: dict, name: str) -> tuple[int, str | None]:

@@ -65,6 +65,8 @@ Example
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from afstik._extras import require_extra
@@ -74,6 +76,7 @@ __all__ = [
     "SERIES_ANGLE",
     "jlog3_rate",
     "exact_error_terms",
+    "RotationErrorTerms",
     "error_acceleration",
     "error_rate",
     "rotation_error",
@@ -152,13 +155,25 @@ def error_acceleration(
     return pin.Jlog3(E) @ du + jlog3_rate(E, pin.log3(E), u)
 
 
+class RotationErrorTerms(NamedTuple):
+    """The exact orientation error terms: ``e`` (rad), ``e_dot`` (rad/s), ``G`` and ``c`` (rad/s^2).
+
+    ``e`` is eq. (1), ``e_dot`` eq. (3); ``dw/dt = G v + c`` (eq. 5) gives ``e'' = -v``.
+    """
+
+    e: np.ndarray
+    e_dot: np.ndarray
+    G: np.ndarray
+    c: np.ndarray
+
+
 def exact_error_terms(
     R_d: np.ndarray,
     R: np.ndarray,
     w_d: np.ndarray,
     dw_d: np.ndarray,
     w: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> RotationErrorTerms:
     """Error, exact rate and the map ``dw/dt = G v + c`` that gives ``e'' = -v``.
 
     Parameters
@@ -184,4 +199,4 @@ def exact_error_terms(
     A = pin.Jlog3(E)
     G = pin.Jexp3(e)
     c = E.T @ np.asarray(dw_d, dtype=float) - _cross(u, Ew_d) + G @ jlog3_rate(E, e, u)
-    return e, A @ u, G, c
+    return RotationErrorTerms(e, A @ u, G, c)
