@@ -67,6 +67,7 @@ import os
 import re
 import tempfile
 from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
 
 import numpy as np
@@ -105,8 +106,6 @@ def require_pinocchio():
 
 def example_robot_data_root() -> Path:
     """Folder holding example-robot-data's ``*_description`` robot folders."""
-    from importlib.metadata import PackageNotFoundError, distribution
-
     try:
         dist = distribution("example-robot-data")
     except PackageNotFoundError:
