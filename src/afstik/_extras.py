@@ -34,6 +34,6 @@ def require_extra(module: str, extra: str, need: str, packages: str = "") -> Mod
         return loaded
     try:
         return importlib.import_module(module)
-    except ImportError:  # pragma: no cover - depends on the environment
+    except ImportError:
         hint = f" ({packages})" if packages else ""
         raise AfstikError(f"{need}: pip install 'afstik[{extra}]'{hint}") from None

@@ -24,7 +24,7 @@ semi-implicit Euler moves ``q`` by ``dt qd_{k+1} = dt qd_k + dt^2 qdd_k``,
 the exact zero-order hold by ``dt qd_k + dt^2 / 2 qdd_k``. Summed over a run
 the two position updates differ by ``dt / 2 (qd_N - qd_0)``, so the joint
 trajectories agree to about ``dt / 2 max |qd - qd_0|`` (the hand check in
-``tests/plants/test_mujoco.py``).
+``tests/plants/test_plant_mujoco.py``).
 
 Models: a URDF robot is loaded from its own URDF, a planar arm is built as
 MJCF from its link lengths with the masses and inertias stated in
