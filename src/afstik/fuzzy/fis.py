@@ -38,7 +38,7 @@ import re
 from typing import NamedTuple
 
 from afstik.errors import InputError
-from afstik.fuzzy.fll import _spec_from, check_exportable, triangles
+from afstik.fuzzy.fll import _bad, _spec_from, check_exportable, triangles
 from afstik.fuzzy.spec import FuzzyInput, SupervisorSpec
 
 __all__ = ["dumps", "loads", "META_PREFIX"]
@@ -122,11 +122,6 @@ def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
     cells = _rule_cells(rules, tuple(i.size for i in fin), len(out_labels), name)
     engine = system.get("Name")
     return _spec_from(name, meta, engine, "", fin, cells, out_labels, centres, tnorm or "product")
-
-
-def _bad(name: str, field: str, value, allowed: str) -> InputError:
-    """The one-line error of a field of the file ``name``."""
-    return InputError(f"{name}: {field}", value, allowed)
 
 
 class _Parsed(NamedTuple):

@@ -33,7 +33,7 @@ True
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import Any, NamedTuple
 
 from afstik.errors import InputError
 from afstik.fuzzy.spec import FuzzyInput, SupervisorSpec
@@ -138,10 +138,39 @@ def loads(text: str, name: str = "<fll>") -> SupervisorSpec:
     partitions whose vertices are the neighbouring peaks, Constant ``kp`` and
     ``kd`` terms with the same labels, one rule per cell, weighted average.
     """
+    p = _read(text, name)
+    if not p.inputs or len(p.inputs) > 2:
+        raise _bad(name, "InputVariable", len(p.inputs), "1 or 2 input variables")
+    fin = [_input(d, name) for d in p.inputs]
+    out_labels, centres = _outputs(p.outputs, name)
+    table = _rules(name, p.rules, fin, out_labels)
+    tnorm = {"AlgebraicProduct": "product", "Minimum": "min"}.get(p.conjunction)
+    if len(fin) == 2 and tnorm is None:
+        raise _bad(name, "conjunction", p.conjunction, "AlgebraicProduct or Minimum")
+    return _spec_from(
+        name, p.meta, p.engine, p.description, fin, table, out_labels, centres, tnorm or "product"
+    )
 
-    def bad(field: str, value, allowed: str):
-        return InputError(f"{name}: {field}", value, allowed)
 
+def _bad(name: str, field: str, value, allowed: str) -> InputError:
+    """The one-line error of a field of the file ``name`` (FLL or ``.fis``)."""
+    return InputError(f"{name}: {field}", value, allowed)
+
+
+class _Parsed(NamedTuple):
+    """An FLL engine read line by line, before any check of what it says."""
+
+    meta: dict
+    engine: str | None
+    description: str
+    inputs: list[dict]
+    outputs: dict[str, dict]
+    rules: list[str]
+    conjunction: str
+
+
+def _read(text: str, name: str) -> _Parsed:
+    """The afstik comment, the engine's name and description, its variables, rules and t-norm."""
     meta, engine, desc = {}, None, ""
     inputs: list[dict] = []
     outputs: dict[str, dict] = {}
@@ -153,7 +182,7 @@ def loads(text: str, name: str = "<fll>") -> SupervisorSpec:
             try:
                 meta = json.loads(raw.strip()[len(META_PREFIX) :])
             except json.JSONDecodeError:
-                raise bad("afstik comment", raw.strip(), "a JSON object") from None
+                raise _bad(name, "afstik comment", raw.strip(), "a JSON object") from None
             continue
         line = raw.split("#", 1)[0].strip()
         if not line or ":" not in line:
@@ -182,54 +211,59 @@ def loads(text: str, name: str = "<fll>") -> SupervisorSpec:
             conj = val
         elif key == "rule":
             rules.append(val)
-    if not inputs or len(inputs) > 2:
-        raise bad("InputVariable", len(inputs), "1 or 2 input variables")
-    fin = []
-    for d in inputs:
-        peaks, labels = [], []
-        for t in d["terms"]:
-            if len(t) != 5 or t[1] != "Triangle":
-                raise bad(f"{d['kind']}: term", " ".join(t), "'NAME Triangle a b c'")
-            labels.append(t[0])
-            peaks.append(_num(name, f"{d['kind']}: term {t[0]}", t[3]))
-        inp = FuzzyInput(d["kind"], tuple(peaks), tuple(labels))
-        for t, (a, b, c) in zip(d["terms"], triangles(inp.peaks), strict=True):
-            ta, tc = _num(name, "term", t[2]), _num(name, "term", t[4])
-            k = labels.index(t[0])
-            ok_a = ta == a if k > 0 else ta <= b
-            ok_c = tc == c if k < len(peaks) - 1 else tc >= b
-            if not (ok_a and ok_c):
-                raise bad(f"{d['kind']}: term {t[0]}", " ".join(t),
-                          "triangles whose vertices are the neighbouring peaks")  # fmt: skip
-        if d["range"] is not None:
-            rng = tuple(_num(name, f"{d['kind']}: range", v) for v in d["range"])
-            if rng != (inp.peaks[0], inp.peaks[-1]):
-                raise bad(f"{d['kind']}: range", " ".join(d["range"]), "the first and last peak")
-        fin.append(inp)
-    out_labels, centres = None, {}
+    return _Parsed(meta, engine, desc, inputs, outputs, rules, conj)
+
+
+def _input(d: dict, name: str) -> FuzzyInput:
+    """One input variable: triangles whose vertices are the neighbouring peaks."""
+    peaks, labels = [], []
+    for t in d["terms"]:
+        if len(t) != 5 or t[1] != "Triangle":
+            raise _bad(name, f"{d['kind']}: term", " ".join(t), "'NAME Triangle a b c'")
+        labels.append(t[0])
+        peaks.append(_num(name, f"{d['kind']}: term {t[0]}", t[3]))
+    inp = FuzzyInput(d["kind"], tuple(peaks), tuple(labels))
+    for t, (a, b, c) in zip(d["terms"], triangles(inp.peaks), strict=True):
+        ta, tc = _num(name, "term", t[2]), _num(name, "term", t[4])
+        k = labels.index(t[0])
+        ok_a = ta == a if k > 0 else ta <= b
+        ok_c = tc == c if k < len(peaks) - 1 else tc >= b
+        if not (ok_a and ok_c):
+            raise _bad(name, f"{d['kind']}: term {t[0]}", " ".join(t),
+                       "triangles whose vertices are the neighbouring peaks")  # fmt: skip
+    if d["range"] is not None:
+        rng = tuple(_num(name, f"{d['kind']}: range", v) for v in d["range"])
+        if rng != (inp.peaks[0], inp.peaks[-1]):
+            raise _bad(name, f"{d['kind']}: range", " ".join(d["range"]), "the first and last peak")
+    return inp
+
+
+def _outputs(outputs: dict[str, dict], name: str) -> tuple[list, dict[str, list]]:
+    """``(labels, centres)`` of the Constant outputs ``kp`` and ``kd`` (same labels)."""
+    out_labels: list | None = None
+    centres: dict[str, list] = {}
     for key in ("kp", "kd"):
         if key not in outputs:
-            raise bad("OutputVariable", sorted(outputs), "kp and kd")
+            raise _bad(name, "OutputVariable", sorted(outputs), "kp and kd")
         o = outputs[key]
         if not o["defuzzifier"].startswith("WeightedAverage") or o["aggregation"] not in (
             "none",
             "UnboundedSum",
         ):
-            raise bad(f"{key}: defuzzifier", o["defuzzifier"], "WeightedAverage, aggregation none")
+            raise _bad(
+                name, f"{key}: defuzzifier", o["defuzzifier"], "WeightedAverage, aggregation none"
+            )
         labs, cs = [], []
         for t in o["terms"]:
             if len(t) != 3 or t[1] != "Constant":
-                raise bad(f"{key}: term", " ".join(t), "'NAME Constant value'")
+                raise _bad(name, f"{key}: term", " ".join(t), "'NAME Constant value'")
             labs.append(t[0])
             cs.append(_num(name, f"{key}: term {t[0]}", t[2]))
         if out_labels is not None and labs != out_labels:
-            raise bad(f"{key}: terms", labs, f"the labels of kp: {out_labels}")
+            raise _bad(name, f"{key}: terms", labs, f"the labels of kp: {out_labels}")
         out_labels, centres[key] = labs, cs
-    table = _rules(name, rules, fin, out_labels)
-    tnorm = {"AlgebraicProduct": "product", "Minimum": "min"}.get(conj)
-    if len(fin) == 2 and tnorm is None:
-        raise bad("conjunction", conj, "AlgebraicProduct or Minimum")
-    return _spec_from(name, meta, engine, desc, fin, table, out_labels, centres, tnorm or "product")
+    assert out_labels is not None
+    return out_labels, centres
 
 
 def _num(name: str, field: str, text: str) -> float:
