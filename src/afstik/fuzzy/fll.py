@@ -33,6 +33,7 @@ True
 from __future__ import annotations
 
 import json
+import math
 from typing import Any, NamedTuple
 
 from afstik.errors import InputError
@@ -297,7 +298,7 @@ def _rules(name, rules, fin, out_labels):
                 f"{name}: rule", r, "'if IN is L [and IN is L] then kp is O and kd is O' (same O)"
             ) from None
         table[tuple(idx)] = out
-    if len(table) != len(rules) or len(table) != int(__import__("math").prod(shape)):
+    if len(table) != len(rules) or len(table) != math.prod(shape):
         raise InputError(f"{name}: rules", len(rules), f"one rule per cell of {shape}")
     if len(shape) == 1:
         return tuple(table[(i,)] for i in range(shape[0]))
