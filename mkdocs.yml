@@ -5,7 +5,33 @@ docs_dir: docs
 site_dir: site
 strict: true
 theme:
-  name: mkdocs
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - navigation.footer
+    - navigation.indexes
+    - search.suggest
+    - search.highlight
+    - content.code.copy
+  palette:
+    - media: "(prefers-color-scheme: light)"
+      scheme: default
+      toggle:
+        icon: material/brightness-7
+        name: Dark mode
+    - media: "(prefers-color-scheme: dark)"
+      scheme: slate
+      toggle:
+        icon: material/brightness-4
+        name: Light mode
+markdown_extensions:
+  - toc:
+      permalink: true
+  - tables
+  - admonition
+  - pymdownx.highlight
+  - pymdownx.superfences
 hooks:
   - tools/docs_hooks.py
 validation:
@@ -51,7 +77,14 @@ plugins:
             docstring_style: numpy
             show_source: false
             show_root_heading: true
-            show_if_no_docstring: true
+            # what has no docstring is not shown: attributes appear only where a
+            # docstring documents them (every public function and class has one,
+            # tools/check_api_docs.py)
+            show_if_no_docstring: false
             members_order: source
             filters: ["!^_"]
             show_submodules: false
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: true
+            merge_init_into_class: true

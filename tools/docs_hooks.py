@@ -8,6 +8,9 @@
   site links a real report without one being committed. The environment
   variable ``AFSTIK_DOCS_REPRODUCE_DURATION`` (s) shortens the runs for a
   quick local build; the default is the paper's full experiments.
+  ``AFSTIK_DOCS_REPRODUCE=0`` skips the runs altogether: the page then says
+  that this build has no report (the test of the built pages,
+  ``tests/test_docs_site.py``, builds that way; CI's real build does not).
 """
 
 from __future__ import annotations
@@ -18,6 +21,11 @@ import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+SKIPPED = (
+    "<!doctype html><title>afstik reproduce</title><p>This build of the site skipped "
+    "the runs (AFSTIK_DOCS_REPRODUCE=0); <code>afstik reproduce --report --out results</code> "
+    "writes the report.</p>"
+)
 
 
 def on_pre_build(config, **kwargs):
@@ -37,9 +45,12 @@ def on_files(files, config, **kwargs):
     from afstik.report import build_report
     from afstik.studies.experiments import reproduce
 
-    duration = os.environ.get("AFSTIK_DOCS_REPRODUCE_DURATION")
-    with tempfile.TemporaryDirectory() as tmp:
-        reproduce(tmp, duration=float(duration) if duration else None, save_timeseries=True)
-        page = build_report(tmp).html
+    if os.environ.get("AFSTIK_DOCS_REPRODUCE") == "0":
+        page = SKIPPED
+    else:
+        duration = os.environ.get("AFSTIK_DOCS_REPRODUCE_DURATION")
+        with tempfile.TemporaryDirectory() as tmp:
+            reproduce(tmp, duration=float(duration) if duration else None, save_timeseries=True)
+            page = build_report(tmp).html
     files.append(File.generated(config, "reports/reproduce.html", content=page))
     return files
