@@ -41,15 +41,23 @@ validation:
   anchors: warn
 nav:
   - Home: index.md
-  - Reports and animations: reports.md
-  - The paper's experiments (report): reports/reproduce.html
-  - URDF robots: robots.md
-  - Dynamics (MuJoCo): dynamics.md
-  - Supervisors as data: supervisors.md
-  - Robustness: robustness.md
+  - First steps:
+      - Install and first run: getting-started.md
+      - The methods: methods.md
+      - The paper's experiments: paper.md
+      - The paper's experiments (report): reports/reproduce.html
+  - Your own arm:
+      - URDF robots: robots.md
+      - Supervisors as data: supervisors.md
+  - Dynamics and robustness:
+      - Dynamics (MuJoCo): dynamics.md
+      - Robustness: robustness.md
   - Tuning: tuning.md
-  - Distributed studies: distributed.md
-  - Performance: performance.md
+  - Scale-out:
+      - Distributed studies: distributed.md
+      - Performance: performance.md
+  - Reports and animations: reports.md
+  - Package layout: layout.md
   - API reference:
       - api/index.md
       - api/kinematics.md

@@ -1,0 +1,35 @@
+"""The README is a front page with the two commands first; no page cites a tracker issue."""
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def _commands() -> list[str]:
+    return re.findall(r"```\n(.*?)\n\s*```", README, flags=re.S)
+
+
+def test_readme_is_a_front_page():
+    assert len(README.splitlines()) <= 300
+
+
+def test_the_readme_starts_with_the_two_commands():
+    first, second = (c.strip() for c in _commands()[:2])
+    assert first == "python -m pip install . && afstik reproduce --out results"
+    install, run = (part.strip() for part in second.split("&&"))
+    ci = (ROOT / ".ci" / "run").read_text()
+    # .ci/run runs the README's test command: the same install, the same pytest call
+    assert re.search(rf"^{re.escape(install)}$", ci.replace("--quiet ", ""), flags=re.M), install
+    assert re.search(rf"^{re.escape(run)}$", ci, flags=re.M), run
+
+
+def test_no_page_cites_a_tracker_issue():
+    pages = [ROOT / "README.md", ROOT / "CONTRIBUTING.md", *sorted((ROOT / "docs").glob("*.md"))]
+    found = [
+        f"{p.relative_to(ROOT)}: {m.group(0)}"
+        for p in pages
+        for m in re.finditer(r"\b[Ii]ssues? #?\d+", p.read_text())
+    ]
+    assert found == []
