@@ -5,35 +5,29 @@ The build skips the reproduce report (``AFSTIK_DOCS_REPRODUCE=0``, see
 tools/docs_hooks.py); CI's own docs build in ``.ci/run`` makes it.
 """
 
-import importlib.util
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+from repo_tools import load_tool
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _checker():
-    path = ROOT / "tools" / "check_built_docs.py"
-    spec = importlib.util.spec_from_file_location("check_built_docs", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+CHECK = load_tool("check_built_docs")
 
 
 def test_the_check_finds_a_raw_role(tmp_path):
     page = tmp_path / "api" / "x" / "index.html"
     page.parent.mkdir(parents=True)
     page.write_text("<p>Run <code>a</code> then :func:<code>simulate</code>.</p>")
-    found = _checker().raw_roles(tmp_path)
+    found = CHECK.raw_roles(tmp_path)
     assert len(found) == 1 and "simulate" in found[0]
     page.write_text('<p>Run <a class="autorefs" href="#s"><code>simulate</code></a>.</p>')
-    assert _checker().raw_roles(tmp_path) == []
+    assert CHECK.raw_roles(tmp_path) == []
 
 
 def test_the_check_needs_api_pages(tmp_path):
-    assert _checker().raw_roles(tmp_path) != []
+    assert CHECK.raw_roles(tmp_path) != []
 
 
 def test_the_strict_build_renders_every_docstring(tmp_path):
@@ -51,4 +45,4 @@ def test_the_strict_build_renders_every_docstring(tmp_path):
     )
     assert build.returncode == 0, build.stderr[-4000:]
     assert (site / "index.html").is_file()
-    assert _checker().raw_roles(site) == []
+    assert CHECK.raw_roles(site) == []

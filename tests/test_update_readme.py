@@ -1,21 +1,14 @@
 """tools/update_readme.py fills every block and value it writes, in the README and docs pages."""
 
-import importlib.util
 import json
 import re
 from pathlib import Path
 
 import pytest
+from repo_tools import load_tool
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _tool():
-    path = ROOT / "tools" / "update_readme.py"
-    spec = importlib.util.spec_from_file_location("update_readme", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+TOOL = load_tool("update_readme")
 
 
 BLOCKS = ("tables", "crossing", "headline", "bench", "robustness")
@@ -31,7 +24,7 @@ def _results(tmp_path: Path) -> Path:
         "see (README, interpretation 16)\n\n### The singular crossing (planar2)\n\n| b |\n"
     )
     for table, scale in (("table4", 1.0), ("table5", 2.0)):
-        rows = "".join(f"{m},{scale * 0.1},{scale * 0.2},0.001,0.002\n" for m in _tool().METHODS)
+        rows = "".join(f"{m},{scale * 0.1},{scale * 0.2},0.001,0.002\n" for m in TOOL.METHODS)
         (res / f"{table}.csv").write_text(CSV_HEAD + rows)
     rules = {"product": {"max_abs_diff_7_vs_49": 5.7e-13}}
     rules["min"] = {"max_abs_diff_7_vs_49": 28.61, "max_abs_diff_16_vs_49": 1e-13}
@@ -59,7 +52,7 @@ def _pages(root: Path, blocks=BLOCKS) -> None:
 def test_every_block_and_value_is_filled(tmp_path):
     _pages(tmp_path)
     res = _results(tmp_path)
-    _tool().main(str(res), str(tmp_path / "robustness"), root=tmp_path)
+    TOOL.main(str(res), str(tmp_path / "robustness"), root=tmp_path)
     readme = (tmp_path / "README.md").read_text()
     assert "old" not in readme
     assert "| cik | 0.1, 0.2 | 1, 2 | 0.2, 0.4 | 1, 2 |" in readme
@@ -71,11 +64,11 @@ def test_every_block_and_value_is_filled(tmp_path):
 def test_a_block_no_page_carries_is_an_error(tmp_path):
     _pages(tmp_path, blocks=("tables", "crossing"))
     with pytest.raises(SystemExit, match="headline"):
-        _tool().main(str(_results(tmp_path)), root=tmp_path)
+        TOOL.main(str(_results(tmp_path)), root=tmp_path)
 
 
 def test_the_repository_pages_carry_every_block_and_value():
-    text = "".join(p.read_text() for p in _tool().pages(ROOT) if p.is_file())
+    text = "".join(p.read_text() for p in TOOL.pages(ROOT) if p.is_file())
     for b in BLOCKS:
         assert re.search(rf"<!-- begin:{b} -->\n.*?<!-- end:{b} -->", text, re.S), b
     for v in VALUES:
