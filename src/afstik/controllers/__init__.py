@@ -13,6 +13,7 @@ from afstik.errors import InputError, check_choice
 from afstik.fuzzy.spec import SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics.base import Kinematics
+from afstik.spec.defaults import DEFAULTS, FUZZY_DEFAULTS
 
 __all__ = [
     "Controller",
@@ -33,16 +34,16 @@ METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
 def make_controller(
     method: str,
     model: Kinematics,
-    inverse: Inverse | str = "dls",
+    inverse: Inverse | str = DEFAULTS["inverse.name"],
     *,
     kp: ArrayLike | None = None,
     kd: ArrayLike | None = None,
-    tnorm: str = "product",
-    kd_mode: str = "paper",
-    kp_range: tuple[float, float] = (1.0, 1000.0),
-    kd_range: tuple[float, float] = (1.0, 1000.0),
-    input_range: float = 0.1,
-    output: str = "absolute",
+    tnorm: str = FUZZY_DEFAULTS["tnorm"],
+    kd_mode: str = FUZZY_DEFAULTS["kd_mode"],
+    kp_range: tuple[float, float] = FUZZY_DEFAULTS["kp_range"],
+    kd_range: tuple[float, float] = FUZZY_DEFAULTS["kd_range"],
+    input_range: float = FUZZY_DEFAULTS["input_range"],
+    output: str = FUZZY_DEFAULTS["output"],
     k0: tuple[float, float] | None = None,
     supervisor: SupervisorSpec | None = None,
     **csosm,
@@ -56,34 +57,33 @@ def make_controller(
     ``k0`` (default: the CIK gains ``(kp, kd)``, 450 and 450). ``supervisor``
     (a :class:`~afstik.fuzzy.spec.SupervisorSpec`) replaces the rule base of
     a fuzzy method altogether; the fuzzy options must then stay at their
-    defaults (the spec holds them).
+    defaults (the spec holds them). Every default is in
+    :data:`afstik.spec.defaults.DEFAULTS`.
     """
     check_choice("method", method, METHODS)
+    cik_kp = DEFAULTS["cik.kp"] if kp is None else kp
+    cik_kd = DEFAULTS["cik.kd"] if kd is None else kd
     if supervisor is not None:
         if method not in FUZZY_METHODS:
             raise InputError("supervisor", supervisor.name, "only with a fuzzy method")
-        given = {
-            k: v
-            for k, v, d in (
-                ("tnorm", tnorm, "product"),
-                ("kd_mode", kd_mode, "paper"),
-                ("kp_range", tuple(kp_range), (1.0, 1000.0)),
-                ("kd_range", tuple(kd_range), (1.0, 1000.0)),
-                ("input_range", input_range, 0.1),
-                ("output", output, "absolute"),
-                ("k0", k0, None),
-            )  # fmt: skip
-            if v != d
+        options = {
+            "tnorm": tnorm,
+            "kd_mode": kd_mode,
+            "kp_range": tuple(kp_range),
+            "kd_range": tuple(kd_range),
+            "input_range": input_range,
+            "output": output,
         }
+        given = {k: v for k, v in options.items() if v != FUZZY_DEFAULTS[k]}
+        if k0 is not None:
+            given["k0"] = k0
         if given:
             key = next(iter(given))
             allowed = "its default with a supervisor spec (set it in the spec)"
             raise InputError(key, given[key], allowed)
         return FuzzySelfTuningCIK(model, inverse, supervisor=FuzzySupervisor(supervisor))
     if method == "cik":
-        return ConventionalCIK(
-            model, inverse, kp=450.0 if kp is None else kp, kd=450.0 if kd is None else kd
-        )
+        return ConventionalCIK(model, inverse, kp=cik_kp, kd=cik_kd)
     if method == "csosm-aik":
         gains = {k: v for k, v in (("kp", kp), ("kd", kd)) if v is not None}
         return CSOSMAIK(model, inverse, **gains, **csosm)
@@ -95,6 +95,6 @@ def make_controller(
         tnorm=tnorm,
         kd_mode=kd_mode,
         output=output,
-        k0=(450.0 if kp is None else kp, 450.0 if kd is None else kd) if k0 is None else k0,
+        k0=(cik_kp, cik_kd) if k0 is None else k0,
     )
     return FuzzySelfTuningCIK(model, inverse, supervisor=sup)

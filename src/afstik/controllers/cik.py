@@ -13,6 +13,7 @@ import numpy as np
 
 from afstik.controllers.base import Controller
 from afstik.errors import InputError, check_positive
+from afstik.spec.defaults import DEFAULTS
 
 __all__ = ["ConventionalCIK"]
 
@@ -33,7 +34,7 @@ class ConventionalCIK(Controller):
 
     method = "cik"
 
-    def __init__(self, model, inverse="dls", kp=450.0, kd=450.0):
+    def __init__(self, model, inverse="dls", kp=DEFAULTS["cik.kp"], kd=DEFAULTS["cik.kd"]):
         self.kp_fixed = _per_axis("kp", kp, model.n_axes)
         self.kd_fixed = _per_axis("kd", kd, model.n_axes)
         super().__init__(model, inverse)

@@ -30,6 +30,9 @@ import numpy as np
 
 from afstik.controllers.base import Controller
 from afstik.controllers.cik import _per_axis
+from afstik.spec.defaults import group
+
+_CSOSM = group("csosm")
 
 __all__ = ["CSOSMAIK"]
 
@@ -49,7 +52,15 @@ class CSOSMAIK(Controller):
 
     method = "csosm-aik"
 
-    def __init__(self, model, inverse="dls", kp=450.0, kd=200.0, ki=400.0, k1=150.0):
+    def __init__(
+        self,
+        model,
+        inverse="dls",
+        kp=_CSOSM["kp"],
+        kd=_CSOSM["kd"],
+        ki=_CSOSM["ki"],
+        k1=_CSOSM["k1"],
+    ):
         m = model.n_axes
         self.kp_fixed = _per_axis("kp", kp, m)
         self.kd_fixed = _per_axis("kd", kd, m)

@@ -33,6 +33,8 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
+from afstik.spec.defaults import MAX_SETS
+
 CIK, CSOSM, FUZZY = 0, 1, 2
 EXACT, DLS = 0, 1
 TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
@@ -128,7 +130,6 @@ Controller = namedtuple(
 )  # fmt: skip
 #: Input kinds, in the order of :data:`afstik.fuzzy.spec.INPUT_KINDS`.
 IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
-MAX_SETS = 9
 
 
 @njit(**_INLINE)

@@ -23,10 +23,10 @@ import numpy as np
 
 from afstik.errors import check_choice
 from afstik.fuzzy.membership import TriangularPartition
+from afstik.spec.defaults import TNORMS
 
 __all__ = ["FuzzySystem", "TNORMS"]
 
-TNORMS = ("product", "min")
 #: Points per block when :meth:`FuzzySystem.outputs` evaluates a large input.
 BLOCK = 8192
 

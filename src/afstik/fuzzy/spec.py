@@ -57,6 +57,14 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.fuzzy.membership import GAIN_LABELS, INPUT_LABELS, MAGNITUDE_LABELS
 from afstik.fuzzy.rulebases import RULE_TABLES
+from afstik.spec.defaults import (
+    DEFAULTS,
+    FUZZY_DEFAULTS,
+    KD_MODES,
+    MAX_SETS,
+    OUTPUT_MODES,
+    TNORMS,
+)
 
 __all__ = [
     "INPUT_KINDS",
@@ -74,13 +82,10 @@ __all__ = [
 
 #: Names of the fuzzy inputs a spec may use (also their names in FLL/FIS files).
 INPUT_KINDS = ("e", "e_dot", "abs_e", "abs_e_dot", "d")
-#: ``absolute``: K is the defuzzified value; ``increment``: K = K0 + dK.
-OUTPUT_MODES = ("absolute", "increment")
-SPEC_TNORMS = ("product", "min")
-SPEC_KD_MODES = ("paper", "critical")
+SPEC_TNORMS = TNORMS
+SPEC_KD_MODES = KD_MODES
 #: Limits of the compiled kernels (and of a spec).
 MAX_INPUTS = 2
-MAX_SETS = 9
 
 
 def _floats(field_: str, value, allowed: str) -> tuple[float, ...]:
@@ -189,10 +194,10 @@ class SupervisorSpec:
     output_labels: tuple[str, ...]
     kp_centres: tuple[float, ...]
     kd_centres: tuple[float, ...] = ()
-    tnorm: str = "product"
-    kd_mode: str = "paper"
-    output: str = "absolute"
-    k0: tuple[float, float] = (450.0, 450.0)
+    tnorm: str = FUZZY_DEFAULTS["tnorm"]
+    kd_mode: str = FUZZY_DEFAULTS["kd_mode"]
+    output: str = FUZZY_DEFAULTS["output"]
+    k0: tuple[float, float] = (DEFAULTS["cik.kp"], DEFAULTS["cik.kd"])
     description: str = field(default="", compare=False)
 
     def __post_init__(self):
@@ -429,16 +434,16 @@ def _half_uniform(lo: float, hi: float, n: int) -> tuple[float, ...]:
 def paper_spec(
     rule_base: str = "rrbsi-afstik",
     *,
-    input_range: float = 0.1,
+    input_range: float = FUZZY_DEFAULTS["input_range"],
     e_range: float | None = None,
     e_dot_range: float | None = None,
-    kp_range=(1.0, 1000.0),
-    kd_range=(1.0, 1000.0),
+    kp_range=FUZZY_DEFAULTS["kp_range"],
+    kd_range=FUZZY_DEFAULTS["kd_range"],
     levels=None,
-    tnorm: str = "product",
-    kd_mode: str = "paper",
-    output: str = "absolute",
-    k0=(450.0, 450.0),
+    tnorm: str = FUZZY_DEFAULTS["tnorm"],
+    kd_mode: str = FUZZY_DEFAULTS["kd_mode"],
+    output: str = FUZZY_DEFAULTS["output"],
+    k0=(DEFAULTS["cik.kp"], DEFAULTS["cik.kd"]),
 ) -> SupervisorSpec:
     """One of the paper's rule bases (Tables 1-3) as a :class:`SupervisorSpec`.
 
