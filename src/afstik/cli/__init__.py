@@ -38,7 +38,6 @@ from afstik.cli.common import (
     Parser,
     simulate_and_save,
 )
-from afstik.cli.options import controller_options
 from afstik.errors import AfstikError
 from afstik.parsing import parse_number, parse_vector
 
@@ -49,7 +48,6 @@ __all__ = [
     "parse_vector",
     "SUBCOMMANDS",
     "COMMANDS",
-    "controller_options",
     "simulate_and_save",
     "batch_config",
     "EXIT_OK",

@@ -10,11 +10,12 @@ naming the flag, the value and what is allowed).
 * where a study runs: :func:`add_cluster` / :func:`cluster_engine` (in-process,
   a LocalCluster, or a Dask scheduler);
 * controller: :func:`add_gain_flags`, :func:`add_inverse_flags`,
-  :func:`add_fuzzy_flags` / :func:`controller_options`;
+  :func:`add_fuzzy_flags` (checked when the run spec is built,
+  :func:`afstik.spec.build.controller_kwargs`);
 * plant vs model (uncertainty) and the experiment file: :func:`add_uncertainty_flags`,
-  :func:`make_config_aware` / :func:`resolve_run_args`, :func:`uncertainty_from_args`;
+  :func:`make_config_aware`;
 * actuator limits and measurement delay: :func:`add_actuator_flags` /
-  :func:`actuators_from_args`, :func:`actuator_fields`;
+  :func:`actuator_fields`;
 * the report and the progress bar: :func:`add_report_flags`.
 """
 
@@ -25,13 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from afstik.controllers.inverse import INVERSES, make_inverse
-from afstik.errors import AfstikError, InputError, check_choice, check_positive
+from afstik.controllers.inverse import INVERSES
+from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
-from afstik.fuzzy.inference import TNORMS
-from afstik.fuzzy.spec import OUTPUT_MODES
-from afstik.fuzzy.supervisor import KD_MODES
 from afstik.parsing import parse_number, parse_vector
+from afstik.spec.defaults import DEFAULTS, FUZZY_DEFAULTS, KD_MODES, TNORMS
 
 __all__ = [
     "add_dt",
@@ -47,13 +46,8 @@ __all__ = [
     "add_cluster",
     "cluster_engine",
     "chunk_size",
-    "controller_options",
-    "fuzzy_meta",
-    "resolve_run_args",
-    "uncertainty_from_args",
-    "UNCERTAINTY_DEFAULTS",
+    "REQUIRED",
     "add_actuator_flags",
-    "actuators_from_args",
     "actuator_fields",
     "add_report_flags",
 ]
@@ -64,12 +58,13 @@ __all__ = [
 
 def add_dt(p: argparse.ArgumentParser) -> None:
     """``--dt``: the time step in s."""
-    p.add_argument("--dt", default="0.001", help="time step in s (default 0.001)")
+    dt = DEFAULTS["run.dt"]
+    p.add_argument("--dt", default=repr(dt), help=f"time step in s (default {dt:g})")
 
 
 def add_backend(p: argparse.ArgumentParser, help: str = "auto (default), fast or python") -> None:
     """``--backend``: compiled kernels or the readable Python loop."""
-    p.add_argument("--backend", default="auto", help=help)
+    p.add_argument("--backend", default=DEFAULTS["run.backend"], help=help)
 
 
 def backend(a: argparse.Namespace) -> str:
@@ -182,17 +177,25 @@ def chunk_size(a: argparse.Namespace) -> int | None:
 
 def add_gain_flags(p: argparse.ArgumentParser) -> None:
     """``--kp``, ``--kd``: the fixed gains of the conventional methods."""
-    p.add_argument("--kp", help="fixed Kp of cik (default 450) or csosm-aik (default 450)")
-    p.add_argument("--kd", help="fixed Kd of cik (default 450) or csosm-aik (default 200)")
-    p.add_argument("--ki", help="integral gain Ki of csosm-aik (default 400)")
-    p.add_argument("--k1", help="root gain K1 of csosm-aik (default 150)")
+    d = DEFAULTS
+    p.add_argument(
+        "--kp", help=f"fixed Kp of cik (default {d['cik.kp']:g}) or csosm-aik ({d['csosm.kp']:g})"
+    )
+    p.add_argument(
+        "--kd", help=f"fixed Kd of cik (default {d['cik.kd']:g}) or csosm-aik ({d['csosm.kd']:g})"
+    )
+    p.add_argument("--ki", help=f"integral gain Ki of csosm-aik (default {d['csosm.ki']:g})")
+    p.add_argument("--k1", help=f"root gain K1 of csosm-aik (default {d['csosm.k1']:g})")
 
 
 def add_inverse_flags(p: argparse.ArgumentParser) -> None:
     """``--inverse``, ``--dls-eps``, ``--dls-lambda-max``: the Jacobian inverse."""
-    p.add_argument("--inverse", default="dls", help=f"one of {', '.join(INVERSES)} (default dls)")
-    p.add_argument("--dls-eps", default="0.05", help="DLS threshold on sigma_min (default 0.05)")
-    p.add_argument("--dls-lambda-max", default="0.05", help="DLS largest damping (default 0.05)")
+    d = DEFAULTS
+    p.add_argument("--inverse", help=f"one of {', '.join(INVERSES)} (default {d['inverse.name']})")
+    p.add_argument("--dls-eps", help=f"DLS threshold on sigma_min (default {d['inverse.dls_eps']})")
+    p.add_argument(
+        "--dls-lambda-max", help=f"DLS largest damping (default {d['inverse.dls_lambda_max']})"
+    )
 
 
 def add_fuzzy_flags(p: argparse.ArgumentParser) -> None:
@@ -204,134 +207,33 @@ def add_fuzzy_flags(p: argparse.ArgumentParser) -> None:
         help="fuzzy supervisor spec: a .toml, .fll or .fis file (docs/supervisors.md); "
         "replaces the method's rule base and the other fuzzy flags",
     )
+    f = FUZZY_DEFAULTS
     p.add_argument(
         "--output",
-        default="absolute",
-        help="fuzzy output: absolute (K = dK, default) or increment (K = K0 + dK, K0 = kp, kd)",
+        help=f"fuzzy output: absolute (K = dK, default {f['output']}) or increment "
+        "(K = K0 + dK, K0 = kp, kd)",
     )
-    p.add_argument("--tnorm", default="product", help=f"one of {', '.join(TNORMS)}")
-    p.add_argument("--kp-range", default="1,1000", help="fuzzy Kp universe min,max (1/s^2)")
-    p.add_argument("--kd-range", default="1,1000", help="fuzzy Kd universe min,max (1/s)")
-    p.add_argument("--input-range", default="0.1", help="fuzzy input half-width r (task units)")
+    p.add_argument("--tnorm", help=f"one of {', '.join(TNORMS)} (default {f['tnorm']})")
+    kp_lo, kp_hi = f["kp_range"]
+    kd_lo, kd_hi = f["kd_range"]
+    p.add_argument(
+        "--kp-range", help=f"fuzzy Kp universe min,max (1/s^2; default {kp_lo:g},{kp_hi:g})"
+    )
+    p.add_argument(
+        "--kd-range", help=f"fuzzy Kd universe min,max (1/s; default {kd_lo:g},{kd_hi:g})"
+    )
+    p.add_argument(
+        "--input-range",
+        help=f"fuzzy input half-width r (task units; default {f['input_range']:g})",
+    )
     p.add_argument(
         "--kd-mode",
-        default="paper",
-        help=f"one of {', '.join(KD_MODES)}; critical (kd = 2 sqrt(kp)) is an extension",
+        help=f"one of {', '.join(KD_MODES)} (default {f['kd_mode']}); critical "
+        "(kd = 2 sqrt(kp)) is an extension",
     )
-
-
-def _csosm_gains(a, method: str) -> dict:
-    """``ki``/``k1`` of csosm-aik when given (refused for the other methods)."""
-    out = {}
-    for name in ("ki", "k1"):
-        text = getattr(a, name, None)
-        if text:
-            if method != "csosm-aik":
-                raise InputError(f"--{name}", text, "only with --method csosm-aik")
-            out[name] = check_positive(f"--{name}", parse_number(f"--{name}", text))
-    return out
-
-
-def _gain_range(flag: str, text: str) -> tuple[float, float]:
-    lo, hi = parse_vector(flag, text, 2).tolist()
-    if not 0 < lo < hi:
-        raise InputError(flag, text, "min,max with 0 < min < max")
-    return lo, hi
-
-
-def controller_options(a) -> tuple[dict, float]:
-    """The controller settings shared by every robot: ``(make_controller kwargs, error bound)``.
-
-    Checks --method, --inverse, --tnorm, --kd-mode, --kp/--kd, the DLS and fuzzy
-    ranges and --error-bound; the kwargs go to
-    :func:`afstik.controllers.make_controller` after the model.
-    """
-    from afstik.controllers import METHODS
-
-    method = check_choice("--method", a.method, METHODS)
-    check_choice("--inverse", a.inverse, INVERSES)
-    tnorm = check_choice("--tnorm", a.tnorm, TNORMS)
-    kd_mode = check_choice("--kd-mode", a.kd_mode, KD_MODES)
-    output = check_choice("--output", a.output, OUTPUT_MODES)
-    kwargs = {
-        "method": method,
-        "inverse": make_inverse(
-            a.inverse,
-            eps=check_positive("--dls-eps", parse_number("--dls-eps", a.dls_eps)),
-            lambda_max=check_positive(
-                "--dls-lambda-max", parse_number("--dls-lambda-max", a.dls_lambda_max)
-            ),
-        ),
-        "kp": check_positive("--kp", parse_number("--kp", a.kp)) if a.kp else None,
-        "kd": check_positive("--kd", parse_number("--kd", a.kd)) if a.kd else None,
-        **_csosm_gains(a, method),
-        "tnorm": tnorm,
-        "kd_mode": kd_mode,
-        "kp_range": _gain_range("--kp-range", a.kp_range),
-        "kd_range": _gain_range("--kd-range", a.kd_range),
-        "input_range": check_positive(
-            "--input-range", parse_number("--input-range", a.input_range)
-        ),
-        "output": output,
-    }
-    sup = getattr(a, "supervisor", None)
-    if sup is not None:
-        kwargs = _with_supervisor(kwargs, sup, method)
-    bound = check_positive("--error-bound", parse_number("--error-bound", a.error_bound))
-    return kwargs, bound
-
-
-#: The fuzzy flags a supervisor spec replaces, with their defaults.
-_FUZZY_DEFAULTS = {
-    "tnorm": ("--tnorm", "product"),
-    "kd_mode": ("--kd-mode", "paper"),
-    "kp_range": ("--kp-range", (1.0, 1000.0)),
-    "kd_range": ("--kd-range", (1.0, 1000.0)),
-    "input_range": ("--input-range", 0.1),
-    "output": ("--output", "absolute"),
-}
-
-
-def _with_supervisor(kwargs: dict, sup, method: str) -> dict:
-    """Replace the fuzzy flags by the spec of ``--supervisor`` (a path or a spec)."""
-    from afstik.controllers import FUZZY_METHODS
-    from afstik.fuzzy import formats
-    from afstik.fuzzy.spec import SupervisorSpec
-
-    if method not in FUZZY_METHODS:
-        allowed = "only with a fuzzy method: " + ", ".join(FUZZY_METHODS)
-        raise InputError("--supervisor", str(sup), allowed)
-    for key, (flag, default) in _FUZZY_DEFAULTS.items():
-        if kwargs[key] != default:
-            raise InputError(flag, kwargs[key], "its default with --supervisor (the spec sets it)")
-    spec = sup if isinstance(sup, SupervisorSpec) else formats.load(sup)
-    out = {k: v for k, v in kwargs.items() if k not in _FUZZY_DEFAULTS}
-    out["supervisor"] = spec
-    return out
-
-
-def fuzzy_meta(opts: dict) -> dict:
-    """The fuzzy settings of a run for metrics.json: t-norm, kd mode, output, supervisor."""
-    spec = opts.get("supervisor")
-    if spec is None:
-        return {k: opts[k] for k in ("tnorm", "kd_mode", "output")}
-    return {
-        "tnorm": spec.tnorm,
-        "kd_mode": spec.kd_mode,
-        "output": spec.output,
-        "supervisor": spec.to_dict(),
-    }
 
 
 # -- plant vs model, and the experiment file -------------------------------------
-
-#: Defaults of the scalar uncertainty flags (argparse destinations).
-UNCERTAINTY_DEFAULTS = {
-    "tool_extension": "0",
-    "jacobian_error": "0",
-    "noise_std": "0",
-    "seed": "0",
-}
 
 
 def add_uncertainty_flags(p: argparse.ArgumentParser) -> None:
@@ -371,75 +273,24 @@ def add_uncertainty_flags(p: argparse.ArgumentParser) -> None:
 def make_config_aware(p: argparse.ArgumentParser) -> None:
     """Unset flags parse as None, so an experiment file can fill them; defaults come last.
 
-    Call it after every flag is added; :func:`resolve_run_args` then fills the
-    namespace: command line, then ``--config``, then the defaults recorded here.
+    Call it after every flag is added. The parser's required flags are
+    recorded in :data:`REQUIRED` (by its prog): they may come from the file
+    instead. :func:`afstik.cli.run.run_args` then builds the run spec from the
+    command line, then ``--config``, then :data:`afstik.spec.defaults.DEFAULTS`.
     """
-    defaults, required = {}, set()
+    required = set()
     for action in p._actions:
         if not action.option_strings or action.dest in ("help", "config"):
             continue
-        defaults[action.dest] = action.default
         if action.required:
             required.add(action.dest)
             action.required = False
         action.default = None
-    _CONFIG_AWARE[p.prog] = (defaults, required)
+    REQUIRED[p.prog] = required
 
 
-#: Per parser (by its prog, e.g. ``"afstik run"``): its flag defaults and required flags.
-_CONFIG_AWARE: dict[str, tuple[dict, set]] = {}
-
-
-def resolve_run_args(a, prog: str = "afstik run") -> None:
-    """Fill ``a`` in place: command-line flags, then the --config file, then the defaults."""
-    from afstik.spec.config import check_lengths, load_config, robot_joints, to_flag_text
-
-    defaults, required = _CONFIG_AWARE[prog]
-    given = {d for d, v in vars(a).items() if v is not None and d != "command"}
-    file_values = load_config(a.config) if a.config else {}
-    sources, from_file = {}, {}
-    for key, value in file_values.items():
-        dest = key.replace("-", "_")
-        if dest not in given:
-            setattr(a, dest, to_flag_text(value))
-            sources[key] = f"{a.config}: {key}"
-            from_file[key] = value
-    for dest in sorted(required):
-        if getattr(a, dest, None) is None:
-            flag = dest.replace("_", "-")
-            raise AfstikError(
-                f"--{flag} is required: give it on the command line or as {flag} in a --config file"
-            )
-    for dest, default in {**defaults, **UNCERTAINTY_DEFAULTS}.items():
-        if getattr(a, dest, None) is None:
-            setattr(a, dest, default)
-    check_lengths(from_file, sources, robot_joints(a.robot))
-
-
-def uncertainty_from_args(a, arm):
-    """The :class:`~afstik.sim.uncertainty.Uncertainty` of the "plant vs model" flags."""
-    from afstik.sim.uncertainty import Uncertainty
-
-    n = arm.n_joints
-    links = parse_vector("--link-errors", a.link_errors, n) if a.link_errors else None
-    offsets = parse_vector("--joint-offsets", a.joint_offsets, n) if a.joint_offsets else None
-    jac = parse_number("--jacobian-error", a.jacobian_error)
-    if jac < 0:
-        raise InputError("--jacobian-error", a.jacobian_error, "a finite number >= 0")
-    noise = parse_number("--noise-std", a.noise_std)
-    if noise < 0:
-        raise InputError("--noise-std", a.noise_std, "a finite number >= 0 (m or rad)")
-    seed_text = str(a.seed).strip()
-    if not seed_text.isdigit() or int(seed_text) >= 2**63:
-        raise InputError("--seed", a.seed, "an integer from 0 to 2**63 - 1")
-    return Uncertainty(
-        link_errors=None if links is None else tuple(links.tolist()),
-        tool_extension=parse_number("--tool-extension", a.tool_extension),
-        joint_offsets=None if offsets is None else tuple(offsets.tolist()),
-        jacobian_error=jac,
-        noise_std=noise,
-        seed=int(seed_text),
-    )
+#: Per parser (by its prog, e.g. ``"afstik run"``): its flags that are required.
+REQUIRED: dict[str, set] = {}
 
 
 # -- actuator limits and measurement delay (afstik.sim.actuators) ---------------------
@@ -502,18 +353,7 @@ def actuator_fields(a, n_joints: int | None = None) -> dict:
     }
 
 
-def actuators_from_args(a, n_joints: int, names=None):
-    """``(ActuatorLimits or None, delay_steps)`` of the "actuators" flags for a robot."""
-    from afstik.sim.actuators import ActuatorLimits
-
-    f = actuator_fields(a, n_joints)
-    lim = None
-    if f["qd_max"] is not None or f["qdd_max"] is not None:
-        lim = ActuatorLimits.from_values(f["qd_max"], f["qdd_max"], n_joints=n_joints, names=names)
-    return lim, f["delay_steps"]
-
-
-# -- the report and the progress bar (issue 11) ----------------------------------
+# -- the report and the progress bar ----------------------------------
 
 
 def add_report_flags(p: argparse.ArgumentParser, quiet: bool = True) -> None:

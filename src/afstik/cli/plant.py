@@ -11,34 +11,23 @@ and ``metrics.json`` gains ``torque_limits``, ``torque_clips``,
 ``torque_clips_per_joint``, ``max_abs_tau``, ``max_abs_tau_commanded`` and the
 plant's settings.
 ``--video OUT.mp4`` renders the run offscreen at 30 frames per simulated
-second (:mod:`afstik.plants.video`).
+second (:mod:`afstik.plants.video`). The values are checked, and the plant
+made, by :func:`afstik.spec.build.build_run`.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from afstik.errors import InputError, check_choice, check_finite
-from afstik.parsing import parse_number, parse_vector
+from afstik.spec.build import MUJOCO_FIELDS
+from afstik.spec.config import PLANTS
 
-__all__ = ["PLANTS", "MUJOCO_FLAGS", "add_plant_flags", "make_plant", "finish"]
+__all__ = ["PLANTS", "MUJOCO_FLAGS", "add_plant_flags", "finish"]
 
-#: Values of ``--plant``.
-PLANTS = ("kinematic", "mujoco")
 #: Flags that only ``--plant mujoco`` accepts (argparse destinations).
-MUJOCO_FLAGS = (
-    "payload",
-    "payload_com",
-    "friction_scale",
-    "torque_noise",
-    "torque_limits",
-    "substeps",
-    "video",
-)
+MUJOCO_FLAGS = (*MUJOCO_FIELDS, "video")
 
 
 def add_plant_flags(p: argparse.ArgumentParser) -> None:
@@ -50,7 +39,6 @@ def add_plant_flags(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--plant",
-        default="kinematic",
         help="kinematic (default: exact integration of qdd) or mujoco (computed torque on "
         "the nominal model, MuJoCo dynamics)",
     )
@@ -70,85 +58,20 @@ def add_plant_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--video", help="OUT.mp4: render the run (30 frames per simulated second)")
 
 
-def make_plant(a, robot, kinematics=None):
-    """The plant ``--plant`` asks for on the nominal ``robot``, or None for the kinematic one.
-
-    Also checks ``--video`` before any computing (its suffix, and that an
-    offscreen OpenGL backend starts), so a run that cannot be rendered stops
-    with one line first.
-    """
-    kind = check_choice("--plant", a.plant or "kinematic", PLANTS)
-    if kind == "kinematic":
-        for dest in MUJOCO_FLAGS:
-            if getattr(a, dest, None) is not None:
-                raise InputError(
-                    "--" + dest.replace("_", "-"), getattr(a, dest), "only with --plant mujoco"
-                )
-        return None
-    from afstik.plants.mujoco import MujocoPlant
-
-    kw: dict[str, Any] = {}
-    if a.payload is not None:
-        kw["payload"] = check_finite("--payload", parse_number("--payload", a.payload))
-        if kw["payload"] < 0:
-            raise InputError("--payload", a.payload, "a mass >= 0 kg")
-    if a.payload_com is not None:
-        kw["payload_com"] = parse_vector("--payload-com", a.payload_com, 3)
-    if a.friction_scale is not None:
-        kw["friction_scale"] = parse_number("--friction-scale", a.friction_scale)
-        if not kw["friction_scale"] >= 0:
-            raise InputError("--friction-scale", a.friction_scale, "a factor >= 0")
-    if a.torque_noise is not None:
-        kw["torque_noise"] = parse_number("--torque-noise", a.torque_noise)
-        if not kw["torque_noise"] >= 0:
-            raise InputError("--torque-noise", a.torque_noise, "a standard deviation >= 0 N m")
-    if a.torque_limits is not None:
-        text = a.torque_limits.strip()
-        if text in ("urdf", "off"):
-            kw["torque_limits"] = text
-        else:
-            lim = parse_vector("--torque-limits", text, robot.n_joints)
-            if np.any(lim <= 0):
-                raise InputError(
-                    "--torque-limits", text, f"urdf, off, or {robot.n_joints} limits > 0 N m"
-                )
-            kw["torque_limits"] = lim
-    if a.substeps is not None:
-        try:
-            kw["substeps"] = int(a.substeps)
-        except ValueError:
-            raise InputError("--substeps", a.substeps, "an integer >= 1") from None
-        if kw["substeps"] < 1:
-            raise InputError("--substeps", a.substeps, "an integer >= 1")
-    if getattr(a, "seed", None) is not None:
-        kw["seed"] = int(parse_number("--seed", a.seed))
-    if a.video is not None:
-        if Path(a.video).suffix.lower() != ".mp4":
-            raise InputError("--video", a.video, "a file name ending in .mp4")
-        from afstik.plants.video import probe_gl
-
-        probe_gl()
-    try:
-        return MujocoPlant(robot, kinematics=kinematics, **kw)
-    except InputError as exc:  # name the flag, not the keyword
-        flag = "--" + exc.field.replace("_", "-")
-        raise InputError(flag, exc.value, exc.allowed) from None
-
-
-def finish(a, plant, res) -> str:
+def finish(video, plant, res) -> str:
     """After a finished run: render ``--video``; return the torque summary for the run's line."""
     if plant is None:
         return ""
-    if a.video is not None:
+    if video is not None:
         from afstik.plants.video import render_video
 
-        render_video(plant, res, a.video)
+        render_video(plant, res, video)
     peak = res.torque["max_abs_tau"]
     j = int(np.argmax(peak)) if len(peak) else 0
     text = (
         f"; mujoco plant: peak |tau| {peak[j]:.3g} N m (joint {j + 1}), "
         f"{res.torque['torque_clips']} torque clips"
     )
-    if a.video is not None:
-        text += f"; video {a.video}"
+    if video is not None:
+        text += f"; video {video}"
     return text

@@ -3,14 +3,19 @@
     afstik run --robot planar2 --method rrbsi-afstik --out runs/demo
     afstik run --config experiment.toml --noise-std 0.001
 
-The planar arms run here; URDF robots (``panda``, ``ur5``, ``PATH.urdf``) in
-:mod:`afstik.cli.run_robot`.
+The flags, the ``--config`` file and the defaults make one
+:class:`~afstik.spec.run.RunSpec` (:func:`run_args`), which
+:func:`afstik.spec.build.build_run` turns into the run. ``OUT/run.toml`` holds
+the resolved spec: ``afstik run --config OUT/run.toml --out OUT2`` repeats the
+run. The URDF robots' flags and defaults (``panda``, ``ur5``, ``PATH.urdf``)
+are in :mod:`afstik.cli.run_robot`.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,14 +23,17 @@ from afstik.cli import options as opt
 from afstik.cli import plant as plant_opts
 from afstik.cli import run_robot
 from afstik.cli.common import EXIT_OK, simulate_and_save
-from afstik.controllers import METHODS, make_controller
-from afstik.errors import AfstikError, InputError, check_choice, check_positive
-from afstik.kinematics import ROBOTS
-from afstik.parsing import parse_number, parse_vector
-from afstik.paths.planar import TRAJECTORIES, make_trajectory
-from afstik.studies.experiments import EXPERIMENTS
+from afstik.controllers import METHODS
+from afstik.errors import AfstikError, InputError
+from afstik.io import write_text
+from afstik.kinematics import ROBOTS, PlanarArm
+from afstik.paths.planar import TRAJECTORIES
+from afstik.spec.build import BuiltRun, build_run
+from afstik.spec.config import RUN_SCHEMA, check_value, load_config
+from afstik.spec.defaults import DEFAULTS
+from afstik.spec.run import RunSpec
 
-__all__ = ["NAME", "add_parser", "cmd"]
+__all__ = ["NAME", "add_parser", "cmd", "run_args", "RunArgs"]
 
 NAME = "run"
 
@@ -43,7 +51,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help=f"one of {', '.join(TRAJECTORIES)} (default: the paper's path for the robot); "
         "URDF robots: figure-eight (default), butterfly, circle, line, waypoints",
     )
-    r.add_argument("--method", default="rrbsi-afstik", help=f"one of {', '.join(METHODS)}")
+    r.add_argument(
+        "--method", help=f"one of {', '.join(METHODS)} (default {DEFAULTS['run.method']})"
+    )
     opt.add_dt(r)
     r.add_argument(
         "--duration",
@@ -52,10 +62,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
     opt.add_gain_flags(r)
     opt.add_inverse_flags(r)
     r.add_argument("--q0", help="initial joints in rad, e.g. 0,0.9*pi (default: the paper's)")
-    r.add_argument("--phi", default="0", help="desired phi in rad for pose tasks (default 0)")
+    r.add_argument("--phi", help="desired phi in rad for pose tasks (default 0)")
     opt.add_fuzzy_flags(r)
     r.add_argument(
-        "--error-bound", default="10", help="|e| beyond which a run counts as diverged (default 10)"
+        "--error-bound",
+        help=f"|e| beyond which a run counts as diverged (default {DEFAULTS['run.error_bound']:g})",
     )
     run_robot.add_urdf_flags(r)
     opt.add_backend(
@@ -69,101 +80,87 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return r
 
 
-def _planar_only(a) -> None:
-    """Refuse the "plant vs model" flags for URDF robots."""
-    for dest, default in opt.UNCERTAINTY_DEFAULTS.items():
-        if getattr(a, dest) != default:
-            raise InputError(
-                "--" + dest.replace("_", "-"),
-                getattr(a, dest),
-                "only with the planar robots (planar2, planar3)",
+class RunArgs(NamedTuple):
+    """What ``afstik run``'s flags say: the run spec, the names the user gave, the outputs.
+
+    ``names`` maps each experiment-file key that was set to how it was
+    written (``"--dt"``, ``"exp.toml: dt"``), for error messages.
+    """
+
+    spec: RunSpec
+    names: dict
+    out: str
+    video: str | None
+
+
+def run_args(a: argparse.Namespace, prog: str = "afstik run") -> RunArgs:
+    """The run spec of the flags ``a``: command line, then ``--config``, then the defaults.
+
+    Every value is parsed and checked once, by :func:`afstik.spec.config.check_value`
+    (the flag's text or the file's value), and named as the user wrote it.
+    """
+    values, names = {}, {}
+    if a.config:
+        for key, v in load_config(a.config).items():
+            values[key], names[key] = v, f"{a.config}: {key}"
+    for dest, text in vars(a).items():
+        key = dest.replace("_", "-")
+        if text is None or key == "config" or key not in RUN_SCHEMA:
+            continue
+        if key == "supervisor":
+            from afstik.fuzzy import formats
+
+            values[key] = formats.load(text)
+        else:
+            values[key] = check_value(f"--{key}", RUN_SCHEMA[key], text)
+        names[key] = f"--{key}"
+    for dest in sorted(opt.REQUIRED[prog]):
+        flag = dest.replace("_", "-")
+        if flag not in values:
+            raise AfstikError(
+                f"--{flag} is required: give it on the command line or as {flag} in a --config file"
             )
-    for dest in ("link_errors", "joint_offsets"):
-        if getattr(a, dest):
-            raise InputError(
-                "--" + dest.replace("_", "-"),
-                getattr(a, dest),
-                "only with the planar robots (planar2, planar3)",
-            )
+    return RunArgs(RunSpec.from_config(values), names, values["out"], values.get("video"))
+
+
+def _check_video(args: RunArgs, run: BuiltRun) -> None:
+    """``--video`` only with the MuJoCo plant, ending in .mp4, with OpenGL available."""
+    if args.video is None:
+        return
+    name = args.names["video"]
+    if run.dynamics is None:
+        raise InputError(name, args.video, "only with --plant mujoco")
+    if Path(args.video).suffix.lower() != ".mp4":
+        raise InputError(name, args.video, "a file name ending in .mp4")
+    from afstik.plants.video import probe_gl
+
+    probe_gl()
 
 
 def cmd(a) -> int:
     """Run ``afstik run``; returns the exit code."""
-    from afstik.sim.simulator import sample_times
-
-    opt.resolve_run_args(a)
-    if a.robot not in ROBOTS:
-        if a.robot not in ("panda", "ur5") and not (
-            a.robot.lower().endswith(".urdf") or Path(a.robot).is_file()
-        ):
-            raise InputError(
-                "--robot", a.robot, "planar2, planar3, panda, ur5, or the path of a .urdf file"
-            )
-        _planar_only(a)
-        return run_robot.cmd(a)
-    for flag in run_robot.ROBOT_ONLY_FLAGS:
-        if getattr(a, flag) is not None:
-            raise InputError(
-                "--" + flag.replace("_", "-"),
-                getattr(a, flag),
-                "only with URDF robots (panda, ur5, PATH.urdf)",
-            )
-    robot = check_choice("--robot", a.robot, ROBOTS)
-    opts, bound = opt.controller_options(a)
-    method, fz_meta = opts["method"], opt.fuzzy_meta(opts)
-    exp = EXPERIMENTS[robot]
-    traj_name = check_choice("--trajectory", a.trajectory or exp.trajectory, TRAJECTORIES)
-    arm = exp.kinematics()
-    dt = check_positive("--dt", parse_number("--dt", a.dt))
-    q0 = parse_vector("--q0", a.q0, arm.n_joints) if a.q0 else np.array(exp.q0)
-    traj = make_trajectory(traj_name, arm.n_axes, phi=parse_number("--phi", a.phi))
-    if a.duration is not None:
-        duration = check_positive("--duration", parse_number("--duration", a.duration))
-    else:
-        duration = exp.duration if traj_name == exp.trajectory else traj.period
-    unc = opt.uncertainty_from_args(a, arm)
-    plant, model = _plant_and_model(unc, arm)
-    dynamics = plant_opts.make_plant(a, arm, kinematics=arm)
-    if dynamics is not None and unc.changes_plant:
-        raise InputError(
-            "--plant", "mujoco", "kinematic with --link-errors, --tool-extension or --joint-offsets"
-        )
-    out = opt.check_out_dir("--out", a.out)
-    ctrl = make_controller(model=model, **opts)
-    actuators, delay = opt.actuators_from_args(a, arm.n_joints)
-    noise = unc.noise(len(sample_times(dt, duration)), arm.n_axes)
-    with np.errstate(all="ignore"), _true_robot_context(plant, arm):
+    args = run_args(a)
+    run = build_run(args.spec, args.names)
+    _check_video(args, run)
+    out = opt.check_out_dir(args.names["out"], args.out)
+    write_text(out / "run.toml", args.spec.to_toml())
+    with np.errstate(all="ignore"), _true_robot_context(run.plant, run.kinematics):
         res, elapsed, code = simulate_and_save(
-            out,
-            ctrl,
-            traj,
-            q0,
-            dt=dt,
-            duration=duration,
-            error_bound=bound,
-            plant=dynamics or plant,
-            noise=noise,
-            meta={**fz_meta, "uncertainty": unc.to_dict()},
-            backend=opt.backend(a),
-            actuators=actuators,
-            delay_steps=delay,
+            out, run.controller, run.trajectory, run.q0, meta=run.meta, **run.simulate_kwargs()
         )
     if code is not None:
         return code
+    torque = plant_opts.finish(args.video, run.dynamics, res)
+    if run.limits is not None:
+        run_robot.report(run, res, elapsed, out, torque)
+        return EXIT_OK
     met = res.metrics()
     iae = ", ".join(f"{ax} {v:.4g}" for ax, v in met["IAE"].items())
-    torque = plant_opts.finish(a, dynamics, res)
     print(
-        f"{robot} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s; "
-        f"IAE {iae}{torque}; results in {out}"
+        f"{args.spec.robot} {run.trajectory_name} {args.spec.method}: {res.n_samples} samples "
+        f"in {elapsed:.2f} s; IAE {iae}{torque}; results in {out}"
     )
     return EXIT_OK
-
-
-def _plant_and_model(unc, arm):
-    """The true robot (``arm`` itself when its kinematics are exact) and the controller's model."""
-    plant = unc.plant(arm) if unc.changes_plant else arm
-    return plant, unc.model(arm)
 
 
 class _true_robot_context:
@@ -178,7 +175,8 @@ class _true_robot_context:
     def __exit__(self, kind, exc, tb):
         from afstik.errors import UnreachablePathError
 
-        if isinstance(exc, UnreachablePathError) and self.plant is not self.nominal:
+        planar = isinstance(self.nominal, PlanarArm)
+        if isinstance(exc, UnreachablePathError) and planar and self.plant is not self.nominal:
             raise AfstikError(
                 f"{exc} (checked on the true robot: {self.plant.describe()}; "
                 f"the model has links {', '.join(f'{v:g}' for v in self.nominal.a)} m)"

@@ -21,42 +21,22 @@ Defaults for URDF robots (all documented in ``docs/robots.md``):
   ``--orientation-error exact`` (default) or ``approx``
   (:mod:`afstik.kinematics.so3`).
 
-The output files are those of the planar arms: ``timeseries.csv`` and
-``metrics.json``, with task axes named x, y, z, rx, ry, rz.
+:func:`afstik.spec.build.build_run` builds the run from the spec;
+:func:`report` prints its summary. The output files are those of the planar
+arms: ``timeseries.csv`` and ``metrics.json``, with task axes named x, y, z,
+rx, ry, rz.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from afstik.cli import options as opt
-from afstik.cli import plant as plant_opts
-from afstik.cli.common import EXIT_OK, simulate_and_save
-from afstik.controllers import make_controller
-from afstik.errors import InputError, check_choice, check_positive
-from afstik.paths.spatial import path_for_robot
+from afstik.spec.build import URDF_FIELDS
 
-__all__ = ["add_urdf_flags", "cmd", "ROBOT_ONLY_FLAGS"]
+__all__ = ["add_urdf_flags", "report", "ROBOT_ONLY_FLAGS"]
 
 #: Flags that only URDF robots accept (argparse destination names).
-ROBOT_ONLY_FLAGS = (
-    "frame",
-    "task",
-    "waypoints",
-    "plane_origin",
-    "plane_rpy",
-    "size",
-    "period",
-    "limits",
-    "nullspace",
-    "nullspace_gains",
-    "limit_margin",
-    "tool_offset",
-    "orientation",
-    "orientation_error",
-)
+ROBOT_ONLY_FLAGS = URDF_FIELDS
 
 
 def add_urdf_flags(r) -> None:
@@ -114,125 +94,14 @@ def add_urdf_flags(r) -> None:
     )
 
 
-def cmd(a) -> int:
-    """Run one method on a URDF robot (``a`` already resolved by the run command)."""
-    from afstik.controllers.nullspace import SECONDARY, make_secondary
-    from afstik.kinematics.so3 import ORIENTATION_ERRORS
-    from afstik.kinematics.urdf import load_robot, with_tool_offset
-    from afstik.parsing import parse_number, parse_vector
-    from afstik.paths.orientation import ORIENTATIONS
-    from afstik.paths.spatial import DEFAULT_PLANE_RPY, PATHS3D
-    from afstik.sim.limits import HANDLINGS, JointLimits
-
-    opts, bound = opt.controller_options(a)
-    method, fz_meta = opts["method"], opt.fuzzy_meta(opts)
-    traj_name = check_choice("--trajectory", a.trajectory or "figure-eight", PATHS3D)
-    handling = check_choice("--limits", a.limits or "enforce", HANDLINGS)
-    secondary = check_choice("--nullspace", a.nullspace or "none", SECONDARY)
-    if handling == "avoid":
-        if secondary == "centring":
-            raise InputError(
-                "--nullspace",
-                secondary,
-                "limits or none with --limits avoid (the null space "
-                "then holds the joint-limit avoidance task)",
-            )
-        secondary = "limits"
-    orientation = check_choice("--orientation", a.orientation or "fixed", ORIENTATIONS)
-    orientation_error = check_choice(
-        "--orientation-error", a.orientation_error or "exact", ORIENTATION_ERRORS
-    )
-    robot = load_robot(
-        a.robot, frame=a.frame, task=a.task or "position", orientation_error=orientation_error
-    )
-    dt = check_positive("--dt", parse_number("--dt", a.dt))
-    q0 = parse_vector("--q0", a.q0, robot.n_joints) if a.q0 else robot.q_ref.copy()
-    outside = (q0 < robot.lower - 1e-12) | (q0 > robot.upper + 1e-12)
-    if handling != "off" and np.any(outside):
-        i = int(np.argmax(outside))
-        raise InputError(
-            "--q0",
-            a.q0,
-            f"joint positions within the URDF limits ({robot.joint_names[i]} must lie in "
-            f"[{robot.lower[i]:.4g}, {robot.upper[i]:.4g}])",
-        )
-    path_options = {
-        "rpy": parse_vector("--plane-rpy", a.plane_rpy, 3) if a.plane_rpy else DEFAULT_PLANE_RPY,
-        "origin": parse_vector("--plane-origin", a.plane_origin, 3) if a.plane_origin else None,
-        "size": parse_number("--size", a.size) if a.size else None,
-        "period": parse_number("--period", a.period) if a.period else None,
-        "waypoints": a.waypoints,
-    }
-    plant = None
-    if a.tool_offset:
-        offset = parse_vector("--tool-offset", a.tool_offset, 3)
-        plant = with_tool_offset(robot, offset)
-    # The path starts where the real tool is (the plant's frame, if any).
-    traj = path_for_robot(plant or robot, q0, traj_name, orientation, **path_options)
-    dynamics = plant_opts.make_plant(a, robot, kinematics=plant)
-    if a.duration is not None:
-        duration = check_positive("--duration", parse_number("--duration", a.duration))
-    else:
-        duration = traj.period
-    ctrl = make_controller(model=robot, **opts)
-    ns = {}
-    if a.nullspace_gains:
-        gains = parse_vector("--nullspace-gains", a.nullspace_gains, 2)
-        ns["kp"] = check_positive("--nullspace-gains", gains[0])
-        ns["kd"] = check_positive("--nullspace-gains", gains[1])
-    if a.limit_margin:
-        margin = check_positive("--limit-margin", parse_number("--limit-margin", a.limit_margin))
-        if margin >= 0.5:
-            raise InputError(
-                "--limit-margin", a.limit_margin, "a fraction of the range in (0, 0.5)"
-            )
-        if secondary != "limits":
-            raise InputError(
-                "--limit-margin", a.limit_margin, "only with --nullspace limits or --limits avoid"
-            )
-        ns["margin"] = margin
-    ctrl.secondary = make_secondary(secondary, robot, **ns)
-    limits = JointLimits.from_robot(robot, handling)
-    actuators, delay = opt.actuators_from_args(a, robot.n_joints, robot.joint_names)
-    meta = {
-        **fz_meta,
-        "frame": robot.frame,
-        "task": robot.task,
-        "urdf": None if a.robot in ("panda", "ur5") else str(Path(a.robot).resolve()),
-        "nullspace": repr(ctrl.secondary) if ctrl.secondary is not None else "none",
-        "joint_names": list(robot.joint_names),
-        "path_options": {k: v for k, v in path_options.items() if v is not None},
-        "tool_offset": None if plant is None else offset.tolist(),
-        "orientation": orientation,
-        "orientation_error": orientation_error,
-        # Reference orientation of the rx, ry, rz coordinates (r = log(R R_ref^T)),
-        # so that plots can draw the tool frames.
-        "R_ref": robot.R_ref.tolist(),
-    }
-    out = opt.check_out_dir("--out", a.out)
-    backend = opt.backend(a)
-    res, elapsed, code = simulate_and_save(
-        out,
-        ctrl,
-        traj,
-        q0,
-        dt=dt,
-        duration=duration,
-        error_bound=bound,
-        meta=meta,
-        limits=limits,
-        plant=dynamics or plant,
-        actuators=actuators,
-        delay_steps=delay,
-        backend=backend,
-    )
-    if code is not None:
-        return code
+def report(run, res, elapsed: float, out, torque: str = "") -> None:
+    """Print the summary of a finished URDF run: errors after 2 s, limits, IAE."""
     met = res.metrics()
     pos = [ax for ax in ("x", "y", "z") if ax in res.axes]
     late = res.t >= min(2.0, res.t[-1])
     when = "after 2 s" if res.t[-1] >= 2.0 else "at the end"
-    msg = f"{robot.name} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s"
+    msg = f"{run.kinematics.name} {run.trajectory_name} {run.spec.method}: "
+    msg += f"{res.n_samples} samples in {elapsed:.2f} s"
     if pos:
         idx = [res.axes.index(ax) for ax in pos]
         err = np.linalg.norm(res.e[late][:, idx], axis=1).max()
@@ -242,7 +111,6 @@ def cmd(a) -> int:
         msg += f"; max orientation error {when} {np.abs(res.e[late][:, rot]).max():.3g} rad"
     lim = res.joint_limits
     msg += f"; joint limits {lim['handling']} ({lim['clamps']} clamps)"
-    msg += plant_opts.finish(a, dynamics, res)
+    msg += torque
     print(f"{msg}; IAE " + ", ".join(f"{ax} {v:.3g}" for ax, v in met["IAE"].items()))
     print(f"results in {out}")
-    return EXIT_OK

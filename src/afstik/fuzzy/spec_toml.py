@@ -31,29 +31,17 @@ True
 
 from __future__ import annotations
 
-import json
 import tomllib
 
 from afstik.errors import AfstikError, InputError
 from afstik.fuzzy.spec import SupervisorSpec
 from afstik.io import MAX_INPUT_BYTES, read_input_text
+from afstik.spec.toml import value as _value
 
 __all__ = ["dumps", "loads", "load", "MAX_FILE_BYTES"]
 
 #: Largest supervisor file read, in bytes.
 MAX_FILE_BYTES = MAX_INPUT_BYTES
-
-
-def _value(v) -> str:
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, int):
-        return str(v)
-    return "[" + ", ".join(_value(x) for x in v) + "]"
 
 
 def dumps(spec: SupervisorSpec) -> str:

@@ -36,16 +36,32 @@ from pathlib import Path
 
 from afstik.controllers import METHODS
 from afstik.controllers.inverse import INVERSES
+from afstik.controllers.nullspace import SECONDARY
 from afstik.errors import AfstikError, InputError
-from afstik.fuzzy.inference import TNORMS
-from afstik.fuzzy.spec import OUTPUT_MODES
-from afstik.fuzzy.supervisor import KD_MODES
+from afstik.fast import BACKENDS
 from afstik.io import MAX_INPUT_BYTES, read_input_text
 from afstik.kinematics import ROBOTS
+from afstik.kinematics.so3 import ORIENTATION_ERRORS
 from afstik.parsing import parse_number
+from afstik.paths.orientation import ORIENTATIONS
 from afstik.paths.planar import TRAJECTORIES
+from afstik.paths.spatial import PATHS3D
+from afstik.sim.limits import HANDLINGS
+from afstik.spec.defaults import KD_MODES, OUTPUT_MODES, TNORMS
 
-__all__ = ["Key", "RUN_SCHEMA", "ConfigError", "load_config", "check_value", "to_flag_text"]
+#: Values of ``plant``: exact integration of qdd, or MuJoCo dynamics.
+PLANTS = ("kinematic", "mujoco")
+
+__all__ = [
+    "Key",
+    "RUN_SCHEMA",
+    "ConfigError",
+    "load_config",
+    "parse_config",
+    "check_value",
+    "check_lengths",
+    "robot_joints",
+]
 
 #: Largest experiment file read, in bytes.
 MAX_FILE_BYTES = MAX_INPUT_BYTES
@@ -60,9 +76,13 @@ class Key:
     """One key of an experiment file.
 
     ``kind`` is one of ``choice``, ``positive`` (> 0), ``nonneg`` (>= 0),
-    ``finite``, ``vector`` (one number per joint), ``limits`` (a number > 0
-    or one per joint), ``count`` (integer >= 0), ``seed`` (integer in
-    [0, 2**63)) and ``path`` (non-empty string).
+    ``finite``, ``vector`` (a list of numbers; lengths are checked once the
+    robot is known), ``range`` (min, max), ``limits`` (a number > 0 or one
+    per joint), ``gains`` (a number > 0 or one per task axis), ``torques``
+    (``urdf``, ``off`` or limits per joint), ``count`` (integer >= 0),
+    ``seed`` (integer in [0, 2**63)), ``robot`` (a robot name or a .urdf
+    file), ``table`` (numbers by name), ``text`` and ``path`` (non-empty
+    strings) and ``supervisor`` (a spec file or table).
     """
 
     kind: str
@@ -84,26 +104,37 @@ class Key:
             "limits": f"a number > 0{unit} or a list of them, one per joint",
             "count": f"an integer >= 0{unit}",
             "path": "a non-empty string (a folder)",
+            "robot": "planar2, planar3, panda, ur5, or the path of a .urdf file",
+            "text": "a non-empty string",
+            "gains": f"a number > 0{unit} or a list of them, one per task axis",
+            "torques": f"urdf, off, or a list of limits > 0{unit}, one per joint",
+            "table": "a table of finite numbers",
             "supervisor": "a .toml/.fll/.fis file name (relative to this file) or a table "
             "with the keys of docs/supervisors.md",
         }[self.kind]
 
 
+#: Robots named by ``afstik run --robot`` besides the planar arms and URDF files.
+BUNDLED_ROBOTS = ("panda", "ur5")
+#: Every path name: the planar arms' and the URDF robots'.
+PATH_NAMES = tuple(dict.fromkeys((*TRAJECTORIES, *PATHS3D)))
+
 #: Keys of an experiment file (= the long flags of ``afstik run``).
 RUN_SCHEMA: dict[str, Key] = {
-    "robot": Key("choice", tuple(ROBOTS), help="robot"),
-    "trajectory": Key("choice", tuple(TRAJECTORIES), help="desired path"),
+    "robot": Key("robot", help="robot: planar2, planar3, panda, ur5 or a .urdf file"),
+    "trajectory": Key("choice", PATH_NAMES, help="desired path"),
     "method": Key("choice", METHODS, help="IK method"),
     "dt": Key("positive", unit="s", help="time step"),
     "duration": Key("positive", unit="s", help="length of the run"),
-    "kp": Key("positive", unit="1/s^2", help="fixed Kp of cik/csosm-aik"),
-    "kd": Key("positive", unit="1/s", help="fixed Kd of cik/csosm-aik"),
-    "ki": Key("positive", unit="1/s^2", help="super-twisting integral gain of csosm-aik"),
-    "k1": Key("positive", unit="1/s^2", help="super-twisting root gain of csosm-aik"),
+    "kp": Key("gains", unit="1/s^2", help="fixed Kp of cik/csosm-aik"),
+    "kd": Key("gains", unit="1/s", help="fixed Kd of cik/csosm-aik"),
+    "ki": Key("gains", unit="1/s^2", help="super-twisting integral gain of csosm-aik"),
+    "k1": Key("gains", unit="1/s^2", help="super-twisting root gain of csosm-aik"),
     "inverse": Key("choice", INVERSES, help="how J qdd = b is solved"),
     "dls-eps": Key("positive", help="DLS threshold on sigma_min"),
     "dls-lambda-max": Key("positive", help="DLS largest damping"),
     "q0": Key("vector", unit="rad", help="initial joints"),
+    "qd0": Key("vector", unit="rad/s", help="initial joint rates"),
     "phi": Key("finite", unit="rad", help="desired phi of pose tasks"),
     "tnorm": Key("choice", TNORMS, help="fuzzy conjunction"),
     "kd-mode": Key("choice", KD_MODES, help="fuzzy Kd mapping"),
@@ -113,20 +144,41 @@ RUN_SCHEMA: dict[str, Key] = {
     "output": Key("choice", OUTPUT_MODES, help="fuzzy output: absolute or increment (K0 + dK)"),
     "supervisor": Key("supervisor", help="fuzzy supervisor spec: a file or an inline table"),
     "error-bound": Key("positive", unit="m or rad", help="divergence bound on |e|"),
+    "backend": Key("choice", BACKENDS, help="compiled kernels or the readable loop"),
     "out": Key("path", help="output folder"),
+    "link-lengths": Key("vector", unit="m", help="nominal link lengths of a planar arm"),
+    "trajectory-params": Key("table", unit="m, rad/s", help="fields of the planar path"),
     "link-errors": Key("vector", unit="m", help="true minus nominal link lengths"),
     "tool-extension": Key("finite", unit="m", help="extra length of the last true link"),
     "joint-offsets": Key("vector", unit="rad", help="true minus nominal joint zeros"),
     "jacobian-error": Key("nonneg", help="relative error of the Jacobian estimate"),
     "noise-std": Key("nonneg", unit="m or rad", help="std of the noise on measured x_e"),
     "seed": Key("seed", help="seed of the Jacobian error and the noise"),
-    "plant": Key("choice", ("kinematic", "mujoco"), help="what moves the robot"),
+    "plant": Key("choice", PLANTS, help="what moves the robot"),
     "payload": Key("nonneg", unit="kg", help="unknown mass at the task frame (mujoco)"),
+    "payload-com": Key("vector", unit="m", help="payload position in the task frame (mujoco)"),
     "friction-scale": Key("nonneg", help="factor on joint damping and friction (mujoco)"),
     "torque-noise": Key("nonneg", unit="N m", help="std of joint-torque noise (mujoco)"),
+    "torque-limits": Key("torques", unit="N m", help="effort limits: urdf, off or per joint"),
+    "substeps": Key("count", help="MuJoCo steps per control period (mujoco)"),
+    "video": Key("text", help="OUT.mp4: render the run (mujoco)"),
     "qd-max": Key("limits", unit="rad/s", help="actuator velocity limit per joint"),
     "qdd-max": Key("limits", unit="rad/s^2", help="actuator acceleration limit per joint"),
     "delay-steps": Key("count", unit="samples", help="measurement delay"),
+    "frame": Key("text", help="task frame of a URDF robot"),
+    "task": Key("text", help="position, pose or a subset of x,y,z,rx,ry,rz"),
+    "waypoints": Key("text", help="CSV file of t,x,y,z rows for the waypoints path"),
+    "orientation": Key("choice", ORIENTATIONS, help="orientation along planar paths"),
+    "orientation-error": Key("choice", ORIENTATION_ERRORS, help="rate of log(R_d R^T)"),
+    "plane-origin": Key("vector", unit="m", help="centre of the path's plane"),
+    "plane-rpy": Key("vector", unit="rad", help="roll, pitch, yaw of the path's plane"),
+    "size": Key("positive", unit="m", help="main size of the URDF path"),
+    "period": Key("positive", unit="s", help="period of the URDF path"),
+    "limits": Key("choice", HANDLINGS, help="joint-limit handling"),
+    "nullspace": Key("choice", SECONDARY, help="secondary task of redundant robots"),
+    "nullspace-gains": Key("vector", unit="1/s^2, 1/s", help="KP, KD of the null-space task"),
+    "limit-margin": Key("positive", help="fraction of each range where avoidance pushes"),
+    "tool-offset": Key("vector", unit="m", help="unknown tool offset on the real robot"),
 }
 
 #: Keys whose vectors have one entry per joint of the robot.
@@ -167,6 +219,29 @@ def check_value(field: str, key: Key, value):
         if not isinstance(value, str) or value not in key.choices:
             raise InputError(field, value, allowed)
         return value
+    if key.kind == "robot":
+        ok = isinstance(value, str) and "\x00" not in value and value.strip()
+        if not ok or not (
+            value in ROBOTS or value in BUNDLED_ROBOTS or value.lower().endswith(".urdf")
+            or Path(value).is_file()
+        ):  # fmt: skip
+            raise InputError(field, value, allowed)
+        return value
+    if key.kind == "text":
+        if not isinstance(value, str) or not value.strip() or "\x00" in value:
+            raise InputError(field, value, allowed)
+        return value
+    if key.kind == "table":
+        if not isinstance(value, dict):
+            raise InputError(field, value, allowed)
+        return {str(k): _number(f"{field}.{k}", v, allowed) for k, v in value.items()}
+    if key.kind == "torques":
+        if isinstance(value, str) and value.strip() in ("urdf", "off"):
+            return value.strip()
+        v = check_value(field, Key("vector"), value)
+        if any(x <= 0 for x in v):
+            raise InputError(field, value, allowed)
+        return v
     if key.kind == "path":
         if not isinstance(value, str) or not value.strip() or "\x00" in value:
             raise InputError(field, value, allowed)
@@ -188,7 +263,7 @@ def check_value(field: str, key: Key, value):
         if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 10**6:
             raise InputError(field, value, allowed)
         return int(value)
-    if key.kind == "limits":
+    if key.kind in ("limits", "gains"):
         if isinstance(value, list | tuple) or (isinstance(value, str) and "," in value):
             v = check_value(field, Key("vector"), value)
             if any(x <= 0 for x in v):
@@ -298,21 +373,6 @@ def check_lengths(values: dict, sources: dict, n_joints: int | None) -> None:
         if isinstance(v, tuple) and len(v) != n_joints:
             allowed = f"one number > 0, or {n_joints}, one per joint of the robot"
             raise InputError(sources.get(key, key), list(v), allowed)
-
-
-def to_flag_text(value):
-    """The command-line spelling of a checked value (lossless for floats).
-
-    A :class:`~afstik.fuzzy.spec.SupervisorSpec` (the ``supervisor`` key) is
-    passed on as it is.
-    """
-    if hasattr(value, "to_dict"):
-        return value
-    if isinstance(value, tuple | list):
-        return ",".join(repr(float(v)) for v in value)
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
 
 
 def robot_joints(robot: str | None) -> int | None:

@@ -1,8 +1,9 @@
 """Many simulations in one call: sweeps over q0, gains, links, rule bases, paths.
 
-A :class:`Scenario` describes one run with plain values (what a JSON file
-holds). :func:`run_batch` validates every scenario, groups the runs that share
-a compiled kernel (same joints, task axes, rule base and input range) and runs
+A :class:`Scenario` (the run spec, :class:`afstik.spec.run.RunSpec`)
+describes one run with plain values (what a JSON file holds).
+:func:`run_batch` validates every scenario, groups the runs that share a
+compiled kernel (same joints, task axes, rule base and input range) and runs
 each group in parallel over the CPU cores (numba ``prange``), returning per-run
 metrics and status. A diverged or unreachable run does not stop the others;
 :attr:`BatchResult.counts` counts each status. With ``timeseries=True`` every
@@ -40,29 +41,20 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from afstik.controllers import METHODS, Controller, make_controller
-from afstik.controllers.inverse import make_inverse
-from afstik.errors import AfstikError, InputError, check_choice, check_positive
+from afstik.errors import AfstikError, InputError, check_choice
 from afstik.fast.pack import path_code as _traj_code
-from afstik.fuzzy.spec import SupervisorSpec
 from afstik.io import write_json, write_text
-from afstik.kinematics import ROBOTS, PlanarArm
-from afstik.paths.planar import (
-    TRAJECTORIES,
-    Trajectory,
-    WithOrientation,
-    check_reachable,
-)
-from afstik.sim.actuators import ActuatorLimits, check_delay_steps
+from afstik.kinematics import ROBOTS
+from afstik.paths.planar import check_reachable
 from afstik.sim.metrics import METRIC_NAMES
-from afstik.sim.uncertainty import Uncertainty
-from afstik.studies.experiments import EXPERIMENTS
+from afstik.spec.build import BuiltRun, build_run
+from afstik.spec.run import RunSpec
 
 if TYPE_CHECKING:
     from afstik.progress import Progress
@@ -77,153 +69,14 @@ BAR_CHUNK = 64
 STATUSES = ("ok", "diverged", "unreachable")
 
 
-@dataclass(frozen=True)
-class Scenario:
-    """One run, in plain values. ``None`` means the paper's default for the robot.
-
-    ``trajectory_params`` are the fields of the path's class (e.g. ``ax``,
-    ``ay``, ``wx``, ``wy`` of the figure-eight, in m and rad/s);
-    ``link_lengths`` replaces the nominal model's lengths (m); ``uncertainty``
-    holds :class:`~afstik.sim.uncertainty.Uncertainty` fields.
-    """
-
-    robot: str = "planar2"
-    method: str = "rrbsi-afstik"
-    q0: tuple | None = None
-    qd0: tuple | None = None
-    link_lengths: tuple | None = None
-    trajectory: str | None = None
-    trajectory_params: dict = field(default_factory=dict)
-    phi: float = 0.0
-    dt: float = 1e-3
-    duration: float | None = None
-    inverse: str = "dls"
-    dls_eps: float = 0.05
-    dls_lambda_max: float = 0.05
-    kp: float | tuple | None = None
-    kd: float | tuple | None = None
-    ki: float | tuple | None = None
-    k1: float | tuple | None = None
-    tnorm: str = "product"
-    kd_mode: str = "paper"
-    kp_range: tuple = (1.0, 1000.0)
-    kd_range: tuple = (1.0, 1000.0)
-    input_range: float = 0.1
-    output: str = "absolute"
-    supervisor: object = None  # a SupervisorSpec or its dict (docs/supervisors.md)
-    error_bound: float = 10.0
-    uncertainty: dict | None = None
-    qd_max: float | tuple | None = None
-    qdd_max: float | tuple | None = None
-    delay_steps: int = 0
-
-    @classmethod
-    def from_dict(cls, d: dict) -> Scenario:
-        """Build from a dict; unknown keys raise :class:`InputError`."""
-        names = {f.name for f in fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise InputError("scenario", bad[0], "one of " + ", ".join(sorted(names)))
-        d = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
-        return cls(**d)
-
-    def to_dict(self) -> dict:
-        """Plain fields (a shallow copy; ``dataclasses.asdict`` costs 0.3 ms a run)."""
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
-        for k in ("trajectory_params", "uncertainty"):
-            if isinstance(d[k], dict):
-                d[k] = dict(d[k])
-        if isinstance(d["supervisor"], SupervisorSpec):
-            d["supervisor"] = d["supervisor"].to_dict()
-        return d
+#: One run of a batch: the run spec (the same class as :class:`afstik.spec.run.RunSpec`).
+Scenario = RunSpec
 
 
-@dataclass
-class _Built:
-    """A validated scenario: the objects the simulator needs."""
-
-    scenario: Scenario
-    controller: Controller
-    plant: PlanarArm
-    trajectory: Trajectory
-    q0: np.ndarray
-    qd0: np.ndarray
-    n_samples: int
-    noise: np.ndarray | None
-    actuators: ActuatorLimits | None = None
-    delay_steps: int = 0
-
-    @property
-    def plant_limited(self) -> bool:
-        """True when the plant has actuator limits or a measurement delay."""
-        return self.actuators is not None or self.delay_steps > 0
-
-
-def _supervisor(sup):
-    """A scenario's supervisor: None, a SupervisorSpec or its plain-data form."""
-    if sup is None or isinstance(sup, SupervisorSpec):
-        return sup
-    if isinstance(sup, dict):
-        return SupervisorSpec.from_dict(sup, where="supervisor")
-    raise InputError("supervisor", sup, "a SupervisorSpec or its table (docs/supervisors.md)")
-
-
-def _build(s: Scenario) -> _Built:
-    robot = check_choice("robot", s.robot, ROBOTS)
-    check_choice("method", s.method, METHODS)
-    exp = EXPERIMENTS[robot]
-    nominal = ROBOTS[robot]()
-    if s.link_lengths is not None:
-        nominal = PlanarArm(s.link_lengths, task=nominal.task, name=nominal.name)
-    unc = Uncertainty(**(s.uncertainty or {})) if s.uncertainty is not None else Uncertainty()
-    model, plant = unc.model(nominal), unc.plant(nominal)
-    traj_name = check_choice("trajectory", s.trajectory or exp.trajectory, TRAJECTORIES)
-    try:
-        traj = TRAJECTORIES[traj_name](**dict(s.trajectory_params))
-    except TypeError as exc:
-        allowed = f"fields of {traj_name}"
-        raise InputError("trajectory_params", s.trajectory_params, allowed) from exc
-    if nominal.n_axes == 3:
-        traj = WithOrientation(traj, phi=s.phi)
-    dt = check_positive("dt", s.dt)
-    if s.duration is not None:
-        duration = check_positive("duration", s.duration)
-    else:
-        duration = exp.duration if traj_name == exp.trajectory else traj.period
-    n_samples = int(round(duration / dt)) + 1
-    inverse = make_inverse(s.inverse, eps=s.dls_eps, lambda_max=s.dls_lambda_max)
-    extra = {k: getattr(s, k) for k in ("ki", "k1") if getattr(s, k) is not None}
-    if extra and s.method != "csosm-aik":
-        raise InputError("ki/k1", extra, "only with method csosm-aik")
-    ctrl = make_controller(
-        s.method,
-        model,
-        inverse,
-        kp=s.kp,
-        kd=s.kd,
-        tnorm=s.tnorm,
-        kd_mode=s.kd_mode,
-        kp_range=s.kp_range,
-        kd_range=s.kd_range,
-        input_range=s.input_range,
-        output=s.output,
-        supervisor=_supervisor(s.supervisor),
-        **extra,
-    )
-    n = nominal.n_joints
-    q0 = np.asarray(exp.q0 if s.q0 is None else s.q0, dtype=float)
-    qd0 = np.zeros(n) if s.qd0 is None else np.asarray(s.qd0, dtype=float)
-    for name, v in (("q0", q0), ("qd0", qd0)):
-        if v.shape != (n,) or not np.all(np.isfinite(v)):
-            raise InputError(name, v.tolist(), f"{n} finite numbers (rad or rad/s)")
-    check_positive("error_bound", s.error_bound)
-    noise = unc.noise(n_samples, nominal.n_axes)
-    actuators = None
-    if s.qd_max is not None or s.qdd_max is not None:
-        actuators = ActuatorLimits.from_values(s.qd_max, s.qdd_max, n_joints=n)
-        actuators.check_start(qd0)
-    delay = check_delay_steps("delay_steps", s.delay_steps)
-    return _Built(s, ctrl, plant, traj, q0, qd0, n_samples, noise, actuators, delay)
+def _build(s: Scenario) -> BuiltRun:
+    """Check a batch scenario and build its run (planar arms only, for now)."""
+    check_choice("robot", s.robot, ROBOTS)
+    return build_run(s)
 
 
 @dataclass
@@ -262,7 +115,7 @@ class BatchResult:
         return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
 
 
-def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None) -> dict:
+def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=None) -> dict:
     """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
     doc = {
         "index": i,
@@ -543,7 +396,7 @@ def _batch_chunk(inp: dict) -> dict:
     return {"runs": res.runs, "robot_steps": res.robot_steps, "elapsed_s": res.elapsed_s}
 
 
-def _run_one(i, b: _Built, backend, transient, settle_tol):
+def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     from afstik.sim.simulator import simulate
 
     res = simulate(
