@@ -106,7 +106,7 @@ class Key:
             "path": "a non-empty string (a folder)",
             "robot": "planar2, planar3, panda, ur5, or the path of a .urdf file",
             "text": "a non-empty string",
-            "gains": f"a number > 0{unit} or a list of them, one per task axis",
+            "gains": f"a finite number > 0{unit} or a list of them, one per task axis",
             "torques": f"urdf, off, or a list of limits > 0{unit}, one per joint",
             "table": "a table of finite numbers",
             "supervisor": "a .toml/.fll/.fis file name (relative to this file) or a table "

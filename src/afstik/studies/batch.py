@@ -208,31 +208,9 @@ def run_batch(
             bar,
         )
     t_start = time.perf_counter()
-    built = []
-    for i, s in enumerate(scenarios):
-        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
-        try:
-            built.append(_build(s))
-        except InputError as exc:
-            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
-    docs: list = [None] * len(built)
+    built = _build_all(scenarios)
+    docs, todo = _unreachable_docs(built)
     results: list | None = [None] * len(built) if timeseries else None
-    # Reachability once per distinct (plant lengths, task, path, samples).
-    reach: dict = {}
-    todo = []
-    for i, b in enumerate(built):
-        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
-        if rkey not in reach:
-            t = np.arange(b.n_samples) * b.scenario.dt
-            try:
-                check_reachable(b.plant, b.trajectory, t)
-                reach[rkey] = ""
-            except AfstikError as exc:
-                reach[rkey] = str(exc)
-        if reach[rkey]:
-            docs[i] = _doc(i, b, "unreachable", reach[rkey], 0, {}, None)
-        else:
-            todo.append(i)
     if bar is not None:
         bar.set_total(len(built))
         bar.advance(len(built) - len(todo))
@@ -253,30 +231,69 @@ def run_batch(
             if bar is not None:
                 bar.advance()
     if kernel_runs:
-        from afstik.fast.batch_kernel import run_group
-
-        groups: dict = {}
-        for i in kernel_runs:
-            c = built[i].controller
-            key = (c.model.n_joints, c.model.n_axes, 0 if c.inverse.name == "exact" else 1)
-            groups.setdefault(key, []).append(i)
-        for key, group in groups.items():
-            size = len(group)
-            if bar is not None and bar.drawing:
-                size = max(BAR_CHUNK, -(-len(group) // 50))
-            for start in range(0, len(group), size):
-                idx = group[start : start + size]
-                outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
-                for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
-                    docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
-                if bar is not None:
-                    bar.advance(len(idx))
+        _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar)
     counts: dict = {}
     steps = 0
     for d in docs:
         counts[d["status"]] = counts.get(d["status"], 0) + 1
         steps += d["samples"]
     return BatchResult(docs, counts, time.perf_counter() - t_start, steps, results)
+
+
+def _build_all(scenarios) -> list[BuiltRun]:
+    """Every scenario built (checked) before anything runs; errors name the run."""
+    built = []
+    for i, s in enumerate(scenarios):
+        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
+        try:
+            built.append(_build(s))
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+    return built
+
+
+def _unreachable_docs(built: list[BuiltRun]) -> tuple[list, list[int]]:
+    """Documents of the runs whose path leaves the plant's workspace, and the others' indices."""
+    docs: list = [None] * len(built)
+    # Reachability once per distinct (plant lengths, task, path, samples).
+    reach: dict = {}
+    todo = []
+    for i, b in enumerate(built):
+        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if rkey not in reach:
+            t = np.arange(b.n_samples) * b.scenario.dt
+            try:
+                check_reachable(b.plant, b.trajectory, t)
+                reach[rkey] = ""
+            except AfstikError as exc:
+                reach[rkey] = str(exc)
+        if reach[rkey]:
+            docs[i] = _doc(i, b, "unreachable", reach[rkey], 0, {}, None)
+        else:
+            todo.append(i)
+    return docs, todo
+
+
+def _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar) -> None:
+    """The compiled runs, grouped by kernel shape; fills ``docs`` in place."""
+    from afstik.fast.batch_kernel import run_group
+
+    groups: dict = {}
+    for i in kernel_runs:
+        c = built[i].controller
+        key = (c.model.n_joints, c.model.n_axes, 0 if c.inverse.name == "exact" else 1)
+        groups.setdefault(key, []).append(i)
+    for key, group in groups.items():
+        size = len(group)
+        if bar is not None and bar.drawing:
+            size = max(BAR_CHUNK, -(-len(group) // 50))
+        for start in range(0, len(group), size):
+            idx = group[start : start + size]
+            outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
+            for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
+                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
+            if bar is not None:
+                bar.advance(len(idx))
 
 
 def _run_chunked(
