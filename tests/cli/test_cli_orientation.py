@@ -1,4 +1,4 @@
-"""``afstik run`` with orientation paths: issue 13's acceptance run and the bad inputs."""
+"""``afstik run`` with orientation paths: the UR5 acceptance run and the bad inputs."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ DATA = Path(__file__).resolve().parents[2] / "docs" / "data"
 
 
 def test_acceptance_ur5_waypoints_cik(tmp_path, capsys):
-    """Issue 13: UR5, pose task, the 90-degree waypoint file, exact model, CIK kp=1e4 kd=200."""
+    """UR5, pose task, the 90-degree waypoint file, exact model, CIK kp=1e4 kd=200."""
     out = tmp_path / "r"
     args = ["run", "--robot", "ur5", "--task", "pose", "--trajectory", "waypoints"]
     args += ["--waypoints", str(DATA / "ur5_turn90.csv"), "--method", "cik"]

@@ -1,4 +1,4 @@
-"""The run spec: round trips, precedence (flags > --config > defaults), one-line errors, run.toml."""
+"""The run spec: round trips, flags > --config > defaults, one-line errors, run.toml."""
 
 import json
 

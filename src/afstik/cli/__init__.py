@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code.
 
     The ``afstik`` command with no arguments (``main([])``, or ``argv`` None
-    and nothing on ``sys.argv``) prints the help and returns 0 (issue 12).
+    and nothing on ``sys.argv``) prints the help and returns 0.
     SIGTERM is handled like Ctrl-C: the command keeps what it finished, says
     where, and returns :data:`EXIT_INTERRUPTED`.
     """
