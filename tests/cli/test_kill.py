@@ -20,6 +20,7 @@ import pytest
 
 from afstik.distributed.store import decode
 from afstik.io import is_temp_file
+from afstik.spec.run import RunSpec
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
@@ -104,6 +105,8 @@ def _check_every_file_parses(out: Path, study: bool = True) -> dict:
             assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[-8:-4] == b"IEND", p
         elif p.suffix == ".md":
             data.decode("utf-8")
+        elif p.name == "run.toml":  # afstik run's resolved spec, written before the run
+            RunSpec.from_toml(data.decode(), str(p))
         else:
             pytest.fail(f"unexpected file {p}")
     return {"temps": temps, "summary": summary}
