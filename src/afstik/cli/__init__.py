@@ -38,7 +38,6 @@ from afstik.cli.common import (
     Parser,
     simulate_and_save,
 )
-from afstik.cli.options import controller_options
 from afstik.errors import AfstikError
 from afstik.parsing import parse_number, parse_vector
 
@@ -49,7 +48,6 @@ __all__ = [
     "parse_vector",
     "SUBCOMMANDS",
     "COMMANDS",
-    "controller_options",
     "simulate_and_save",
     "batch_config",
     "EXIT_OK",
@@ -84,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code.
 
     The ``afstik`` command with no arguments (``main([])``, or ``argv`` None
-    and nothing on ``sys.argv``) prints the help and returns 0 (issue 12).
+    and nothing on ``sys.argv``) prints the help and returns 0.
     SIGTERM is handled like Ctrl-C: the command keeps what it finished, says
     where, and returns :data:`EXIT_INTERRUPTED`.
     """
