@@ -29,6 +29,8 @@ MODULES = [
     "afstik.report.tables",
     "afstik.report.animation",
     "afstik.report.movie",
+    "afstik.ros2.messages",
+    "afstik.ros2.frames",
     "afstik.tuning.spaces",
     "afstik.tuning.scenarios",
     "afstik.tuning.objective",
