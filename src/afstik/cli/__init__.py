@@ -12,6 +12,7 @@
     afstik rules
     afstik report results            (needs afstik[report])
     afstik animate runs/demo demo.gif --fps 20 --speed 4
+    afstik export runs/panda panda_bag   (needs afstik[ros2])
     afstik --version
 
 Bad input ends with one line on stderr and exit code 2, never a traceback.
@@ -28,7 +29,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from afstik.cli import animate, batch, report, reproduce, robustness, rules, run, tune
+from afstik.cli import animate, batch, export, report, reproduce, robustness, rules, run, tune
 from afstik.cli.batch import batch_config
 from afstik.cli.common import (
     EXIT_DIVERGED,
@@ -59,7 +60,7 @@ __all__ = [
 ]
 
 #: The subcommand modules, in the order ``afstik --help`` lists them.
-SUBCOMMANDS = (run, batch, reproduce, rules, robustness, tune, report, animate)
+SUBCOMMANDS = (run, batch, reproduce, rules, robustness, tune, report, animate, export)
 #: Subcommand name -> its ``cmd(args) -> int``.
 COMMANDS = {m.NAME: m.cmd for m in SUBCOMMANDS}
 
