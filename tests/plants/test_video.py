@@ -66,3 +66,24 @@ def test_bad_video_settings(run, tmp_path):
         render_video(plant, res, tmp_path / "a.mp4", fps=0)
     with pytest.raises(InputError):
         render_video(plant, res, tmp_path / "a.mp4", width=8)
+
+
+def test_urdf_frame_has_floor_sky_and_the_arm_in_view(tmp_path):
+    """A Panda frame: sky at the top, the lit floor at the bottom, nothing pure black."""
+    import matplotlib.image as mpimg
+
+    from afstik.kinematics import load_robot
+    from afstik.paths.spatial import path_for_robot
+
+    robot = load_robot("panda")
+    plant = MujocoPlant(robot)
+    path = path_for_robot(robot, robot.q_ref, "figure-eight")
+    ctrl = make_controller("rrbsi-afstik", robot)
+    res = simulate(ctrl, path, robot.q_ref, duration=0.05, dt=0.005, plant=plant, backend="python")
+    img = mpimg.imread(render_frame(plant, res, tmp_path / "f.png", width=96, height=72))[..., :3]
+    top, bottom = img[:8].mean(axis=(0, 1)), img[-8:].mean(axis=(0, 1))
+    assert top.sum() > 0.15 and bottom.sum() > 0.3, (top, bottom)  # sky and floor, not a void
+    assert bottom.std() > 0 and np.abs(img[-8:] - bottom).max() > 0.05  # the floor's grid
+    grey = (np.ptp(img, axis=2) < 0.06) & (img.mean(axis=2) > 0.45)  # the light-grey arm
+    ys, xs = np.nonzero(grey)
+    assert ys.size > 50 and 10 < xs.mean() < 86 and 8 < ys.mean() < 64  # in the frame

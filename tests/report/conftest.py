@@ -38,3 +38,16 @@ def panda_dir(tmp_path_factory):
     assert main(["run", "--robot", "panda", "--duration", "0.5", "--out", str(out)]) == 0
     assert main(["report", str(out)]) == 0
     return out
+
+
+@pytest.fixture(scope="session")
+def panda_eight(tmp_path_factory):
+    """A whole figure-eight on the Panda (10 s at dt = 5 ms) and its report."""
+    from afstik.cli import main
+
+    out = tmp_path_factory.mktemp("panda_eight")
+    argv = ["run", "--robot", "panda", "--dt", "0.005", "--duration", "10", "--backend", "python"]
+    argv += ["--out", str(out)]
+    assert main(argv) == 0
+    assert main(["report", str(out)]) == 0
+    return out

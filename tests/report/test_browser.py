@@ -56,8 +56,8 @@ def _open(browser, path):
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: requests.append(r.url))
-    page.goto(path.resolve().as_uri())
-    page.wait_for_function("document.body.dataset.ready === '1'", timeout=60_000)
+    page.goto(path.resolve().as_uri(), timeout=180_000)
+    page.wait_for_function("document.body.dataset.ready === '1'", timeout=180_000)
     page.wait_for_timeout(200)
     return page, errors, requests
 
@@ -168,5 +168,82 @@ def test_panda_report_in_chromium(browser, panda_dir):
         drawn = np.array([got["x"], got["y"], got["z"]]).T
         np.testing.assert_allclose(drawn, want, atol=1e-6)
         _not_blank(page)
+    finally:
+        page.close()
+
+
+#: The path's bounding box on screen spans at least this share of the 3-D scene's
+#: smaller side (its larger dimension), and lies inside the scene.
+PATH_SHARE = 0.4
+
+
+def _scene_rect(page, div_id):
+    """The 3-D scene of the plotly figure ``div_id`` in viewport pixels, and its traces' colours."""
+    return page.evaluate(
+        """(id) => {
+            const gd = document.getElementById(id), fl = gd._fullLayout, s = fl._size;
+            const d = fl.scene.domain, r = gd.getBoundingClientRect();
+            return {x: r.left + s.l + d.x[0] * s.w, y: r.top + s.t + (1 - d.y[1]) * s.h,
+                    w: (d.x[1] - d.x[0]) * s.w, h: (d.y[1] - d.y[0]) * s.h,
+                    colors: gd._fullData.map(t => t.line.color), bottom: r.bottom,
+                    viewport: window.innerHeight};
+        }""",
+        div_id,
+    )
+
+
+def _rgb(color):
+    color = {"black": "#000000", "red": "#ff0000"}.get(color.strip(), color.strip())
+    if color.startswith("#"):
+        return np.array([int(color[i : i + 2], 16) for i in (1, 3, 5)], dtype=float)
+    return np.array([float(v) for v in color[color.index("(") + 1 : -1].split(",")[:3]])
+
+
+def test_panda_report_leads_with_results_and_fits_the_path(browser, panda_eight):
+    from PIL import Image
+
+    page, errors, _ = _open(browser, panda_eight / REPORT_NAME)
+    try:
+        assert errors == []
+        order = page.evaluate(
+            """() => {
+                const all = Array.from(document.body.querySelectorAll('*'));
+                const at = (sel) => all.indexOf(document.querySelector(sel));
+                const plots = Array.from(document.querySelectorAll('.plot, .anim'))
+                    .map(e => all.indexOf(e));
+                const s = document.querySelector('details.settings');
+                return {metrics: at('table.metrics'), headline: at('p.headline'),
+                        first_plot: Math.min(...plots), last_plot: Math.max(...plots),
+                        settings: at('details.settings'), open: s.open, text: s.textContent};
+            }"""
+        )
+        assert 0 <= order["headline"] < order["metrics"] < order["first_plot"]
+        assert order["last_plot"] < order["settings"] and not order["open"]
+        assert (
+            '{"' not in order["text"] and "rotation of" in order["text"]
+        )  # no raw JSON, R_ref read
+        rows = page.evaluate(
+            "() => Array.from(document.querySelectorAll('table.metrics tr')).map("
+            "r => Array.from(r.cells).map(c => c.textContent))"
+        )
+        assert [r[0] for r in rows[1:]] == ["x", "y", "z"]
+        # The path plot is on the first screen, under the metrics.
+        sc = _scene_rect(page, "path-0")
+        assert sc["bottom"] <= sc["viewport"], "the 3-D path is below the first screen"
+        png = page.screenshot(
+            clip={"x": sc["x"], "y": sc["y"], "width": sc["w"], "height": sc["h"]}
+        )
+        img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
+        hit = np.zeros(img.shape[:2], dtype=bool)
+        for c in sc["colors"]:
+            hit |= np.linalg.norm(img - _rgb(c), axis=2) < 40
+        ys, xs = np.nonzero(hit)
+        assert xs.size > 200, "the path is not drawn"
+        w, h = xs.max() - xs.min(), ys.max() - ys.min()
+        side = min(img.shape[0], img.shape[1])
+        assert max(w, h) >= PATH_SHARE * side, (w, h, img.shape)
+        margin = 3
+        assert xs.min() > margin and ys.min() > margin, "the path is cut by the scene"
+        assert xs.max() < img.shape[1] - margin and ys.max() < img.shape[0] - margin
     finally:
         page.close()

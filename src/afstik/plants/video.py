@@ -8,6 +8,14 @@ shows the sample nearest ``t = i / fps``. The desired path (the task's
 position axes, over the run's duration) is drawn as a green line, the end
 effector's path so far as a red one. :func:`render_frame` writes one such frame as a PNG.
 
+URDF robots are shown as MuJoCo's model gallery shows its arms
+(:func:`dressed_xml`): a gradient sky, a chequered floor with grid lines
+under the robot's base, a directional key light from above and a fill
+light, and a camera (:func:`camera_for`) aimed at the middle of the arm and
+its path, looking at the path's plane from its front and a little to the
+side, from far enough that both fit in the frame. Planar arms keep the
+top-down view of their own model (which has its floor and light).
+
 Rendering needs an offscreen OpenGL backend. MuJoCo chooses it once per
 process from the ``MUJOCO_GL`` environment variable, so afstik renders in a
 child process and tries ``MUJOCO_GL=egl``, then ``osmesa`` (or only the
@@ -30,7 +38,16 @@ from afstik.errors import AfstikError, InputError
 from afstik.io import atomic_path
 from afstik.kinematics.planar import PlanarArm
 
-__all__ = ["FPS", "VideoError", "render_video", "render_frame", "gl_backends", "probe_gl"]
+__all__ = [
+    "FPS",
+    "VideoError",
+    "render_video",
+    "render_frame",
+    "gl_backends",
+    "probe_gl",
+    "dressed_xml",
+    "camera_for",
+]
 
 #: Default frames per second of simulated time.
 FPS = 30
@@ -112,29 +129,25 @@ def _spec(plant, result, fps: float, width: int, height: int, times) -> dict:
     want = _task_points(robot, result.x_d)
     got = _task_points(robot, result.x)
     planar = isinstance(robot, PlanarArm)
-    # Frame the path and the robot: the base at the origin and, for URDF
-    # robots, the bodies at the first sample.
-    pts = [np.zeros((1, 3))] if want is None else [want, np.zeros((1, 3))]
+    bodies = None
     if not planar:
         import mujoco
 
         data = mujoco.MjData(plant.model)
         data.qpos[:] = qpos[0]
         mujoco.mj_kinematics(plant.model, data)
-        pts.append(np.array(data.xpos))
-    span = np.vstack(pts)
-    lo, hi = span.min(axis=0), span.max(axis=0)
-    reach = float(np.sum(robot.a)) if planar else 0.0
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, reach, 0.2)
-    camera = {
-        "lookat": (lo + hi) / 2 if not planar else np.zeros(3),
-        "distance": 3.4 * radius if not planar else 2.3 * radius,
-        "azimuth": 90.0 if planar else 140.0,
-        "elevation": -89.9 if planar else -20.0,
-    }
+        bodies = np.array(data.xpos)
+    camera = camera_for(want, bodies, float(np.sum(robot.a)) if planar else None)
+    xml = plant.xml
+    if not planar:
+        pts = np.vstack([p for p in (want, bodies) if p is not None])
+        if not xml.lstrip().startswith("<mujoco"):  # a URDF: MuJoCo writes it out as MJCF
+            xml = mujoco.MjSpec.from_string(xml).to_xml()
+        xml = dressed_xml(xml, floor_z=min(0.0, float(pts[:, 2].min())), size=3 * camera["radius"])
+    camera.pop("radius")
     step = max(1, int(np.ceil(result.n_samples / 600)))
     return {
-        "xml": np.array(plant.xml),
+        "xml": np.array(xml),
         "qpos": qpos,
         "want": np.zeros((0, 3)) if want is None else want[::step],
         "got": np.zeros((0, 3)) if got is None else got,
@@ -145,6 +158,96 @@ def _spec(plant, result, fps: float, width: int, height: int, times) -> dict:
         "fps": np.array(float(fps)),
         **{f"cam_{k}": np.asarray(v, dtype=float) for k, v in camera.items()},
     }
+
+
+#: Vertical field of view of MuJoCo's free camera (degrees), for the framing distance.
+_FOVY = 45.0
+
+
+def camera_for(want, bodies, planar_reach: float | None = None) -> dict:
+    """MuJoCo free-camera settings framing the desired path ``want`` (N, 3) m and the ``bodies``.
+
+    ``lookat`` is the middle of the bounding box of the path, the base and
+    the bodies (their positions at the first sample); ``distance`` fits a
+    sphere around that box (radius ``r``, with a 15 % margin) in the
+    camera's 45 degree field of view, ``r / sin(22.5 deg)``. The camera looks
+    at the path's best-fit plane from the side away from the base, turned 35
+    degrees to the side and 20 degrees from above (a horizontal or missing
+    path: azimuth 140 degrees). Planar arms (``planar_reach`` m): straight
+    down on the whole workspace.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 40)
+    >>> want = np.c_[np.full(40, 0.5), 0.2 * np.sin(t), 0.5 + 0.1 * np.sin(2 * t)]
+    >>> cam = camera_for(want, np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.8]]))
+    >>> round(cam["azimuth"], 1), cam["elevation"]
+    (145.0, -20.0)
+    """
+    pts = [np.zeros((1, 3))] + [p for p in (want, bodies) if p is not None and len(p)]
+    span = np.vstack(pts)
+    lo, hi = span.min(axis=0), span.max(axis=0)
+    if planar_reach is not None:
+        radius = max(planar_reach, 0.2)
+        return {"lookat": np.zeros(3), "distance": 2.3 * radius, "azimuth": 90.0,
+                "elevation": -89.9, "radius": radius}  # fmt: skip
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.2) * 1.15
+    azimuth = 140.0
+    if want is not None and len(want) >= 3:
+        centred = want - want.mean(axis=0)
+        _, sv, Vt = np.linalg.svd(centred, full_matrices=False)
+        n = Vt[-1] if sv.size == 3 and sv[1] > 1e-9 else None
+        if n is not None and abs(n[2]) < 0.9:
+            if n @ want.mean(axis=0) < 0:
+                n = -n
+            # MuJoCo's camera looks along (cos el cos az, cos el sin az, sin el)
+            azimuth = float(np.degrees(np.arctan2(-n[1], -n[0]))) - 35.0
+    return {
+        "lookat": (lo + hi) / 2,
+        "distance": radius / np.sin(np.radians(_FOVY / 2)),
+        "azimuth": azimuth % 360.0,
+        "elevation": -20.0,
+        "radius": radius,
+    }
+
+
+def dressed_xml(xml: str, floor_z: float = 0.0, size: float = 3.0) -> str:
+    """The MJCF ``xml`` with a sky, a grid floor at height ``floor_z`` (m) and lights.
+
+    The floor is a plane of half-size ``size`` (m) that collides with
+    nothing (the video replays recorded joints, it simulates nothing), with
+    0.1 m chequers edged by grid lines. The sky is a gradient from light
+    blue-grey to black, the key light directional from above, the headlight a
+    dim fill.
+
+    >>> x = dressed_xml('<mujoco model="m"><worldbody/></mujoco>')
+    >>> x.count('name="afstik_floor"'), x.count("<light")
+    (1, 2)
+    """
+    head = xml.index(">", xml.index("<mujoco")) + 1
+    extra = (
+        '<visual><headlight ambient="0.25 0.25 0.25" diffuse="0.45 0.45 0.45" '
+        'specular="0.1 0.1 0.1"/><rgba haze="0.15 0.25 0.35 1"/></visual>'
+        '<asset><texture name="afstik_sky" type="skybox" builtin="gradient" '
+        'rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072"/>'
+        '<texture name="afstik_grid" type="2d" builtin="checker" mark="edge" '
+        'rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>'
+        '<material name="afstik_grid" texture="afstik_grid" texrepeat="5 5" '
+        'texuniform="true" reflectance="0.2"/></asset>'
+    )
+    xml = xml[:head] + extra + xml[head:]
+    world = xml.index("<worldbody")
+    close = xml.index(">", world)
+    lights = (
+        f'<light name="afstik_key" pos="0 0 {floor_z + 3:.6g}" dir="0 0 -1" directional="true" '
+        'diffuse="0.7 0.7 0.7" specular="0.3 0.3 0.3"/>'
+        f'<light name="afstik_fill" pos="2 -2 {floor_z + 2:.6g}" dir="-1 1 -1" '
+        'directional="true" diffuse="0.3 0.3 0.3" specular="0 0 0"/>'
+        f'<geom name="afstik_floor" type="plane" size="{size:.6g} {size:.6g} 0.05" '
+        f'pos="0 0 {floor_z:.6g}" material="afstik_grid" contype="0" conaffinity="0"/>'
+    )
+    if xml[close - 1] == "/":  # an empty <worldbody/>
+        return xml[:world] + "<worldbody>" + lights + "</worldbody>" + xml[close + 1 :]
+    return xml[: close + 1] + lights + xml[close + 1 :]
 
 
 def _render(spec: dict, out: Path, kind: str) -> None:

@@ -1,10 +1,12 @@
 """The report page: one self-contained HTML file for any afstik output folder.
 
 :func:`build_report` reads a folder (:mod:`afstik.report.folder`) and
-assembles, in this order: the status of its runs (diverged and refused ones
-marked), its tables (Markdown documents such as ``tables.md``, where ours
-stand beside the paper's, and its CSV tables), and for every group of runs
-the interactive time plots, the path plot and the arm animation. plotly's
+assembles, in this order: the results (for one run its status and headline
+metrics per axis, :mod:`afstik.report.summary`; for a study its runs by
+status, diverged and refused ones marked), its tables (Markdown documents
+such as ``tables.md``, where ours stand beside the paper's, and its CSV
+tables), for every group of runs the path plot, the errors, the arm
+animation and the other time plots, and last the settings, folded. plotly's
 JavaScript bundle is inlined, as are the styles and the small script that
 drives the animations, so the page makes no network request when it opens.
 """
@@ -12,12 +14,12 @@ drives the animations, so the page makes no network request when it opens.
 from __future__ import annotations
 
 import html
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from afstik.report.animation import ANIMATION_JS, arm_animation
 from afstik.report.folder import BAD_STATUSES, Folder, RunData, read_folder, read_run
+from afstik.report.summary import headline_html, settings_html
 from afstik.report.tables import csv_html, markdown_html, table_html
 from afstik.report.timeplots import path_figure, time_figures
 
@@ -46,6 +48,8 @@ td:first-child,th:first-child{text-align:left}tr.bad td{background:#fde8e8;color
 .note{color:#666;font-size:.9em}.controls{margin:.4em 0}
 .anim-slider{width:50%;vertical-align:middle}
 details{margin:.5em 0}summary{cursor:pointer;font-weight:bold}
+.headline{font-size:1.05em}table.metrics{font-size:.95em}
+details.settings{margin-top:2em}table.settings td:last-child{text-align:left}
 .plot{margin:.3em 0;overflow:hidden}
 """
 
@@ -86,17 +90,6 @@ def _status(s: str) -> str:
     return f'<span class="{cls}">{html.escape(s)}</span>'
 
 
-def _settings_table(m: dict) -> str:
-    rows = [["setting", "value"]]
-    skip = {"IAE", "ISE", "ITAE", "max_abs_error", "rms_after_transient", "settling_time"}
-    flat = {k: v for k, v in m.items() if k not in skip and k != "settings"}
-    flat.update({f"settings.{k}": v for k, v in (m.get("settings") or {}).items()})
-    for k, v in flat.items():
-        text = v if isinstance(v, str) else json.dumps(v)
-        rows.append([k, text if len(text) < 300 else text[:297] + "..."])
-    return table_html(rows, "settings")
-
-
 def _metric_row(r: RunData) -> list[str]:
     m = r.metrics
     iae = m.get("IAE") or {}
@@ -120,6 +113,11 @@ def build_report(
 ) -> Report:
     """Build the report of the output folder ``folder`` (not yet written; see :meth:`Report.save`).
 
+    The page leads with the results (a run's status and per-axis metrics,
+    :mod:`afstik.report.summary`; a study's runs by status), then the
+    folder's tables, then per group of runs the path, the errors, the arm
+    animation and the other time plots; the settings come last, folded.
+
     Parameters
     ----------
     folder : path
@@ -133,115 +131,118 @@ def build_report(
     max_frames : int
         Animation frames per run.
     """
-    import plotly.offline
-
     from afstik.errors import check_positive
 
     check_positive("max_runs", max_runs)
     f = read_folder(folder)
     notes: list[str] = []
-    body: list[str] = []
     title = f"afstik {f.kind}: {f.path.name or f.path.resolve().name}"
-    body.append(f"<h1>{html.escape(title)}</h1>")
-    body.append(f'<p class="note">Folder <code>{html.escape(str(f.path))}</code>.</p>')
-
-    runs: list[RunData] = []
-    for p in f.runs[:max_runs]:
-        runs.append(read_run(p, name=p.name, group=_group_of(f, p)))
+    body = [
+        f"<h1>{html.escape(title)}</h1>",
+        f'<p class="note">Folder <code>{html.escape(str(f.path))}</code>.</p>',
+    ]
+    runs = [read_run(p, name=p.name, group=_group_of(f, p)) for p in f.runs[:max_runs]]
     if len(f.runs) > max_runs:
         notes.append(f"{len(f.runs) - max_runs} more runs are not plotted (max_runs={max_runs}).")
-
-    # -- status ---------------------------------------------------------
-    body.append("<h2>Status</h2>")
-    summ = f.summary
     if f.kind == "run" and runs:
-        m = runs[0].metrics
-        body.append(
-            f"<p>Status: {_status(runs[0].status)}"
-            + (f" ({html.escape(str(m.get('reason')))})" if m.get("reason") else "")
-            + "</p>"
-        )
-        body.append("<h3>Settings</h3>" + _settings_table(m))
+        body.append("<h2>Results</h2>" + headline_html(runs[0]))
     else:
-        counts = summ.get("counts")
-        if isinstance(counts, dict):
-            body.append(
-                "<p>Runs by status: "
-                + ", ".join(f"{_status(k)} {v}" for k, v in counts.items() if v)
-                + "</p>"
-            )
-        if "settings" in summ:
-            body.append(
-                "<h3>Settings</h3>"
-                + table_html(
-                    [["setting", "value"]]
-                    + [[k, json.dumps(v)] for k, v in summ["settings"].items()],
-                    "settings",
-                )
-            )
-        if runs:
-            rows = [["group", "run", "method", "status", "reason", "IAE"]]
-            rows += [_metric_row(r) for r in runs]
-            body.append("<h3>Runs plotted</h3>" + table_html(rows, "runs"))
-        elif f.kind != "run":
-            notes.append(
-                "No run time series in this folder (reproduce: --save-timeseries "
-                "or --report; batch: --timeseries), so no plots or animation."
-            )
-
-    # -- tables ---------------------------------------------------------
-    mds, csvs = DOCUMENTS[f.kind]
-    tables = []
-    for name in mds:
-        t = f.text(name)
-        if t:
-            tables.append(f'<section class="doc" data-file="{name}">{markdown_html(t)}</section>')
-    for name in csvs:
-        t = f.text(name)
-        if t:
-            tables.append(
-                f'<details class="csv" data-file="{name}"><summary>{name}</summary>'
-                f"{csv_html(t)}</details>"
-            )
+        body.append("<h2>Status</h2>" + _study_status(f, runs, notes))
+    tables = _tables(f)
     if tables:
-        body.append("<h2>Tables</h2>" + "\n".join(tables))
-
-    # -- runs, by group -------------------------------------------------
+        body.append("<h2>Tables</h2>" + tables)
     groups: dict[str, list[RunData]] = {}
     for r in runs:
         groups.setdefault(r.group, []).append(r)
     for gi, (g, members) in enumerate(groups.items()):
         head = g or (members[0].name if f.kind != "run" else "the run")
         body.append(f'<h2 id="group-{gi}">Runs: {html.escape(head)}</h2>')
-        bad = [r.name for r in members if r.status in BAD_STATUSES]
-        if bad:
-            body.append(
-                '<p class="status-bad">Not finished normally: '
-                + html.escape(", ".join(bad))
-                + "</p>"
-            )
-        anim = arm_animation(members, f"anim-{gi}", max_frames=max_frames)
-        if anim:
-            body.append(anim)
-        plots = []
-        path = path_figure(members, max_points)
-        if path is not None:
-            plots.append(_fig_html(path, f"path-{gi}"))
-        for k, fig in enumerate(time_figures(members, max_points)):
-            plots.append(_fig_html(fig, f"time-{gi}-{k}"))
-        body.append("".join(f'<div class="plot">{p}</div>' for p in plots))
-
+        body.append(_group_html(gi, members, max_points, max_frames))
     if notes:
         body.append(
             "<h2>Notes</h2>" + "".join(f'<p class="note">{html.escape(n)}</p>' for n in notes)
         )
-    page = (
+    if f.kind == "run" and runs:
+        body.append(settings_html(runs[0].metrics))
+    elif "settings" in f.summary:
+        body.append(settings_html({"settings": f.summary["settings"]}))
+    return Report(_page(title, body), f.path, f.kind, len(runs), notes)
+
+
+def _study_status(f: Folder, runs: list[RunData], notes: list[str]) -> str:
+    """Runs by status and the table of the runs plotted (every kind but ``run``)."""
+    out = []
+    counts = f.summary.get("counts")
+    if isinstance(counts, dict):
+        out.append(
+            "<p>Runs by status: "
+            + ", ".join(f"{_status(k)} {v}" for k, v in counts.items() if v)
+            + "</p>"
+        )
+    if runs:
+        rows = [["group", "run", "method", "status", "reason", "IAE"]]
+        rows += [_metric_row(r) for r in runs]
+        out.append("<h3>Runs plotted</h3>" + table_html(rows, "runs"))
+    else:
+        notes.append(
+            "No run time series in this folder (reproduce: --save-timeseries "
+            "or --report; batch: --timeseries), so no plots or animation."
+        )
+    return "".join(out)
+
+
+def _tables(f: Folder) -> str:
+    """The folder's Markdown documents and CSV tables (:data:`DOCUMENTS`)."""
+    mds, csvs = DOCUMENTS[f.kind]
+    out = []
+    for name in mds:
+        t = f.text(name)
+        if t:
+            out.append(f'<section class="doc" data-file="{name}">{markdown_html(t)}</section>')
+    for name in csvs:
+        t = f.text(name)
+        if t:
+            out.append(
+                f'<details class="csv" data-file="{name}"><summary>{name}</summary>'
+                f"{csv_html(t)}</details>"
+            )
+    return "\n".join(out)
+
+
+def _group_html(gi: int, members: list[RunData], max_points: int, max_frames: int) -> str:
+    """One group's plots: path and errors first, then the arm animation and the rest."""
+    out = []
+    bad = [r.name for r in members if r.status in BAD_STATUSES]
+    if bad:
+        out.append(
+            '<p class="status-bad">Not finished normally: ' + html.escape(", ".join(bad)) + "</p>"
+        )
+    first = []
+    path = path_figure(members, max_points)
+    if path is not None:
+        first.append(_fig_html(path, f"path-{gi}"))
+    times = [
+        _fig_html(fig, f"time-{gi}-{k}") for k, fig in enumerate(time_figures(members, max_points))
+    ]
+    first += times[:1]
+    out.append("".join(f'<div class="plot">{p}</div>' for p in first))
+    anim = arm_animation(members, f"anim-{gi}", max_frames=max_frames)
+    if anim:
+        out.append(anim)
+    out.append("".join(f'<div class="plot">{p}</div>' for p in times[1:]))
+    return "".join(out)
+
+
+def _page(title: str, body: list[str]) -> str:
+    """The whole HTML document, plotly's bundle and the animation script inlined."""
+    import plotly.offline
+
+    return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style>"
         f"<script>{plotly.offline.get_plotlyjs()}</script>"
         f"<script>{ANIMATION_JS}</script></head><body>" + "\n".join(body) + "</body></html>\n"
     )
-    return Report(page, f.path, f.kind, len(runs), notes)
 
 
 def write_report(folder, **kw) -> Path:

@@ -15,7 +15,15 @@ import numpy as np
 from afstik.report.decimate import minmax_indices
 from afstik.report.folder import RunData
 
-__all__ = ["time_figures", "path_figure", "SERIES"]
+__all__ = ["time_figures", "path_figure", "fitted_scene", "SERIES", "PATH_FILL"]
+
+#: Share of the 3-D scene's cube that the path's largest extent spans.
+PATH_FILL = 0.95
+#: Distance of the 3-D camera from the cube's centre (plotly's scene units).
+CAMERA_DISTANCE = 2.1
+#: Elevation (rad) of the camera above the path's plane, and its turn (rad) to the side.
+CAMERA_TILT = 0.35
+CAMERA_TURN = 0.45
 
 #: Figure title, y-axis label and how to pick the columns of a run.
 SERIES = (
@@ -118,7 +126,7 @@ def path_figure(runs: list[RunData], max_points: int = 1500):
         return None
     three = all("x_z" in r.columns for r in runs)
     names = ("x", "y", "z") if three else ("x", "y")
-    traces = []
+    traces, drawn = [], []
     for k, r in enumerate(runs):
         for prefix, label in (("xd_", "desired"), ("x_", "actual")):
             if prefix == "xd_" and k > 0:
@@ -126,6 +134,7 @@ def path_figure(runs: list[RunData], max_points: int = 1500):
             block = r.block([prefix + a for a in names])
             idx = minmax_indices(block, max_points)
             p = block[idx].astype(np.float32)  # display precision
+            drawn.append(block[idx])
             name = label if prefix == "xd_" else (f"{r.name}" if len(runs) > 1 else "actual")
             line = {"dash": "dash", "color": "black"} if prefix == "xd_" else {}
             if three:
@@ -139,13 +148,54 @@ def path_figure(runs: list[RunData], max_points: int = 1500):
         "margin": {"l": 60, "r": 20, "t": 50, "b": 45},
     }
     if three:
-        layout["scene"] = {
-            "aspectmode": "data",
-            "xaxis": {"title": {"text": "x (m)"}},
-            "yaxis": {"title": {"text": "y (m)"}},
-            "zaxis": {"title": {"text": "z (m)"}},
-        }
+        layout["height"] = 520
+        layout["scene"] = fitted_scene(np.vstack(drawn))
     else:
         layout["xaxis"] = {"title": {"text": "x (m)"}}
         layout["yaxis"] = {"title": {"text": "y (m)"}, "scaleanchor": "x"}
     return go.Figure(traces, layout)
+
+
+def fitted_scene(points) -> dict:
+    """A plotly 3-D scene with equal axis scales and a camera facing the path.
+
+    ``points`` (N, 3) m: every drawn point. The three axes get the same
+    range, a cube centred on the points' bounding box whose side is the
+    largest extent over :data:`PATH_FILL`, so a metre is as long on every
+    axis and the figure-eight looks like one. The camera looks at the centre
+    along the normal of the points' best-fit plane (their least principal
+    axis, turned away from the world origin, where the robot stands), raised
+    by :data:`CAMERA_TILT` towards world z (or x for a horizontal path) and
+    turned by :data:`CAMERA_TURN` about it, so that depth stays readable.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 50)
+    >>> sc = fitted_scene(np.c_[np.full(50, 0.5), 0.2 * np.sin(t), 0.4 + 0.1 * np.sin(2 * t)])
+    >>> sc["aspectmode"], [round(float(v), 3) for v in sc["xaxis"]["range"]]
+    ('cube', [0.29, 0.71])
+    """
+    P = np.asarray(points, dtype=float)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    centre = (lo + hi) / 2
+    half = max(float((hi - lo).max()), 1e-6) / 2 / PATH_FILL
+    _, _, Vt = np.linalg.svd(P - P.mean(axis=0), full_matrices=False)
+    n = Vt[-1] if Vt.shape[0] == 3 else np.array([1.0, 0.0, 0.0])
+    if n @ centre < 0:
+        n = -n
+    up = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    side = np.cross(up, n)
+    side /= np.linalg.norm(side)
+    flat = np.cos(CAMERA_TURN) * n + np.sin(CAMERA_TURN) * side
+    d = np.cos(CAMERA_TILT) * flat + np.sin(CAMERA_TILT) * up
+    eye = CAMERA_DISTANCE * d / np.linalg.norm(d)
+    axis = {a: {"title": {"text": f"{a} (m)"}, "range": [float(c - half), float(c + half)]}
+            for a, c in zip("xyz", centre, strict=True)}  # fmt: skip
+    return {
+        "aspectmode": "cube",
+        **{f"{a}axis": v for a, v in axis.items()},
+        "camera": {
+            "eye": dict(zip("xyz", (float(v) for v in eye), strict=True)),
+            "center": {"x": 0.0, "y": 0.0, "z": 0.0},
+            "up": {"x": 0.0, "y": 0.0, "z": 1.0},
+        },
+    }
