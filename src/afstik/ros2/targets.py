@@ -254,7 +254,7 @@ def bag_path(robot, bag, topic: str) -> Trajectory:
             "--topic", f"{topic} ({rec.msgtype})", "a JointState topic for a planar arm"
         )
     path = Waypoints(rec.times, rec.positions)
-    path.quaternions = rec.quaternions
+    path.name, path.quaternions = "bag", rec.quaternions  # results say where the path came from
     if tuple(robot.axes) == ("x", "y", "z"):
         return path
     prof = SplineOrientation(rec.times, rec.quaternions)
