@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from afstik.cli import export as bags
 from afstik.cli import options as opt
 from afstik.cli import plant as plant_opts
 from afstik.cli import run_robot
@@ -65,6 +66,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     opt.add_uncertainty_flags(r)
     plant_opts.add_plant_flags(r)
     opt.add_actuator_flags(r)
+    bags.add_bag_flags(r)
     opt.make_config_aware(r)
     return r
 
@@ -92,6 +94,7 @@ def cmd(a) -> int:
     from afstik.sim.simulator import sample_times
 
     opt.resolve_run_args(a)
+    bags.check_bag_flags(a)
     if a.robot not in ROBOTS:
         if a.robot not in ("panda", "ur5") and not (
             a.robot.lower().endswith(".urdf") or Path(a.robot).is_file()
@@ -157,6 +160,7 @@ def cmd(a) -> int:
         f"{robot} {traj_name} {method}: {res.n_samples} samples in {elapsed:.2f} s; "
         f"IAE {iae}{torque}; results in {out}"
     )
+    bags.write_bag(a, out)
     return EXIT_OK
 
 

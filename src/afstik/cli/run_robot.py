@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from afstik.cli import export as bags
 from afstik.cli import options as opt
 from afstik.cli import plant as plant_opts
 from afstik.cli.common import EXIT_OK, simulate_and_save
@@ -126,7 +127,7 @@ def cmd(a) -> int:
 
     opts, bound = opt.controller_options(a)
     method, fz_meta = opts["method"], opt.fuzzy_meta(opts)
-    traj_name = check_choice("--trajectory", a.trajectory or "figure-eight", PATHS3D)
+    traj_name = check_choice("--trajectory", a.trajectory or "figure-eight", (*PATHS3D, "bag"))
     handling = check_choice("--limits", a.limits or "enforce", HANDLINGS)
     secondary = check_choice("--nullspace", a.nullspace or "none", SECONDARY)
     if handling == "avoid":
@@ -168,7 +169,11 @@ def cmd(a) -> int:
         offset = parse_vector("--tool-offset", a.tool_offset, 3)
         plant = with_tool_offset(robot, offset)
     # The path starts where the real tool is (the plant's frame, if any).
-    traj = path_for_robot(plant or robot, q0, traj_name, orientation, **path_options)
+    traj = (
+        bags.bag_trajectory(a, plant or robot)
+        if traj_name == "bag"
+        else path_for_robot(plant or robot, q0, traj_name, orientation, **path_options)
+    )
     dynamics = plant_opts.make_plant(a, robot, kinematics=plant)
     if a.duration is not None:
         duration = check_positive("--duration", parse_number("--duration", a.duration))
@@ -245,4 +250,5 @@ def cmd(a) -> int:
     msg += plant_opts.finish(a, dynamics, res)
     print(f"{msg}; IAE " + ", ".join(f"{ax} {v:.3g}" for ax, v in met["IAE"].items()))
     print(f"results in {out}")
+    bags.write_bag(a, out)
     return EXIT_OK
