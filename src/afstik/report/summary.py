@@ -71,7 +71,11 @@ def readable(v, names=None) -> str:
     if isinstance(v, dict):
         if not v:
             return "none"
-        return " · ".join(f"{k} {readable(x, names)}" for k, x in v.items())
+        parts = []
+        for k, x in v.items():
+            text = readable(x, names)
+            parts.append(f"{k} ({text})" if isinstance(x, dict) and x else f"{k} {text}")
+        return " · ".join(parts)
     if isinstance(v, list | tuple):
         if not v:
             return "none"
