@@ -49,7 +49,8 @@ td:first-child,th:first-child{text-align:left}tr.bad td{background:#fde8e8;color
 .anim-slider{width:50%;vertical-align:middle}
 details{margin:.5em 0}summary{cursor:pointer;font-weight:bold}
 .headline{font-size:1.05em}table.metrics{font-size:.95em}
-details.settings{margin-top:2em}table.settings td:last-child,table.settings th:last-child{text-align:left}
+details.settings{margin-top:2em}
+table.settings td:last-child,table.settings th:last-child{text-align:left}
 .plot{margin:.3em 0;overflow:hidden}
 """
 
