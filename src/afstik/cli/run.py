@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from afstik.cli import export as bags
 from afstik.cli import options as opt
 from afstik.cli import plant as plant_opts
 from afstik.cli import run_robot
@@ -76,6 +77,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     opt.add_uncertainty_flags(r)
     plant_opts.add_plant_flags(r)
     opt.add_actuator_flags(r)
+    bags.add_bag_flags(r)
     opt.make_config_aware(r)
     return r
 
@@ -91,6 +93,7 @@ class RunArgs(NamedTuple):
     names: dict
     out: str
     video: str | None
+    bag_out: str | None = None
 
 
 def run_args(a: argparse.Namespace, prog: str = "afstik run") -> RunArgs:
@@ -120,7 +123,10 @@ def run_args(a: argparse.Namespace, prog: str = "afstik run") -> RunArgs:
             raise AfstikError(
                 f"--{flag} is required: give it on the command line or as {flag} in a --config file"
             )
-    return RunArgs(RunSpec.from_config(values), names, values["out"], values.get("video"))
+    # --bag is the recorded path with trajectory bag, otherwise where to export the run
+    bag_out = None if values.get("trajectory") == "bag" else values.pop("bag", None)
+    spec = RunSpec.from_config(values)
+    return RunArgs(spec, names, values["out"], values.get("video"), bag_out)
 
 
 def _check_video(args: RunArgs, run: BuiltRun) -> None:
@@ -142,6 +148,7 @@ def cmd(a) -> int:
     args = run_args(a)
     run = build_run(args.spec, args.names)
     _check_video(args, run)
+    bags.check_bag_out(args.names.get("bag", "--bag"), args.bag_out)
     out = opt.check_out_dir(args.names["out"], args.out)
     write_text(out / "run.toml", args.spec.to_toml())
     with np.errstate(all="ignore"), _true_robot_context(run.plant, run.kinematics):
@@ -153,13 +160,13 @@ def cmd(a) -> int:
     torque = plant_opts.finish(args.video, run.dynamics, res)
     if run.limits is not None:
         run_robot.report(run, res, elapsed, out, torque)
-        return EXIT_OK
-    met = res.metrics()
-    iae = ", ".join(f"{ax} {v:.4g}" for ax, v in met["IAE"].items())
-    print(
-        f"{args.spec.robot} {run.trajectory_name} {args.spec.method}: {res.n_samples} samples "
-        f"in {elapsed:.2f} s; IAE {iae}{torque}; results in {out}"
-    )
+    else:
+        iae = ", ".join(f"{ax} {v:.4g}" for ax, v in res.metrics()["IAE"].items())
+        print(
+            f"{args.spec.robot} {run.trajectory_name} {args.spec.method}: {res.n_samples} "
+            f"samples in {elapsed:.2f} s; IAE {iae}{torque}; results in {out}"
+        )
+    bags.write_bag(args.bag_out, out)
     return EXIT_OK
 
 

@@ -390,7 +390,12 @@ def _urdf_options(spec: RunSpec) -> dict:
     from afstik.sim.limits import HANDLINGS
 
     d = DEFAULTS
-    traj_name = check_choice("trajectory", spec.trajectory or d["urdf.trajectory"], PATHS3D)
+    traj_name = check_choice(
+        "trajectory", spec.trajectory or d["urdf.trajectory"], (*PATHS3D, "bag")
+    )
+    if (spec.bag is not None or spec.topic is not None) and traj_name != "bag":
+        field = "bag" if spec.bag is not None else "topic"
+        raise InputError(field, getattr(spec, field), "only with trajectory bag")
     handling = check_choice("limits", spec.limits or d["urdf.limits"], HANDLINGS)
     secondary = check_choice("nullspace", spec.nullspace or d["urdf.nullspace"], SECONDARY)
     if handling == "avoid":
@@ -453,6 +458,16 @@ def _check_q0_limits(robot, q0, handling: str) -> None:
         )
 
 
+def _bag_path(spec: RunSpec, robot):
+    """The desired path of ``trajectory = "bag"``: the recorded ``topic`` of ``bag``."""
+    from afstik.ros2.targets import bag_path
+
+    for name in ("bag", "topic"):
+        if not getattr(spec, name):
+            raise InputError(name, None, f"a {name} (--{name}) with trajectory bag")
+    return bag_path(robot, spec.bag, spec.topic)
+
+
 def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     """A URDF robot (panda, ur5, PATH.urdf): joint limits, null space, tool offset."""
     from afstik.controllers.nullspace import make_secondary
@@ -490,7 +505,10 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     offset = _vector3("tool_offset", spec.tool_offset)
     plant = None if offset is None else with_tool_offset(robot, offset)
     # The path starts where the real tool is (the plant's frame, if any).
-    traj = path_for_robot(plant or robot, q0, o["trajectory"], o["orientation"], **path_options)
+    if o["trajectory"] == "bag":
+        traj = _bag_path(spec, plant or robot)
+    else:
+        traj = path_for_robot(plant or robot, q0, o["trajectory"], o["orientation"], **path_options)
     dynamics = _dynamics(spec, robot, plant)
     duration, n_samples = _timing(spec, traj.period)
     kw = controller_kwargs(spec)

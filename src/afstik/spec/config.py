@@ -117,7 +117,8 @@ class Key:
 #: Robots named by ``afstik run --robot`` besides the planar arms and URDF files.
 BUNDLED_ROBOTS = ("panda", "ur5")
 #: Every path name: the planar arms' and the URDF robots'.
-PATH_NAMES = tuple(dict.fromkeys((*TRAJECTORIES, *PATHS3D)))
+# "bag": a recorded ROS 2 topic (URDF robots; with the bag and topic keys)
+PATH_NAMES = tuple(dict.fromkeys((*TRAJECTORIES, *PATHS3D, "bag")))
 
 #: Keys of an experiment file (= the long flags of ``afstik run``).
 RUN_SCHEMA: dict[str, Key] = {
@@ -168,6 +169,8 @@ RUN_SCHEMA: dict[str, Key] = {
     "frame": Key("text", help="task frame of a URDF robot"),
     "task": Key("text", help="position, pose or a subset of x,y,z,rx,ry,rz"),
     "waypoints": Key("text", help="CSV file of t,x,y,z rows for the waypoints path"),
+    "bag": Key("text", help="with trajectory bag: the recorded bag (folder or .mcap)"),
+    "topic": Key("text", help="with trajectory bag: the pose, path or joint-state topic"),
     "orientation": Key("choice", ORIENTATIONS, help="orientation along planar paths"),
     "orientation-error": Key("choice", ORIENTATION_ERRORS, help="rate of log(R_d R^T)"),
     "plane-origin": Key("vector", unit="m", help="centre of the path's plane"),

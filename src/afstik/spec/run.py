@@ -133,6 +133,8 @@ class RunSpec:
     frame: str | None = None
     task: str | None = None
     waypoints: str | None = None
+    bag: str | None = None  # with trajectory "bag": the recorded bag (folder or .mcap)
+    topic: str | None = None  # with trajectory "bag": the topic holding the path
     plane_origin: tuple | None = None
     plane_rpy: tuple | None = None
     size: float | None = None
