@@ -35,6 +35,8 @@ import re
 import sys
 from pathlib import Path
 
+from afstik.tuning.report import ratio_text, winners
+
 BEGIN, END = "<!-- tuning-tables:begin -->", "<!-- tuning-tables:end -->"
 FUZZY = ("afstik", "rrb-afstik", "rrbsi-afstik")
 
@@ -61,6 +63,11 @@ def means(folder: Path, metric: str) -> dict:
 
 def _g(v: float) -> str:
     return "diverged" if not math.isfinite(v) else f"{v:.3g}"
+
+
+def _ratio(value: float, cik: float) -> str:
+    """``value / cik`` with 3 digits; ``diverged (tuned cik)`` when the reference diverged."""
+    return ratio_text(value, cik, digits=3, ref_name="tuned cik")
 
 
 def _settings(folder: Path) -> dict:
@@ -102,10 +109,16 @@ def across_seeds(robot: str, folders: list) -> str:
     for c in classes:
         ratios: dict = {m: [] for m in methods}
         wins = dict.fromkeys(methods, 0)
+        ties = dict.fromkeys(methods, 0)
         cik_diverged = 0
         for col in cols:
             row = {m: v for (cc, m), v in col.items() if cc == c}
-            wins[min(row, key=lambda m: row[m])] += 1
+            best = winners(row)
+            for m in best:
+                if len(best) == 1:
+                    wins[m] += 1
+                else:
+                    ties[m] += 1
             if not math.isfinite(row["cik"]):
                 cik_diverged += 1
                 continue
@@ -114,15 +127,16 @@ def across_seeds(robot: str, folders: list) -> str:
         cells = []
         for m in methods:
             r = sorted(ratios[m])
+            won = f"{wins[m]}/{n}" + (f" (+{ties[m]} tied)" if ties[m] else "")
             if m == "cik":
                 note = f" (diverged in {cik_diverged})" if cik_diverged else ""
-                cells.append(f"1{note}, {wins[m]}/{n}")
+                cells.append(f"1{note}, {won}")
             elif not r:
-                cells.append(f"-, {wins[m]}/{n}")
+                cells.append(f"-, {won}")
             else:
                 k = len(r)
                 med = r[k // 2] if k % 2 else 0.5 * (r[k // 2 - 1] + r[k // 2])
-                cells.append(f"{_g(med)} ({_g(r[0])} to {_g(r[-1])}), {wins[m]}/{n}")
+                cells.append(f"{_g(med)} ({_g(r[0])} to {_g(r[-1])}), {won}")
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -147,10 +161,11 @@ def summary(folders: list) -> str:
         cells = []
         for col in cols:
             row = {m: v for (cc, m), v in col.items() if cc == c}
-            win = min(row, key=lambda m: row[m])
+            win = winners(row)
             cik = row.get("cik", math.nan)
-            fz = min((m for m in row if m in FUZZY), key=lambda m: row[m])
-            cells += [win, _g(row[win] / cik), f"{_g(row[fz] / cik)} ({fz})"]
+            fz = winners({m: v for m, v in row.items() if m in FUZZY})
+            cells += [" = ".join(win), _ratio(row[win[0]], cik),
+                      f"{_ratio(row[fz[0]], cik)} ({' = '.join(fz)})"]  # fmt: skip
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -191,7 +206,8 @@ def section(folders: list) -> str:
         "",
         "Best tuned method per class (lowest mean over the held-out scenarios), its "
         "mean over tuned CIK's, and the best fuzzy method's mean over tuned CIK's "
-        "(below 1: better than the best fixed gains found with the same budget).",
+        "(below 1: better than the best fixed gains found with the same budget; "
+        "`a = b`: a tie; `diverged (tuned cik)`: tuned CIK diverged, no ratio).",
         "",
         summary(first),
     ]

@@ -86,3 +86,30 @@ def test_write_replaces_only_the_marked_section(tool, tmp_path):
     text = doc.read_text()
     assert text.startswith("head\n") and text.endswith("tail\n") and "old" not in text
     assert tool.main([str(tmp_path / "missing")]) == 2
+
+
+def _summary_row(text: str, cls: str) -> list:
+    """The cells of the summary table's row of ``cls`` (the one with a ``best tuned`` name)."""
+    head = text.index("### Summary")
+    row = next(ln for ln in text[head:].splitlines() if ln.startswith(f"| {cls} |"))
+    return [c.strip() for c in row.strip("|").split("|")]
+
+
+def test_a_diverged_reference_prints_diverged_not_zero(tool, tmp_path):
+    d = _folder(tmp_path, "planar2", 0, {("delay", "cik"): None, ("delay", "csosm-aik"): 2.0,
+                                         ("delay", "rrbsi-afstik"): 1.0})  # fmt: skip
+    cells = _summary_row(tool.section([d]), "delay")
+    assert cells[1:] == ["rrbsi-afstik", "diverged (tuned cik)",
+                         "diverged (tuned cik) (rrbsi-afstik)"]  # fmt: skip
+
+
+def test_ties_are_ties_in_the_summary_and_the_win_counts(tool, tmp_path):
+    tie = {("nominal", "cik"): 2.0, ("nominal", "csosm-aik"): 1.0, ("nominal", "rrbsi-afstik"): 1.0}
+    other = {("nominal", "cik"): 2.0, ("nominal", "csosm-aik"): 3.0,
+             ("nominal", "rrbsi-afstik"): 1.0}  # fmt: skip
+    dirs = [_folder(tmp_path, "planar2", 0, tie), _folder(tmp_path, "planar2", 1, other)]
+    text = tool.section(dirs)
+    assert _summary_row(text, "nominal")[1:3] == ["csosm-aik = rrbsi-afstik", "0.5"]
+    row = next(ln for ln in text.splitlines() if ln.startswith("| nominal | 1,"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2].endswith("0/2 (+1 tied)") and cells[3].endswith("1/2 (+1 tied)")

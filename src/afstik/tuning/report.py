@@ -35,6 +35,8 @@ __all__ = [
     "heldout_markdown",
     "summarize",
     "convergence_figure",
+    "winners",
+    "ratio_text",
 ]
 
 #: Columns of ``heldout.csv``, in order.
@@ -91,6 +93,40 @@ def _num(v: float) -> str:
     return "diverged" if not math.isfinite(v) else f"{v:.4g}"
 
 
+def winners(values: dict, rel_tol: float = 1e-12) -> list:
+    """The keys of ``values`` whose value is the lowest (several on a tie), in order.
+
+    Values within ``rel_tol`` (relative) of the lowest tie with it; when every
+    value is infinite (all diverged) every key ties.
+
+    >>> winners({"cik": 2.0, "a": 1.0, "b": 1.0})
+    ['a', 'b']
+    """
+    if not values:
+        return []
+    low = min(values.values())
+    if not math.isfinite(low):
+        return [k for k, v in values.items() if v == low]
+    return [k for k, v in values.items() if math.isclose(v, low, rel_tol=rel_tol, abs_tol=0.0)]
+
+
+def ratio_text(value: float, ref: float, digits: int = 4, ref_name: str = "reference") -> str:
+    """``value / ref`` as text: ``diverged`` when either diverged (infinite, not a number).
+
+    A diverged reference never makes a ratio of 0, nor a diverged value one of inf.
+
+    >>> ratio_text(1.0, math.inf), ratio_text(math.inf, 2.0), ratio_text(1.0, 2.0)
+    ('diverged (reference)', 'diverged', '0.5')
+    """
+    if not math.isfinite(value):
+        return "diverged"
+    if not math.isfinite(ref):
+        return f"diverged ({ref_name})"
+    if ref <= 0:
+        return "-"
+    return f"{value / ref:.{digits}g}"
+
+
 def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
     """``heldout.md``: tuned vs tuned and defaults vs tuned per class, mean and worst case."""
     s = summarize(rows, metric)
@@ -104,7 +140,9 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
         "",
         f"Metric: {metric} summed over x and y ({unit}), on the `test` set (held out: "
         "never seen in tuning) and the `paper` experiment. Mean and worst case over the "
-        "scenarios of each class; a diverged run counts as infinite.",
+        "scenarios of each class; a diverged run counts as infinite. Methods within 1e-12 "
+        "(relative) of the lowest mean tie (`a = b`); a ratio to a diverged reference "
+        "reads `diverged (...)`, never 0.",
         "",
         "## Tuned against tuned",
         "",
@@ -119,9 +157,11 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
             d = s[(c, m, "yes")]
             cells += [_num(d["mean"]), _num(d["worst"])]
             means[m] = d["mean"]
-        win = min(means, key=lambda m: means[m])
-        ratio = means[win] / means["cik"] if "cik" in means and means["cik"] > 0 else math.nan
-        lines.append(f"| {c} | " + " | ".join(cells) + f" | {win} | {_num(ratio)} |")
+        win = winners(means)
+        ratio = "-"
+        if "cik" in means:
+            ratio = ratio_text(means[win[0]], means["cik"], ref_name="tuned cik")
+        lines.append(f"| {c} | " + " | ".join(cells) + f" | {' = '.join(win)} | {ratio} |")
     lines += [
         "",
         "## Defaults against tuned",
@@ -138,9 +178,7 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
             d0, d1 = s[(c, m, "no")], s[(c, m, "yes")]
             cells = [c, m]
             for k in ("mean", "worst"):
-                ok = math.isfinite(d0[k]) and d0[k] > 0
-                r = d1[k] / d0[k] if ok else math.nan
-                cells += [_num(d0[k]), _num(d1[k]), _num(r)]
+                cells += [_num(d0[k]), _num(d1[k]), ratio_text(d1[k], d0[k], ref_name="default")]
             lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "## Best parameters", ""]
     for m, p in meta.get("best", {}).items():
