@@ -35,7 +35,7 @@ def test_files(tuned):
         rows = list(csv.DictReader(fh))
     assert tuple(rows[0]) == HELDOUT_COLUMNS
     assert {r["tuned"] for r in rows} == {"yes", "no"}
-    assert {r["set"] for r in rows} == {"test", "paper"}
+    assert {r["set"] for r in rows} == {"test", "ood", "paper"}
     doc = json.loads((tuned / "tuning.json").read_text())
     assert [len(doc["methods"][m]["evaluations"]) for m in doc["methods"]] == [3, 3, 3]
     for e in doc["methods"]["cik"]["evaluations"]:

@@ -7,12 +7,21 @@ from hypothesis import strategies as st
 
 from afstik.errors import InputError
 from afstik.studies.batch import Scenario, _build
-from afstik.tuning.spaces import TUNABLE_METHODS, scenario_fields, space_for
+from afstik.tuning.spaces import (
+    FUZZY_METHODS,
+    KD_BOX,
+    KP_BOX,
+    SPACES,
+    TUNABLE_METHODS,
+    scenario_fields,
+    space_for,
+)
 
 
+@pytest.mark.parametrize("space", SPACES)
 @pytest.mark.parametrize("method", TUNABLE_METHODS)
-def test_default_point_is_the_papers_defaults(method):
-    s = space_for(method)
+def test_default_point_is_the_papers_defaults(method, space):
+    s = space_for(method, space)
     p = s.decode(s.default_u())
     ref = Scenario(method=method)
     if method == "cik":
@@ -36,14 +45,15 @@ def test_default_point_is_the_papers_defaults(method):
         assert (a.tnorm, a.kd_mode, a.output, a.rules) == (b.tnorm, b.kd_mode, b.output, b.rules)
 
 
-@given(st.sampled_from(TUNABLE_METHODS), st.data())
-def test_every_point_builds_a_controller(method, data):
-    s = space_for(method)
+@given(st.sampled_from(TUNABLE_METHODS), st.sampled_from(SPACES), st.data())
+def test_every_point_builds_a_controller(method, space, data):
+    s = space_for(method, space)
     u = data.draw(st.lists(st.floats(0.0, 1.0), min_size=s.dim, max_size=s.dim))
     p = s.decode(u)
-    for k in ("kp_range", "kd_range"):
+    for k, box in (("kp_range", KP_BOX), ("kd_range", KD_BOX)):
         if k in p:
             assert 0 < p[k][0] < p[k][1]
+            assert 10 ** box[0] * (1 - 1e-12) <= p[k][0] and p[k][1] <= 10 ** box[1] * (1 + 1e-12)
     for k in ("input_range", "e_range", "e_dot_range"):
         if k in p:
             assert 1e-6 * (1 - 1e-12) <= p[k] <= 1.0 * (1 + 1e-12)
@@ -70,3 +80,28 @@ def test_bad_method_and_shape():
         space_for("tik")
     with pytest.raises(InputError):
         space_for("cik").values([0.5])
+
+
+def _gain_ends(method: str, space: str, u) -> dict:
+    """``{"kp": [values], "kd": [values]}`` a method's gains can take at ``u``."""
+    p = space_for(method, space).decode(u)
+    return {g: list(p.get(f"{g}_range", ())) + ([p[g]] if g in p else []) for g in ("kp", "kd")}
+
+
+@pytest.mark.parametrize("method", TUNABLE_METHODS)
+def test_kp_and_kd_have_the_same_box_in_every_method(method):
+    s = space_for(method)
+    lo, hi = _gain_ends(method, "full", np.zeros(s.dim)), _gain_ends(method, "full", np.ones(s.dim))
+    for g, box in (("kp", KP_BOX), ("kd", KD_BOX)):
+        assert min(lo[g]) == pytest.approx(10 ** box[0])
+        assert max(hi[g]) == pytest.approx(10 ** box[1])
+
+
+@pytest.mark.parametrize("method", FUZZY_METHODS)
+def test_the_reduced_space_has_as_many_parameters_as_csosm_aik(method):
+    r = space_for(method, "reduced")
+    assert r.dim == space_for("csosm-aik").dim == 4
+    assert r.label == f"{method}-reduced" and space_for(method).label == method
+    top = _gain_ends(method, "reduced", np.ones(4))
+    assert top["kp"] == pytest.approx([1.0, 10 ** KP_BOX[1]])
+    assert top["kd"] == pytest.approx([1.0, 10 ** KD_BOX[1]])

@@ -4,6 +4,7 @@
     afstik tune --method cik,rrbsi-afstik --budget 100 --objective rms --out runs/t2
     afstik tune --quick --method all --out runs/quick
     afstik tune --method all --workers 2 --out runs/tune     (needs afstik[distributed])
+    afstik tune --method all --seeds 0-9 --aggregate cvar:0.2 --out study/planar2
 
 Rerunning into the same folder with the same settings resumes from the last
 finished generation (after Ctrl-C or kill -9). See :mod:`afstik.tuning`.
@@ -18,7 +19,7 @@ import sys
 from afstik.cli import options as opt
 from afstik.errors import InputError
 
-__all__ = ["NAME", "add_parser", "cmd", "parse_methods"]
+__all__ = ["NAME", "add_parser", "cmd", "parse_methods", "parse_seeds"]
 
 NAME = "tune"
 
@@ -54,7 +55,30 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     t.add_argument("--seed", default="0", help="seed of the scenario sets and CMA-ES (default 0)")
     t.add_argument(
+        "--seeds",
+        help="several seeds, e.g. 0-9 or 0,2,5: one folder OUT/seed<S> each; on Dask each "
+        "seed and method is its own task (replaces --seed)",
+    )
+    t.add_argument(
         "--objective", default="iae", help=f"one of {', '.join(OBJECTIVES)} (default iae)"
+    )
+    t.add_argument(
+        "--aggregate",
+        default="mean",
+        help="the objective over the training scenarios: mean (default), max, or "
+        "cvar:ALPHA (the mean of the worst ALPHA share, 0 < ALPHA <= 1)",
+    )
+    t.add_argument(
+        "--space",
+        default="full",
+        help="the fuzzy methods' search space: full (15 parameters, default), reduced "
+        "(4, as many as csosm-aik) or both",
+    )
+    t.add_argument(
+        "--frozen",
+        action="store_true",
+        help="add the frozen-gains ablation to the held-out rows: each tuned supervisor's "
+        "gains held at their time-average on each scenario",
     )
     t.add_argument(
         "--quick",
@@ -84,6 +108,23 @@ def parse_methods(text: str) -> list[str]:
     return out
 
 
+def parse_seeds(text: str) -> list[int]:
+    """``--seeds`` as a list: ``A-B`` (inclusive) or comma-separated integers >= 0."""
+    t = str(text).strip()
+    allowed = "seeds as A-B (A <= B) or comma-separated integers >= 0, e.g. 0-9"
+    try:
+        if "-" in t:
+            a, b = (int(x) for x in t.split("-"))
+            out = list(range(a, b + 1))
+        else:
+            out = [int(x) for x in t.split(",")]
+    except ValueError:
+        raise InputError("--seeds", text, allowed) from None
+    if not out or min(out) < 0 or len(set(out)) != len(out) or max(out) >= 2**63:
+        raise InputError("--seeds", text, allowed)
+    return out
+
+
 def _int(flag: str, text: str, low: int) -> int:
     t = str(text).strip()
     if not t.isdigit() or int(t) < low or int(t) >= 2**63:
@@ -96,22 +137,38 @@ def cmd(a) -> int:
     from afstik.cli.report import require_report_extra, write_if_asked
     from afstik.errors import check_choice
     from afstik.progress import Progress
-    from afstik.tuning.objective import OBJECTIVES
-    from afstik.tuning.optimizer import run_tuning
+    from afstik.tuning.objective import OBJECTIVES, check_aggregate
+    from afstik.tuning.optimizer import run_seeds, run_tuning
+    from afstik.tuning.spaces import SPACES
 
     methods = parse_methods(a.method)
     robot = check_choice("--robot", a.robot, ("planar2", "planar3"))
     objective = check_choice("--objective", a.objective, OBJECTIVES)
     budget = None if a.budget is None else _int("--budget", a.budget, 1)
     seed = _int("--seed", a.seed, 0)
+    seeds = None if a.seeds is None else parse_seeds(a.seeds)
+    try:
+        aggregate = check_aggregate(a.aggregate)
+    except InputError:
+        allowed = "mean, max or cvar:ALPHA (0 < ALPHA <= 1)"
+        raise InputError("--aggregate", a.aggregate, allowed) from None
+    space = check_choice("--space", a.space, (*SPACES, "both"))
     if a.report:
         require_report_extra()
     out = opt.check_out_dir("--out", a.out)
     command = "afstik " + " ".join(shlex.quote(x) for x in sys.argv[1:]) if sys.argv[1:] else ""
     bar = Progress(desc="tune", quiet=a.quiet, unit="eval")
+    kw = {"objective": objective, "aggregate": aggregate, "space": space, "frozen": a.frozen,
+          "command": command}  # fmt: skip
     with opt.cluster_engine(a) as eng, bar:
-        res = run_tuning(methods, robot=robot, budget=budget, seed=seed, objective=objective,
-                         quick=a.quick, out=out, command=command, client=eng.client,
-                         log=None if a.quiet else bar.write, bar=bar)  # fmt: skip
-    print(f"tuned {', '.join(res.best)} on {robot}; results in {out} (heldout.md)")
+        log = None if a.quiet else bar.write
+        if seeds is not None:
+            res = run_seeds(seeds, methods, robot=robot, budget=budget, quick=a.quick, out=out,
+                            client=eng.client, log=log, **kw)[-1]  # fmt: skip
+            where = f"{out}/seed<S> for seeds {a.seeds}"
+        else:
+            res = run_tuning(methods, robot=robot, budget=budget, seed=seed, quick=a.quick,
+                             out=out, client=eng.client, log=log, bar=bar, **kw)  # fmt: skip
+            where = str(out)
+    print(f"tuned {', '.join(res.best)} on {robot}; results in {where} (heldout.md)")
     return write_if_asked(a, out)

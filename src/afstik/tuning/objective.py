@@ -4,7 +4,13 @@ For a candidate ``p`` (Scenario fields from :meth:`Space.decode`) and training
 scenarios ``s = 1..S``, with ``J_s(p)`` the chosen metric summed over the
 position axes x, y (SI units):
 
-    f(p) = (1/S) sum_s min(J_s(p) / J_s(ref), PENALTY)
+    r_s(p) = min(J_s(p) / J_s(ref), PENALTY),    f(p) = A(r_1(p), ..., r_S(p))
+
+with the aggregate ``A`` of ``--aggregate`` (:func:`aggregate`): ``mean``
+(``(1/S) sum_s r_s``), ``max`` (the worst scenario) or ``cvar:ALPHA`` (the
+mean of the worst ``ceil(ALPHA S)`` scores, ``0 < ALPHA <= 1``: the
+conditional value at risk; ``cvar:1`` is the mean, ``cvar:ALPHA`` with
+``ALPHA S <= 1`` the max).
 
 ``J_s(ref)`` is the same metric of CIK with the paper's gains (Kp = Kd = 450)
 on the scenario's *nominal twin*: the same path and start, without model
@@ -42,7 +48,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from afstik.errors import check_choice
+from afstik.errors import InputError, check_choice
 from afstik.studies.batch import run_batch
 
 __all__ = [
@@ -54,7 +60,11 @@ __all__ = [
     "run_metrics",
     "evaluate_candidate",
     "evaluate_payload",
+    "evaluate_runs",
     "nominal_twin",
+    "aggregate",
+    "check_aggregate",
+    "AGGREGATES",
 ]
 
 #: ``--objective`` name -> batch metric.
@@ -64,6 +74,43 @@ PENALTY = 1000.0
 #: Transient (s) before the RMS of training runs starts.
 TRAIN_TRANSIENT = 1.0
 POSITION_AXES = ("x", "y")
+#: ``--aggregate`` forms (``cvar`` takes ``:ALPHA``).
+AGGREGATES = ("mean", "max", "cvar:ALPHA")
+
+
+def check_aggregate(text: str) -> str:
+    """``text`` if it names an aggregate (``mean``, ``max``, ``cvar:ALPHA``); else InputError.
+
+    >>> check_aggregate("cvar:0.2")
+    'cvar:0.2'
+    """
+    t = str(text).strip()
+    if t in ("mean", "max"):
+        return t
+    if t.startswith("cvar:"):
+        try:
+            alpha = float(t[5:])
+        except ValueError:
+            alpha = math.nan
+        if 0.0 < alpha <= 1.0:
+            return t
+    raise InputError("aggregate", text, "mean, max or cvar:ALPHA with 0 < ALPHA <= 1")
+
+
+def aggregate(scores, how: str = "mean") -> float:
+    """The objective of per-scenario ``scores`` under ``how`` (module docstring).
+
+    >>> aggregate([1.0, 2.0, 3.0, 10.0], "cvar:0.5"), aggregate([1.0, 3.0], "max")
+    (6.5, 3.0)
+    """
+    a = np.sort(np.asarray(scores, dtype=float))[::-1]
+    how = check_aggregate(how)
+    if how == "mean":
+        return float(np.mean(a))
+    if how == "max":
+        return float(a[0])
+    k = max(1, math.ceil(float(how[5:]) * a.size - 1e-9))
+    return float(np.mean(a[:k]))
 
 
 @dataclass(frozen=True)
@@ -96,12 +143,19 @@ def _score(doc: dict, metric: str) -> float:
 
 
 def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarray,
-                       transient: float = TRAIN_TRANSIENT) -> Evaluation:  # fmt: skip
+                       transient: float = TRAIN_TRANSIENT,
+                       how: str = "mean") -> Evaluation:  # fmt: skip
     """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call."""
     from afstik.tuning.spaces import scenario_fields
 
     fields_ = scenario_fields(params)
     runs = [replace(s.scenario, **fields_) for s in scenarios]
+    return evaluate_runs(runs, metric, ref, transient, how)
+
+
+def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = TRAIN_TRANSIENT,
+                  how: str = "mean") -> Evaluation:  # fmt: skip
+    """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call."""
     res = run_batch(runs, transient=transient)
     scores = []
     status = "ok"
@@ -112,7 +166,7 @@ def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarr
             scores.append(PENALTY)
         else:
             scores.append(min(j / r, PENALTY))
-    return Evaluation(float(np.mean(scores)), status, tuple(scores))
+    return Evaluation(aggregate(scores, how), status, tuple(scores))
 
 
 def nominal_twin(s):
@@ -134,7 +188,8 @@ def evaluate_payload(inp: dict) -> dict:
     ref = np.asarray(inp["ref"])
     out = []
     for params in inp["params"]:
-        ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref)
+        ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref,
+                                how=inp.get("aggregate", "mean"))  # fmt: skip
         out.append({"value": ev.value, "status": ev.status, "scores": list(ev.scores)})
     return {"evaluations": out}
 
@@ -142,8 +197,10 @@ def evaluate_payload(inp: dict) -> dict:
 class Objective:
     """``f(p)`` of the module docstring over ``scenarios`` (a list of TunedScenario)."""
 
-    def __init__(self, scenarios: list, objective: str = "iae", client=None):
+    def __init__(self, scenarios: list, objective: str = "iae", client=None,
+                 aggregate: str = "mean"):  # fmt: skip
         self.name = check_choice("objective", objective, OBJECTIVES)
+        self.aggregate = check_aggregate(aggregate)
         self.metric = OBJECTIVES[objective]
         self.scenarios = list(scenarios)
         self.client = client
@@ -158,7 +215,8 @@ class Objective:
 
     def evaluate(self, params: dict) -> Evaluation:
         """One evaluation: one :func:`~afstik.studies.batch.run_batch` call."""
-        return evaluate_candidate(self.scenarios, params, self.metric, self.ref)
+        return evaluate_candidate(self.scenarios, params, self.metric, self.ref,
+                                  how=self.aggregate)  # fmt: skip
 
     def evaluate_many(self, candidates: list) -> list:
         """Evaluations of ``candidates`` (in order): here, or on Dask.
@@ -177,7 +235,8 @@ class Objective:
         tasks = min(len(candidates), max(1, sum(self.client.nthreads().values())))
         size = -(-len(candidates) // tasks)
         inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
-                   "ref": self.ref.tolist()} for a, b in split(len(candidates), size)]  # fmt: skip
+                   "ref": self.ref.tolist(), "aggregate": self.aggregate}
+                  for a, b in split(len(candidates), size)]  # fmt: skip
         store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
         res = run_chunks(evaluate_payload, inputs, store=store, client=self.client,
                          name="afstik-tune")  # fmt: skip

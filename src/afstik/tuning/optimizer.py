@@ -4,7 +4,10 @@ Every method gets the same optimizer, the same budget of objective evaluations
 and the same training scenarios:
 
 * CMA-ES starts at the paper's defaults (:meth:`Space.default_u`) with step
-  size :data:`SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling),
+  size :data:`SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling).
+  The defaults are injected as the first candidate of the first generation,
+  so evaluation 0 is always the default and the best evaluated (the result)
+  is never worse than the default on the training objective;
   a population of :data:`POPSIZE` for every method and seed ``seed`` (the
   same for every method). Its own stopping rules are ignored: it runs until
   the budget is spent. If the budget is not a multiple of the population, the
@@ -42,7 +45,8 @@ import numpy as np
 from afstik.errors import AfstikError, InputError, check_choice
 from afstik.io import write_bytes
 
-__all__ = ["tune_method", "MethodRun", "SIGMA0", "POPSIZE", "DEFAULT_BUDGET", "QUICK_BUDGET"]
+__all__ = ["tune_method", "MethodRun", "SIGMA0", "POPSIZE", "DEFAULT_BUDGET", "QUICK_BUDGET",
+           "run_tuning", "run_seeds", "tune_task", "arms_for"]  # fmt: skip
 
 #: CMA-ES initial step size on the unit box.
 SIGMA0 = 0.25
@@ -65,7 +69,10 @@ class MethodRun:
     es: Any = None  # cma.CMAEvolutionStrategy once started
 
     def best(self) -> dict:
-        """The evaluation with the lowest objective (the first of equal ones)."""
+        """The evaluation with the lowest objective (the first of equal ones).
+
+        Evaluation 0 is the default, so the best is never worse than the default.
+        """
         if not self.evaluations:
             raise InputError("evaluations", 0, "at least one evaluation")
         return min(self.evaluations, key=lambda e: (e["objective"], e["index"]))
@@ -123,7 +130,10 @@ def _new_es(space, seed: int):
         "tolfunhist": 0,
         "tolstagnation": math.inf,
     }
-    return cma.CMAEvolutionStrategy(space.default_u().tolist(), SIGMA0, opts)
+    es = cma.CMAEvolutionStrategy(space.default_u().tolist(), SIGMA0, opts)
+    # the default is the first candidate evaluated (and told, like any other)
+    es.inject([space.default_u()], force=True)
+    return es
 
 
 def tune_method(
@@ -136,9 +146,9 @@ def tune_method(
     """
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError("budget", budget, "an integer >= 1 (evaluations per method)")
-    run = load_state(state_dir, space.method)
+    run = load_state(state_dir, space.label)
     if run is None:
-        run = MethodRun(space.method)
+        run = MethodRun(space.label)
         run.es = _new_es(space, seed)
     while not run.done:
         left = budget - len(run.evaluations)
@@ -151,7 +161,7 @@ def tune_method(
         for x, p, ev in zip(take, params, evals, strict=True):
             run.evaluations.append(
                 {
-                    "method": space.method,
+                    "method": space.label,
                     "index": len(run.evaluations),
                     "generation": run.generation,
                     "u": [float(v) for v in np.clip(x, 0.0, 1.0)],
@@ -176,7 +186,7 @@ def tune_method(
 # -- the whole tune: every method, held-out report, files ------------------------
 
 
-def _settings(robot, methods, budget, seed, objective, quick) -> dict:
+def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", frozen=False) -> dict:
     from afstik.tuning.objective import OBJECTIVES, PENALTY, TRAIN_TRANSIENT
     from afstik.tuning.scenarios import available_classes
 
@@ -185,6 +195,7 @@ def _settings(robot, methods, budget, seed, objective, quick) -> dict:
         "budget": budget,
         "seed": seed,
         "objective": objective,
+        "aggregate": aggregate,
         "metric": OBJECTIVES[objective],
         "quick": bool(quick),
         "optimizer": "cma (CMA-ES)",
@@ -193,11 +204,13 @@ def _settings(robot, methods, budget, seed, objective, quick) -> dict:
         "penalty": PENALTY,
         "train_transient_s": TRAIN_TRANSIENT,
         "classes": list(available_classes()),
-        "methods": list(methods),
+        "methods": [a.label for a in arms],
+        "frozen": bool(frozen),
     }
 
 
-_RESUME_KEYS = ("robot", "budget", "seed", "objective", "quick", "popsize", "sigma0", "classes")
+_RESUME_KEYS = ("robot", "budget", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
+                "classes")  # fmt: skip
 
 
 def _check_resume(state_dir: Path, settings: dict) -> None:
@@ -208,13 +221,51 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
         return
     old = json.loads(p.read_text(encoding="utf-8"))
     for k in _RESUME_KEYS:
-        if old.get(k) != settings[k]:
+        if old.get(k, "mean" if k == "aggregate" else None) != settings[k]:
             raise InputError(
                 "--out",
                 str(state_dir.parent),
                 f"an empty folder, or one tuned with the same settings ({k} was {old.get(k)!r} "
                 f"there, now {settings[k]!r})",
             )
+
+
+def arms_for(methods, space: str = "full") -> list:
+    """The :class:`~afstik.tuning.spaces.Space` of every arm: ``space`` is full, reduced or both.
+
+    ``reduced`` and ``both`` change the fuzzy methods only (``both`` tunes each
+    fuzzy method in both spaces, the full one first).
+    """
+    from afstik.tuning.spaces import FUZZY_METHODS, SPACES, space_for
+
+    check_choice("space", space, (*SPACES, "both"))
+    out = []
+    for m in methods:
+        if m in FUZZY_METHODS and space != "full":
+            out += [space_for(m, sp) for sp in (("full", "reduced") if space == "both"
+                                                 else (space,))]  # fmt: skip
+        else:
+            out.append(space_for(m))
+    return out
+
+
+def _prepare(out: Path, settings: dict) -> Path:
+    """Check that ``out`` may be (re)used with ``settings``; write them; the state folder."""
+    from afstik.io import remove_stale_temp_files, write_json
+
+    state_dir = out / "state"
+    _check_resume(state_dir, settings)
+    remove_stale_temp_files(out)
+    write_json(state_dir / "settings.json", settings)
+    return state_dir
+
+
+def _check_budget(budget, quick: bool) -> int:
+    if budget is None:
+        budget = QUICK_BUDGET if quick else DEFAULT_BUDGET
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise InputError("--budget", budget, "an integer >= 1 (evaluations per method)")
+    return budget
 
 
 def run_tuning(
@@ -224,6 +275,9 @@ def run_tuning(
     budget: int | None = None,
     seed: int = 0,
     objective: str = "iae",
+    aggregate: str = "mean",
+    space: str = "full",
+    frozen: bool = False,
     quick: bool = False,
     out,
     client=None,
@@ -231,41 +285,37 @@ def run_tuning(
     log=None,
     bar=None,
 ):
-    """Tune every method of ``methods`` alike, evaluate on held-out sets, write ``out``.
+    """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
 
     Resumes from ``out/state`` when it holds a run with the same settings.
+    ``aggregate``: the objective over training scenarios
+    (:func:`~afstik.tuning.objective.aggregate`); ``space``: :func:`arms_for`;
+    ``frozen``: add the frozen-gains ablation to the held-out rows.
     ``client``: a Dask client to evaluate each generation's candidates on
     (the results do not depend on it).
     ``bar`` (:class:`afstik.progress.Progress`) counts the objective
-    evaluations (budget x methods) as generations finish.
+    evaluations (budget x arms) as generations finish.
     Returns the :class:`~afstik.tuning.result.TuningResult` (already saved).
     """
-    from afstik.io import remove_stale_temp_files, write_json
-    from afstik.tuning.objective import OBJECTIVES, Objective
+    from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
     from afstik.tuning.report import heldout_rows
     from afstik.tuning.result import TuningResult
     from afstik.tuning.scenarios import scenario_set
-    from afstik.tuning.spaces import space_for
 
     check_choice("objective", objective, OBJECTIVES)
     check_choice("robot", robot, ("planar2", "planar3"))
-    methods = [space_for(m).method for m in methods]
-    if budget is None:
-        budget = QUICK_BUDGET if quick else DEFAULT_BUDGET
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise InputError("--budget", budget, "an integer >= 1 (evaluations per method)")
+    aggregate = check_aggregate(aggregate)
+    arms = arms_for(methods, space)
+    budget = _check_budget(budget, quick)
     out = Path(out)
-    state_dir = out / "state"
-    settings = _settings(robot, methods, budget, seed, objective, quick)
+    settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen)
     settings["command"] = command
-    _check_resume(state_dir, settings)
-    remove_stale_temp_files(out)
-    write_json(state_dir / "settings.json", settings)
+    state_dir = _prepare(out, settings)
     train = scenario_set("train", robot, seed, quick)
-    obj = Objective(train, objective, client)
+    obj = Objective(train, objective, client, aggregate)
     runs: dict = {}
     if bar is not None:
-        bar.set_total(budget * len(methods))
+        bar.set_total(budget * len(arms))
 
     def count() -> None:
         if bar is not None:
@@ -278,17 +328,72 @@ def run_tuning(
         best = {m: r.best()["params"] for m, r in runs.items()}
         TuningResult(robot, settings, best, evs).save_progress(out)
 
-    for m in methods:
-        run = tune_method(space_for(m), obj, budget=budget, seed=seed, state_dir=state_dir,
+    for arm in arms:
+        run = tune_method(arm, obj, budget=budget, seed=seed, state_dir=state_dir,
                           on_generation=save_progress)  # fmt: skip
-        runs[m] = run
+        runs[arm.label] = run
         count()
         if log is not None:
             b = run.best()
-            log(f"{m}: best objective {b['objective']:.4g} (1 = untuned CIK) after "
+            log(f"{arm.label}: best objective {b['objective']:.4g} (1 = untuned CIK) after "
                 f"{len(run.evaluations)} evaluations")  # fmt: skip
-    best = {m: runs[m].best()["params"] for m in methods}
-    rows = heldout_rows(robot, best, seed=seed, quick=quick)
-    res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in methods}, rows)
+    labels = [a.label for a in arms]
+    best = {m: runs[m].best()["params"] for m in labels}
+    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen)
+    res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows)
     res.save(out)
     return res
+
+
+def tune_task(inp: dict) -> dict:
+    """One arm of one seed, tuned in this process (a Dask task of :func:`run_seeds`).
+
+    ``inp``: ``robot, method, space, budget, seed, objective, aggregate, quick,
+    state_dir``. The state is saved after every generation into ``state_dir``
+    as in-process, so a task that is stopped resumes. Returns the count of
+    evaluations (the state file holds them).
+    """
+    from afstik.tuning.objective import Objective
+    from afstik.tuning.scenarios import scenario_set
+    from afstik.tuning.spaces import space_for
+
+    train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"])
+    obj = Objective(train, inp["objective"], None, inp["aggregate"])
+    run = tune_method(space_for(inp["method"], inp["space"]), obj, budget=inp["budget"],
+                      seed=inp["seed"], state_dir=inp["state_dir"])  # fmt: skip
+    return {"evaluations": len(run.evaluations)}
+
+
+def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
+              budget: int | None = None, quick: bool = False, log=None, **kw) -> list:  # fmt: skip
+    """:func:`run_tuning` for every seed of ``seeds``, into ``out/seed<S>``.
+
+    With a Dask ``client``, every (seed, arm) is first tuned as its own task
+    (:func:`tune_task`, the arm's evaluations inside the task); each seed's
+    held-out rows are then computed here, from the saved states. Without one,
+    the seeds run one after another. The results are the same either way.
+    Returns the :class:`~afstik.tuning.result.TuningResult` of every seed.
+    """
+    out = Path(out)
+    budget = _check_budget(budget, quick)
+    if client is not None:
+        from afstik.distributed import ChunkStore, run_chunks
+        from afstik.tuning.objective import check_aggregate
+
+        agg = check_aggregate(kw.get("aggregate", "mean"))
+        arms = arms_for(methods, kw.get("space", "full"))
+        inputs = []
+        for s in seeds:
+            st = _settings(robot, arms, budget, s, kw.get("objective", "iae"), quick, agg,
+                           kw.get("frozen", False))  # fmt: skip
+            st["command"] = kw.get("command", "")
+            state_dir = _prepare(out / f"seed{s}", st)
+            inputs += [{"robot": robot, "method": a.method, "space": a.space, "budget": budget,
+                        "seed": s, "objective": st["objective"], "aggregate": agg,
+                        "quick": bool(quick), "state_dir": str(state_dir)}
+                       for a in arms]  # fmt: skip
+        keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
+        run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,
+                   name="afstik-tune-seed")  # fmt: skip
+    return [run_tuning(methods, robot=robot, budget=budget, seed=s, quick=quick,
+                       out=out / f"seed{s}", log=log, **kw) for s in seeds]  # fmt: skip

@@ -1,8 +1,11 @@
 """Held-out evaluation of tuned and default gains: rows, ``heldout.md`` tables, convergence plot.
 
-Every method is run twice on the ``test`` and ``paper`` sets
-(:mod:`afstik.tuning.scenarios`): ``tuned = no`` with the paper's defaults and
-``tuned = yes`` with the best parameters found on ``train``. All runs go
+Every arm (a method in its search space) is run on the ``test``, ``ood`` and
+``paper`` sets (:mod:`afstik.tuning.scenarios`): ``tuned = no`` with the
+paper's defaults and ``tuned = yes`` with the best parameters found on
+``train``; with ``frozen=True`` also ``tuned = frozen`` for the fuzzy arms,
+CIK at the tuned supervisor's time-averaged gains on each scenario
+(:mod:`afstik.tuning.ablation`). All runs go
 through one :func:`afstik.studies.batch.run_batch` call with the default transient of
 2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
 summed over the position axes x, y and the position RMS after the transient
@@ -34,6 +37,9 @@ __all__ = [
     "heldout_csv",
     "heldout_markdown",
     "summarize",
+    "HELDOUT_SETS",
+    "group_of",
+    "divergence_table",
     "convergence_figure",
     "winners",
     "ratio_text",
@@ -45,16 +51,29 @@ HELDOUT_COLUMNS = ("set", "scenario", "method", "tuned", "status", "IAE", "ISE",
 _METRICS = HELDOUT_COLUMNS[5:]
 
 
-def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False) -> list:
-    """Rows for every method of ``best`` (method -> tuned Scenario fields), defaults and tuned."""
-    sets = [("test", s) for s in scenario_set("test", robot, seed, quick)]
-    sets += [("paper", s) for s in scenario_set("paper", robot)]
+#: The held-out sets, in the order of the rows.
+HELDOUT_SETS = ("test", "ood", "paper")
+
+
+def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
+                 frozen: bool = False) -> list:  # fmt: skip
+    """Rows for every arm of ``best`` (label -> tuned settings with ``method``).
+
+    Defaults (``tuned = no``), tuned (``yes``) and, with ``frozen``, the
+    frozen-gains ablation of each fuzzy arm (``frozen``).
+    """
+    from afstik.tuning.ablation import frozen_runs
+
+    sets = [(n, s) for n in HELDOUT_SETS for s in scenario_set(n, robot, seed, quick)]
     plan, runs = [], []
-    for method, params in best.items():
-        for tuned, p in (("no", {"method": method}), ("yes", params)):
+    for label, params in best.items():
+        for tuned, p in (("no", {"method": params["method"]}), ("yes", params)):
             for set_name, ts in sets:
-                plan.append((set_name, ts, method, tuned))
+                plan.append((set_name, ts, label, tuned))
                 runs.append(replace(ts.scenario, **scenario_fields(p)))
+        if frozen and "levels" in params:
+            plan += [(n, ts, label, "frozen") for n, ts in sets]
+            runs += frozen_runs(params, [ts for _, ts in sets])
     res = run_batch(runs)
     rows = []
     for (set_name, ts, method, tuned), doc in zip(plan, res.runs, strict=True):
@@ -75,12 +94,24 @@ def heldout_csv(rows: list) -> str:
     return "\n".join(lines) + "\n"
 
 
+def group_of(row: dict) -> str:
+    """The table row a held-out row counts in: its class (``test``), ``ood <class>``, ``paper``."""
+    if row["set"] == "test":
+        return row["cls"]
+    if row["set"] == "paper":
+        return "paper"
+    return f"{row['set']} {row['cls']}"
+
+
 def summarize(rows: list, metric: str) -> dict:
-    """``{(class, method, tuned): {mean, worst, n, diverged}}``; a diverged run counts as inf."""
+    """``{(group, method, tuned): {mean, worst, n, diverged}}``; a diverged run counts as inf.
+
+    ``group`` is :func:`group_of` the row (the class on ``test``).
+    """
     groups: dict = {}
     for r in rows:
         v = r[metric] if r["status"] == "ok" and math.isfinite(r[metric]) else math.inf
-        groups.setdefault((r["cls"], r["method"], r["tuned"]), []).append(v)
+        groups.setdefault((group_of(r), r["method"], r["tuned"]), []).append(v)
     out = {}
     for k, vs in groups.items():
         a = np.array(vs, dtype=float)
@@ -127,23 +158,8 @@ def ratio_text(value: float, ref: float, digits: int = 4, ref_name: str = "refer
     return f"{value / ref:.{digits}g}"
 
 
-def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
-    """``heldout.md``: tuned vs tuned and defaults vs tuned per class, mean and worst case."""
-    s = summarize(rows, metric)
-    classes = list(dict.fromkeys(r["cls"] for r in rows))
-    methods = list(dict.fromkeys(r["method"] for r in rows))
-    unit = {"IAE": "m s", "ISE": "m^2 s", "ITAE": "m s^2", "rms_after_transient": "m"}[metric]
+def _tuned_table(s: dict, classes: list, methods: list) -> list:
     lines = [
-        f"# Held-out results of `afstik tune` ({meta.get('robot')})",
-        "",
-        f"Command: `{meta.get('command', '')}`",
-        "",
-        f"Metric: {metric} summed over x and y ({unit}), on the `test` set (held out: "
-        "never seen in tuning) and the `paper` experiment. Mean and worst case over the "
-        "scenarios of each class; a diverged run counts as infinite. Methods within 1e-12 "
-        "(relative) of the lowest mean tie (`a = b`); a ratio to a diverged reference "
-        "reads `diverged (...)`, never 0.",
-        "",
         "## Tuned against tuned",
         "",
         "| class | "
@@ -162,24 +178,81 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
         if "cik" in means:
             ratio = ratio_text(means[win[0]], means["cik"], ref_name="tuned cik")
         lines.append(f"| {c} | " + " | ".join(cells) + f" | {' = '.join(win)} | {ratio} |")
-    lines += [
+    return lines
+
+
+def _against_table(s: dict, classes: list, methods: list, other: str) -> list:
+    """Rows ``class | method | other mean | tuned mean | ratio | ... worst``."""
+    name = {"no": "default", "frozen": "frozen"}[other]
+    lines = [
+        f"| class | method | {name} mean | tuned mean | ratio | {name} worst | tuned worst "
+        "| ratio |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in classes:
+        for m in methods:
+            if (c, m, other) not in s:
+                continue
+            d0, d1 = s[(c, m, other)], s[(c, m, "yes")]
+            cells = [c, m]
+            for k in ("mean", "worst"):
+                cells += [_num(d0[k]), _num(d1[k]), ratio_text(d1[k], d0[k], ref_name=name)]
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def divergence_table(rows: list, methods: list) -> list:
+    """Held-out divergences of the tuned arms: ``diverged / runs`` per set and arm."""
+    sets = list(dict.fromkeys(r["set"] for r in rows))
+    counts = {(st, m): [0, 0] for st in sets for m in methods}
+    for r in rows:
+        if r["tuned"] == "yes":
+            c = counts[(r["set"], r["method"])]
+            c[0] += r["status"] == "diverged"
+            c[1] += 1
+    lines = ["| set | " + " | ".join(methods) + " |", "|---|" + "---|" * len(methods)]
+    for st in sets:
+        lines.append(f"| {st} | " + " | ".join(f"{counts[(st, m)][0]}/{counts[(st, m)][1]}"
+                                               for m in methods) + " |")  # fmt: skip
+    return lines
+
+
+def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
+    """``heldout.md``: divergences, tuned vs tuned, defaults (and frozen gains) vs tuned."""
+    s = summarize(rows, metric)
+    classes = list(dict.fromkeys(group_of(r) for r in rows))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    unit = {"IAE": "m s", "ISE": "m^2 s", "ITAE": "m s^2", "rms_after_transient": "m"}[metric]
+    lines = [
+        f"# Held-out results of `afstik tune` ({meta.get('robot')})",
+        "",
+        f"Command: `{meta.get('command', '')}`",
+        "",
+        f"Metric: {metric} summed over x and y ({unit}), on the `test` set (held out: "
+        "never seen in tuning; rows named by class), the `ood` set (outside the training "
+        "distribution; rows `ood <class>`) and the `paper` experiment. Mean and worst case "
+        "over the scenarios of each row; a diverged run counts as infinite. Methods within "
+        "1e-12 (relative) of the lowest mean tie (`a = b`); a ratio to a diverged reference "
+        "reads `diverged (...)`, never 0.",
+        "",
+        "## Held-out divergences of the tuned settings",
+        "",
+        *divergence_table(rows, methods),
+        "",
+        *_tuned_table(s, classes, methods),
         "",
         "## Defaults against tuned",
         "",
         "The paper's defaults (`tuned = no`) and the tuned settings of each method; "
         "ratio = tuned / default (below 1: tuning helped).",
         "",
-        "| class | method | default mean | tuned mean | ratio | default worst | tuned worst "
-        "| ratio |",
-        "|---|---|---|---|---|---|---|---|",
+        *_against_table(s, classes, methods, "no"),
     ]
-    for c in classes:
-        for m in methods:
-            d0, d1 = s[(c, m, "no")], s[(c, m, "yes")]
-            cells = [c, m]
-            for k in ("mean", "worst"):
-                cells += [_num(d0[k]), _num(d1[k]), ratio_text(d1[k], d0[k], ref_name="default")]
-            lines.append("| " + " | ".join(cells) + " |")
+    if any(r["tuned"] == "frozen" for r in rows):
+        lines += ["", "## Frozen gains (ablation)", "",
+                  "Each tuned supervisor against CIK at its own time-averaged gains on each "
+                  "scenario (`tuned = frozen`); ratio = tuned / frozen (below 1: adaptation "
+                  "helped).", "", *_against_table(s, classes, methods, "frozen")]  # fmt: skip
     lines += ["", "## Best parameters", ""]
     for m, p in meta.get("best", {}).items():
         shown = ", ".join(f"{k} = {_fmt(v)}" for k, v in p.items() if k != "method")

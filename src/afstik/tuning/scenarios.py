@@ -31,6 +31,7 @@ Example
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -41,21 +42,65 @@ from afstik.paths.planar import TRAJECTORIES, WithOrientation
 from afstik.studies.batch import Scenario
 from afstik.studies.scenarios import planar_ik
 
-__all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES"]
+__all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES",
+           "IN_RANGE", "OOD", "path_distance", "start_distance", "MIN_PATH_DISTANCE",
+           "MIN_START_DISTANCE"]  # fmt: skip
 
-#: Scenario classes of ``train`` and ``test``.
+#: Scenario classes of ``train``, ``test`` and ``ood``.
 CLASSES = ("nominal", "uncertainty", "noise", "saturation", "delay")
 #: Scenario set names.
-SETS = ("train", "test", "paper")
-_SET_ID = {"train": 1, "test": 2}
-_SEED_BASE = {"train": 10_000, "test": 20_000}
-#: (scenarios per class, duration in s) per set, default and ``quick``.
+SETS = ("train", "test", "ood", "paper")
+_SET_ID = {"train": 1, "test": 2, "ood": 3}
+_SEED_BASE = {"train": 10_000, "test": 20_000, "ood": 30_000}
+#: (scenarios per class, duration in s) per set, default and ``quick``; ``ood``
+#: durations are the training duration times a draw from ``OOD["duration_factor"]``.
 SIZES = {
     ("train", False): (3, 4.0),
-    ("test", False): (4, 8.0),
+    ("test", False): (30, 8.0),
+    ("ood", False): (30, 4.0),
     ("train", True): (1, 2.0),
     ("test", True): (1, 4.0),
+    ("ood", True): (1, 2.0),
 }
+#: The draws of ``train`` and ``test`` (lengths m, angles rad, rates rad/s, times s).
+IN_RANGE = {
+    "duration_factor": (1.0, 1.0),
+    "period": (3.0, 10.0),
+    "radius": (0.1, 0.35),
+    "sx": (0.03, 0.06),
+    "sy": (0.04, 0.08),
+    "start_offset": (0.02, 0.1),
+    "link_error": (0.0, 0.05),
+    "joint_offset": (0.0, 0.03),
+    "jacobian_error": (0.0, 0.15),
+    "noise_std": (2e-4, 2e-3),
+    "qd_max": (1.0, 3.0),
+    "qdd_max": (2.0, 10.0),
+    "delay_steps": (1, 8),
+}
+#: The draws of ``ood``: every range outside (or beyond the end of) the training one.
+OOD = {
+    "duration_factor": (3.0, 10.0),
+    "period": (1.5, 5.0),
+    "radius": (0.1, 0.35),
+    "sx": (0.06, 0.09),
+    "sy": (0.08, 0.12),
+    "start_offset": (0.06, 0.3),
+    "link_error": (0.05, 0.1),
+    "joint_offset": (0.03, 0.06),
+    "jacobian_error": (0.15, 0.3),
+    "noise_std": (2e-3, 6e-3),
+    "qd_max": (0.5, 1.0),
+    "qdd_max": (1.0, 2.0),
+    "delay_steps": (9, 16),
+}
+#: Scale of each path parameter in :func:`path_distance` (m, rad/s, rad).
+PATH_SCALES = {"cx": 1.0, "cy": 1.0, "radius": 0.25, "omega": 1.5, "phase": 2 * np.pi,
+               "sx": 0.03, "sy": 0.04, "phi": 1.0}  # fmt: skip
+#: Least :func:`path_distance` between a held-out scenario and every training one.
+MIN_PATH_DISTANCE = 0.05
+#: Least start-posture distance ``max_j |q0_j - q0'_j|`` (rad) to every training scenario.
+MIN_START_DISTANCE = 0.01
 _PAPER = {"planar2": "paper-planar2-figure-eight", "planar3": "paper-planar3-butterfly"}
 
 
@@ -81,6 +126,36 @@ def available_classes() -> tuple:
     return tuple(out)
 
 
+def path_distance(a: Scenario, b: Scenario) -> float:
+    """Distance of two scenarios' paths: inf for other families, else a scaled norm.
+
+    ``sqrt(sum_p ((p_a - p_b) / scale_p)^2)`` over the path's parameters and
+    ``phi`` (:data:`PATH_SCALES`; the phase difference wrapped to [-pi, pi]).
+    """
+    if a.trajectory != b.trajectory:
+        return math.inf
+    pa, pb = {**a.trajectory_params, "phi": a.phi}, {**b.trajectory_params, "phi": b.phi}
+    acc = 0.0
+    for k, sc in PATH_SCALES.items():
+        if k not in pa:
+            continue
+        d = float(pa[k]) - float(pb[k])
+        if k == "phase":
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+        acc += (d / sc) ** 2
+    return math.sqrt(acc)
+
+
+def start_distance(a: Scenario, b: Scenario) -> float:
+    """``max_j |q0_j(a) - q0_j(b)|`` (rad)."""
+    return float(np.max(np.abs(np.subtract(a.q0, b.q0))))
+
+
+def _apart(s: Scenario, train: list) -> bool:
+    return all(path_distance(s, t) >= MIN_PATH_DISTANCE
+               and start_distance(s, t) >= MIN_START_DISTANCE for t in train)  # fmt: skip
+
+
 def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False) -> list:
     """The scenarios of set ``name`` for ``robot`` (``planar2`` or ``planar3``)."""
     check_choice("set", name, SETS)
@@ -88,59 +163,75 @@ def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False) -> l
     if name == "paper":
         return [TunedScenario(_PAPER[robot], "paper", Scenario(robot=robot, method="cik"))]
     per_class, duration = SIZES[(name, bool(quick))]
+    train = []
+    if name != "train":
+        train = [t.scenario for t in scenario_set("train", robot, seed, quick)]
+    ranges = OOD if name == "ood" else IN_RANGE
     robot_id = list(ROBOTS).index(robot)
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), _SET_ID[name], robot_id]))
     out = []
     i = 0
     for cls in available_classes():
         for j in range(per_class):
-            sc = _draw(rng, robot, cls, duration, _SEED_BASE[name] + i, j)
+            for _ in range(100):
+                sc = _draw(rng, robot, cls, duration, _SEED_BASE[name] + i, j, ranges)
+                if _apart(sc, train):
+                    break
+            else:  # pragma: no cover
+                raise RuntimeError(f"no {name} scenario apart from train in 100 draws")
             out.append(TunedScenario(f"{name}-{cls}-{j:02d}", cls, sc))
             i += 1
     return out
 
 
-def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, j: int) -> Scenario:
+def _class_draw(rng, cls: str, n: int, noise_seed: int, r: dict) -> tuple:
+    """``(uncertainty, plant fields)`` of class ``cls`` drawn from the ranges ``r``."""
+    sign = lambda: rng.choice([-1.0, 1.0], n)  # noqa: E731
+    if cls == "uncertainty":
+        return {
+            "link_errors": tuple((rng.uniform(*r["link_error"], n) * sign()).tolist()),
+            "joint_offsets": tuple((rng.uniform(*r["joint_offset"], n) * sign()).tolist()),
+            "jacobian_error": float(rng.uniform(*r["jacobian_error"])),
+            "seed": noise_seed,
+        }, {}
+    if cls == "noise":
+        lo, hi = np.log10(r["noise_std"])
+        return {"noise_std": float(10 ** rng.uniform(lo, hi)), "seed": noise_seed}, {}
+    if cls == "saturation":
+        return None, {"qd_max": float(rng.uniform(*r["qd_max"])),
+                      "qdd_max": float(rng.uniform(*r["qdd_max"]))}  # fmt: skip
+    if cls == "delay":
+        lo, hi = r["delay_steps"]
+        return None, {"delay_steps": int(rng.integers(lo, hi + 1))}
+    return None, {}
+
+
+def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, j: int,
+          r: dict) -> Scenario:  # fmt: skip
     """One random reachable scenario of class ``cls`` (redrawn until reachable)."""
     nominal = ROBOTS[robot]()
     pose = nominal.task == "pose"
+    n = nominal.n_joints
     for _ in range(1000):
         traj_name = "circle" if j % 2 == 0 else "butterfly"
-        params = _path_params(rng, traj_name, pose)
+        params = _path_params(rng, traj_name, pose, r)
         phi = float(rng.uniform(-0.5, 0.5)) if pose else 0.0
-        extra: dict = {}
-        unc = None
+        unc, extra = _class_draw(rng, cls, n, noise_seed, r)
         plant = nominal
-        if cls == "uncertainty":
-            n = nominal.n_joints
-            unc = {
-                "link_errors": tuple(rng.uniform(-0.05, 0.05, n).tolist()),
-                "joint_offsets": tuple(rng.uniform(-0.03, 0.03, n).tolist()),
-                "jacobian_error": float(rng.uniform(0.0, 0.15)),
-                "seed": noise_seed,
-            }
-            plant = PlanarArm(
-                np.asarray(nominal.a) + np.asarray(unc["link_errors"]), task=nominal.task
-            )
-        elif cls == "noise":
-            unc = {"noise_std": float(10 ** rng.uniform(np.log10(2e-4), np.log10(2e-3))),
-                   "seed": noise_seed}  # fmt: skip
-        elif cls == "saturation":
-            extra = {"qd_max": float(rng.uniform(1.0, 3.0)),
-                     "qdd_max": float(rng.uniform(2.0, 10.0))}  # fmt: skip
-        elif cls == "delay":
-            extra = {"delay_steps": int(rng.integers(1, 9))}
+        if unc is not None and "link_errors" in unc:
+            plant = PlanarArm(np.asarray(nominal.a) + np.asarray(unc["link_errors"]),
+                              task=nominal.task)  # fmt: skip
+        dur = float(duration * rng.uniform(*r["duration_factor"]))
         traj = TRAJECTORIES[traj_name](**params)
         if pose:
             traj = WithOrientation(traj, phi=phi)
-        t = np.linspace(0.0, duration, 401)
+        t = np.linspace(0.0, dur, max(401, int(100 * dur) + 1))
         x, _, _ = traj.evaluate(t)
         if not _inside(plant, x, margin=0.15) or not _inside(nominal, x, margin=0.15):
             continue
         elbow = 1 if rng.uniform() < 0.5 else -1
         q_path = planar_ik(nominal, x[0], elbow)
-        n = nominal.n_joints
-        q0 = q_path + rng.uniform(0.02, 0.1, n) * rng.choice([-1.0, 1.0], n)
+        q0 = q_path + rng.uniform(*r["start_offset"], n) * rng.choice([-1.0, 1.0], n)
         return Scenario(
             robot=robot,
             method="cik",
@@ -148,14 +239,14 @@ def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, j: int) -
             trajectory=traj_name,
             trajectory_params=params,
             phi=phi,
-            duration=duration,
+            duration=dur,
             uncertainty=unc,
             **extra,
         )
     raise RuntimeError(f"no reachable {cls} scenario for {robot} in 1000 draws")  # pragma: no cover
 
 
-def _path_params(rng, name: str, pose: bool) -> dict:
+def _path_params(rng, name: str, pose: bool, r: dict) -> dict:
     """Random centre, size, speed and phase of a circle or butterfly (m, rad/s)."""
     ang = rng.uniform(-np.pi, np.pi)
     dist = rng.uniform(0.6, 1.6) if pose else rng.uniform(0.6, 1.4)
@@ -164,11 +255,11 @@ def _path_params(rng, name: str, pose: bool) -> dict:
         return {
             "cx": cx,
             "cy": cy,
-            "radius": float(rng.uniform(0.1, 0.35)),
-            "omega": float(2 * np.pi / rng.uniform(3.0, 10.0)),
+            "radius": float(rng.uniform(*r["radius"])),
+            "omega": float(2 * np.pi / rng.uniform(*r["period"])),
             "phase": float(rng.uniform(-np.pi, np.pi)),
         }
-    return {"sx": float(rng.uniform(0.03, 0.06)), "sy": float(rng.uniform(0.04, 0.08)),
+    return {"sx": float(rng.uniform(*r["sx"])), "sy": float(rng.uniform(*r["sy"])),
             "cx": cx, "cy": cy}  # fmt: skip
 
 

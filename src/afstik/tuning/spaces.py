@@ -13,19 +13,30 @@ reads. Three kinds of parameter:
   budget for every method (the alternative, one CMA-ES per combination of
   choices, would split the budget unevenly between methods).
 
-The spaces (gains in 1/s^2 and 1/s, half-widths in m or rad):
+* ``upper``: the upper end of a range above the parameter ``of``,
+  ``value = 10 ** (a + u (hi - a))`` with ``a = log10(values[of]) + lo``, so
+  ``max >= min * 10**lo`` and ``max <= 10**hi``: both ends stay in the box.
 
-* ``cik``: ``kp`` in [1, 1e5], ``kd`` in [1, 10**3.5];
-* ``csosm-aik``: ``kp``, ``kd``, ``ki``, ``k1``, each in [1, 10**4.5];
-* fuzzy methods (``afstik``, ``rrb-afstik``, ``rrbsi-afstik``): the
-  half-widths ``e_range`` and ``e_dot_range`` of the e and e_dot universes,
+Parameters with the same meaning have the same box in every method
+(:data:`KP_BOX`, :data:`KD_BOX`, decimal exponents; gains in 1/s^2 and 1/s,
+half-widths in m or rad):
+
+* ``cik`` (2): ``kp`` in [0.1, 1e5], ``kd`` in [0.1, 1e4];
+* ``csosm-aik`` (4): ``kp``, ``kd`` as CIK; ``ki``, ``k1`` in [1, 10**4.5];
+* fuzzy methods (``afstik``, ``rrb-afstik``, ``rrbsi-afstik``), ``full`` (15):
+  the half-widths ``e_range`` and ``e_dot_range`` of the e and e_dot universes,
   each in [1e-6, 1] (log scale); the Kp range ``kp_range = (min, max)`` with
-  ``min`` in [0.1, 1e3] and ``max / min`` in [10**0.05, 1e4], the Kd range
-  likewise; the consequent centres as monotone ``levels`` in [0, 1] (six gaps
-  ``gap1..gap6`` in [0.02, 1], ``levels = cumsum(gaps) / sum(gaps)``, so
+  both ends in the Kp box and ``max >= min * 10**0.05``, the Kd range likewise
+  in the Kd box; the consequent centres as monotone ``levels`` in [0, 1] (six
+  gaps ``gap1..gap6`` in [0.02, 1], ``levels = cumsum(gaps) / sum(gaps)``, so
   level 0 is the range's min and level 6 its max); the kd mode, the t-norm
   and the output mode (absolute or increment). :func:`scenario_fields` turns
   them into a ``supervisor`` spec via :func:`afstik.fuzzy.spec.paper_spec`.
+* fuzzy methods, ``reduced`` (4, as many as CSOSM-AIK): ``e_range``,
+  ``e_dot_range``, the top of the Kp range and the top of the Kd range (boxes
+  as above); the rest is fixed at the paper's values (ranges from 1, evenly
+  spaced levels, paper kd mode, product t-norm, absolute output). Its arm is
+  labelled ``<method>-reduced``.
 
 Example
 -------
@@ -53,16 +64,27 @@ __all__ = [
     "scenario_fields",
     "TUNABLE_METHODS",
     "FUZZY_METHODS",
+    "SPACES",
+    "KP_BOX",
+    "KD_BOX",
 ]
 
 #: The methods ``afstik tune`` can tune, in the order ``--method all`` runs them.
 TUNABLE_METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
 FUZZY_METHODS = ("afstik", "rrb-afstik", "rrbsi-afstik")
+#: Fuzzy search spaces: ``full`` (15 parameters) and ``reduced`` (4).
+SPACES = ("full", "reduced")
+#: The Kp box of every method, decimal exponents: Kp in [0.1, 1e5] 1/s^2.
+KP_BOX = (-1.0, 5.0)
+#: The Kd box of every method, decimal exponents: Kd in [0.1, 1e4] 1/s.
+KD_BOX = (-1.0, 4.0)
+#: Smallest max/min of a fuzzy gain range, decimal exponent (max >= 1.12 min).
+MIN_SPREAD = 0.05
 
 
 @dataclass(frozen=True)
 class Param:
-    """One tunable parameter: ``kind`` is ``log``, ``ratio`` or ``choice``.
+    """One tunable parameter: ``kind`` is ``log``, ``linear``, ``ratio``, ``upper`` or ``choice``.
 
     ``lo``/``hi`` are decimal exponents (``log``, ``ratio``); ``of`` names the
     parameter whose value a ``ratio`` multiplies; ``default`` is the paper's
@@ -84,6 +106,9 @@ class Param:
             return self.choices[min(int(u * len(self.choices)), len(self.choices) - 1)]
         if self.kind == "linear":
             return self.lo + u * (self.hi - self.lo)
+        if self.kind == "upper":
+            a = math.log10(values[self.of]) + self.lo
+            return 10.0 ** (a + u * (self.hi - a))
         v = 10.0 ** (self.lo + u * (self.hi - self.lo))
         return values[self.of] * v if self.kind == "ratio" else v
 
@@ -93,16 +118,30 @@ class Param:
             return (self.choices.index(value) + 0.5) / len(self.choices)
         if self.kind == "linear":
             return min(max((float(value) - self.lo) / (self.hi - self.lo), 0.0), 1.0)
+        if self.kind == "upper":
+            a = math.log10(values[self.of]) + self.lo
+            return min(max((math.log10(float(value)) - a) / (self.hi - a), 0.0), 1.0)
         v = float(value) / values[self.of] if self.kind == "ratio" else float(value)
         return min(max((math.log10(v) - self.lo) / (self.hi - self.lo), 0.0), 1.0)
 
 
 @dataclass(frozen=True)
 class Space:
-    """The parameters of one method; ``fields`` maps them to Scenario fields."""
+    """The parameters of one method; ``fixed`` holds ``(name, value)`` pairs not searched.
+
+    ``space`` is ``full`` or ``reduced`` (fuzzy methods); :attr:`label` names
+    the arm in results and file names.
+    """
 
     method: str
     params: tuple
+    fixed: tuple = ()
+    space: str = "full"
+
+    @property
+    def label(self) -> str:
+        """The arm's name: the method, with ``-reduced`` for the reduced space."""
+        return self.method if self.space == "full" else f"{self.method}-{self.space}"
 
     @property
     def names(self) -> tuple:
@@ -117,7 +156,7 @@ class Space:
         u = np.asarray(u, dtype=float).reshape(-1)
         if u.shape != (self.dim,):
             raise InputError("u", u.tolist(), f"{self.dim} numbers in [0, 1]")
-        out: dict = {}
+        out: dict = dict(self.fixed)
         for p, x in zip(self.params, u, strict=True):
             out[p.name] = p.decode(x, out)
         return out
@@ -142,7 +181,7 @@ class Space:
 
     def default_u(self) -> np.ndarray:
         """The unit coordinates of the paper's defaults (the optimizer's start)."""
-        values: dict = {}
+        values: dict = dict(self.fixed)
         u = []
         for p in self.params:
             u.append(p.encode(p.default, values))
@@ -154,22 +193,38 @@ def _gain(name, lo, hi, default) -> Param:
     return Param(name, "log", lo, hi, default=default)
 
 
-def _fuzzy_params() -> tuple:
+def _range(name: str, box: tuple, default: tuple) -> tuple:
+    """``name_min`` (log, in the box below its top by the least spread) and ``name_max``."""
+    lo, hi = box
+    return (
+        Param(f"{name}_min", "log", lo, hi - MIN_SPREAD, default=default[0]),
+        Param(f"{name}_max", "upper", MIN_SPREAD, hi, of=f"{name}_min", default=default[1]),
+    )
+
+
+#: The paper's fuzzy settings (ranges [1, 1000], half-widths 0.1, evenly spaced levels).
+_PAPER_FUZZY = {"kp": (1.0, 1000.0), "kd": (1.0, 1000.0), "half_width": 0.1, "gap": 0.51,
+                "kd_mode": "paper", "tnorm": "product", "output": "absolute"}  # fmt: skip
+
+
+def _fuzzy_params(space: str) -> tuple:
+    """``(params, fixed)`` of the fuzzy space ``space`` (:data:`SPACES`)."""
     from afstik.fuzzy.spec import OUTPUT_MODES, SPEC_KD_MODES, SPEC_TNORMS
 
-    gaps = tuple(Param(f"gap{k}", "linear", 0.02, 1.0, default=0.51) for k in range(1, 7))
-    return (
-        Param("e_range", "log", -6.0, 0.0, default=0.1),
-        Param("e_dot_range", "log", -6.0, 0.0, default=0.1),
-        Param("kp_min", "log", -1.0, 3.0, default=1.0),
-        Param("kp_max", "ratio", 0.05, 4.0, of="kp_min", default=1000.0),
-        Param("kd_min", "log", -1.0, 3.0, default=1.0),
-        Param("kd_max", "ratio", 0.05, 4.0, of="kd_min", default=1000.0),
-        *gaps,
-        Param("kd_mode", "choice", choices=tuple(SPEC_KD_MODES), default="paper"),
-        Param("tnorm", "choice", choices=tuple(SPEC_TNORMS), default="product"),
-        Param("output", "choice", choices=tuple(OUTPUT_MODES), default="absolute"),
-    )
+    d = _PAPER_FUZZY
+    widths = (Param("e_range", "log", -6.0, 0.0, default=d["half_width"]),
+              Param("e_dot_range", "log", -6.0, 0.0, default=d["half_width"]))  # fmt: skip
+    kp_min, kp_max = _range("kp", KP_BOX, d["kp"])
+    kd_min, kd_max = _range("kd", KD_BOX, d["kd"])
+    gap_names = [f"gap{k}" for k in range(1, 7)]
+    choices = (("kd_mode", SPEC_KD_MODES), ("tnorm", SPEC_TNORMS), ("output", OUTPUT_MODES))
+    if space == "reduced":
+        fixed = (("kp_min", d["kp"][0]), ("kd_min", d["kd"][0]),
+                 *((g, d["gap"]) for g in gap_names), *((n, d[n]) for n, _ in choices))  # fmt: skip
+        return (*widths, kp_max, kd_max), fixed
+    gaps = tuple(Param(g, "linear", 0.02, 1.0, default=d["gap"]) for g in gap_names)
+    cats = tuple(Param(n, "choice", choices=tuple(c), default=d[n]) for n, c in choices)
+    return (*widths, kp_min, kp_max, kd_min, kd_max, *gaps, *cats), ()
 
 
 def scenario_fields(params: dict) -> dict:
@@ -191,13 +246,19 @@ def scenario_fields(params: dict) -> dict:
     return {"method": method, "supervisor": spec}
 
 
-def space_for(method: str) -> Space:
-    """The :class:`Space` of ``method`` (one of :data:`TUNABLE_METHODS`)."""
+def space_for(method: str, space: str = "full") -> Space:
+    """The :class:`Space` of ``method`` (one of :data:`TUNABLE_METHODS`).
+
+    ``space`` (:data:`SPACES`) picks the fuzzy methods' full or reduced space;
+    CIK and CSOSM-AIK have one space, which ``space`` does not change.
+    """
     check_choice("method", method, TUNABLE_METHODS)
+    check_choice("space", space, SPACES)
+    kp, kd = _gain("kp", *KP_BOX, 450.0), _gain("kd", *KD_BOX, 450.0)
     if method == "cik":
-        return Space(method, (_gain("kp", 0.0, 5.0, 450.0), _gain("kd", 0.0, 3.5, 450.0)))
+        return Space(method, (kp, kd))
     if method == "csosm-aik":
-        defaults = (("kp", 450.0), ("kd", 200.0), ("ki", 400.0), ("k1", 150.0))
-        params = tuple(_gain(n, 0.0, 4.5, d) for n, d in defaults)
-        return Space(method, params)
-    return Space(method, _fuzzy_params())
+        extra = tuple(_gain(n, 0.0, 4.5, v) for n, v in (("ki", 400.0), ("k1", 150.0)))
+        return Space(method, (kp, _gain("kd", *KD_BOX, 200.0), *extra))
+    params, fixed = _fuzzy_params(space)
+    return Space(method, params, fixed, space)
