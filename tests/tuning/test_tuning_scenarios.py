@@ -1,10 +1,20 @@
 """Scenario sets: seeded, reachable, and nothing shared between train and test."""
 
+import numpy as np
 import pytest
 
 from afstik.studies.batch import run_batch
 from afstik.tuning.objective import nominal_twin
-from afstik.tuning.scenarios import available_classes, scenario_set
+from afstik.tuning.scenarios import (
+    IN_RANGE,
+    MIN_PATH_DISTANCE,
+    MIN_START_DISTANCE,
+    SIZES,
+    available_classes,
+    path_distance,
+    scenario_set,
+    start_distance,
+)
 
 
 def _key_path(s):
@@ -39,7 +49,7 @@ def test_sets_are_seeded():
 
 @pytest.mark.parametrize("robot", ["planar2", "planar3"])
 def test_every_scenario_is_reachable_and_runs(robot):
-    sc = [t.scenario for t in scenario_set("test", robot, seed=0, quick=True)]
+    sc = [t.scenario for n in ("test", "ood") for t in scenario_set(n, robot, seed=0, quick=True)]
     assert "unreachable" not in run_batch(sc).counts
     # untuned CIK may diverge under delay; its nominal twins (the references) all finish
     assert run_batch([nominal_twin(s) for s in sc]).counts == {"ok": len(sc)}
@@ -48,3 +58,45 @@ def test_every_scenario_is_reachable_and_runs(robot):
 def test_paper_set_names():
     assert [t.name for t in scenario_set("paper", "planar2")] == ["paper-planar2-figure-eight"]
     assert [t.name for t in scenario_set("paper", "planar3")] == ["paper-planar3-butterfly"]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+@pytest.mark.parametrize(("robot", "quick"), [("planar2", False), ("planar3", True)])
+def test_held_out_sets_are_apart_from_train_by_the_stated_distance(robot, quick, seed):
+    train = [t.scenario for t in scenario_set("train", robot, seed=seed, quick=quick)]
+    for name in ("test", "ood"):
+        held = [t.scenario for t in scenario_set(name, robot, seed=seed, quick=quick)]
+        for s in held:
+            assert min(path_distance(s, t) for t in train) >= MIN_PATH_DISTANCE
+            assert min(start_distance(s, t) for t in train) >= MIN_START_DISTANCE
+
+
+def test_test_has_thirty_scenarios_per_class():
+    test = scenario_set("test", "planar2", seed=0)
+    assert {c: sum(t.cls == c for t in test) for c in available_classes()} == dict.fromkeys(
+        available_classes(), 30
+    )
+
+
+@pytest.mark.parametrize("robot", ["planar2", "planar3"])
+def test_ood_lies_outside_the_training_ranges(robot):
+    train_duration = SIZES[("train", False)][1]
+    ood = scenario_set("ood", robot, seed=1)
+    assert {t.cls for t in ood} == set(available_classes())
+    for t in ood:
+        s = t.scenario
+        assert 3 * train_duration <= s.duration <= 10 * train_duration
+        p = s.trajectory_params
+        if s.trajectory == "circle":  # at least as fast as the fastest training circle
+            assert p["omega"] >= 2 * np.pi / IN_RANGE["period"][0]
+        else:  # larger than the largest training butterfly
+            assert p["sx"] >= IN_RANGE["sx"][1] and p["sy"] >= IN_RANGE["sy"][1]
+        if t.cls == "delay":
+            assert s.delay_steps > IN_RANGE["delay_steps"][1]
+        if t.cls == "noise":
+            assert s.uncertainty["noise_std"] >= IN_RANGE["noise_std"][1]
+        if t.cls == "saturation":
+            assert s.qd_max <= IN_RANGE["qd_max"][0] and s.qdd_max <= IN_RANGE["qdd_max"][0]
+        if t.cls == "uncertainty":
+            assert min(abs(v) for v in s.uncertainty["link_errors"]) >= IN_RANGE["link_error"][1]
+            assert s.uncertainty["jacobian_error"] >= IN_RANGE["jacobian_error"][1]

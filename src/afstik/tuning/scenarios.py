@@ -81,11 +81,11 @@ IN_RANGE = {
 #: The draws of ``ood``: every range outside (or beyond the end of) the training one.
 OOD = {
     "duration_factor": (3.0, 10.0),
-    "period": (1.5, 5.0),
+    "period": (1.5, 3.0),
     "radius": (0.1, 0.35),
     "sx": (0.06, 0.09),
     "sy": (0.08, 0.12),
-    "start_offset": (0.06, 0.3),
+    "start_offset": (0.1, 0.3),
     "link_error": (0.05, 0.1),
     "joint_offset": (0.03, 0.06),
     "jacobian_error": (0.15, 0.3),
