@@ -1,22 +1,24 @@
-"""Does gain adaptation pay? The tuned fuzzy supervisors against their own gains held fixed.
+"""Does gain adaptation pay? Each tuned supervisor against its own gains frozen, same scenarios.
 
     python tools/tuning_adaptation.py DIR [DIR ...]
 
-For each ``afstik tune --method all`` folder DIR and each tuned fuzzy method:
-run the supervisor on the paper experiment (as ``afstik run --config
-DIR/best_<method>.toml``) and read its gains; then score, on the tune's own
-training objective (1 = untuned CIK):
+For each ``afstik tune`` folder DIR and each tuned fuzzy arm, on the tune's
+own training scenarios (the same seed, set and size) and its own objective
+(metric, aggregate, references; 1 = untuned CIK on a nominal scenario):
 
 * the tuned supervisor;
 * tuned CIK (the best fixed gains CMA-ES found with the same budget);
-* CIK with the supervisor's final gains held fixed from the start
-  (``kp``, ``kd`` averaged over x and y at the end of the paper run).
+* the frozen-gains ablation (:mod:`afstik.tuning.ablation`): on each scenario,
+  CIK with the supervisor's gains held at their time-average on that scenario:
+  the same tuned knobs, no adaptation.
 
-It prints one Markdown table row per folder and method, with the time after which the
-supervisor's gains stay within 1 % of their final value (s) and the range of
-Kp it visited (1/s^2). If the fuzzy objective beats tuned CIK but the
-fixed-at-final gains do worse, the edge is a schedule in time (the start
-transient), not adaptation along the path.
+The check is ``tuned supervisor < frozen``: adaptation pays on the training
+objective only if the supervisor beats its own averaged gains. It can fail
+either way. The table also gives, over the training scenarios, in how many
+the supervisor's gains settled (within 1 % of their mean over the last 10 %
+of the run, and stayed there for at least that last 10 %: see
+:func:`afstik.tuning.ablation.settle_time`) and the latest such settle time,
+and the range of Kp visited (1/s^2).
 """
 
 from __future__ import annotations
@@ -27,43 +29,46 @@ from pathlib import Path
 
 import numpy as np
 
-import afstik
-from afstik.controllers import make_controller
-from afstik.studies.experiments import EXPERIMENTS
-from afstik.tuning.objective import Objective
+from afstik.tuning.ablation import SETTLE_TAIL, SETTLE_TOL, frozen_runs, gain_series, settle_time
+from afstik.tuning.objective import Objective, evaluate_runs
 from afstik.tuning.scenarios import scenario_set
-from afstik.tuning.spaces import FUZZY_METHODS, scenario_fields
+
+HEADER = (
+    "| robot | seed | arm | objective: tuned supervisor | tuned cik | frozen gains "
+    "| supervisor / frozen | gains settled (scenarios) | latest settle (s) | kp visited |"
+)
 
 
-def _settle_time(t: np.ndarray, k: np.ndarray, tol: float = 0.01) -> float:
-    """First time after which ``k`` stays within ``tol`` (relative) of its last value."""
-    final = k[-1]
-    off = np.abs(k - final) > tol * max(abs(final), 1e-12)
-    idx = np.nonzero(off)[0]
-    return 0.0 if idx.size == 0 else float(t[min(idx[-1] + 1, t.size - 1)])
+def _settled(series: list) -> tuple:
+    """``(settled scenarios, total, latest settle time or None)`` over every axis of Kp and Kd."""
+    times, n_ok = [], 0
+    for r in series:
+        ts = [settle_time(r.t, g[:, i]) for g in (r.kp, r.kd) for i in range(g.shape[1])]
+        if all(x is not None for x in ts):
+            n_ok += 1
+            times.append(max(ts))
+    return n_ok, len(series), (max(times) if times else None)
 
 
 def rows(folder: Path) -> list:
     doc = json.loads((folder / "tuning.json").read_text())
     s = doc["settings"]
     robot = s["robot"]
-    obj = Objective(scenario_set("train", robot, seed=s["seed"]), s["objective"])
-    exp = EXPERIMENTS[robot]
-    cik = obj.evaluate(doc["best"]["cik"]).value
+    train = scenario_set("train", robot, seed=s["seed"], quick=s.get("quick", False))
+    obj = Objective(train, s["objective"], aggregate=s.get("aggregate", "mean"))
+    cik = obj.evaluate(doc["best"]["cik"]).value if "cik" in doc["best"] else float("nan")
     out = []
-    for method in FUZZY_METHODS:
-        if method not in doc["best"]:
+    for arm, params in doc["best"].items():
+        if "levels" not in params:
             continue
-        fields = scenario_fields(doc["best"][method])
-        ctrl = make_controller(method, exp.kinematics(), supervisor=fields["supervisor"])
-        res = afstik.simulate(ctrl, exp.path(), exp.q0)
-        kp_end = float(np.mean(res.kp[-1]))
-        kd_end = float(np.mean(res.kd[-1]))
-        settle = max(_settle_time(res.t, res.kp[:, i]) for i in range(res.kp.shape[1]))
-        fuzzy = obj.evaluate(doc["best"][method]).value
-        fixed = obj.evaluate({"method": "cik", "kp": kp_end, "kd": kd_end}).value
-        out.append((robot, s["seed"], method, fuzzy, cik, fixed, kp_end, kd_end, settle,
-                    float(res.kp.min()), float(res.kp.max())))  # fmt: skip
+        series = gain_series(params, train)
+        fuzzy = obj.evaluate(params).value
+        runs = frozen_runs(params, train, series)
+        frozen = evaluate_runs(runs, obj.metric, obj.ref, how=obj.aggregate).value
+        n_ok, n, latest = _settled(series)
+        lo = min(float(np.min(r.kp)) for r in series)
+        hi = max(float(np.max(r.kp)) for r in series)
+        out.append((robot, s["seed"], arm, fuzzy, cik, frozen, n_ok, n, latest, lo, hi))
     return out
 
 
@@ -71,23 +76,25 @@ def main(argv: list) -> int:
     if not argv:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
-    print("| robot | seed | method | objective: tuned fuzzy | tuned cik | cik at the fuzzy final"
-          " gains | final kp, kd | gains settled after (s) | kp visited |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(HEADER)
+    print("|---|---|---|---|---|---|---|---|---|---|")
     ratios: dict = {}
     for d in argv:
         for r in rows(Path(d)):
-            robot, seed, method, fz, cik, fixed, kp, kd, settle, lo, hi = r
-            print(f"| {robot} | {seed} | {method} | {fz:.4g} | {cik:.4g} | {fixed:.4g} | "
-                  f"{kp:.4g}, {kd:.4g} | {settle:.3g} | {lo:.4g} to {hi:.4g} |")  # fmt: skip
-            ratios.setdefault(robot, []).append(fz / cik)
+            robot, seed, arm, fz, cik, frozen, n_ok, n, latest, lo, hi = r
+            when = "-" if latest is None else f"{latest:.3g}"
+            print(f"| {robot} | {seed} | {arm} | {fz:.4g} | {cik:.4g} | {frozen:.4g} | "
+                  f"{fz / frozen:.3g} | {n_ok}/{n} | {when} | {lo:.4g} to {hi:.4g} |")  # fmt: skip
+            ratios.setdefault(robot, []).append(fz / frozen)
     print()
+    print(f"Settled: within {SETTLE_TOL:.0%} of the mean over the last {SETTLE_TAIL:.0%} of "
+          "the run, and in that band for at least that last part.")  # fmt: skip
     for robot, v in ratios.items():
         v = np.sort(v)
         print(
-            f"- {robot}: tuned supervisor / tuned CIK on the training objective, over "
-            f"{v.size} tunes (methods x seeds): median {np.median(v):.3g}, {v[0]:.3g} to "
-            f"{v[-1]:.3g}; below 1 in {int(np.sum(v < 1))}."
+            f"- {robot}: tuned supervisor / its frozen gains on the training objective, over "
+            f"{v.size} tunes: median {np.median(v):.3g}, {v[0]:.3g} to {v[-1]:.3g}; "
+            f"adaptation paid (below 1) in {int(np.sum(v < 1))}."
         )
     return 0
 

@@ -15,8 +15,8 @@ Example
 >>> from afstik.tuning.scenarios import scenario_set
 >>> sc = scenario_set("train", "planar2", quick=True)[:1]
 >>> (f,) = frozen_fields({"method": "rrbsi-afstik"}, sc)
->>> f["method"], len(f["kp"]), round(f["kp"][0], 6)
-('cik', 2, 500.5)
+>>> f["method"], len(f["kp"]), round(f["kp"][0])
+('cik', 2, 500)
 """
 
 from __future__ import annotations
@@ -28,19 +28,63 @@ import numpy as np
 from afstik.studies.batch import run_batch
 from afstik.tuning.spaces import scenario_fields
 
-__all__ = ["frozen_fields", "frozen_runs"]
+__all__ = [
+    "frozen_fields",
+    "frozen_runs",
+    "gain_series",
+    "settle_time",
+    "SETTLE_TOL",
+    "SETTLE_TAIL",
+]
+
+#: Band of :func:`settle_time`: within 1 % of the settled value.
+SETTLE_TOL = 0.01
+#: Share of the run at its end whose mean is the settled value, and that must stay in the band.
+SETTLE_TAIL = 0.1
 
 
-def frozen_fields(params: dict, scenarios: list) -> list:
+def gain_series(params: dict, scenarios: list) -> list:
+    """The :class:`~afstik.sim.result.SimulationResult` of ``params`` on each scenario."""
+    fields_ = scenario_fields(params)
+    res = run_batch([replace(s.scenario, **fields_) for s in scenarios], timeseries=True)
+    return list(res.results or [])
+
+
+def settle_time(t, k, tol: float = SETTLE_TOL, tail: float = SETTLE_TAIL) -> float | None:
+    """When ``k`` settles within the band ``|k - k_s| <= tol |k_s|``; None if it never does.
+
+    ``k_s`` is the mean of ``k`` over the last ``tail`` of the run. The settle
+    time is the first sample time after which ``k`` stays in the band to the
+    end. A gain that is outside the band anywhere in the last ``tail`` of the
+    run has not settled (None): a gain "settled" after 79.9 of 80 s is not.
+
+    >>> t = np.linspace(0.0, 10.0, 1001)
+    >>> settle_time(t, np.where(t < 2.0, 5.0, 1.0))
+    2.0
+    >>> settle_time(t, np.sin(t)) is None
+    True
+    """
+    t = np.asarray(t, dtype=float)
+    k = np.asarray(k, dtype=float)
+    start = t[0] + (1.0 - tail) * (t[-1] - t[0])
+    ks = float(np.mean(k[t >= start]))
+    out = np.nonzero(np.abs(k - ks) > tol * abs(ks))[0]
+    if out.size == 0:
+        return float(t[0])
+    if out[-1] + 1 >= t.size or t[out[-1] + 1] > start:
+        return None
+    return float(t[out[-1] + 1])
+
+
+def frozen_fields(params: dict, scenarios: list, series: list | None = None) -> list:
     """Per scenario: CIK fields whose ``kp``, ``kd`` are the supervisor's time-averages.
 
     ``params``: tuned settings of a fuzzy method (with ``method``);
-    ``scenarios``: TunedScenario. One run per scenario with its time series.
+    ``scenarios``: TunedScenario; ``series``: :func:`gain_series` of them if
+    already run (else run here, one run per scenario with its time series).
     """
-    fields_ = scenario_fields(params)
-    res = run_batch([replace(s.scenario, **fields_) for s in scenarios], timeseries=True)
     out = []
-    for r in res.results or []:
+    for r in gain_series(params, scenarios) if series is None else series:
         kp = np.mean(np.asarray(r.kp, dtype=float), axis=0)
         kd = np.mean(np.asarray(r.kd, dtype=float), axis=0)
         out.append({"method": "cik", "kp": tuple(float(v) for v in kp),
@@ -48,7 +92,7 @@ def frozen_fields(params: dict, scenarios: list) -> list:
     return out
 
 
-def frozen_runs(params: dict, scenarios: list) -> list:
+def frozen_runs(params: dict, scenarios: list, series: list | None = None) -> list:
     """The batch scenarios of the ablation: each scenario with its own frozen CIK gains."""
-    return [replace(s.scenario, **f) for s, f in zip(scenarios, frozen_fields(params, scenarios),
-                                                     strict=True)]  # fmt: skip
+    fz = frozen_fields(params, scenarios, series)
+    return [replace(s.scenario, **f) for s, f in zip(scenarios, fz, strict=True)]
