@@ -35,6 +35,7 @@ MODULES = [
     "afstik.tuning.optimizer",
     "afstik.tuning.report",
     "afstik.tuning.result",
+    "afstik.tuning.ablation",
 ]
 
 

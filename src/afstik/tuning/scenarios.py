@@ -1,9 +1,10 @@
-"""Named, seeded scenario sets of ``afstik tune``: ``train``, ``test`` and ``paper``.
+"""Named, seeded scenario sets of ``afstik tune``: ``train``, ``test``, ``ood`` and ``paper``.
 
 ``train`` and ``test`` hold random smooth reachable paths (circles and Fay
 butterflies with random centre, size, speed and phase; on planar3 also a random
 constant ``phi_d``) with random start errors (the IK of ``x_d(0)`` plus a random
-joint offset, at rest), in the classes of :data:`CLASSES`:
+joint offset, at rest), in the classes of :data:`CLASSES`, drawn from
+:data:`IN_RANGE`:
 
 * ``nominal``: the controller's model is the plant;
 * ``uncertainty``: link-length errors up to 5 cm, joint offsets up to 0.03 rad,
@@ -13,12 +14,25 @@ joint offset, at rest), in the classes of :data:`CLASSES`:
 * ``saturation``: joint limits |qd| <= 1 to 3 rad/s and |qdd| <= 2 to 10 rad/s^2;
 * ``delay``: a measurement delay of 1 to 8 samples (untuned CIK diverges from 3 on).
 
-The two sets draw from separate random streams (``SeedSequence([seed, set, robot])``),
-and every scenario carries its own noise / Jacobian seed from disjoint ranges
-(``train``: 10_000 + i, ``test``: 20_000 + i), so no path, seed or start posture
-is shared (``tests/tuning/test_scenarios.py`` checks it). ``paper`` holds the
-paper's experiment for the robot: ``paper-planar2-figure-eight`` or
-``paper-planar3-butterfly``, with the paper's path, start, duration and dt.
+``ood`` draws the same classes from :data:`OOD`, outside the training
+distribution: 3 to 10 times the training duration, circles up to twice as
+fast as the fastest training circle, butterflies larger than the largest,
+start offsets up to 3 times larger, and each class's perturbation beyond its
+training range (link errors 5 to 10 cm, noise 2 to 6 mm, |qd| <= 0.5 to 1
+rad/s, delays of 9 to 16 samples). Its path families are the training ones
+with out-of-range parameters: a new family needs a path code in the compiled
+batch kernel.
+
+The sets draw from separate random streams (``SeedSequence([seed, set, robot])``),
+every scenario carries its own noise / Jacobian seed from disjoint ranges
+(``train``: 10_000 + i, ``test``: 20_000 + i, ``ood``: 30_000 + i), and a
+held-out scenario is redrawn until it is apart from every training scenario of
+the same seed: :func:`path_distance` at least :data:`MIN_PATH_DISTANCE` and
+start postures at least :data:`MIN_START_DISTANCE` rad apart
+(``tests/tuning/test_tuning_scenarios.py`` checks it for several seeds).
+``paper`` holds the paper's experiment for the robot:
+``paper-planar2-figure-eight`` or ``paper-planar3-butterfly``, with the
+paper's path, start, duration and dt.
 
 Example
 -------
@@ -148,7 +162,9 @@ def path_distance(a: Scenario, b: Scenario) -> float:
 
 def start_distance(a: Scenario, b: Scenario) -> float:
     """``max_j |q0_j(a) - q0_j(b)|`` (rad)."""
-    return float(np.max(np.abs(np.subtract(a.q0, b.q0))))
+    qa = np.asarray(a.q0 if a.q0 is not None else (), dtype=float)
+    qb = np.asarray(b.q0 if b.q0 is not None else (), dtype=float)
+    return float(np.max(np.abs(qa - qb)))
 
 
 def _apart(s: Scenario, train: list) -> bool:

@@ -203,8 +203,10 @@ def _range(name: str, box: tuple, default: tuple) -> tuple:
 
 
 #: The paper's fuzzy settings (ranges [1, 1000], half-widths 0.1, evenly spaced levels).
-_PAPER_FUZZY = {"kp": (1.0, 1000.0), "kd": (1.0, 1000.0), "half_width": 0.1, "gap": 0.51,
-                "kd_mode": "paper", "tnorm": "product", "output": "absolute"}  # fmt: skip
+_PAPER_FUZZY: dict[str, Any] = {
+    "kp": (1.0, 1000.0), "kd": (1.0, 1000.0), "half_width": 0.1, "gap": 0.51,
+    "kd_mode": "paper", "tnorm": "product", "output": "absolute",
+}  # fmt: skip
 
 
 def _fuzzy_params(space: str) -> tuple:
