@@ -66,6 +66,11 @@ def test_best_config_reproduces_the_paper_row(tuned, method, tmp_path):
         (["--method", "cik", "--budget", "0"], "--budget"),
         (["--method", "cik", "--robot", "panda"], "--robot"),
         (["--method", "cik", "--seed", "-1"], "--seed"),
+        (["--method", "cik", "--seeds", "3-1"], "--seeds"),
+        (["--method", "cik", "--seeds", "0,x"], "--seeds"),
+        (["--method", "cik", "--aggregate", "cvar:0"], "--aggregate"),
+        (["--method", "cik", "--aggregate", "median"], "--aggregate"),
+        (["--method", "cik", "--space", "tiny"], "--space"),
     ],
 )
 def test_bad_input_one_line_exit_2(args, field, tmp_path, capsys):
@@ -120,3 +125,22 @@ def test_on_a_local_dask_cluster_gives_the_same_evaluations(tmp_path, workers):
     a = json.loads((tmp_path / "here" / "tuning.json").read_text())
     b = json.loads((tmp_path / "dask" / "tuning.json").read_text())
     assert a["methods"] == b["methods"] and a["best"] == b["best"]
+
+
+def test_seeds_on_dask_give_each_seed_what_one_seed_gives_here(tmp_path):
+    args = ["tune", "--quick", "--budget", "4", "--method", "cik,rrbsi-afstik", "--space", "both",
+            "--aggregate", "cvar:0.4", "--frozen"]  # fmt: skip
+    assert main([*args, "--seeds", "0-1", "--workers", "2", "--out", str(tmp_path / "s")]) == 0
+    assert main([*args, "--seed", "1", "--out", str(tmp_path / "one")]) == 0
+    a = json.loads((tmp_path / "s" / "seed1" / "tuning.json").read_text())
+    b = json.loads((tmp_path / "one" / "tuning.json").read_text())
+    assert list(a["methods"]) == ["cik", "rrbsi-afstik", "rrbsi-afstik-reduced"]
+    assert a["methods"] == b["methods"] and a["best"] == b["best"]
+    assert a["settings"]["aggregate"] == "cvar:0.4" and (tmp_path / "s" / "seed0").is_dir()
+    with open(tmp_path / "s" / "seed1" / "heldout.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    frozen = {r["method"] for r in rows if r["tuned"] == "frozen"}
+    assert frozen == {"rrbsi-afstik", "rrbsi-afstik-reduced"}
+    assert (tmp_path / "s" / "seed1" / "heldout.csv").read_text() == (
+        tmp_path / "one" / "heldout.csv"
+    ).read_text()
