@@ -50,6 +50,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import tuning_tables  # noqa: E402 (the sibling tool: its marker replacement)
+
 BEGIN, END = "<!-- tuning-stats:begin -->", "<!-- tuning-stats:end -->"
 #: Bootstrap resamples of the median ratio.
 BOOTSTRAP = 2000
@@ -291,12 +294,8 @@ def section(root: Path, img_rel: str = "img") -> str:
 
 
 def replace_between(text: str, body: str) -> str:
-    """``text`` with the lines between the markers replaced by ``body``."""
-    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise SystemExit(f"tuning_stats: the file needs one {BEGIN} line and one {END} after it")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return f"{head}{BEGIN}\n\n{body.strip()}\n\n{END}{tail}"
+    """``text`` with the lines between this tool's markers replaced by ``body``."""
+    return tuning_tables.replace_between(text, body, BEGIN, END)
 
 
 def main(argv: list | None = None) -> int:

@@ -215,13 +215,13 @@ def section(folders: list) -> str:
     return "\n".join(parts)
 
 
-def replace_between(text: str, body: str) -> str:
-    """``text`` with the lines between the markers replaced by ``body``."""
-    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise SystemExit(f"tuning_tables: the file needs one {BEGIN} line and one {END} after it")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return f"{head}{BEGIN}\n\n{body.strip()}\n\n{END}{tail}"
+def replace_between(text: str, body: str, begin: str = BEGIN, end: str = END) -> str:
+    """``text`` with the lines between the markers ``begin`` and ``end`` replaced by ``body``."""
+    if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
+        raise SystemExit(f"the file needs one {begin} line and one {end} after it")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n\n{body.strip()}\n\n{end}{tail}"
 
 
 def main(argv: list | None = None) -> int:

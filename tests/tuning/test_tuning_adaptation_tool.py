@@ -1,6 +1,5 @@
 """tools/tuning_adaptation.py: supervisor against its frozen gains on the same scenarios."""
 
-import importlib.util
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -18,13 +17,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def tool():
-    spec = importlib.util.spec_from_file_location(
-        "tuning_adaptation", ROOT / "tools" / "tuning_adaptation.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def tool(load_tool):
+    return load_tool("tuning_adaptation")
 
 
 def _folder(tmp_path, best: dict, aggregate: str = "mean") -> Path:

@@ -1,7 +1,6 @@
 """tools/tuning_stats.py: paired statistics, divergences, and the docs equal the committed files."""
 
 import csv
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -14,13 +13,8 @@ COLS = ["set", "scenario", "method", "tuned", "status", "IAE", "ISE", "ITAE",
 
 
 @pytest.fixture(scope="module")
-def tool():
-    spec = importlib.util.spec_from_file_location(
-        "tuning_stats", ROOT / "tools" / "tuning_stats.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def tool(load_tool):
+    return load_tool("tuning_stats")
 
 
 def _tune_folder(root: Path, seed: int, iae) -> Path:

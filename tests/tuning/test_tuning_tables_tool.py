@@ -1,6 +1,5 @@
 """tools/tuning_tables.py: the docs' study tables from tune folders, one seed or several."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -11,13 +10,8 @@ METHODS = ("cik", "csosm-aik", "rrbsi-afstik")
 
 
 @pytest.fixture(scope="module")
-def tool():
-    spec = importlib.util.spec_from_file_location(
-        "tuning_tables", ROOT / "tools" / "tuning_tables.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def tool(load_tool):
+    return load_tool("tuning_tables")
 
 
 def _folder(root: Path, robot: str, seed: int, iae: dict) -> Path:
