@@ -44,8 +44,10 @@ FUZZY = ("afstik", "rrb-afstik", "rrbsi-afstik")
 def _class_of(set_name: str, scenario: str) -> str:
     if set_name == "paper":
         return "paper"
-    m = re.match(r"test-(.+)-\d+$", scenario)
-    return m.group(1) if m else scenario
+    m = re.match(r"(test|ood)-(.+)-\d+$", scenario)
+    if not m:
+        return scenario
+    return m.group(2) if m.group(1) == "test" else f"ood {m.group(2)}"
 
 
 def means(folder: Path, metric: str) -> dict:
@@ -164,8 +166,8 @@ def summary(folders: list) -> str:
             win = winners(row)
             cik = row.get("cik", math.nan)
             fz = winners({m: v for m, v in row.items() if m in FUZZY})
-            cells += [" = ".join(win), _ratio(row[win[0]], cik),
-                      f"{_ratio(row[fz[0]], cik)} ({' = '.join(fz)})"]  # fmt: skip
+            best_fz = f"{_ratio(row[fz[0]], cik)} ({' = '.join(fz)})" if fz else "-"
+            cells += [" = ".join(win), _ratio(row[win[0]], cik), best_fz]
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

@@ -25,6 +25,8 @@ def _folder(root: Path, robot: str, seed: int, iae: dict) -> Path:
     for (cls, m), v in iae.items():
         st, val = ("diverged", "nan") if v is None else ("ok", repr(v))
         s, name = ("paper", "paper-x") if cls == "paper" else ("test", f"test-{cls}-00")
+        if cls.startswith("ood "):
+            s, name = "ood", f"ood-{cls[4:]}-00"
         rows.append(f"{s},{name},{m},yes,{st},{val},0,0,0")
         rows.append(f"{s},{name},{m},no,ok,99.0,0,0,0")  # defaults: not counted
     (d / "heldout.csv").write_text("\n".join(rows) + "\n")
@@ -107,3 +109,12 @@ def test_ties_are_ties_in_the_summary_and_the_win_counts(tool, tmp_path):
     row = next(ln for ln in text.splitlines() if ln.startswith("| nominal | 1,"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2].endswith("0/2 (+1 tied)") and cells[3].endswith("1/2 (+1 tied)")
+
+
+def test_ood_rows_are_grouped_by_class_apart_from_test(tool, tmp_path):
+    iae = {("ood delay", "cik"): 2.0, ("ood delay", "csosm-aik"): 1.0,
+           ("delay", "cik"): 1.0, ("delay", "csosm-aik"): 3.0}  # fmt: skip
+    d = _folder(tmp_path, "planar2", 0, iae)
+    text = tool.section([d])
+    assert _summary_row(text, "ood delay")[1:3] == ["csosm-aik", "0.5"]
+    assert _summary_row(text, "delay")[1:3] == ["cik", "1"]
