@@ -40,6 +40,7 @@ MODULES = [
     "afstik.tuning.optimizer",
     "afstik.tuning.report",
     "afstik.tuning.result",
+    "afstik.tuning.ablation",
 ]
 
 
