@@ -12,13 +12,19 @@ from afstik.errors import AfstikError
 __all__ = [
     "EXIT_OK",
     "EXIT_DIVERGED",
+    "EXIT_DEGRADED",
     "EXIT_USAGE",
     "EXIT_INTERRUPTED",
     "Parser",
     "simulate_and_save",
 ]
 
+#: Exit codes: 0 finished ``ok``; 1 diverged (partial results saved); 2 bad input
+#: (one line, no traceback); 3 finished but ``degraded`` (held at its limits on
+#: most samples, or off the path after the transient; see
+#: :func:`afstik.sim.result.degradation`); 130 interrupted (Ctrl-C or SIGTERM).
 EXIT_OK, EXIT_DIVERGED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_DEGRADED = 3
 
 
 class Parser(argparse.ArgumentParser):
@@ -41,6 +47,7 @@ def simulate_and_save(out: Path, controller, trajectory, q0, **kwargs):
 
     Returns ``(result, elapsed_s, exit_code)``; ``exit_code`` is None for a
     finished run, :data:`EXIT_DIVERGED` after a divergence and
+    :data:`EXIT_DEGRADED` for a degraded run,
     :data:`EXIT_INTERRUPTED` after Ctrl-C (the samples finished so far are saved
     and the message says where).
     """
@@ -59,6 +66,9 @@ def simulate_and_save(out: Path, controller, trajectory, q0, **kwargs):
         return exc.result, time.perf_counter() - t0, EXIT_INTERRUPTED
     elapsed = time.perf_counter() - t0
     res.save(out)
+    if res.status == "degraded":
+        print(f"afstik: run degraded ({res.reason}); results in {out}", file=sys.stderr)
+        return res, elapsed, EXIT_DEGRADED
     if res.status != "ok":
         print(f"afstik: run diverged ({res.reason}); partial results in {out}", file=sys.stderr)
         return res, elapsed, EXIT_DIVERGED

@@ -48,7 +48,7 @@ class Controller(ABC):
     model : Kinematics
         The kinematic model the controller believes in (may differ from the
         real robot).
-    inverse : Inverse or {"dls", "exact"}
+    inverse : Inverse or {"dls", "exact", "qp"}
         How ``J qdd = b`` is solved; default damped least squares.
 
     Notes
@@ -115,10 +115,8 @@ class Controller(ABC):
         self.e = e = terms.e
         self.e_dot = e_dot = terms.e_dot
         v = self.feedback(e, e_dot, dt)
-        qdd = self.inverse.solve(J, terms.acceleration(v) - Jdot @ qd)
-        if self.secondary is not None:
-            qdd = qdd + self.secondary.projected(J, q, qd, self.inverse.damping)
-        return qdd
+        # J^# b plus the null-space task; a constrained inverse also honours its limits
+        return self.inverse.step(J, terms.acceleration(v) - Jdot @ qd, q, qd, dt, self.secondary)
 
     def describe(self) -> str:
         """One line: the method and its inverse."""

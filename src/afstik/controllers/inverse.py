@@ -3,6 +3,9 @@
 * :class:`ExactInverse`: ``qdd = J^-1 b`` for a square J (eq. 6); the
   Moore-Penrose pseudo-inverse ``J^+ b`` for a non-square J. Fails near a
   singularity, where ``J^-1`` blows up.
+* :class:`~afstik.constraints.step.ConstrainedStep` (``"qp"``): the same
+  step as a QP that honours joint, velocity, acceleration and torque limits
+  (:mod:`afstik.constraints`; needs ``afstik[qp]``).
 * :class:`DampedLeastSquares`: the singularity-robust inverse
   ``qdd = J^T (J J^T + lambda^2 I)^-1 b`` with variable damping
   (Nakamura and Hanafusa; Chiaverini):
@@ -44,6 +47,18 @@ class Inverse:
     def solve(self, J: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover
         """``x`` with ``J x = b`` in this inverse's sense (``J`` task rows x joints)."""
         raise NotImplementedError
+
+    def step(self, J, b, q, qd, dt, secondary=None) -> np.ndarray:
+        """The controller's joint acceleration (rad/s^2) at state ``(q, qd)`` over ``dt`` s.
+
+        ``solve(J, b)`` plus the null-space task ``secondary`` (or None)
+        projected with this call's damping; an inverse that needs the state
+        (:class:`~afstik.constraints.step.ConstrainedStep`) overrides it.
+        """
+        qdd = self.solve(J, b)
+        if secondary is not None:
+            qdd = qdd + secondary.projected(J, q, qd, self.damping)
+        return qdd
 
 
 class ExactInverse(Inverse):
@@ -100,10 +115,22 @@ class DampedLeastSquares(Inverse):
         return f"DampedLeastSquares(eps={self.eps}, lambda_max={self.lambda_max})"
 
 
-INVERSES = ("dls", "exact")
+INVERSES = ("dls", "exact", "qp")
 
 
 def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05) -> Inverse:
-    """Build an inverse by name: ``"dls"`` (default) or ``"exact"``."""
+    """Build an inverse by name: ``"dls"`` (default), ``"exact"`` or ``"qp"``.
+
+    ``"qp"`` is a :class:`~afstik.constraints.step.ConstrainedStep` around
+    DLS with ``eps`` and ``lambda_max``, whose limits are the run's own
+    (bound by :func:`afstik.simulate`).
+    """
     check_choice("inverse", name, INVERSES)
-    return ExactInverse() if name == "exact" else DampedLeastSquares(eps, lambda_max)
+    if name == "exact":
+        return ExactInverse()
+    if name == "qp":
+        # afstik.constraints builds on this module: import it here, not at the top
+        from afstik.constraints.step import ConstrainedStep
+
+        return ConstrainedStep(unconstrained=DampedLeastSquares(eps, lambda_max))
+    return DampedLeastSquares(eps, lambda_max)

@@ -21,11 +21,19 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "STATUSES"]
+__all__ = ["SimulationResult", "STATUSES", "degradation", "HELD_FRACTION", "DEGRADED_ERROR"]
 
-#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed;
-#: ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
-STATUSES = ("ok", "diverged", "interrupted")
+#: ``ok``: ran to the end; ``degraded``: ran to the end but held at its limits or
+#: off the path (:func:`degradation`); ``diverged``: stopped early, arrays hold what
+#: was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
+STATUSES = ("ok", "degraded", "diverged", "interrupted")
+
+#: A run is degraded when limits acted on more than this fraction of its samples.
+HELD_FRACTION = 0.5
+#: ... or when its largest error after the transient exceeds this (m or rad).
+DEGRADED_ERROR = 0.05
+#: The transient (s) excluded from the error test, as in :meth:`SimulationResult.metrics`.
+DEGRADED_TRANSIENT = 2.0
 
 
 @dataclass
@@ -53,6 +61,9 @@ class SimulationResult:
         max |tau| per joint); empty for the kinematic plant
     tau_clips : (K, 4) every torque clip as (sample k, joint index, commanded
         tau, limit), or None
+    constraints : the constrained step's report (limits, active rows per kind,
+        solver failures, solve time; :meth:`afstik.constraints.ConstrainedStep.report`);
+        empty for the other inverses
     actuators : the plant's actuator limits and measurement delay
         (:mod:`afstik.sim.actuators`): ``delay_steps``, ``delay_s``, ``qd_max``,
         ``qdd_max`` (null = none) and the counts ``qd_saturations``,
@@ -79,6 +90,7 @@ class SimulationResult:
     torque: dict = field(default_factory=dict)
     tau_clips: np.ndarray | None = None
     actuators: dict = field(default_factory=dict)
+    constraints: dict = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:
@@ -112,6 +124,8 @@ class SimulationResult:
             doc.update(self.torque)
         if self.actuators:
             doc["actuators"] = self.actuators
+        if self.constraints:
+            doc["constraints"] = self.constraints
         doc["settings"] = {
             k: v
             for k, v in self.meta.items()
@@ -162,3 +176,44 @@ class SimulationResult:
             f"SimulationResult({self.meta.get('robot')}, {self.meta.get('trajectory')}, "
             f"{self.method}, {self.n_samples} samples, status={self.status!r})"
         )
+
+
+def degradation(result: SimulationResult, held=()) -> str:
+    """Why a finished run is ``degraded``, or ``""``.
+
+    Degraded means either
+
+    * held at its limits: on more than :data:`HELD_FRACTION` of the samples
+      a limit acted: a joint-limit clamp, a torque clip, an active row of the
+      constrained step (``held``, sample indices) or an actuator saturation
+      (counted as at least the largest per-joint saturation count); or
+    * off the path: ``max |e|`` after :data:`DEGRADED_TRANSIENT` s exceeds
+      :data:`DEGRADED_ERROR` (m or rad) on some axis.
+
+    A clamped state stays bounded, so the divergence test alone does not see
+    such runs.
+    """
+    n = result.n_samples
+    if n == 0:
+        return ""
+    marks = [np.asarray(held, dtype=int).ravel()]
+    for rows in (result.clamps, result.tau_clips):
+        if rows is not None and len(rows):
+            marks.append(np.asarray(rows)[:, 0].astype(int))
+    count = len(np.unique(np.concatenate(marks)))
+    act = result.actuators
+    if act.get("qd_saturations") is not None:
+        per = np.add(list(act["qd_saturations"].values()), list(act["qdd_saturations"].values()))
+        count = max(count, int(per.max()) if per.size else 0)
+    if count > HELD_FRACTION * n:
+        return f"held at its limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
+    late = result.t >= DEGRADED_TRANSIENT
+    if np.any(late):
+        err = np.abs(result.e[late]).max(axis=0)
+        i = int(np.argmax(err))
+        if err[i] > DEGRADED_ERROR:
+            return (
+                f"|e_{result.axes[i]}| reaches {err[i]:.4g} after {DEGRADED_TRANSIENT:g} s, "
+                f"beyond {DEGRADED_ERROR:g}"
+            )
+    return ""

@@ -27,6 +27,15 @@ neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
 the controller saw. The result's ``actuators`` reports the limits, the delay
 and the saturation counts per joint.
 
+A run that finishes but is held at its limits on most samples, or whose
+error after the transient exceeds a stated bound, ends with
+``status = "degraded"`` and the reason (:func:`afstik.sim.result.degradation`).
+With a constrained inverse (``inverse="qp"``,
+:class:`afstik.constraints.ConstrainedStep` built without limits) the step is
+given the run's joint limits, actuator limits and the plant's torque limits
+(:func:`afstik.constraints.run_limits`), and the result's ``constraints``
+reports its active rows, solver failures and solve time.
+
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
 cannot be solved (an exactly singular J with the exact inverse); the samples
@@ -54,7 +63,7 @@ from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
 from afstik.plants.kinematic import KinematicPlant
 from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
-from afstik.sim.result import SimulationResult
+from afstik.sim.result import SimulationResult, degradation
 
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
@@ -176,6 +185,9 @@ def simulate(
     )
     dynamics.reset(N, n)
     controller.reset()
+    prepare = getattr(controller.inverse, "prepare_run", None)
+    if prepare is not None:  # a constrained step takes the run's limits as data
+        prepare(n, joint_limits=limits, actuators=actuators, plant=dynamics)
     if limits is not None:
         limits.reset()
         if limits.enforce:
@@ -239,8 +251,13 @@ def simulate(
         joint_limits=lim,
         clamps=clamps,
         actuators=plant_report,
+        constraints=inverse.report() if hasattr(inverse, "report") else {},
         **dynamics.finish(last),
     )
+    if status == "ok":
+        held = inverse.held_samples() if hasattr(inverse, "held_samples") else ()
+        result.reason = degradation(result, held)
+        result.status = "degraded" if result.reason else "ok"
     if status == "interrupted":
         raise SimulationInterrupted(result)
     return result
