@@ -33,6 +33,7 @@ class AccelerationLimit(Limit):
     """
 
     kind = "acceleration"
+    box = True
 
     def __init__(self, qdd_max, n_joints: int | None = None):
         self.qdd_max = positive_bounds("qdd_max", qdd_max, n_joints)

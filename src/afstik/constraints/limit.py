@@ -57,6 +57,9 @@ class Limit(ABC):
 
     kind: str = "limit"
     n_joints: int
+    #: True when ``G`` is the identity (one bound per joint): the step merges
+    #: such limits into the solver's simple bounds.
+    box: bool = False
 
     @abstractmethod
     def rows(self, q: np.ndarray, qd: np.ndarray, dt: float) -> Rows:

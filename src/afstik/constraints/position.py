@@ -86,6 +86,7 @@ class PositionLimit(Limit):
     """
 
     kind = "position"
+    box = True
 
     def __init__(self, lower, upper, braking=10.0, margin: float = 0.0, integrator="zoh"):
         self.lower = check_vector("lower", lower)
@@ -101,23 +102,27 @@ class PositionLimit(Limit):
             raise InputError("margin", margin, "a distance >= 0 (rad or m)")
         self.integrator = check_choice("integrator", integrator, tuple(INTEGRATORS))
         self.n_joints = n
+        # limits less the margin, finite stand-ins (1e9 rad) where a joint has none
+        self._hi = np.where(np.isfinite(self.upper), self.upper - self.margin, 1e9)
+        self._lo = np.where(np.isfinite(self.lower), self.lower + self.margin, -1e9)
+        self._free_hi, self._free_lo = ~np.isfinite(self.upper), ~np.isfinite(self.lower)
+        self._eye = np.eye(n)
 
-    def _towards(self, q, qd, limit, dt):
-        """Upper bound on ``qdd`` towards ``limit`` (> q); ``inf`` where the limit is."""
+    def _towards(self, q, qd, limit, dt, free):
+        """Upper bound on ``qdd`` towards ``limit`` (> q); ``inf`` where there is no limit."""
         c, beta = INTEGRATORS[self.integrator]
         a, k = self.braking, c + beta
-        with np.errstate(invalid="ignore"):
-            room = limit - self.margin - q
-            step = (room - dt * qd) / (c * dt * dt)
-            D = np.maximum(room - (1.0 - c) * dt * qd - a * dt * dt / 8.0, 0.0)
-            v1 = -a * k * dt + np.sqrt((a * k * dt) ** 2 + 2.0 * a * D)
-            bound = np.maximum(np.minimum(step, (v1 - qd) / dt), -_FULL * a)
-        return np.where(np.isfinite(limit), bound, np.inf)
+        room = limit - q  # the margin is in limit already; a huge finite number where none
+        step = (room - dt * qd) / (c * dt * dt)
+        D = np.maximum(room - (1.0 - c) * dt * qd - a * dt * dt / 8.0, 0.0)
+        v1 = np.sqrt((a * k * dt) ** 2 + 2.0 * a * D) - a * k * dt
+        bound = np.maximum(np.minimum(step, (v1 - qd) / dt), -_FULL * a)
+        return np.where(free, np.inf, bound) if free.any() else bound
 
     def rows(self, q, qd, dt):
-        upper = self._towards(q, qd, self.upper, dt)
-        lower = -self._towards(-q, -qd, -self.lower, dt)
-        return Rows(np.eye(self.n_joints), lower, upper)
+        upper = self._towards(q, qd, self._hi, dt, self._free_hi)
+        lower = -self._towards(-q, -qd, -self._lo, dt, self._free_lo)
+        return Rows(self._eye, lower, upper)
 
     def describe(self):
         return {

@@ -25,7 +25,9 @@ a constant, ``H = J^T W J + rho I``. The QP is solved in ``delta = qdd - qdd_u``
 
     minimise 1/2 delta^T H delta   s.t.   lower - G qdd_u <= G delta <= upper - G qdd_u
 
-When no limit binds, ``delta = 0`` exactly and the step *is* the DLS step
+The limits whose ``G`` is the identity (acceleration, velocity, position)
+merge into the solver's simple bounds, the tightest per joint; the torque
+rows stay general rows. When no limit binds, ``delta = 0`` exactly and the step *is* the DLS step
 (the tests check it to 1e-9). Where the inverse is undamped
 (``lambda^2 = 0``, away from singularities) ``J qdd_u = b`` holds exactly
 for ``m <= n`` and the same QP minimises ``|J qdd - b|^2_W + rho_min |qdd - qdd_u|^2``:
@@ -184,19 +186,20 @@ class ConstrainedStep(Inverse):
         if not self.limits:
             self._record((), t0)
             return x_u
-        G, lo, up, kinds = self._stack(q, qd, dt)
-        Gx = G @ x_u
-        slack = self.tolerance * np.maximum(1.0, np.abs(np.where(np.isfinite(up), up, lo)))
+        lo, up, G, kinds = self._stack(q, qd, dt)
+        n = J.shape[1]
+        # simple bounds (the box limits' tightest side per joint) first, then rows G
+        Gx = np.concatenate([x_u, G @ x_u])
+        side = np.where(np.isfinite(up), up, np.where(np.isfinite(lo), lo, 0.0))
+        slack = self.tolerance * np.maximum(1.0, np.abs(side))
         hi = np.minimum(up - slack - Gx, _INF)
         low = np.maximum(lo + slack - Gx, -_INF)
-        n = J.shape[1]
         H = J.T @ J + max(self.damping, self.rho_min) * np.eye(n)
-        lam = self._lam if self._lam is not None and self._lam.size == G.shape[0] else None
+        lam = self._lam if self._lam is not None and self._lam.size == hi.size else None
         try:
             d, _, flag, info = _daqp().solve(
-                H, np.zeros(n), np.ascontiguousarray(G), hi, low, None,
-                primal_tol=1e-10, dual_start=lam,
-            )  # fmt: skip
+                H, np.zeros(n), G, hi, low, None, primal_tol=1e-10, dual_start=lam
+            )
         except (ValueError, RuntimeError):  # pragma: no cover - bad input to the solver
             flag, d, info = -100, None, {}
         if flag < 1 or d is None or not np.all(np.isfinite(d)):
@@ -204,27 +207,48 @@ class ConstrainedStep(Inverse):
             self._lam = None
             self._record((), t0)
             return x_u
-        self._lam = np.asarray(info["lam"], dtype=float)
-        self._record(tuple(kinds[np.flatnonzero(self._lam)]), t0)
+        self._lam = lam = np.asarray(info["lam"], dtype=float)
+        # the limit each active bound or row came from (upper side if lam > 0)
+        active = np.flatnonzero(lam)
+        self._record(tuple(np.where(lam[active] > 0, kinds[1][active], kinds[0][active])), t0)
         return x_u + np.asarray(d)
 
     def _stack(self, q, qd, dt):
+        """``(lower, upper, G, (lower kinds, upper kinds))``: n simple bounds, then the rows.
+
+        The kinds are indices into ``self.limits``: which limit gave each bound.
+        """
+        n = self.limits[0].n_joints
         parts = [lim.rows(q, qd, dt) for lim in self.limits]
-        kinds = np.concatenate(
-            [np.full(len(p.lower), i) for i, p in enumerate(parts)]
-        )  # index into self.limits
-        lower = np.concatenate([p.lower for p in parts])
-        upper = np.concatenate([p.upper for p in parts])
-        return np.vstack([p.G for p in parts]), lower, upper, kinds
+        box = [i for i, lim in enumerate(self.limits) if lim.box]
+        rest = [i for i, lim in enumerate(self.limits) if not lim.box]
+        if box:
+            L = np.array([parts[i].lower for i in box])
+            U = np.array([parts[i].upper for i in box])
+            idx = np.array(box)
+            k_lo, k_hi = idx[np.argmax(L, axis=0)], idx[np.argmin(U, axis=0)]
+            lower, upper = [L.max(axis=0)], [U.min(axis=0)]
+        else:
+            k_lo = k_hi = np.full(n, -1)
+            lower, upper = [np.full(n, -np.inf)], [np.full(n, np.inf)]
+        G = np.zeros((0, n))
+        if rest:
+            G = np.vstack([parts[i].G for i in rest])
+            lower += [parts[i].lower for i in rest]
+            upper += [parts[i].upper for i in rest]
+            tags = np.concatenate([np.full(len(parts[i].lower), i) for i in rest])
+            k_lo, k_hi = np.concatenate([k_lo, tags]), np.concatenate([k_hi, tags])
+        return np.concatenate(lower), np.concatenate(upper), np.ascontiguousarray(G), (k_lo, k_hi)
 
     def _record(self, active: tuple, t0: float) -> None:
         self._active.append(active)
         self._times.append(time.perf_counter() - t0)
 
     # -- what the run reports --------------------------------------------------
-    def held_samples(self) -> np.ndarray:
-        """Indices of the steps on which some limit was active."""
-        return np.array([k for k, a in enumerate(self._active) if a], dtype=int)
+    def held_samples(self, kinds=None) -> np.ndarray:
+        """Indices of the steps on which a limit (of one of ``kinds``, default any) was active."""
+        want = {i for i, lim in enumerate(self.limits) if kinds is None or lim.kind in kinds}
+        return np.array([k for k, a in enumerate(self._active) if want & set(a)], dtype=int)
 
     def report(self) -> dict:
         """The ``constraints`` entry of ``metrics.json``.

@@ -54,6 +54,7 @@ class NominalDynamics:
         self.n_joints = int(inverse_dynamics.n_joints)
         self.name = inverse_dynamics.name
         self._pin = None
+        self._lower = np.tril_indices(self.n_joints, -1)
         if isinstance(inverse_dynamics, PinocchioRNEA):
             self._pin = inverse_dynamics._pin
             self._model = inverse_dynamics.model
@@ -64,7 +65,7 @@ class NominalDynamics:
         if self._pin is not None:
             pin, model, data = self._pin, self._model, self._data
             M = np.array(pin.crba(model, data, q))
-            M = np.triu(M) + np.triu(M, 1).T  # CRBA fills the upper triangle
+            M[self._lower] = M.T[self._lower]  # CRBA fills the upper triangle
             return M, np.array(pin.nonLinearEffects(model, data, q, qd))
         ID, n = self.inverse_dynamics, self.n_joints
         zero = np.zeros(n)

@@ -38,6 +38,7 @@ class VelocityLimit(Limit):
     """
 
     kind = "velocity"
+    box = True
 
     def __init__(self, qd_max, n_joints: int | None = None):
         self.qd_max = positive_bounds("qd_max", qd_max, n_joints)

@@ -28,7 +28,7 @@ __all__ = ["SimulationResult", "STATUSES", "degradation", "HELD_FRACTION", "DEGR
 #: was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
 STATUSES = ("ok", "degraded", "diverged", "interrupted")
 
-#: A run is degraded when limits acted on more than this fraction of its samples.
+#: A run is degraded when its joint limits acted on more than this fraction of its samples.
 HELD_FRACTION = 0.5
 #: ... or when its largest error after the transient exceeds this (m or rad).
 DEGRADED_ERROR = 0.05
@@ -183,13 +183,16 @@ def degradation(result: SimulationResult, held=()) -> str:
 
     Degraded means either
 
-    * held at its limits: on more than :data:`HELD_FRACTION` of the samples
-      a limit acted: a joint-limit clamp, a torque clip, an active row of the
-      constrained step (``held``, sample indices) or an actuator saturation
-      (counted as at least the largest per-joint saturation count); or
+    * held at its joint limits: on more than :data:`HELD_FRACTION` of the
+      samples a joint-limit clamp fired (position or velocity,
+      :class:`afstik.sim.limits.JointLimits`) or a position or velocity row
+      of the constrained step was active (``held``, sample indices); or
     * off the path: ``max |e|`` after :data:`DEGRADED_TRANSIENT` s exceeds
       :data:`DEGRADED_ERROR` (m or rad) on some axis.
 
+    Torque clips and actuator saturations do not count as held (a run that
+    saturates its actuators on most samples and still tracks is not
+    degraded); what they cost in tracking shows in the second test.
     A clamped state stays bounded, so the divergence test alone does not see
     such runs.
     """
@@ -197,16 +200,11 @@ def degradation(result: SimulationResult, held=()) -> str:
     if n == 0:
         return ""
     marks = [np.asarray(held, dtype=int).ravel()]
-    for rows in (result.clamps, result.tau_clips):
-        if rows is not None and len(rows):
-            marks.append(np.asarray(rows)[:, 0].astype(int))
+    if result.clamps is not None and len(result.clamps):
+        marks.append(np.asarray(result.clamps)[:, 0].astype(int))
     count = len(np.unique(np.concatenate(marks)))
-    act = result.actuators
-    if act.get("qd_saturations") is not None:
-        per = np.add(list(act["qd_saturations"].values()), list(act["qdd_saturations"].values()))
-        count = max(count, int(per.max()) if per.size else 0)
     if count > HELD_FRACTION * n:
-        return f"held at its limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
+        return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
     late = result.t >= DEGRADED_TRANSIENT
     if np.any(late):
         err = np.abs(result.e[late]).max(axis=0)

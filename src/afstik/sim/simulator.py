@@ -27,7 +27,7 @@ neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
 the controller saw. The result's ``actuators`` reports the limits, the delay
 and the saturation counts per joint.
 
-A run that finishes but is held at its limits on most samples, or whose
+A run that finishes but is held at its joint limits on most samples, or whose
 error after the transient exceeds a stated bound, ends with
 ``status = "degraded"`` and the reason (:func:`afstik.sim.result.degradation`).
 With a constrained inverse (``inverse="qp"``,
@@ -255,7 +255,11 @@ def simulate(
         **dynamics.finish(last),
     )
     if status == "ok":
-        held = inverse.held_samples() if hasattr(inverse, "held_samples") else ()
+        held = (
+            inverse.held_samples(("position", "velocity"))
+            if hasattr(inverse, "held_samples")
+            else ()
+        )
         result.reason = degradation(result, held)
         result.status = "degraded" if result.reason else "ok"
     if status == "interrupted":
