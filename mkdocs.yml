@@ -28,6 +28,7 @@ nav:
       - api/index.md
       - api/kinematics.md
       - api/controllers.md
+      - api/constraints.md
       - api/fuzzy.md
       - api/simulation.md
       - api/plant.md

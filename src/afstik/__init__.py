@@ -14,6 +14,7 @@ CSOSM-AIK baselines. SI units throughout: m, rad, s.
 
 from afstik import _moved
 from afstik._version import __version__ as __version__
+from afstik.constraints import ConstrainedStep  # also registers make_inverse("qp")
 from afstik.controllers import METHODS, Controller, make_controller
 from afstik.controllers.inverse import DampedLeastSquares, ExactInverse, make_inverse
 from afstik.errors import AfstikError, InputError, UnreachablePathError
@@ -45,6 +46,7 @@ __all__ = [
     "DampedLeastSquares",
     "ExactInverse",
     "make_inverse",
+    "ConstrainedStep",
     "Kinematics",
     "PlanarArm",
     "planar2",

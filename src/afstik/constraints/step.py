@@ -68,7 +68,7 @@ import time
 import numpy as np
 
 from afstik.constraints.limit import Limit
-from afstik.controllers.inverse import DampedLeastSquares, Inverse
+from afstik.controllers.inverse import DampedLeastSquares, Inverse, register_inverse
 from afstik.errors import InputError, check_positive
 
 __all__ = ["ConstrainedStep", "FALLBACK"]
@@ -296,3 +296,11 @@ class ConstrainedStep(Inverse):
     def __repr__(self) -> str:
         what = "the run's limits" if self.from_run else f"{len(self.limits)} limits"
         return f"ConstrainedStep({what}, {self.unconstrained!r})"
+
+
+def _qp(eps: float, lambda_max: float) -> ConstrainedStep:
+    """``make_inverse("qp", eps, lambda_max)``: the run's limits around DLS."""
+    return ConstrainedStep(unconstrained=DampedLeastSquares(eps, lambda_max))
+
+
+register_inverse("qp", _qp)

@@ -28,11 +28,20 @@ Example
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from afstik.errors import check_choice, check_positive
 
-__all__ = ["Inverse", "ExactInverse", "DampedLeastSquares", "INVERSES", "make_inverse"]
+__all__ = [
+    "Inverse",
+    "ExactInverse",
+    "DampedLeastSquares",
+    "INVERSES",
+    "make_inverse",
+    "register_inverse",
+]
 
 
 class Inverse:
@@ -115,7 +124,21 @@ class DampedLeastSquares(Inverse):
         return f"DampedLeastSquares(eps={self.eps}, lambda_max={self.lambda_max})"
 
 
+#: The inverses by name, in the order the CLI lists them.
 INVERSES = ("dls", "exact", "qp")
+
+#: ``name -> factory(eps, lambda_max)``; ``"qp"`` is registered by
+#: :mod:`afstik.constraints.step` (which builds on this module), imported with ``afstik``.
+_FACTORIES: dict[str, Callable[[float, float], Inverse]] = {
+    "dls": DampedLeastSquares,
+    "exact": lambda eps, lambda_max: ExactInverse(),
+}
+
+
+def register_inverse(name: str, factory: Callable[[float, float], Inverse]) -> None:
+    """Make ``make_inverse(name, eps, lambda_max)`` call ``factory(eps, lambda_max)``."""
+    check_choice("inverse", name, INVERSES)
+    _FACTORIES[name] = factory
 
 
 def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05) -> Inverse:
@@ -126,11 +149,4 @@ def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05)
     (bound by :func:`afstik.simulate`).
     """
     check_choice("inverse", name, INVERSES)
-    if name == "exact":
-        return ExactInverse()
-    if name == "qp":
-        # afstik.constraints builds on this module: import it here, not at the top
-        from afstik.constraints.step import ConstrainedStep
-
-        return ConstrainedStep(unconstrained=DampedLeastSquares(eps, lambda_max))
-    return DampedLeastSquares(eps, lambda_max)
+    return _FACTORIES[name](eps, lambda_max)
