@@ -24,7 +24,7 @@ def test_degradation_reasons():
     assert degradation(_result(), held=range(5)) == ""
     clamps = np.array([[k, 0, 1, 1.1, 1.0] for k in (1, 1, 2, 3, 4, 5, 6)], dtype=float)
     assert "6 of 11" in degradation(_result(clamps=clamps))  # one sample counted once
-    assert "|e_x| reaches" in degradation(_result(e=2 * DEGRADED_ERROR))
+    assert "RMS |e_x| after the transient" in degradation(_result(e=2 * DEGRADED_ERROR))
     assert degradation(_result(e=0.5 * DEGRADED_ERROR)) == ""
 
 
@@ -54,3 +54,17 @@ def test_planar_qp_run_writes_constraint_counts(tmp_path):
     assert c["active_steps"]["acceleration"] > 0 and c["solver_failures"] == 0
     assert c["solve_time_s"]["total"] > 0 and c["steps"] == doc["samples"]
     assert sum(doc["actuators"]["qdd_saturations"].values()) == 0
+
+
+def test_batch_and_tune_count_an_off_path_run_as_not_ok():
+    from afstik.studies.batch import Scenario, run_batch
+    from afstik.tuning.objective import _score
+
+    # started 0.5 rad off with weak gains (e'' + e' + e = 0): finishes, still far off at 2 s
+    runs = [Scenario(duration=3.0), Scenario(duration=3.0, method="cik", kp=1.0, kd=1.0,
+                                             q0=(0.5, 0.9 * 3.141592653589793 - 0.5))]  # fmt: skip
+    res = run_batch(runs)
+    assert [d["status"] for d in res.runs] == ["ok", "degraded"]
+    assert "after the transient" in res.runs[1]["reason"]
+    assert res.counts == {"ok": 1, "degraded": 1}
+    assert _score(res.runs[1], "IAE") == float("inf")  # tuning scores it as it scores divergence

@@ -21,7 +21,14 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "STATUSES", "degradation", "HELD_FRACTION", "DEGRADED_ERROR"]
+__all__ = [
+    "SimulationResult",
+    "STATUSES",
+    "degradation",
+    "off_path",
+    "HELD_FRACTION",
+    "DEGRADED_ERROR",
+]
 
 #: ``ok``: ran to the end; ``degraded``: ran to the end but held at its limits or
 #: off the path (:func:`degradation`); ``diverged``: stopped early, arrays hold what
@@ -30,7 +37,7 @@ STATUSES = ("ok", "degraded", "diverged", "interrupted")
 
 #: A run is degraded when its joint limits acted on more than this fraction of its samples.
 HELD_FRACTION = 0.5
-#: ... or when its largest error after the transient exceeds this (m or rad).
+#: ... or when its RMS error after the transient exceeds this on some axis (m or rad).
 DEGRADED_ERROR = 0.05
 #: The transient (s) excluded from the error test, as in :meth:`SimulationResult.metrics`.
 DEGRADED_TRANSIENT = 2.0
@@ -187,8 +194,9 @@ def degradation(result: SimulationResult, held=()) -> str:
       samples a joint-limit clamp fired (position or velocity,
       :class:`afstik.sim.limits.JointLimits`) or a position or velocity row
       of the constrained step was active (``held``, sample indices); or
-    * off the path: ``max |e|`` after :data:`DEGRADED_TRANSIENT` s exceeds
-      :data:`DEGRADED_ERROR` (m or rad) on some axis.
+    * off the path (:func:`off_path`): the RMS error after
+      :data:`DEGRADED_TRANSIENT` s exceeds :data:`DEGRADED_ERROR` (m or rad)
+      on some axis.
 
     Torque clips and actuator saturations do not count as held (a run that
     saturates its actuators on most samples and still tracks is not
@@ -205,13 +213,17 @@ def degradation(result: SimulationResult, held=()) -> str:
     count = len(np.unique(np.concatenate(marks)))
     if count > HELD_FRACTION * n:
         return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
-    late = result.t >= DEGRADED_TRANSIENT
-    if np.any(late):
-        err = np.abs(result.e[late]).max(axis=0)
-        i = int(np.argmax(err))
-        if err[i] > DEGRADED_ERROR:
-            return (
-                f"|e_{result.axes[i]}| reaches {err[i]:.4g} after {DEGRADED_TRANSIENT:g} s, "
-                f"beyond {DEGRADED_ERROR:g}"
-            )
+    return off_path(result.metrics(transient=DEGRADED_TRANSIENT))
+
+
+def off_path(metrics: dict) -> str:
+    """Why a run's metrics say it left the path, or ``""``.
+
+    ``metrics`` as :meth:`SimulationResult.metrics` gives them (a batch run's
+    document holds the same): some axis's ``rms_after_transient`` above
+    :data:`DEGRADED_ERROR` (m or rad).
+    """
+    for axis, v in metrics.get("rms_after_transient", {}).items():
+        if v > DEGRADED_ERROR:  # nan (no sample after the transient) is not
+            return f"RMS |e_{axis}| after the transient is {v:.4g}, beyond {DEGRADED_ERROR:g}"
     return ""

@@ -61,6 +61,7 @@ from afstik.paths.planar import (
 )
 from afstik.sim.actuators import ActuatorLimits, check_delay_steps
 from afstik.sim.metrics import METRIC_NAMES
+from afstik.sim.result import off_path
 from afstik.sim.uncertainty import Uncertainty
 from afstik.studies.experiments import EXPERIMENTS
 
@@ -72,9 +73,11 @@ __all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_
 #: Smallest chunk of compiled runs between two moves of a progress bar (runs).
 BAR_CHUNK = 64
 
-#: ``ok``; ``diverged`` (stopped early, metrics over the samples computed);
+#: ``ok``; ``degraded`` (finished, but off the path after the transient,
+#: :func:`afstik.sim.result.off_path`; tuning scores it like a divergence);
+#: ``diverged`` (stopped early, metrics over the samples computed);
 #: ``unreachable`` (the path leaves the plant's workspace; not simulated).
-STATUSES = ("ok", "diverged", "unreachable")
+STATUSES = ("ok", "degraded", "diverged", "unreachable")
 
 
 @dataclass(frozen=True)
@@ -264,6 +267,9 @@ class BatchResult:
 
 def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None) -> dict:
     """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
+    if status == "ok" and metrics:  # off the path after the transient: degraded, as simulate says
+        reason = off_path(metrics)
+        status = "degraded" if reason else status
     doc = {
         "index": i,
         "status": status,
