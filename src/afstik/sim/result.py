@@ -41,6 +41,8 @@ HELD_FRACTION = 0.5
 DEGRADED_ERROR = 0.05
 #: The transient (s) excluded from the error test, as in :meth:`SimulationResult.metrics`.
 DEGRADED_TRANSIENT = 2.0
+#: The error test needs at least this much of the run (s) after the transient.
+DEGRADED_LATE = 1.0
 
 
 @dataclass
@@ -196,7 +198,7 @@ def degradation(result: SimulationResult, held=()) -> str:
       of the constrained step was active (``held``, sample indices); or
     * off the path (:func:`off_path`): the RMS error after
       :data:`DEGRADED_TRANSIENT` s exceeds :data:`DEGRADED_ERROR` (m or rad)
-      on some axis.
+      on some axis, in a run that lasts :data:`DEGRADED_LATE` s beyond it.
 
     Torque clips and actuator saturations do not count as held (a run that
     saturates its actuators on most samples and still tracks is not
@@ -213,16 +215,20 @@ def degradation(result: SimulationResult, held=()) -> str:
     count = len(np.unique(np.concatenate(marks)))
     if count > HELD_FRACTION * n:
         return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
-    return off_path(result.metrics(transient=DEGRADED_TRANSIENT))
+    late = float(result.t[-1]) - DEGRADED_TRANSIENT
+    return off_path(result.metrics(transient=DEGRADED_TRANSIENT), late)
 
 
-def off_path(metrics: dict) -> str:
+def off_path(metrics: dict, late_s: float) -> str:
     """Why a run's metrics say it left the path, or ``""``.
 
     ``metrics`` as :meth:`SimulationResult.metrics` gives them (a batch run's
     document holds the same): some axis's ``rms_after_transient`` above
-    :data:`DEGRADED_ERROR` (m or rad).
+    :data:`DEGRADED_ERROR` (m or rad), over at least :data:`DEGRADED_LATE` s
+    after the transient (``late_s``; a shorter tail is not judged).
     """
+    if not late_s >= DEGRADED_LATE:
+        return ""
     for axis, v in metrics.get("rms_after_transient", {}).items():
         if v > DEGRADED_ERROR:  # nan (no sample after the transient) is not
             return f"RMS |e_{axis}| after the transient is {v:.4g}, beyond {DEGRADED_ERROR:g}"

@@ -265,10 +265,11 @@ class BatchResult:
         return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
 
 
-def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None) -> dict:
+def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None,
+         transient=2.0) -> dict:  # fmt: skip
     """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
     if status == "ok" and metrics:  # off the path after the transient: degraded, as simulate says
-        reason = off_path(metrics)
+        reason = off_path(metrics, (samples - 1) * b.scenario.dt - transient)
         status = "degraded" if reason else status
     doc = {
         "index": i,
@@ -421,7 +422,9 @@ def run_batch(
                 idx = group[start : start + size]
                 outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
                 for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
-                    docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
+                    docs[i] = _doc(
+                        i, built[i], status, reason, samples, met, "fast", sat, transient
+                    )
                 if bar is not None:
                     bar.advance(len(idx))
     counts: dict = {}
@@ -571,7 +574,9 @@ def _run_one(i, b: _Built, backend, transient, settle_tol):
     sat = None
     if b.actuators is not None:
         sat = np.stack([b.actuators.qd_saturations, b.actuators.qdd_saturations])
-    doc = _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat)
+    doc = _doc(
+        i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
+    )
     return doc, res
 
 

@@ -11,7 +11,7 @@ for singular scenarios, also with the exact inverse. It writes into
 * ``robustness.md``: the table, the winner of each scenario and the exact vs
   DLS comparison;
 * ``summary.json``: every run's status and metrics, and the count of each
-  status (``ok``, ``diverged``, ``unreachable``, ``error``, ``interrupted``);
+  status (``ok``, ``degraded``, ``diverged``, ``unreachable``, ``error``, ``interrupted``);
 * ``figures/<scenario>.png``: the true position error of every method, and
   ``figures/overview.png``.
 
@@ -53,7 +53,7 @@ if TYPE_CHECKING:
 __all__ = ["run_study", "run_scenario_method", "position_metrics", "COLUMNS", "STATUSES"]
 
 #: Statuses counted in ``summary.json``.
-STATUSES = ("ok", "diverged", "unreachable", "error", "interrupted")
+STATUSES = ("ok", "degraded", "diverged", "unreachable", "error", "interrupted")
 
 #: Columns of ``robustness.csv`` (SI units; mm and mrad where named).
 COLUMNS = (
