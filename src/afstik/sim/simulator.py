@@ -255,16 +255,19 @@ def simulate(
         **dynamics.finish(last),
     )
     if status == "ok":
-        held = (
-            inverse.held_samples(("position", "velocity"))
-            if hasattr(inverse, "held_samples")
-            else ()
-        )
-        result.reason = degradation(result, held)
-        result.status = "degraded" if result.reason else "ok"
+        _judge(result, inverse)
     if status == "interrupted":
         raise SimulationInterrupted(result)
     return result
+
+
+def _judge(result: SimulationResult, inverse) -> None:
+    """Mark a finished run ``degraded`` (with the reason) when :func:`degradation` says so."""
+    held = (
+        inverse.held_samples(("position", "velocity")) if hasattr(inverse, "held_samples") else ()
+    )
+    result.reason = degradation(result, held)
+    result.status = "degraded" if result.reason else "ok"
 
 
 class SimulationInterrupted(KeyboardInterrupt):
