@@ -3,6 +3,9 @@
 * :class:`ExactInverse`: ``qdd = J^-1 b`` for a square J (eq. 6); the
   Moore-Penrose pseudo-inverse ``J^+ b`` for a non-square J. Fails near a
   singularity, where ``J^-1`` blows up.
+* :class:`~afstik.constraints.step.ConstrainedStep` (``"qp"``): the same
+  step as a QP that honours joint, velocity, acceleration and torque limits
+  (:mod:`afstik.constraints`; needs ``afstik[qp]``).
 * :class:`DampedLeastSquares`: the singularity-robust inverse
   ``qdd = J^T (J J^T + lambda^2 I)^-1 b`` with variable damping
   (Nakamura and Hanafusa; Chiaverini):
@@ -25,11 +28,20 @@ Example
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from afstik.errors import check_choice, check_positive
 
-__all__ = ["Inverse", "ExactInverse", "DampedLeastSquares", "INVERSES", "make_inverse"]
+__all__ = [
+    "Inverse",
+    "ExactInverse",
+    "DampedLeastSquares",
+    "INVERSES",
+    "make_inverse",
+    "register_inverse",
+]
 
 
 class Inverse:
@@ -44,6 +56,18 @@ class Inverse:
     def solve(self, J: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover
         """``x`` with ``J x = b`` in this inverse's sense (``J`` task rows x joints)."""
         raise NotImplementedError
+
+    def step(self, J, b, q, qd, dt, secondary=None) -> np.ndarray:
+        """The controller's joint acceleration (rad/s^2) at state ``(q, qd)`` over ``dt`` s.
+
+        ``solve(J, b)`` plus the null-space task ``secondary`` (or None)
+        projected with this call's damping; an inverse that needs the state
+        (:class:`~afstik.constraints.step.ConstrainedStep`) overrides it.
+        """
+        qdd = self.solve(J, b)
+        if secondary is not None:
+            qdd = qdd + secondary.projected(J, q, qd, self.damping)
+        return qdd
 
 
 class ExactInverse(Inverse):
@@ -100,10 +124,29 @@ class DampedLeastSquares(Inverse):
         return f"DampedLeastSquares(eps={self.eps}, lambda_max={self.lambda_max})"
 
 
-INVERSES = ("dls", "exact")
+#: The inverses by name, in the order the CLI lists them.
+INVERSES = ("dls", "exact", "qp")
+
+#: ``name -> factory(eps, lambda_max)``; ``"qp"`` is registered by
+#: :mod:`afstik.constraints.step` (which builds on this module), imported with ``afstik``.
+_FACTORIES: dict[str, Callable[[float, float], Inverse]] = {
+    "dls": DampedLeastSquares,
+    "exact": lambda eps, lambda_max: ExactInverse(),
+}
+
+
+def register_inverse(name: str, factory: Callable[[float, float], Inverse]) -> None:
+    """Make ``make_inverse(name, eps, lambda_max)`` call ``factory(eps, lambda_max)``."""
+    check_choice("inverse", name, INVERSES)
+    _FACTORIES[name] = factory
 
 
 def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05) -> Inverse:
-    """Build an inverse by name: ``"dls"`` (default) or ``"exact"``."""
+    """Build an inverse by name: ``"dls"`` (default), ``"exact"`` or ``"qp"``.
+
+    ``"qp"`` is a :class:`~afstik.constraints.step.ConstrainedStep` around
+    DLS with ``eps`` and ``lambda_max``, whose limits are the run's own
+    (bound by :func:`afstik.simulate`).
+    """
     check_choice("inverse", name, INVERSES)
-    return ExactInverse() if name == "exact" else DampedLeastSquares(eps, lambda_max)
+    return _FACTORIES[name](eps, lambda_max)

@@ -21,11 +21,28 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "STATUSES"]
+__all__ = [
+    "SimulationResult",
+    "STATUSES",
+    "degradation",
+    "off_path",
+    "HELD_FRACTION",
+    "DEGRADED_ERROR",
+]
 
-#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed;
-#: ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
-STATUSES = ("ok", "diverged", "interrupted")
+#: ``ok``: ran to the end; ``degraded``: ran to the end but held at its limits or
+#: off the path (:func:`degradation`); ``diverged``: stopped early, arrays hold what
+#: was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
+STATUSES = ("ok", "degraded", "diverged", "interrupted")
+
+#: A run is degraded when its joint limits acted on more than this fraction of its samples.
+HELD_FRACTION = 0.5
+#: ... or when its RMS error after the transient exceeds this on some axis (m or rad).
+DEGRADED_ERROR = 0.05
+#: The transient (s) excluded from the error test, as in :meth:`SimulationResult.metrics`.
+DEGRADED_TRANSIENT = 2.0
+#: The error test needs at least this much of the run (s) after the transient.
+DEGRADED_LATE = 1.0
 
 
 @dataclass
@@ -53,6 +70,9 @@ class SimulationResult:
         max |tau| per joint); empty for the kinematic plant
     tau_clips : (K, 4) every torque clip as (sample k, joint index, commanded
         tau, limit), or None
+    constraints : the constrained step's report (limits, active rows per kind,
+        solver failures, solve time; :meth:`afstik.constraints.ConstrainedStep.report`);
+        empty for the other inverses
     actuators : the plant's actuator limits and measurement delay
         (:mod:`afstik.sim.actuators`): ``delay_steps``, ``delay_s``, ``qd_max``,
         ``qdd_max`` (null = none) and the counts ``qd_saturations``,
@@ -79,6 +99,7 @@ class SimulationResult:
     torque: dict = field(default_factory=dict)
     tau_clips: np.ndarray | None = None
     actuators: dict = field(default_factory=dict)
+    constraints: dict = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:
@@ -112,6 +133,8 @@ class SimulationResult:
             doc.update(self.torque)
         if self.actuators:
             doc["actuators"] = self.actuators
+        if self.constraints:
+            doc["constraints"] = self.constraints
         doc["settings"] = {
             k: v
             for k, v in self.meta.items()
@@ -163,3 +186,51 @@ class SimulationResult:
             f"SimulationResult({self.meta.get('robot')}, {self.meta.get('trajectory')}, "
             f"{self.method}, {self.n_samples} samples, status={self.status!r})"
         )
+
+
+def degradation(result: SimulationResult, held=()) -> str:
+    """Why a finished run is ``degraded``, or ``""``.
+
+    Degraded means either
+
+    * held at its joint limits: on more than :data:`HELD_FRACTION` of the
+      samples a joint-limit clamp fired (position or velocity,
+      :class:`afstik.sim.limits.JointLimits`) or a position or velocity row
+      of the constrained step was active (``held``, sample indices); or
+    * off the path (:func:`off_path`): the RMS error after
+      :data:`DEGRADED_TRANSIENT` s exceeds :data:`DEGRADED_ERROR` (m or rad)
+      on some axis, in a run that lasts :data:`DEGRADED_LATE` s beyond it.
+
+    Torque clips and actuator saturations do not count as held (a run that
+    saturates its actuators on most samples and still tracks is not
+    degraded); what they cost in tracking shows in the second test.
+    A clamped state stays bounded, so the divergence test alone does not see
+    such runs.
+    """
+    n = result.n_samples
+    if n == 0:
+        return ""
+    marks = [np.asarray(held, dtype=int).ravel()]
+    if result.clamps is not None and len(result.clamps):
+        marks.append(np.asarray(result.clamps)[:, 0].astype(int))
+    count = len(np.unique(np.concatenate(marks)))
+    if count > HELD_FRACTION * n:
+        return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
+    late = float(result.t[-1]) - DEGRADED_TRANSIENT
+    return off_path(result.metrics(transient=DEGRADED_TRANSIENT), late)
+
+
+def off_path(metrics: dict, late_s: float) -> str:
+    """Why a run's metrics say it left the path, or ``""``.
+
+    ``metrics`` as :meth:`SimulationResult.metrics` gives them (a batch run's
+    document holds the same): some axis's ``rms_after_transient`` above
+    :data:`DEGRADED_ERROR` (m or rad), over at least :data:`DEGRADED_LATE` s
+    after the transient (``late_s``; a shorter tail is not judged).
+    """
+    if not late_s >= DEGRADED_LATE:
+        return ""
+    for axis, v in metrics.get("rms_after_transient", {}).items():
+        if v > DEGRADED_ERROR:  # nan (no sample after the transient) is not
+            return f"RMS |e_{axis}| after the transient is {v:.4g}, beyond {DEGRADED_ERROR:g}"
+    return ""

@@ -27,6 +27,15 @@ neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
 the controller saw. The result's ``actuators`` reports the limits, the delay
 and the saturation counts per joint.
 
+A run that finishes but is held at its joint limits on most samples, or whose
+error after the transient exceeds a stated bound, ends with
+``status = "degraded"`` and the reason (:func:`afstik.sim.result.degradation`).
+With a constrained inverse (``inverse="qp"``,
+:class:`afstik.constraints.ConstrainedStep` built without limits) the step is
+given the run's joint limits, actuator limits and the plant's torque limits
+(:func:`afstik.constraints.run_limits`), and the result's ``constraints``
+reports its active rows, solver failures and solve time.
+
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
 cannot be solved (an exactly singular J with the exact inverse); the samples
@@ -57,7 +66,7 @@ from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
 from afstik.plants.kinematic import KinematicPlant
 from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
-from afstik.sim.result import SimulationResult
+from afstik.sim.result import SimulationResult, degradation
 
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
@@ -200,6 +209,9 @@ def simulate(
     backend = _pick_backend(backend, controller, plant, dynamics, limits, actuators, delay)
     dynamics.reset(N, n)
     controller.reset()
+    prepare = getattr(controller.inverse, "prepare_run", None)
+    if prepare is not None:  # a constrained step takes the run's limits as data
+        prepare(n, joint_limits=limits, actuators=actuators, plant=dynamics)
     if limits is not None:
         limits.reset()
         if limits.enforce:
@@ -223,7 +235,11 @@ def simulate(
     if plant_report:
         info["delay_steps"] = delay.steps
     info.update(meta or {})
-    result = _result(t, ref, loop, model.axes, info, limits, plant_report, dynamics)
+    inverse = controller.inverse
+    constraints = inverse.report() if hasattr(inverse, "report") else {}
+    result = _result(t, ref, loop, model.axes, info, limits, plant_report, dynamics, constraints)
+    if result.status == "ok":
+        _judge(result, inverse)
     if loop.status == "interrupted":
         raise SimulationInterrupted(result)
     return result
@@ -312,7 +328,9 @@ def _plant_report(actuators: ActuatorLimits | None, delay: MeasurementDelay, dt:
     return report
 
 
-def _result(t, ref, loop, axes, info, limits, plant_report, dynamics) -> SimulationResult:
+def _result(
+    t, ref, loop, axes, info, limits, plant_report, dynamics, constraints
+) -> SimulationResult:
     """The :class:`SimulationResult` of the valid rows ``0 .. loop.last - 1``."""
     out, s = loop.arrays, slice(0, loop.last)
     Q, QD = out["Q"], out["QD"]
@@ -336,8 +354,18 @@ def _result(t, ref, loop, axes, info, limits, plant_report, dynamics) -> Simulat
         joint_limits=lim,
         clamps=clamps,
         actuators=plant_report,
+        constraints=constraints,
         **dynamics.finish(loop.last),
     )
+
+
+def _judge(result: SimulationResult, inverse) -> None:
+    """Mark a finished run ``degraded`` (with the reason) when :func:`degradation` says so."""
+    held = (
+        inverse.held_samples(("position", "velocity")) if hasattr(inverse, "held_samples") else ()
+    )
+    result.reason = degradation(result, held)
+    result.status = "degraded" if result.reason else "ok"
 
 
 class SimulationInterrupted(KeyboardInterrupt):

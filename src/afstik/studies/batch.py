@@ -53,6 +53,7 @@ from afstik.io import write_json, write_text
 from afstik.kinematics import ROBOTS
 from afstik.paths.planar import check_reachable
 from afstik.sim.metrics import METRIC_NAMES
+from afstik.sim.result import off_path
 from afstik.spec.build import BuiltRun, build_run
 from afstik.spec.run import RunSpec
 
@@ -64,9 +65,11 @@ __all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_
 #: Smallest chunk of compiled runs between two moves of a progress bar (runs).
 BAR_CHUNK = 64
 
-#: ``ok``; ``diverged`` (stopped early, metrics over the samples computed);
+#: ``ok``; ``degraded`` (finished, but off the path after the transient,
+#: :func:`afstik.sim.result.off_path`; tuning scores it like a divergence);
+#: ``diverged`` (stopped early, metrics over the samples computed);
 #: ``unreachable`` (the path leaves the plant's workspace; not simulated).
-STATUSES = ("ok", "diverged", "unreachable")
+STATUSES = ("ok", "degraded", "diverged", "unreachable")
 
 
 #: One run of a batch: the run spec (the same class as :class:`afstik.spec.run.RunSpec`).
@@ -115,8 +118,12 @@ class BatchResult:
         return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
 
 
-def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=None) -> dict:
+def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=None,
+         transient=2.0) -> dict:  # fmt: skip
     """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
+    if status == "ok" and metrics:  # off the path after the transient: degraded, as simulate says
+        reason = off_path(metrics, (samples - 1) * b.scenario.dt - transient)
+        status = "degraded" if reason else status
     doc = {
         "index": i,
         "status": status,
@@ -291,7 +298,7 @@ def _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar) -> 
             idx = group[start : start + size]
             outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
             for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
-                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
+                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat, transient)
             if bar is not None:
                 bar.advance(len(idx))
 
@@ -435,7 +442,9 @@ def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     sat = None
     if b.actuators is not None:
         sat = np.stack([b.actuators.qd_saturations, b.actuators.qdd_saturations])
-    doc = _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat)
+    doc = _doc(
+        i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
+    )
     return doc, res
 
 
