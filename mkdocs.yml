@@ -49,6 +49,7 @@ nav:
   - Your own arm:
       - URDF robots: robots.md
       - Supervisors as data: supervisors.md
+      - ROS 2 bags: ros2.md
   - Dynamics and robustness:
       - Dynamics (MuJoCo): dynamics.md
       - Robustness: robustness.md
@@ -72,6 +73,7 @@ nav:
       - api/tuning.md
       - api/distributed.md
       - api/report.md
+      - api/ros2.md
       - api/support.md
       - api/cli.md
 plugins:

@@ -64,12 +64,21 @@ Example: joint 1 may not accelerate faster than 1 rad/s^2; joint 2 takes the lea
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from afstik.constraints.limit import Limit
 from afstik.controllers.inverse import DampedLeastSquares, Inverse, register_inverse
 from afstik.errors import InputError, check_positive
+
+if TYPE_CHECKING:
+    from afstik.controllers.nullspace import NullSpaceTask
+    from afstik.plants.base import Plant
+    from afstik.sim.actuators import ActuatorLimits
+    from afstik.sim.limits import JointLimits
 
 __all__ = ["ConstrainedStep", "FALLBACK"]
 
@@ -121,7 +130,7 @@ class ConstrainedStep(Inverse):
         limits: list[Limit] | None = None,
         *,
         unconstrained: Inverse | None = None,
-        weights=None,
+        weights: ArrayLike | None = None,
         rho_min: float = 1e-6,
         tolerance: float = 1e-9,
     ):
@@ -149,7 +158,13 @@ class ConstrainedStep(Inverse):
         self.failures: list[tuple[int, int]] = []
         self._lam: np.ndarray | None = None
 
-    def prepare_run(self, n_joints: int, joint_limits=None, actuators=None, plant=None) -> None:
+    def prepare_run(
+        self,
+        n_joints: int,
+        joint_limits: JointLimits | None = None,
+        actuators: ActuatorLimits | None = None,
+        plant: Plant | None = None,
+    ) -> None:
         """Before a run: take the run's limits (if built without any) and reset the records.
 
         See :func:`afstik.constraints.binding.run_limits` for which limits a
@@ -170,7 +185,15 @@ class ConstrainedStep(Inverse):
         self.damping, self.sigma_min = self.unconstrained.damping, self.unconstrained.sigma_min
         return x
 
-    def step(self, J, b, q, qd, dt, secondary=None):
+    def step(
+        self,
+        J: np.ndarray,
+        b: np.ndarray,
+        q: np.ndarray,
+        qd: np.ndarray,
+        dt: float,
+        secondary: NullSpaceTask | None = None,
+    ) -> np.ndarray:
         """``qdd`` (rad/s^2) of the QP at state ``(q, qd)`` for the period ``dt`` (s).
 
         ``J`` (m, n), ``b`` (m,) as for :meth:`solve`; ``secondary`` the
@@ -245,7 +268,7 @@ class ConstrainedStep(Inverse):
         self._times.append(time.perf_counter() - t0)
 
     # -- what the run reports --------------------------------------------------
-    def held_samples(self, kinds=None) -> np.ndarray:
+    def held_samples(self, kinds: Iterable[str] | None = None) -> np.ndarray:
         """Indices of the steps on which a limit (of one of ``kinds``, default any) was active."""
         want = {i for i, lim in enumerate(self.limits) if kinds is None or lim.kind in kinds}
         return np.array([k for k, a in enumerate(self._active) if want & set(a)], dtype=int)
