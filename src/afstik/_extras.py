@@ -3,7 +3,7 @@
 The core of afstik needs only NumPy, matplotlib, numba and tqdm. URDF robots
 (Pinocchio), the MuJoCo plant, Dask clusters, the HTML report (plotly) and
 MP4 files (imageio-ffmpeg) come with extras; the modules that use them import
-them when first needed, through :func:`require_extra`, so that ``import
+them when first needed, through `require_extra`, so that ``import
 afstik`` stays light and a missing extra is one readable line, not a
 traceback.
 
@@ -23,7 +23,8 @@ __all__ = ["require_extra"]
 
 
 def require_extra(module: str, extra: str, need: str, packages: str = "") -> ModuleType:
-    """Import and return ``module``, or raise :class:`AfstikError` saying how to install it.
+    """Import and return ``module``, or raise [`AfstikError`][afstik.errors.AfstikError] saying how
+    to install it.
 
     ``need`` says who needs what ("URDF robots need Pinocchio"); the message
     adds ``pip install 'afstik[extra]'`` and, when given, the ``packages``

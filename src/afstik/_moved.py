@@ -2,7 +2,7 @@
 
 afstik 0.1 had its modules side by side (``afstik.trajectories``,
 ``afstik.simulator``, ...). They now live in the subpackages named in
-:data:`MOVED`. Code that imports an old path keeps working: the import
+`MOVED`. Code that imports an old path keeps working: the import
 returns the new module and warns once (``DeprecationWarning``) where it
 lives now. The shim goes away in a later release.
 """

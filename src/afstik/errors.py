@@ -70,7 +70,8 @@ def _short(value: object, limit: int = 60) -> str:
 
 
 def check_finite(field: str, value: float) -> float:
-    """Return ``value`` as a float, or raise :class:`InputError` if not finite."""
+    """Return ``value`` as a float, or raise [`InputError`][afstik.errors.InputError] if not
+    finite."""
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -81,7 +82,8 @@ def check_finite(field: str, value: float) -> float:
 
 
 def check_positive(field: str, value: float) -> float:
-    """Return ``value`` as a float, or raise :class:`InputError` unless finite and > 0."""
+    """Return ``value`` as a float, or raise [`InputError`][afstik.errors.InputError] unless finite
+    and > 0."""
     v = check_finite(field, value)
     if v <= 0.0:
         raise InputError(field, value, "a finite number > 0")
@@ -89,7 +91,8 @@ def check_positive(field: str, value: float) -> float:
 
 
 def check_choice(field: str, value: str, choices: Iterable[str]) -> str:
-    """Return ``value`` if it is one of ``choices``, else raise :class:`InputError`."""
+    """Return ``value`` if it is one of ``choices``, else raise
+    [`InputError`][afstik.errors.InputError]."""
     choices = list(choices)
     if value not in choices:
         raise InputError(field, value, "one of " + ", ".join(choices))

@@ -37,7 +37,8 @@ _FILE_MODE = 0o666 & ~_umask()
 
 
 def is_temp_file(path: str | os.PathLike) -> bool:
-    """True for the temporary names :func:`atomic_path` uses (``.NAME.XXXX.tmp``)."""
+    """True for the temporary names [`atomic_path`][afstik.io.atomic_path] uses
+    (``.NAME.XXXX.tmp``)."""
     name = Path(path).name
     return name.startswith(".") and ".tmp" in name
 
@@ -45,8 +46,8 @@ def is_temp_file(path: str | os.PathLike) -> bool:
 def clean_stale_temps(folder: str | os.PathLike) -> list[Path]:
     """Delete temporary files left under ``folder`` by a killed writer; return them.
 
-    Only names of the form :func:`atomic_path` creates (``.NAME.XXXX.EXT.tmp``
-    or ``.NAME.XXXX.tmp.EXT``, see :func:`is_temp_file`) are touched, in
+    Only names of the form [`atomic_path`][afstik.io.atomic_path] creates (``.NAME.XXXX.EXT.tmp``
+    or ``.NAME.XXXX.tmp.EXT``, see [`is_temp_file`][afstik.io.is_temp_file]) are touched, in
     ``folder`` and its subfolders. Every afstik command that writes a folder
     calls this when it starts, so a run killed with SIGKILL leaves nothing
     behind once the next one begins. A missing folder is not an error.
@@ -69,7 +70,7 @@ def clean_stale_temps(folder: str | os.PathLike) -> list[Path]:
     return gone
 
 
-#: The earlier name of :func:`clean_stale_temps`.
+#: The earlier name of [`clean_stale_temps`][afstik.io.clean_stale_temps].
 remove_stale_temp_files = clean_stale_temps
 
 
@@ -90,7 +91,7 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
     If the body raises (including ``KeyboardInterrupt``), the temporary file
     is removed and ``path`` is left as it was. A process killed outright
     (SIGKILL) may leave the hidden temporary file, never a half-written
-    ``path``; :func:`clean_stale_temps` clears such leftovers.
+    ``path``; [`clean_stale_temps`][afstik.io.clean_stale_temps] clears such leftovers.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -156,7 +157,7 @@ MAX_INPUT_BYTES = 1_000_000
 
 
 def read_input_text(path, missing: Exception, error: type[Exception] = ValueError) -> str:
-    """The UTF-8 text of a small input file (at most :data:`MAX_INPUT_BYTES`).
+    """The UTF-8 text of a small input file (at most `MAX_INPUT_BYTES`).
 
     Raises ``missing`` when ``path`` is not a file, and ``error`` (one line
     naming the file) when it is too large, unreadable or not UTF-8 text.

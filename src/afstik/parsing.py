@@ -54,7 +54,8 @@ def parse_number(field: str, text: str) -> float:
 
 
 def parse_vector(field: str, text: str, length: int | None = None) -> np.ndarray:
-    """Comma-separated numbers (see :func:`parse_number`), e.g. ``0,0.9*pi``."""
+    """Comma-separated numbers (see [`parse_number`][afstik.parsing.parse_number]), e.g.
+    ``0,0.9*pi``."""
     parts = [p for p in str(text).split(",")]
     if any(not p.strip() for p in parts):
         raise InputError(field, text, "comma-separated finite numbers, e.g. 0,0.9*pi")

@@ -55,19 +55,20 @@ class Progress:
     Parameters
     ----------
     total : int or None
-        Runs planned; None until known (:meth:`set_total`).
+        Runs planned; None until known ([`set_total`][afstik.progress.Progress.set_total]).
     desc : str
         Label shown before the bar.
     quiet : bool
         No bar and no text lines at all.
     stream : file, optional
         Where to draw; default ``sys.stderr``. The bar is drawn only if it is
-        a terminal (:func:`bar_wanted`).
+        a terminal ([`bar_wanted`][afstik.progress.bar_wanted]).
     unit : str
         What is counted (``run``, ``eval``), shown in the rate.
     lines : bool
-        Also pass :meth:`advance` notes and :meth:`write` messages through as
-        text lines (above the bar on a terminal). ``quiet`` silences them.
+        Also pass [`advance`][afstik.progress.Progress.advance] notes and
+        [`write`][afstik.progress.Progress.write] messages through as text lines (above the bar on a
+        terminal). ``quiet`` silences them.
     """
 
     def __init__(

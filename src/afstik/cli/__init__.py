@@ -20,8 +20,8 @@ A run that diverges writes what it computed, says so and exits with 1.
 
 One module per subcommand, each with ``NAME``, ``add_parser(subparsers)`` and
 ``cmd(args) -> int``; the option groups they share are in
-:mod:`afstik.cli.options`. A new subcommand is a new module listed in
-:data:`SUBCOMMANDS`.
+[`afstik.cli.options`][afstik.cli.options]. A new subcommand is a new module listed in
+`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ COMMANDS = {m.NAME: m.cmd for m in SUBCOMMANDS}
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``afstik`` parser with every subcommand of :data:`SUBCOMMANDS`."""
+    """The ``afstik`` parser with every subcommand of `SUBCOMMANDS`."""
     from afstik import __version__
 
     p = Parser(prog="afstik", description="Fuzzy self-tuning closed-loop inverse kinematics.")
@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     The ``afstik`` command with no arguments (``main([])``, or ``argv`` None
     and nothing on ``sys.argv``) prints the help and returns 0.
     SIGTERM is handled like Ctrl-C: the command keeps what it finished, says
-    where, and returns :data:`EXIT_INTERRUPTED`.
+    where, and returns `EXIT_INTERRUPTED`.
     """
     import signal
     import threading

@@ -22,7 +22,8 @@ __all__ = [
 #: Exit codes: 0 finished ``ok``; 1 diverged (partial results saved); 2 bad input
 #: (one line, no traceback); 3 finished but ``degraded`` (held at its limits on
 #: most samples, or off the path after the transient; see
-#: :func:`afstik.sim.result.degradation`); 130 interrupted (Ctrl-C or SIGTERM).
+#: [`afstik.sim.result.degradation`][afstik.sim.result.degradation]); 130 interrupted (Ctrl-C or
+#: SIGTERM).
 EXIT_OK, EXIT_DIVERGED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_DEGRADED = 3
 
@@ -43,12 +44,13 @@ class Parser(argparse.ArgumentParser):
 
 
 def simulate_and_save(out: Path, controller, trajectory, q0, **kwargs):
-    """Run :func:`afstik.simulate` and write its files into ``out``, whatever happens.
+    """Run [`afstik.simulate`][afstik.sim.simulator.simulate] and write its files into ``out``,
+    whatever happens.
 
     Returns ``(result, elapsed_s, exit_code)``; ``exit_code`` is None for a
-    finished run, :data:`EXIT_DIVERGED` after a divergence and
-    :data:`EXIT_DEGRADED` for a degraded run,
-    :data:`EXIT_INTERRUPTED` after Ctrl-C (the samples finished so far are saved
+    finished run, `EXIT_DIVERGED` after a divergence and
+    `EXIT_DEGRADED` for a degraded run,
+    `EXIT_INTERRUPTED` after Ctrl-C (the samples finished so far are saved
     and the message says where).
     """
     from afstik.sim.simulator import SimulationInterrupted, simulate

@@ -3,15 +3,15 @@
     afstik export runs/panda runs/panda_bag
     ros2 bag info runs/panda_bag          (on a machine with ROS 2 Jazzy or later)
 
-``afstik run`` takes the same bags through :func:`add_bag_flags`:
+``afstik run`` takes the same bags through [`add_bag_flags`][afstik.cli.export.add_bag_flags]:
 ``--bag OUT`` writes the run's bag next to its folder, and ``--trajectory
 bag --bag FILE --topic T`` reads the desired path from a recorded topic
-(:func:`afstik.ros2.bag_path`); with the run spec, ``trajectory = "bag"``
+([`afstik.ros2.bag_path`][afstik.ros2.targets.bag_path]); with the run spec, ``trajectory = "bag"``
 and the ``bag`` and ``topic`` fields.
 
 Topics ``/joint_states``, ``/target_pose``, ``/tool_pose``, ``/tf``,
 ``/afstik/error``, ``/afstik/kp`` and ``/afstik/kd``, one message each per
-sample, stamped at the run's sample times (:mod:`afstik.ros2.export`). Needs
+sample, stamped at the run's sample times ([`afstik.ros2.export`][afstik.ros2.export]). Needs
 ``afstik[ros2]``; URDF runs also ``afstik[robots]`` (the links' frames).
 """
 

@@ -1,22 +1,28 @@
 """The option groups that several subcommands share, each defined once with its checks.
 
 An ``add_*`` function puts flags on a subcommand's parser; the function next to it
-turns their text into checked values (one-line :class:`~afstik.errors.InputError`
+turns their text into checked values (one-line [`InputError`][afstik.errors.InputError]
 naming the flag, the value and what is allowed).
 
-* time step and backend: :func:`add_dt`, :func:`add_backend` / :func:`backend`;
-* output folder: :func:`add_out` / :func:`check_out_dir` (which also clears the
-  temporary files a killed earlier run left there);
-* where a study runs: :func:`add_cluster` / :func:`cluster_engine` (in-process,
-  a LocalCluster, or a Dask scheduler);
-* controller: :func:`add_gain_flags`, :func:`add_inverse_flags`,
-  :func:`add_fuzzy_flags` (checked when the run spec is built,
-  :func:`afstik.spec.build.controller_kwargs`);
-* plant vs model (uncertainty) and the experiment file: :func:`add_uncertainty_flags`,
-  :func:`make_config_aware`;
-* actuator limits and measurement delay: :func:`add_actuator_flags` /
-  :func:`actuator_fields`;
-* the report and the progress bar: :func:`add_report_flags`.
+* time step and backend: [`add_dt`][afstik.cli.options.add_dt],
+  [`add_backend`][afstik.cli.options.add_backend] / [`backend`][afstik.cli.options.backend];
+* output folder: [`add_out`][afstik.cli.options.add_out] /
+  [`check_out_dir`][afstik.cli.options.check_out_dir] (which also clears the temporary files a
+  killed earlier run left there);
+* where a study runs: [`add_cluster`][afstik.cli.options.add_cluster] /
+  [`cluster_engine`][afstik.cli.options.cluster_engine] (in-process, a LocalCluster, or a Dask
+  scheduler);
+* controller: [`add_gain_flags`][afstik.cli.options.add_gain_flags],
+  [`add_inverse_flags`][afstik.cli.options.add_inverse_flags],
+  [`add_fuzzy_flags`][afstik.cli.options.add_fuzzy_flags] (checked when the run spec is built,
+  [`controller_kwargs`][afstik.spec.build.controller_kwargs]);
+* plant vs model (uncertainty) and the experiment file:
+  [`add_uncertainty_flags`][afstik.cli.options.add_uncertainty_flags],
+  [`make_config_aware`][afstik.cli.options.make_config_aware];
+* actuator limits and measurement delay:
+  [`add_actuator_flags`][afstik.cli.options.add_actuator_flags] /
+  [`actuator_fields`][afstik.cli.options.actuator_fields];
+* the report and the progress bar: [`add_report_flags`][afstik.cli.options.add_report_flags].
 """
 
 from __future__ import annotations
@@ -68,7 +74,7 @@ def add_backend(p: argparse.ArgumentParser, help: str = "auto (default), fast or
 
 
 def backend(a: argparse.Namespace) -> str:
-    """The checked ``--backend``: one of :data:`afstik.fast.BACKENDS`."""
+    """The checked ``--backend``: one of `afstik.fast.BACKENDS`."""
     return check_choice("--backend", a.backend, BACKENDS)
 
 
@@ -128,7 +134,7 @@ def add_cluster(p: argparse.ArgumentParser, chunks: bool = True) -> None:
 def cluster_engine(a: argparse.Namespace, say=None):
     """The checked ``--scheduler`` / ``--workers`` as an open-able engine.
 
-    Returns a context manager (:func:`afstik.distributed.open_engine`) that
+    Returns a context manager ([`open_engine`][afstik.distributed.engine.open_engine]) that
     prints the Dask dashboard address, when there is one, through ``say``
     (default: stderr) once connected.
     """
@@ -274,9 +280,9 @@ def make_config_aware(p: argparse.ArgumentParser) -> None:
     """Unset flags parse as None, so an experiment file can fill them; defaults come last.
 
     Call it after every flag is added. The parser's required flags are
-    recorded in :data:`REQUIRED` (by its prog): they may come from the file
-    instead. :func:`afstik.cli.run.run_args` then builds the run spec from the
-    command line, then ``--config``, then :data:`afstik.spec.defaults.DEFAULTS`.
+    recorded in `REQUIRED` (by its prog): they may come from the file
+    instead. [`afstik.cli.run.run_args`][afstik.cli.run.run_args] then builds the run spec from the
+    command line, then ``--config``, then `afstik.spec.defaults.DEFAULTS`.
     """
     required = set()
     for action in p._actions:
@@ -360,7 +366,7 @@ def add_report_flags(p: argparse.ArgumentParser, quiet: bool = True) -> None:
     """``--report`` (write ``report.html`` at the end) and, with ``quiet``, ``--quiet``.
 
     ``--quiet`` turns off the progress lines and the progress bar; the bar is
-    also off when stderr is not a terminal (:mod:`afstik.progress`).
+    also off when stderr is not a terminal ([`afstik.progress`][afstik.progress]).
     """
     p.add_argument(
         "--report",

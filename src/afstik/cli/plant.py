@@ -6,13 +6,13 @@
 With ``--plant mujoco`` (extra ``afstik[mujoco]``) the commanded acceleration
 becomes a joint torque through inverse dynamics on the controller's nominal
 model, clipped to the effort limits, and MuJoCo moves the true robot
-(:mod:`afstik.plants.mujoco`). ``timeseries.csv`` gains ``tau1..taun`` (N m)
+([`afstik.plants.mujoco`][afstik.plants.mujoco]). ``timeseries.csv`` gains ``tau1..taun`` (N m)
 and ``metrics.json`` gains ``torque_limits``, ``torque_clips``,
 ``torque_clips_per_joint``, ``max_abs_tau``, ``max_abs_tau_commanded`` and the
 plant's settings.
 ``--video OUT.mp4`` renders the run offscreen at 30 frames per simulated
-second (:mod:`afstik.plants.video`). The values are checked, and the plant
-made, by :func:`afstik.spec.build.build_run`.
+second ([`afstik.plants.video`][afstik.plants.video]). The values are checked, and the plant
+made, by [`afstik.spec.build.build_run`][afstik.spec.build.build_run].
 """
 
 from __future__ import annotations

@@ -4,11 +4,11 @@
     afstik run --config experiment.toml --noise-std 0.001
 
 The flags, the ``--config`` file and the defaults make one
-:class:`~afstik.spec.run.RunSpec` (:func:`run_args`), which
-:func:`afstik.spec.build.build_run` turns into the run. ``OUT/run.toml`` holds
-the resolved spec: ``afstik run --config OUT/run.toml --out OUT2`` repeats the
+[`RunSpec`][afstik.spec.run.RunSpec] ([`run_args`][afstik.cli.run.run_args]), which
+[`afstik.spec.build.build_run`][afstik.spec.build.build_run] turns into the run. ``OUT/run.toml``
+holds the resolved spec: ``afstik run --config OUT/run.toml --out OUT2`` repeats the
 run. The URDF robots' flags and defaults (``panda``, ``ur5``, ``PATH.urdf``)
-are in :mod:`afstik.cli.run_robot`.
+are in [`afstik.cli.run_robot`][afstik.cli.run_robot].
 """
 
 from __future__ import annotations
@@ -99,8 +99,9 @@ class RunArgs(NamedTuple):
 def run_args(a: argparse.Namespace, prog: str = "afstik run") -> RunArgs:
     """The run spec of the flags ``a``: command line, then ``--config``, then the defaults.
 
-    Every value is parsed and checked once, by :func:`afstik.spec.config.check_value`
-    (the flag's text or the file's value), and named as the user wrote it.
+    Every value is parsed and checked once, by
+    [`afstik.spec.config.check_value`][afstik.spec.config.check_value] (the flag's text or the
+    file's value), and named as the user wrote it.
     """
     values, names = {}, {}
     if a.config:

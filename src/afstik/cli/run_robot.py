@@ -6,7 +6,7 @@
 
 Defaults for URDF robots (all documented in ``docs/robots.md``):
 
-* ``q0``: the robot's reference posture (:data:`afstik.kinematics.urdf.BUNDLED`;
+* ``q0``: the robot's reference posture (`afstik.kinematics.urdf.BUNDLED`;
   for a URDF file the neutral posture, mid-range where 0 is outside the limits),
   at rest (``qd0 = 0``).
 * the path starts at the task frame's position at ``q0``, in the vertical
@@ -19,10 +19,10 @@ Defaults for URDF robots (all documented in ``docs/robots.md``):
 * pose tasks: ``--orientation fixed`` (default; a waypoint file with
   ``qw,qx,qy,qz`` columns gives its own) or ``tangent``, and
   ``--orientation-error exact`` (default) or ``approx``
-  (:mod:`afstik.kinematics.so3`).
+  ([`afstik.kinematics.so3`][afstik.kinematics.so3]).
 
-:func:`afstik.spec.build.build_run` builds the run from the spec;
-:func:`report` prints its summary. The output files are those of the planar
+[`afstik.spec.build.build_run`][afstik.spec.build.build_run] builds the run from the spec;
+[`report`][afstik.cli.run_robot.report] prints its summary. The output files are those of the planar
 arms: ``timeseries.csv`` and ``metrics.json``, with task axes named x, y, z,
 rx, ry, rz.
 """
@@ -40,7 +40,7 @@ ROBOT_ONLY_FLAGS = URDF_FIELDS
 
 
 def add_urdf_flags(r) -> None:
-    """The "URDF robots" group of ``afstik run`` (the :data:`ROBOT_ONLY_FLAGS`)."""
+    """The "URDF robots" group of ``afstik run`` (the `ROBOT_ONLY_FLAGS`)."""
     g = r.add_argument_group("URDF robots (panda, ur5, PATH.urdf; needs afstik[robots])")
     g.add_argument("--frame", help="task frame (default panda_hand_tcp, tool0, or the last frame)")
     g.add_argument(

@@ -7,7 +7,7 @@
     afstik tune --method all --seeds 0-9 --aggregate cvar:0.2 --out study/planar2
 
 Rerunning into the same folder with the same settings resumes from the last
-finished generation (after Ctrl-C or kill -9). See :mod:`afstik.tuning`.
+finished generation (after Ctrl-C or kill -9). See [`afstik.tuning`][afstik.tuning].
 """
 
 from __future__ import annotations

@@ -2,13 +2,13 @@
 
 One concept per module, after pink's ``limits/``:
 
-* :mod:`~afstik.constraints.limit`: what a limit is (rows
+* [`limit`][afstik.constraints.limit]: what a limit is (rows
   ``lower <= G qdd <= upper`` at acceleration level);
-* :mod:`~afstik.constraints.acceleration`, :mod:`~afstik.constraints.velocity`,
-  :mod:`~afstik.constraints.position` (with the braking-distance term),
-  :mod:`~afstik.constraints.torque` (on the nominal model): one limit each;
-* :mod:`~afstik.constraints.step`: the QP step, ``inverse="qp"``;
-* :mod:`~afstik.constraints.binding`: the limits a run hands the step.
+* [`acceleration`][afstik.constraints.acceleration], [`velocity`][afstik.constraints.velocity],
+  [`position`][afstik.constraints.position] (with the braking-distance term),
+  [`torque`][afstik.constraints.torque] (on the nominal model): one limit each;
+* [`step`][afstik.constraints.step]: the QP step, ``inverse="qp"``;
+* [`binding`][afstik.constraints.binding]: the limits a run hands the step.
 
 Example: any method with the QP step; ``simulate`` gives it the run's limits
 

@@ -1,21 +1,23 @@
 """The limits a run gives the constrained step, as data.
 
 The controller never knows which robot it drives, so the step is handed
-numbers: :func:`run_limits` reads them from what the simulation was given
-and :func:`afstik.simulate` passes them to a
-:class:`~afstik.constraints.step.ConstrainedStep` built without limits:
+numbers: [`run_limits`][afstik.constraints.binding.run_limits] reads them from what the simulation
+was given and [`afstik.simulate`][afstik.sim.simulator.simulate] passes them to a
+[`ConstrainedStep`][afstik.constraints.step.ConstrainedStep] built without limits:
 
-* joint limits (:class:`afstik.sim.limits.JointLimits`, handling ``enforce``
-  or ``avoid``; ``off`` gives none): a :class:`PositionLimit` on the finite
-  position limits and a :class:`VelocityLimit` on the finite velocity limits;
-* actuator limits (:class:`afstik.sim.actuators.ActuatorLimits`, ``--qd-max``,
-  ``--qdd-max``): a :class:`VelocityLimit` (the smaller of its bound and the
-  joint limits') and an :class:`AccelerationLimit`;
+* joint limits ([`afstik.sim.limits.JointLimits`][afstik.sim.limits.JointLimits], handling
+  ``enforce`` or ``avoid``; ``off`` gives none): a
+  [`PositionLimit`][afstik.constraints.position.PositionLimit] on the finite position limits and a
+  [`VelocityLimit`][afstik.constraints.velocity.VelocityLimit] on the finite velocity limits;
+* actuator limits ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], ``--qd-max``,
+  ``--qdd-max``): a [`VelocityLimit`][afstik.constraints.velocity.VelocityLimit] (the smaller of its
+  bound and the joint limits') and an
+  [`AccelerationLimit`][afstik.constraints.acceleration.AccelerationLimit];
 * a plant with finite torque limits and a torque layer (the MuJoCo plant):
-  a :class:`TorqueLimit` on its nominal model.
+  a [`TorqueLimit`][afstik.constraints.torque.TorqueLimit] on its nominal model.
 
 The position limit brakes at the acceleration limit where one is given and
-at :data:`DEFAULT_BRAKING` elsewhere, and follows the plant's integrator
+at `DEFAULT_BRAKING` elsewhere, and follows the plant's integrator
 (semi-implicit Euler for MuJoCo, the exact hold otherwise).
 
 Example

@@ -1,6 +1,6 @@
 """What a limit is: linear rows on the joint acceleration that the step must honour.
 
-Every limit of :mod:`afstik.constraints` turns the state ``(q, qd)`` (rad,
+Every limit of [`afstik.constraints`][afstik.constraints] turns the state ``(q, qd)`` (rad,
 rad/s; m, m/s for prismatic joints) and the control period ``dt`` (s) into
 rows on the acceleration ``qdd`` (rad/s^2) the step is about to command:
 
@@ -44,7 +44,8 @@ class Rows(NamedTuple):
 
 
 class Limit(ABC):
-    """A limit the constrained step honours; subclasses give :meth:`rows`.
+    """A limit the constrained step honours; subclasses give
+    [`rows`][afstik.constraints.limit.Limit.rows].
 
     Attributes
     ----------

@@ -11,14 +11,14 @@ clips, the step solves
 with ``W`` a diagonal weight per task axis (default ``I``), ``qdd_0`` the
 null-space task's acceleration where there is one (zero otherwise) and
 ``rho`` the damping of the unconstrained inverse, at least ``rho_min``. The
-limits (:mod:`afstik.constraints`) are acceleration, velocity (next
+limits ([`afstik.constraints`][afstik.constraints]) are acceleration, velocity (next
 sample), position with a braking-distance term, and torque on the nominal
 model.
 
 How it is solved. Let ``qdd_u`` be today's unconstrained step on the
 weighted rows ``W^1/2 J``, ``W^1/2 b``: the DLS (or exact) inverse plus the
 null-space task projected with the same damping (the
-:class:`~afstik.controllers.inverse.DampedLeastSquares` step with ``W = I``).
+[`DampedLeastSquares`][afstik.controllers.inverse.DampedLeastSquares] step with ``W = I``).
 With ``lambda^2 > 0`` it is the exact minimiser of the cost above with
 ``rho = lambda^2``, so the cost equals ``(qdd - qdd_u)^T H (qdd - qdd_u)`` plus
 a constant, ``H = J^T W J + rho I``. The QP is solved in ``delta = qdd - qdd_u``:
@@ -98,14 +98,14 @@ def _daqp():
 
 
 class ConstrainedStep(Inverse):
-    """The QP step of the module docstring, an :class:`~afstik.controllers.inverse.Inverse`.
+    """The QP step of the module docstring, an [`Inverse`][afstik.controllers.inverse.Inverse].
 
     Parameters
     ----------
     limits : list of Limit, optional
         The limits to honour. ``None`` (default): the run's own, bound by
-        :func:`afstik.simulate` from its joint limits, actuator limits and
-        plant (:func:`afstik.constraints.run_limits`).
+        [`afstik.simulate`][afstik.sim.simulator.simulate] from its joint limits, actuator limits
+        and plant ([`run_limits`][afstik.constraints.binding.run_limits]).
     unconstrained : Inverse, optional
         The inverse of ``qdd_u`` (default DLS, ``eps = lambda_max = 0.05``).
     weights : array_like (m,), optional
@@ -118,9 +118,11 @@ class ConstrainedStep(Inverse):
 
     Notes
     -----
-    :meth:`solve` (no state) is the unconstrained inverse; the controller
-    calls :meth:`step`, which has the state the limits need. After a run,
-    :meth:`report` gives the ``constraints`` entry of ``metrics.json``.
+    [`solve`][afstik.constraints.step.ConstrainedStep.solve] (no state) is the unconstrained
+    inverse; the controller calls [`step`][afstik.constraints.step.ConstrainedStep.step], which has
+    the state the limits need. After a run,
+    [`report`][afstik.constraints.step.ConstrainedStep.report] gives the ``constraints`` entry of
+    ``metrics.json``.
     """
 
     name = "qp"
@@ -167,7 +169,7 @@ class ConstrainedStep(Inverse):
     ) -> None:
         """Before a run: take the run's limits (if built without any) and reset the records.
 
-        See :func:`afstik.constraints.binding.run_limits` for which limits a
+        See [`run_limits`][afstik.constraints.binding.run_limits] for which limits a
         run's joint limits, actuator limits and plant give.
         """
         if self.from_run:
@@ -196,8 +198,8 @@ class ConstrainedStep(Inverse):
     ) -> np.ndarray:
         """``qdd`` (rad/s^2) of the QP at state ``(q, qd)`` for the period ``dt`` (s).
 
-        ``J`` (m, n), ``b`` (m,) as for :meth:`solve`; ``secondary`` the
-        null-space task or None.
+        ``J`` (m, n), ``b`` (m,) as for [`solve`][afstik.constraints.step.ConstrainedStep.solve];
+        ``secondary`` the null-space task or None.
         """
         t0 = time.perf_counter()
         if self.weights is not None:
@@ -278,7 +280,7 @@ class ConstrainedStep(Inverse):
 
         ``active_steps[kind]``: steps on which a row of that kind was active;
         ``active_rows[kind]``: active rows summed over the steps;
-        ``solver_failures``: steps that fell back to :data:`FALLBACK`;
+        ``solver_failures``: steps that fell back to `FALLBACK`;
         ``solve_time_s``: wall time of the whole constrained step (rows,
         unconstrained step and solver), mean, max and total.
         """

@@ -1,9 +1,9 @@
 """Joint torque bounds on the nominal model: ``-tau_max <= M(q) qdd + h(q, qd) <= tau_max``.
 
-The torque layer of a dynamic plant (:mod:`afstik.plants.inverse_dynamics`)
-commands ``tau = M(q) qdd + h(q, qd)`` on the controller's nominal
-rigid-body model, with ``M`` the joint-space inertia (kg m^2) and
-``h = C(q, qd) qd + g(q)`` the Coriolis, centrifugal and gravity torques
+The torque layer of a dynamic plant
+([`afstik.plants.inverse_dynamics`][afstik.plants.inverse_dynamics]) commands ``tau = M(q) qdd +
+h(q, qd)`` on the controller's nominal rigid-body model, with ``M`` the joint-space inertia (kg m^2)
+and ``h = C(q, qd) qd + g(q)`` the Coriolis, centrifugal and gravity torques
 (N m; N for prismatic joints). Bounding it gives ``n`` rows
 
     -tau_max - h  <=  M(q) qdd  <=  tau_max - h            (N m)
@@ -11,9 +11,9 @@ rigid-body model, with ``M`` the joint-space inertia (kg m^2) and
 so the plant's torque clip never fires on the nominal model (a payload the
 model does not know still changes what the torques achieve, not the torques).
 
-:class:`NominalDynamics` supplies ``M`` and ``h``: Pinocchio's CRBA and
-``nonLinearEffects`` for a URDF robot, or, for any other
-:class:`~afstik.plants.inverse_dynamics.InverseDynamics`, ``n + 1`` calls of it
+[`NominalDynamics`][afstik.constraints.torque.NominalDynamics] supplies ``M`` and ``h``: Pinocchio's
+CRBA and ``nonLinearEffects`` for a URDF robot, or, for any other
+[`InverseDynamics`][afstik.plants.inverse_dynamics.InverseDynamics], ``n + 1`` calls of it
 (``h = ID(q, qd, 0)``, column ``j`` of ``M`` = ``ID(q, 0, e_j) - ID(q, 0, 0)``).
 
 Example
@@ -43,7 +43,7 @@ class NominalDynamics:
     ----------
     inverse_dynamics : InverseDynamics
         The plant's torque layer; a
-        :class:`~afstik.plants.inverse_dynamics.PinocchioRNEA` is read with
+        [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA] is read with
         Pinocchio's CRBA and ``nonLinearEffects`` directly.
     """
 

@@ -52,13 +52,13 @@ def make_controller(
 
     ``kp``/``kd`` set the fixed gains of ``cik`` (default 450, 450) and of
     ``csosm-aik`` (default 450, 200); ``ki``/``k1`` go to ``csosm-aik``. The
-    fuzzy options go to :func:`~afstik.fuzzy.spec.paper_spec` for the
+    fuzzy options go to [`paper_spec`][afstik.fuzzy.spec.paper_spec] for the
     method's rule base; ``output="increment"`` adds the supervisor's output to
     ``k0`` (default: the CIK gains ``(kp, kd)``, 450 and 450). ``supervisor``
-    (a :class:`~afstik.fuzzy.spec.SupervisorSpec`) replaces the rule base of
+    (a [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]) replaces the rule base of
     a fuzzy method altogether; the fuzzy options must then stay at their
     defaults (the spec holds them). Every default is in
-    :data:`afstik.spec.defaults.DEFAULTS`.
+    `afstik.spec.defaults.DEFAULTS`.
     """
     check_choice("method", method, METHODS)
     cik_kp = DEFAULTS["cik.kp"] if kp is None else kp

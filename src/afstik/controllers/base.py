@@ -8,9 +8,10 @@ one step computes
     qdd   = J^-1 (xdd_d + v(e, e_dot) - Jdot(q, qd) qd)   (eq. 11)
 
 where ``v`` is the controller's task-space feedback, e.g. ``Kd e_dot + Kp e``.
-The controller only sees its (nominal) :class:`~afstik.kinematics.Kinematics`
+The controller only sees its (nominal) [`Kinematics`][afstik.kinematics.base.Kinematics]
 model and, optionally, a measured ``x_e``; it never knows which robot it
-drives, and it can be used one :meth:`Controller.step` at a time in any loop.
+drives, and it can be used one [`Controller.step`][afstik.controllers.base.Controller.step] at a
+time in any loop.
 
 Example: a real-time style loop, integrating with a zero-order hold
 
@@ -53,16 +54,17 @@ class Controller(ABC):
 
     Notes
     -----
-    After each :meth:`step`, ``x``, ``e``, ``e_dot``, ``kp`` and ``kd`` hold
-    that step's task coordinates, per-axis error (task units), error rate
+    After each [`step`][afstik.controllers.base.Controller.step], ``x``, ``e``, ``e_dot``, ``kp``
+    and ``kd`` hold that step's task coordinates, per-axis error (task units), error rate
     (per s) and gains (1/s^2 and 1/s). Set ``secondary`` to a
-    :class:`~afstik.controllers.nullspace.NullSpaceTask` to add a null-space motion
+    [`NullSpaceTask`][afstik.controllers.nullspace.NullSpaceTask] to add a null-space motion
     ``N qdd_0`` for redundant robots.
     """
 
     #: Method identifier, e.g. ``"cik"``.
     method: str = "controller"
-    #: Optional null-space task (:mod:`afstik.controllers.nullspace`), used when J is wide.
+    #: Optional null-space task ([`afstik.controllers.nullspace`][afstik.controllers.nullspace]),
+    #: used when J is wide.
     secondary = None
 
     def __init__(self, model: Kinematics, inverse: Inverse | str = "dls"):

@@ -4,7 +4,7 @@
     v_i = kd_i e_dot_i + kp_i e_i
 
 ``F`` is one of the three rule bases of
-:class:`~afstik.fuzzy.supervisor.FuzzySupervisor`: ``afstik`` (49 rules),
+[`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor]: ``afstik`` (49 rules),
 ``rrb-afstik`` (16 rules) or ``rrbsi-afstik`` (7 rules, the paper's
 proposal). The gains are re-evaluated at every step from that step's error.
 """
@@ -23,7 +23,7 @@ class FuzzySelfTuningCIK(Controller):
     Parameters
     ----------
     model, inverse
-        As for :class:`~afstik.controllers.base.Controller`.
+        As for [`Controller`][afstik.controllers.base.Controller].
     supervisor : FuzzySupervisor, optional
         Defaults to the 7-rule RRBSI-AFSTIK supervisor with the paper's ranges.
     """

@@ -1,13 +1,13 @@
 """Solving ``J qdd = b`` for the joint accelerations: exact or damped.
 
-* :class:`ExactInverse`: ``qdd = J^-1 b`` for a square J (eq. 6); the
-  Moore-Penrose pseudo-inverse ``J^+ b`` for a non-square J. Fails near a
+* [`ExactInverse`][afstik.controllers.inverse.ExactInverse]: ``qdd = J^-1 b`` for a square J (eq.
+  6); the Moore-Penrose pseudo-inverse ``J^+ b`` for a non-square J. Fails near a
   singularity, where ``J^-1`` blows up.
-* :class:`~afstik.constraints.step.ConstrainedStep` (``"qp"``): the same
+* [`ConstrainedStep`][afstik.constraints.step.ConstrainedStep] (``"qp"``): the same
   step as a QP that honours joint, velocity, acceleration and torque limits
-  (:mod:`afstik.constraints`; needs ``afstik[qp]``).
-* :class:`DampedLeastSquares`: the singularity-robust inverse
-  ``qdd = J^T (J J^T + lambda^2 I)^-1 b`` with variable damping
+  ([`afstik.constraints`][afstik.constraints]; needs ``afstik[qp]``).
+* [`DampedLeastSquares`][afstik.controllers.inverse.DampedLeastSquares]: the singularity-robust
+  inverse ``qdd = J^T (J J^T + lambda^2 I)^-1 b`` with variable damping
   (Nakamura and Hanafusa; Chiaverini):
 
       lambda^2 = (1 - (sigma_min / eps)^2) lambda_max^2   if sigma_min < eps
@@ -62,7 +62,7 @@ class Inverse:
 
         ``solve(J, b)`` plus the null-space task ``secondary`` (or None)
         projected with this call's damping; an inverse that needs the state
-        (:class:`~afstik.constraints.step.ConstrainedStep`) overrides it.
+        ([`ConstrainedStep`][afstik.constraints.step.ConstrainedStep]) overrides it.
         """
         qdd = self.solve(J, b)
         if secondary is not None:
@@ -128,7 +128,8 @@ class DampedLeastSquares(Inverse):
 INVERSES = ("dls", "exact", "qp")
 
 #: ``name -> factory(eps, lambda_max)``; ``"qp"`` is registered by
-#: :mod:`afstik.constraints.step` (which builds on this module), imported with ``afstik``.
+#: [`afstik.constraints.step`][afstik.constraints.step] (which builds on this module), imported with
+#: ``afstik``.
 _FACTORIES: dict[str, Callable[[float, float], Inverse]] = {
     "dls": DampedLeastSquares,
     "exact": lambda eps, lambda_max: ExactInverse(),
@@ -144,9 +145,9 @@ def register_inverse(name: str, factory: Callable[[float, float], Inverse]) -> N
 def make_inverse(name: str = "dls", eps: float = 0.05, lambda_max: float = 0.05) -> Inverse:
     """Build an inverse by name: ``"dls"`` (default), ``"exact"`` or ``"qp"``.
 
-    ``"qp"`` is a :class:`~afstik.constraints.step.ConstrainedStep` around
+    ``"qp"`` is a [`ConstrainedStep`][afstik.constraints.step.ConstrainedStep] around
     DLS with ``eps`` and ``lambda_max``, whose limits are the run's own
-    (bound by :func:`afstik.simulate`).
+    (bound by [`afstik.simulate`][afstik.sim.simulator.simulate]).
     """
     check_choice("inverse", name, INVERSES)
     return _FACTORIES[name](eps, lambda_max)

@@ -13,10 +13,10 @@ acceleration, a spring ``kp`` (1/s^2) towards the secondary goal plus a
 damper ``kd`` (1/s) on the joint velocity. The damper also stops the
 self-motion that a second-order scheme otherwise leaves undamped.
 
-* :class:`JointCentring`: ``qdd_0 = kp (c - q) - kd qd`` towards a centre
-  posture ``c``, by default the middle of each joint's range.
-* :class:`JointLimitAvoidance`: no pull in the middle of the range; within a
-  margin ``m = margin * (upper - lower)`` of a limit, a push away from it
+* [`JointCentring`][afstik.controllers.nullspace.JointCentring]: ``qdd_0 = kp (c - q) - kd qd``
+  towards a centre posture ``c``, by default the middle of each joint's range.
+* [`JointLimitAvoidance`][afstik.controllers.nullspace.JointLimitAvoidance]: no pull in the middle
+  of the range; within a margin ``m = margin * (upper - lower)`` of a limit, a push away from it
   ``kp m (m / d - 1)`` (rad/s^2) that grows without bound as the distance
   ``d`` to the limit goes to 0, plus the damper.
 
@@ -99,7 +99,9 @@ SECONDARY = ("none", "centring", "limits")
 def make_secondary(
     name: str, robot, kp: float | None = None, kd: float | None = None, margin: float | None = None
 ):
-    """``None``, :class:`JointCentring` or :class:`JointLimitAvoidance` for ``robot``'s limits.
+    """``None``, [`JointCentring`][afstik.controllers.nullspace.JointCentring] or
+    [`JointLimitAvoidance`][afstik.controllers.nullspace.JointLimitAvoidance] for ``robot``'s
+    limits.
 
     Defaults: centring ``kp = 25`` 1/s^2, ``kd = 10`` 1/s; limit avoidance
     ``kp = 100`` 1/s^2, ``kd = 10`` 1/s, ``margin = 0.1`` of each range.

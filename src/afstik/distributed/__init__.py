@@ -1,17 +1,17 @@
 """Studies in chunks: in-process, on a local Dask cluster, or on any Dask scheduler.
 
 A study (a batch sweep, the robustness study, a tuner's evaluations) is a list
-of independent items. afstik cuts it into chunks (:mod:`.chunking`), runs each
-chunk as one task (:mod:`.engine`; in-process when there is no Dask client),
-writes each chunk's result atomically as one file beside a manifest
-(:mod:`.store`) and assembles the final tables from those files in chunk
+of independent items. afstik cuts it into chunks ([`.chunking`][afstik.distributed.chunking]), runs
+each chunk as one task ([`.engine`][afstik.distributed.engine]; in-process when there is no Dask
+client), writes each chunk's result atomically as one file beside a manifest
+([`.store`][afstik.distributed.store]) and assembles the final tables from those files in chunk
 order, whatever order the chunks finished in. Rerunning the same study into
 the same folder reuses every finished chunk file. A worker must run the same
-afstik version as the client (:mod:`.versions`).
+afstik version as the client ([`.versions`][afstik.distributed.versions]).
 
 Dask is an optional dependency (``pip install "afstik[distributed]"``); only
-:func:`afstik.distributed.engine.open_engine` with a scheduler or a worker count
-and :func:`~afstik.distributed.engine.run_chunks` with a client import it.
+[`open_engine`][afstik.distributed.engine.open_engine] with a scheduler or a worker count
+and [`run_chunks`][afstik.distributed.engine.run_chunks] with a client import it.
 """
 
 from afstik.distributed.chunking import choose_chunk_size, split

@@ -3,13 +3,14 @@
 A task costs an overhead on top of its compute time: a fixed part ``T_o``
 (scheduling, the round trip between client, scheduler and worker, the
 version check) and a part ``c_s`` per run (packing the run's description and
-its results, shipping them; :mod:`afstik.distributed.wire`). With ``r`` runs
+its results, shipping them; [`afstik.distributed.wire`][afstik.distributed.wire]). With ``r`` runs
 of ``s`` robot steps each, a chunk computes for about ``r * c_run`` seconds,
 ``c_run = c_0 + s / R``, where ``c_0`` is the fixed cost of one run (building
 it, its metrics) and ``R`` the robot steps per second of the batch kernel.
 The overhead fraction ``overhead / (overhead + compute)`` stays below ``f``
-when ``overhead <= f / (1 - f) * compute``. :func:`choose_chunk_size` asks
-this of ``SAFETY`` times the measured overhead,
+when ``overhead <= f / (1 - f) * compute``.
+[`choose_chunk_size`][afstik.distributed.chunking.choose_chunk_size] asks this of ``SAFETY`` times
+the measured overhead,
 
     r >= SAFETY * T_o / (f / (1 - f) * c_run - SAFETY * c_s),
 
@@ -86,7 +87,7 @@ def choose_chunk_size(steps_per_run: float, *, fraction: float = OVERHEAD_FRACTI
     ``steps_per_run`` is the mean number of robot steps of the study's runs
     (duration / dt + 1). The result is the smallest count ``r`` with
     ``SAFETY * overhead_seconds(r) <= fraction / (1 - fraction) *
-    chunk_seconds(r, steps_per_run)``, capped at :data:`MAX_CHUNK_RUNS` (also
+    chunk_seconds(r, steps_per_run)``, capped at `MAX_CHUNK_RUNS` (also
     when runs are so short that their shipping alone is too large a share).
 
     >>> choose_chunk_size(2001)          # 2 s runs at dt = 1 ms

@@ -1,13 +1,13 @@
 """Where the chunks run: in this process, on a LocalCluster afstik starts, or on a scheduler.
 
-:func:`open_engine` gives an :class:`Engine`: no Dask at all (in-process),
-a ``LocalCluster`` of ``workers`` processes that afstik starts and stops, or a
-``Client`` of an existing scheduler (``dask scheduler`` / ``dask worker``).
-On connect it checks that every worker runs this afstik
-(:func:`afstik.distributed.versions.check_workers`).
+[`open_engine`][afstik.distributed.engine.open_engine] gives an
+[`Engine`][afstik.distributed.engine.Engine]: no Dask at all (in-process), a ``LocalCluster`` of
+``workers`` processes that afstik starts and stops, or a ``Client`` of an existing scheduler (``dask
+scheduler`` / ``dask worker``). On connect it checks that every worker runs this afstik
+([`check_workers`][afstik.distributed.versions.check_workers]).
 
-:func:`run_chunks` runs a function over chunk inputs through a
-:class:`~afstik.distributed.store.ChunkStore`: chunks the store already holds
+[`run_chunks`][afstik.distributed.engine.run_chunks] runs a function over chunk inputs through a
+[`ChunkStore`][afstik.distributed.store.ChunkStore]: chunks the store already holds
 are reused, the others are computed (in order in-process; as Dask tasks, at
 most a few per worker thread in flight, otherwise), each result is written
 to the store as soon as it arrives, and the results come back in chunk order,
@@ -15,7 +15,7 @@ read from the store. A worker lost mid-task is Dask's to handle: the
 scheduler reruns its tasks elsewhere, and since a chunk's result depends only
 on its inputs the study's numbers do not change.
 
-Example (in-process; with ``client=`` the same call runs on a cluster)::
+Example (in-process; with ``client=`` the same call runs on a cluster):
 
     >>> from afstik.distributed import ChunkStore, run_chunks
     >>> st = ChunkStore(None, "demo", ["a", "b", "c"])
@@ -83,7 +83,8 @@ def open_engine(
     timeout: float = CONNECT_TIMEOUT_S,
     threads_per_worker: int = 1,
 ) -> Iterator[Engine]:
-    """An :class:`Engine` for a study; closes whatever it started on exit.
+    """An [`Engine`][afstik.distributed.engine.Engine] for a study; closes whatever it started on
+    exit.
 
     Parameters
     ----------
@@ -99,9 +100,9 @@ def open_engine(
     Notes
     -----
     At most one of the three may be given; none means in-process. Raises
-    :class:`~afstik.errors.InputError` for a scheduler that cannot be reached
+    [`InputError`][afstik.errors.InputError] for a scheduler that cannot be reached
     within ``timeout`` s, and
-    :class:`~afstik.distributed.versions.VersionMismatchError` when a worker
+    [`VersionMismatchError`][afstik.distributed.versions.VersionMismatchError] when a worker
     runs no afstik or another version.
     """
     given = [n for n, v in (("scheduler", scheduler), ("workers", workers), ("client", client))
@@ -169,7 +170,8 @@ def _dashboard(client) -> str | None:
 
 @dataclass
 class ChunkRun:
-    """Results of :func:`run_chunks`, in chunk order, and where they came from."""
+    """Results of [`run_chunks`][afstik.distributed.engine.run_chunks], in chunk order, and where
+    they came from."""
 
     results: list
     reused: int
@@ -190,8 +192,8 @@ def run_chunks(
     """Run ``func`` on every chunk input not yet in ``store``; results in chunk order.
 
     ``func`` must be a module-level function (Dask ships it by reference) that
-    returns a payload :meth:`ChunkStore.write` accepts. ``before_store(i,
-    raw)`` may save side files from a raw result and return the payload to
+    returns a payload [`ChunkStore.write`][afstik.distributed.store.ChunkStore.write] accepts.
+    ``before_store(i, raw)`` may save side files from a raw result and return the payload to
     store; ``on_result(i, payload, reused)`` is called for every chunk as its
     stored result becomes available (reused chunks first). On an exception or
     Ctrl-C the remaining tasks are cancelled and the exception propagates;

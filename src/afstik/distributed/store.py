@@ -1,6 +1,6 @@
 """Chunk files and the manifest: finished work on disk, and what a rerun may reuse.
 
-Layout inside a study's output folder::
+Layout inside a study's output folder:
 
     chunks/manifest.json        the plan: every chunk's id, item range and key
     chunks/chunk-000000.json    one finished chunk (or .npz when it holds arrays)
@@ -17,8 +17,8 @@ quick check; the chunk files are the truth.
 
 Payloads are plain JSON values (``NaN`` kept, so metrics of a diverged run
 survive the round trip); a payload with an ``"arrays"`` entry (a dict of
-NumPy arrays) is stored as ``.npz``. :meth:`ChunkStore.read` gives back the
-same values whether the chunk was computed now or in an earlier run, which is
+NumPy arrays) is stored as ``.npz``. [`ChunkStore.read`][afstik.distributed.store.ChunkStore.read]
+gives back the same values whether the chunk was computed now or in an earlier run, which is
 what makes the assembled tables byte-identical either way.
 
 >>> import tempfile
@@ -103,7 +103,7 @@ class ChunkStore:
     kind : str
         Name of the study (``"batch"``, ``"robustness"``, ...), in the manifest.
     keys : list of str
-        Every chunk's key (:func:`chunk_key`), in chunk order.
+        Every chunk's key ([`chunk_key`][afstik.distributed.store.chunk_key]), in chunk order.
     manifest : dict, optional
         Extra fields for ``manifest.json`` (chunk ranges, settings).
     """

@@ -1,12 +1,12 @@
 """Every worker must run the client's afstik: checked on connect and in every task.
 
 A worker with another afstik version would compute other numbers, and one
-without afstik cannot even load a task. :func:`check_workers` asks every
-worker, through ``Client.run``, with a probe that does not itself need afstik
+without afstik cannot even load a task. [`check_workers`][afstik.distributed.versions.check_workers]
+asks every worker, through ``Client.run``, with a probe that does not itself need afstik
 on the worker (it is shipped by value), and raises one
-:class:`VersionMismatchError` naming each worker that differs.
-:func:`call_checked` repeats the check inside each task, so a worker that
-joins the cluster later cannot slip through.
+[`VersionMismatchError`][afstik.distributed.versions.VersionMismatchError] naming each worker that
+differs. [`call_checked`][afstik.distributed.versions.call_checked] repeats the check inside each
+task, so a worker that joins the cluster later cannot slip through.
 """
 
 from __future__ import annotations
@@ -51,8 +51,8 @@ def check_workers(client: Any, expected: str | None = None) -> dict:
     """Ask every worker of ``client`` for its afstik version; raise if any differs.
 
     Returns ``{worker address: {"afstik": version, "python": ..., "pid": ...}}``.
-    Raises :class:`VersionMismatchError` (one line) listing the workers
-    without afstik or with a version other than ``expected`` (default: this
+    Raises [`VersionMismatchError`][afstik.distributed.versions.VersionMismatchError] (one line)
+    listing the workers without afstik or with a version other than ``expected`` (default: this
     process's ``afstik.__version__``).
     """
     expected = _version.__version__ if expected is None else expected
@@ -76,7 +76,8 @@ def check_workers(client: Any, expected: str | None = None) -> dict:
 def call_checked(func: Callable[[Any], Any], expected: str, payload: bytes) -> bytes:
     """On a worker: check its afstik version, then ``pack(func(unpack(payload)))``.
 
-    ``payload`` and the result are :func:`afstik.distributed.wire.pack` bytes.
+    ``payload`` and the result are [`afstik.distributed.wire.pack`][afstik.distributed.wire.pack]
+    bytes.
     """
     if _version.__version__ != expected:
         raise VersionMismatchError(

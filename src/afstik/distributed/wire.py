@@ -4,11 +4,11 @@ Dask walks the nested lists and dicts of a task's arguments (looking for
 futures, building its task spec) and of its result. For a chunk of a
 thousand run descriptions that cost ~20 ms per task, twice what the same
 data cost as one ``bytes`` object (benchmarks/distributed_bench.py), so
-:func:`pack` turns a chunk's input and result into one pickle and Dask ships
-it untouched. The bytes on the wire cost too (~6 ms per MB each way on one
+[`pack`][afstik.distributed.wire.pack] turns a chunk's input and result into one pickle and Dask
+ships it untouched. The bytes on the wire cost too (~6 ms per MB each way on one
 machine), so a chunk's records, which mostly differ in a field or two (a
-sweep over ``q0``), go as :func:`shorten`: the first record whole, then for
-each record only the fields that differ from it.
+sweep over ``q0``), go as [`shorten`][afstik.distributed.wire.shorten]: the first record whole, then
+for each record only the fields that differ from it.
 
 Client and workers trust each other as Dask's own protocol does: it ships
 pickles too.
@@ -35,7 +35,7 @@ def pack(obj: Any) -> bytes:
 
 
 def unpack(data: bytes) -> Any:
-    """The object :func:`pack` made ``data`` from."""
+    """The object [`pack`][afstik.distributed.wire.pack] made ``data`` from."""
     return pickle.loads(data)  # noqa: S301 - from our own client or worker
 
 
@@ -53,6 +53,7 @@ def shorten(records: list[dict]) -> dict:
 
 
 def lengthen(short: dict) -> list[dict]:
-    """The records of :func:`shorten` (fields in the order of the first record)."""
+    """The records of [`shorten`][afstik.distributed.wire.shorten] (fields in the order of the first
+    record)."""
     base = short["base"]
     return [{**base, **d} for d in short["diffs"]]

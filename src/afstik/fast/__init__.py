@@ -1,10 +1,10 @@
 """The compiled (numba) fast path: same time series as the readable path, ~100x quicker.
 
-``simulate(..., backend="auto")`` uses it whenever :func:`unsupported_reason`
-is empty: planar arms (``PlanarArm``, optionally with a ``PerturbedJacobian``
-model), the five controllers, the exact and DLS inverses, ``m <= n``; and
-URDF robots (:mod:`afstik.fast.urdf_step`: one Pinocchio call and one
-compiled step per sample, with null-space tasks and joint limits). The
+``simulate(..., backend="auto")`` uses it whenever
+[`unsupported_reason`][afstik.fast.unsupported_reason] is empty: planar arms (``PlanarArm``,
+optionally with a ``PerturbedJacobian`` model), the five controllers, the exact and DLS inverses,
+``m <= n``; and URDF robots ([`afstik.fast.urdf_step`][afstik.fast.urdf_step]: one Pinocchio call
+and one compiled step per sample, with null-space tasks and joint limits). The
 readable Python path stays the oracle (``backend="python"``).
 
 The kernels compile on first use (a few seconds) and are cached on disk
@@ -30,8 +30,8 @@ __all__ = ["AVAILABLE", "BACKENDS", "unsupported_reason", "choose_backend"]
 def unsupported_reason(controller, plant=None, limits=None, plant_limits: bool = False) -> str:
     """Why this run has no compiled form (``""`` if it has one).
 
-    URDF models go to :func:`afstik.fast.urdf_step.unsupported_reason`, the
-    rest to :func:`afstik.fast.pack.unsupported_reason` (planar arms, which
+    URDF models go to [`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason], the
+    rest to [`unsupported_reason`][afstik.fast.pack.unsupported_reason] (planar arms, which
     have no compiled joint limits). ``plant_limits``: the run has actuator
     limits or a measurement delay (compiled for planar arms only).
     """
@@ -52,7 +52,7 @@ def choose_backend(
 ) -> str:
     """Resolve ``"auto" | "fast" | "python"`` to ``"fast"`` or ``"python"``.
 
-    ``"fast"`` raises :class:`~afstik.errors.InputError` when the run has no
+    ``"fast"`` raises [`InputError`][afstik.errors.InputError] when the run has no
     compiled form; ``"auto"`` then falls back to ``"python"``.
     """
     from afstik.errors import InputError, check_choice

@@ -1,9 +1,9 @@
-"""Packing a group of batch runs for :func:`afstik.fast.kernels.run_batch`.
+"""Packing a group of batch runs for `afstik.fast.kernels.run_batch`.
 
 All runs of a group share the joints ``n``, task axes ``m`` and the inverse
 (one compiled kernel); everything else varies per run, the fuzzy supervisor
 included (one controller record per run). Measurement noise is passed as one flat buffer; groups
-whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
+whose noise would exceed `NOISE_BUDGET_BYTES` are split into chunks.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def run_group(built, key, transient, settle_tol) -> list[tuple]:
     Returns one ``(status, reason, samples, metrics, saturations)`` per
     scenario, in order (``saturations``: (2, n) velocity- and
     acceleration-limit counts per joint);
-    :mod:`afstik.studies.batch` turns them into its result documents (this module
+    [`afstik.studies.batch`][afstik.studies.batch] turns them into its result documents (this module
     never imports it, so the two do not import each other).
     """
     m = key[1]
@@ -157,7 +157,8 @@ def _shared_paths(built, traj_code, m):
 
 
 def _metrics(M, last, dt, axes) -> dict:
-    """The kernel's accumulated sums as :func:`afstik.sim.metrics.tracking_metrics` reports them."""
+    """The kernel's accumulated sums as [`tracking_metrics`][afstik.sim.metrics.tracking_metrics]
+    reports them."""
     K = kernels
     out: dict[str, dict] = {"IAE": {}, "ISE": {}, "ITAE": {}, "max_abs_error": {}}
     out.update({"rms_after_transient": {}, "settling_time": {}})

@@ -5,14 +5,14 @@ where it matters, what the readable path does (``kinematics/planar.py``,
 ``fuzzy/``, ``inverse.py``, ``controllers/`` and ``simulator.py``); the tests
 check the two against each other to 1e-9. They work on plain arrays; the
 packing of afstik objects into those arrays lives in
-:mod:`afstik.fast.simulate_fast`.
+[`afstik.fast.simulate_fast`][afstik.fast.simulate_fast].
 
 Units as everywhere in afstik: rad, m, s. Codes used below:
 
 * method: ``CIK = 0`` (fixed PD), ``CSOSM = 1`` (super-twisting
   reconstruction), ``FUZZY = 2`` (a fuzzy supervisor);
 * fuzzy input kinds: ``IN_E = 0``, ``IN_E_DOT = 1``, ``IN_ABS_E = 2``,
-  ``IN_ABS_E_DOT = 3``, ``IN_D = 4`` (the controller record :data:`Controller`);
+  ``IN_ABS_E_DOT = 3``, ``IN_D = 4`` (the controller record `Controller`);
 * inverse: ``EXACT = 0``, ``DLS = 1``;
 * trajectory (batch only; single runs take sampled arrays): ``TRAJ_ARRAYS =
   -1``, ``FIGURE_EIGHT = 0``, ``CIRCLE = 1``, ``BUTTERFLY = 2``;
@@ -110,25 +110,26 @@ def planar_evaluate(a, off, S, q, qd, pose, x, J, Jd, c, s, w, n):
 
 
 # -- fuzzy supervisor ---------------------------------------------------------
-#: The controller record of :func:`run` (:func:`afstik.fast.pack.pack_controller`):
+#: The controller record of `run`
+#: ([`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller]):
 #:
 #: * ``method`` (CIK, CSOSM or FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis
 #:   (CIK, CSOSM), ``eps``, ``lmax``: the DLS parameters;
-#: * the fuzzy supervisor (:class:`afstik.fuzzy.spec.SupervisorSpec`): ``fz_n``
-#:   inputs (1 or 2), their kinds ``fz_kind`` (2,) (``IN_*``), set counts
+#: * the fuzzy supervisor ([`afstik.fuzzy.spec.SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]):
+#:   ``fz_n`` inputs (1 or 2), their kinds ``fz_kind`` (2,) (``IN_*``), set counts
 #:   ``fz_np`` (2,), peaks ``fz_peaks`` (2, MAX_SETS) and inverse cell widths
 #:   ``fz_inv`` (2, MAX_SETS - 1); per-rule Kp and Kd centres in gain units
 #:   ``fz_cp``, ``fz_cd`` (MAX_SETS, MAX_SETS; row 0 for one input, ``k0``
 #:   already added in increment mode); ``fz_min`` (min t-norm), ``fz_crit``
 #:   (kd = 2 sqrt(kp)).
 #:
-#: :func:`run_batch` takes the same record with a leading run axis on every field.
+#: `run_batch` takes the same record with a leading run axis on every field.
 Controller = namedtuple(
     "Controller",
     ["method", "gains", "eps", "lmax", "fz_n", "fz_kind", "fz_np", "fz_peaks", "fz_inv",
      "fz_cp", "fz_cd", "fz_min", "fz_crit"],
 )  # fmt: skip
-#: Input kinds, in the order of :data:`afstik.fuzzy.spec.INPUT_KINDS`.
+#: Input kinds, in the order of `afstik.fuzzy.spec.INPUT_KINDS`.
 IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
 
 
@@ -136,7 +137,7 @@ IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
 def _fz_input(kind, P, r, n, e, ed):
     """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to ``[P[r, 0], P[r, n-1]]``.
 
-    As :meth:`afstik.fuzzy.spec.FuzzyInput.value`; ``d = min(|e|, P[r, n-1]) -
+    As [`FuzzyInput.value`][afstik.fuzzy.spec.FuzzyInput.value]; ``d = min(|e|, P[r, n-1]) -
     min(|e_dot|, -P[r, 0])``. (Rows are indexed, never sliced: a slice is a new
     array, and its reference counting in the loop cost 2x, measured.)
     """
@@ -186,7 +187,7 @@ def _memberships(P, V, r, x, n):
 
 @njit(**_INLINE)
 def fuzzy_gains(nin, kinds, sizes, P, V, Cp, Cd, tmin, crit, e, ed):
-    """Gains ``(kp, kd)`` of one axis from the fuzzy fields of a :data:`Controller` record.
+    """Gains ``(kp, kd)`` of one axis from the fuzzy fields of a `Controller` record.
 
     ``nin = fz_n, kinds = fz_kind, sizes = fz_np, P = fz_peaks, V = fz_inv,
     Cp = fz_cp, Cd = fz_cd, tmin = fz_min, crit = fz_crit`` (unpacked once,
@@ -233,10 +234,10 @@ def _dense_mu(P, V, r, x, n, out):
 
 @njit(**_INLINE)
 def fuzzy_gains_dense(c, e, ed, mua, mub):
-    """As :func:`fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
+    """As `fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
 
     This is the textbook cost model behind the paper's complexity claim; the
-    simulation uses :func:`fuzzy_gains`. ``mua, mub``: scratch buffers.
+    simulation uses `fuzzy_gains`. ``mua, mub``: scratch buffers.
     """
     P = c.fz_peaks
     V = c.fz_inv
@@ -266,7 +267,7 @@ def fuzzy_gains_dense(c, e, ed, mua, mub):
 
 @njit(**_JIT)
 def fuzzy_gains_many(c, e, ed, kp, kd):
-    """:func:`fuzzy_gains` over arrays ``e``, ``ed`` (any length), into ``kp``, ``kd``."""
+    """`fuzzy_gains` over arrays ``e``, ``ed`` (any length), into ``kp``, ``kd``."""
     P, V, Cp, Cd = c.fz_peaks, c.fz_inv, c.fz_cp, c.fz_cd
     kinds, sizes = c.fz_kind, c.fz_np
     for k in range(e.size):
@@ -277,7 +278,7 @@ def fuzzy_gains_many(c, e, ed, kp, kd):
 
 @njit(**_JIT)
 def fuzzy_gains_dense_many(c, e, ed, kp, kd):
-    """:func:`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
+    """`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     mua = np.empty(MAX_SETS)
     mub = np.empty(MAX_SETS)
     for k in range(e.size):
@@ -379,7 +380,8 @@ def _jacobi_min(G, m, W):
 
 @njit(**_INLINE)
 def damping_for(sigma_min, eps, lmax):
-    """Variable DLS damping ``lambda^2`` (as :meth:`DampedLeastSquares.damping_for`)."""
+    """Variable DLS damping ``lambda^2`` (as
+    [`DampedLeastSquares.damping_for`][afstik.controllers.inverse.DampedLeastSquares.damping_for])."""
     lam2 = 0.0
     if sigma_min < eps:
         r = sigma_min / eps
@@ -464,10 +466,10 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 
 
 # -- the plant: actuator limits and measurement delay (afstik/sim/actuators.py) ----------
-#: The plant-limits record of :func:`run`: ``qd_max, qdd_max`` (n,) in rad/s and
+#: The plant-limits record of `run`: ``qd_max, qdd_max`` (n,) in rad/s and
 #: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
-#: (2, n) int64: row :data:`SAT_QD` velocity-limit, row :data:`SAT_QDD`
-#: acceleration-limit saturations per joint. :func:`run_batch` takes the same
+#: (2, n) int64: row `SAT_QD` velocity-limit, row `SAT_QDD`
+#: acceleration-limit saturations per joint. `run_batch` takes the same
 #: record with a leading run axis on every field.
 PlantLimits = namedtuple("PlantLimits", ["qd_max", "qdd_max", "delay", "counts"])
 SAT_QD, SAT_QDD = 0, 1
@@ -477,7 +479,7 @@ SAT_QD, SAT_QDD = 0, 1
 def saturated_step(lim, q, qd, qdd, dt, h2, n):
     """One zero-order-hold step of ``q, qd`` under the limits of ``lim`` (in place).
 
-    As :meth:`afstik.sim.actuators.ActuatorLimits.step`: clip ``qdd`` to
+    As [`ActuatorLimits.step`][afstik.sim.actuators.ActuatorLimits.step]: clip ``qdd`` to
     ``+-qdd_max``, then to ``[(-qd_max - qd) / dt, (qd_max - qd) / dt]``,
     integrate exactly with the applied value, clip ``qd`` to ``+-qd_max``.
     """
@@ -556,13 +558,13 @@ def run(
     Robot: model lengths ``a_m`` (m), offsets ``off_m`` (rad), Jacobian scale
     ``S`` (m x n); plant ``a_p, off_p``; ``measure``: take ``x`` from the plant
     (plus ``noise[k]`` when ``noise`` has rows). Controller: the record
-    ``ctrl`` (:data:`Controller`: method, fixed gains, DLS parameters, fuzzy
+    ``ctrl`` (`Controller`: method, fixed gains, DLS parameters, fuzzy
     supervisor). Path: sampled arrays
     ``XD, VD, AD`` (``traj_code = -1``) or a code and parameters. With
     ``record`` the time series go to ``Q .. LAM``; the metrics always
     accumulate into ``metrics`` (rows ``M_*``). On divergence ``fail`` holds
     q, qd, qdd, e of the last step; ``w_out`` the final CSOSM integrator.
-    Plant: ``plant_lim`` (:data:`PlantLimits`) saturates ``qdd`` before the
+    Plant: ``plant_lim`` (`PlantLimits`) saturates ``qdd`` before the
     integration and delays the state the controller sees by ``delay`` samples
     (the initial state before that); saturation counts go to its ``counts``.
     """
@@ -800,7 +802,7 @@ def _check(q, qd, qdd, e, bound, n, m):
 
 @njit(**_INLINE)
 def controller_at(cb, r):
-    """Run ``r``'s :data:`Controller` record from a batch record ``cb``."""
+    """Run ``r``'s `Controller` record from a batch record ``cb``."""
     return Controller(
         cb.method[r], cb.gains[r], cb.eps[r], cb.lmax[r], cb.fz_n[r], cb.fz_kind[r], cb.fz_np[r],
         cb.fz_peaks[r], cb.fz_inv[r], cb.fz_cp[r], cb.fz_cd[r], cb.fz_min[r], cb.fz_crit[r],
@@ -840,8 +842,8 @@ def run_batch(
 ):
     """Many runs in parallel (``prange``), metrics only; every argument has a leading run axis.
 
-    Per run ``r``: the arguments of :func:`run` indexed by ``r``; ``ctrl`` is a
-    :data:`Controller` record whose every field has a leading run axis (each
+    Per run ``r``: the arguments of `run` indexed by ``r``; ``ctrl`` is a
+    `Controller` record whose every field has a leading run axis (each
     run has its own controller and fuzzy supervisor). The sizes and the
     inverse (``dims_n, dims_m, dims_inv``) are shared by all runs of one call. ``noise`` is
     one flat ``(rows, m)`` buffer; run ``r`` reads rows ``noise_start[r] ..`` when
@@ -850,9 +852,9 @@ def run_batch(
     uses ``paths[path_id[r]]`` when ``path_id[r] >= 0`` (then
     ``traj_code[r] = -1``), else evaluates its path in the loop. Results go to
     ``metrics[r]``, ``out_last[r]``, ``out_code[r]`` and ``out_axis[r]``;
-    ``plant_lim`` is a :data:`PlantLimits` whose fields have a leading run axis
+    ``plant_lim`` is a `PlantLimits` whose fields have a leading run axis
     (saturation counts to ``plant_lim.counts[r]``). Each run is the loop of
-    :func:`run`, compiled with FMA contraction (``_run_batch_loop``).
+    `run`, compiled with FMA contraction (``_run_batch_loop``).
     """
     n = len(dims_n)
     m = len(dims_m)

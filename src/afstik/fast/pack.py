@@ -1,9 +1,10 @@
 """Turning afstik objects into the plain arrays the kernels take, and back.
 
-:func:`unsupported_reason` says whether a controller / plant pair can run in
-the compiled path; :func:`pack_controller` and :func:`pack_robot` build the
-kernel arguments; :func:`divergence_reason` rebuilds the readable path's
-message from a kernel's divergence code.
+[`unsupported_reason`][afstik.fast.pack.unsupported_reason] says whether a controller / plant pair
+can run in the compiled path; [`pack_controller`][afstik.fast.pack.pack_controller] and
+[`pack_robot`][afstik.fast.pack.pack_robot] build the kernel arguments;
+[`divergence_reason`][afstik.fast.pack.divergence_reason] rebuilds the readable path's message from
+a kernel's divergence code.
 """
 
 from __future__ import annotations
@@ -136,7 +137,7 @@ def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
 
 
 def pack_supervisor(sup) -> dict:
-    """The fuzzy fields of :data:`afstik.fast.kernels.Controller` for a FuzzySupervisor.
+    """The fuzzy fields of `afstik.fast.kernels.Controller` for a FuzzySupervisor.
 
     Cached per spec: the arrays are shared, read-only by convention.
     """
@@ -149,7 +150,7 @@ def inverse_kind(ctrl) -> int:
 
 
 def pack_controller(ctrl):
-    """The :data:`afstik.fast.kernels.Controller` record of a controller."""
+    """The `afstik.fast.kernels.Controller` record of a controller."""
     from afstik.fast.kernels import Controller
 
     m = ctrl.model.n_axes
@@ -175,7 +176,7 @@ def pack_controller(ctrl):
 
 
 def stack_controllers(records: list):
-    """One batch :data:`~afstik.fast.kernels.Controller` record: every field gets a run axis."""
+    """One batch `Controller` record: every field gets a run axis."""
     from afstik.fast.kernels import Controller
 
     fields = {}
@@ -193,9 +194,9 @@ def stack_controllers(records: list):
 
 
 def pack_plant_limits(actuators, delay_steps: int, n: int):
-    """The kernels' :data:`~afstik.fast.kernels.PlantLimits` record of one run.
+    """The kernels' `PlantLimits` record of one run.
 
-    ``actuators``: an :class:`~afstik.sim.actuators.ActuatorLimits` or None (no
+    ``actuators``: an [`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits] or None (no
     limits: ``inf``); ``delay_steps``: samples; ``n``: joints. The ``counts``
     field is a fresh (2, n) buffer the kernel fills.
     """

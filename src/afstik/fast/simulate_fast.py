@@ -1,8 +1,8 @@
 """The compiled loop behind ``simulate(..., backend="fast")``.
 
-:func:`run_arrays` takes the same validated inputs as the readable loop in
-:mod:`afstik.sim.simulator` (sampled path, initial state, noise) and returns the
-same arrays, computed by :func:`afstik.fast.kernels.run`.
+[`run_arrays`][afstik.fast.simulate_fast.run_arrays] takes the same validated inputs as the readable
+loop in [`afstik.sim.simulator`][afstik.sim.simulator] (sampled path, initial state, noise) and
+returns the same arrays, computed by `afstik.fast.kernels.run`.
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ def run_arrays(
 ):  # fmt: skip
     """Simulate with the kernel; returns ``(arrays, status, reason, last)``.
 
-    ``actuators`` (:class:`~afstik.sim.actuators.ActuatorLimits`, optional) and
+    ``actuators`` ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional) and
     ``delay_steps`` act as in the readable loop; the saturation counts are
     written back into ``actuators``. URDF robots run through
-    :func:`afstik.fast.urdf_step.run_arrays` (which takes the joint ``limits``
-    and neither actuator limits nor delay: :func:`afstik.fast.choose_backend`
-    keeps those runs on the readable path); planar arms through
-    :func:`kernels.run`.
+    [`afstik.fast.urdf_step.run_arrays`][afstik.fast.urdf_step.run_arrays] (which takes the joint
+    ``limits`` and neither actuator limits nor delay:
+    [`afstik.fast.choose_backend`][afstik.fast.choose_backend] keeps those runs on the readable
+    path); planar arms through `kernels.run`.
 
     ``arrays`` holds ``Q, QD, X, E, ED, KP, KD, LAM`` of the readable loop
     (all ``N`` rows allocated, the first ``last`` filled). Leaves the

@@ -1,19 +1,19 @@
 """The compiled URDF step: one Pinocchio call, then one numba call per sample.
 
-``simulate(..., backend="auto" | "fast")`` runs a :class:`~afstik.kinematics.urdf.URDFRobot`
-(Panda, UR5, any URDF) through this module when :func:`unsupported_reason`
-is empty. Each sample ``k`` costs
+``simulate(..., backend="auto" | "fast")`` runs a [`URDFRobot`][afstik.kinematics.urdf.URDFRobot]
+(Panda, UR5, any URDF) through this module when
+[`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason] is empty. Each sample ``k`` costs
 
 1. one Pinocchio call, ``computeJointJacobiansTimeVariation(model, data, q, qd)``,
    which fills the joint placements ``oMi``, the world-frame joint Jacobian
    ``data.J`` and its time variation ``data.dJ`` in preallocated memory (plus
    ``forwardKinematics`` on the plant when the plant is another robot);
-2. one call of the compiled :func:`urdf_step`, which reads that memory in
+2. one call of the compiled `urdf_step`, which reads that memory in
    place (numpy views of Pinocchio's ``data``, taken once per run) and does
    the rest of the readable path's step: the frame Jacobian and its rate in
    ``LOCAL_WORLD_ALIGNED``, the task coordinates and error (rotation vector
    ``log(R R_ref^T)``, orientation error ``log(R_d R^T)``), the controller
-   (CIK, CSOSM-AIK, the fuzzy gains through :func:`afstik.fast.kernels.fuzzy_gains`),
+   (CIK, CSOSM-AIK, the fuzzy gains through `afstik.fast.kernels.fuzzy_gains`),
    the inverse (DLS with variable damping, or exact), the null-space task,
    divergence detection and the zero-order-hold integration.
 
@@ -28,7 +28,7 @@ that do not move the frame masked out), with ``p`` the frame origin (m):
 
 Joint limits: ``"enforce"`` is checked in the compiled step; when a joint
 leaves its limits the Python loop calls the very same
-:meth:`~afstik.sim.limits.JointLimits.clamp` as the readable path, so every clamp
+[`clamp`][afstik.sim.limits.JointLimits.clamp] as the readable path, so every clamp
 is recorded identically. ``"avoid"`` and ``"off"`` need nothing in the loop.
 The readable path stays the oracle: the tests run both to 1e-9.
 
@@ -73,7 +73,7 @@ __all__ = [
     "NS_LIMITS",
 ]
 
-#: Return code of :func:`urdf_step`: the integrated state left the joint limits.
+#: Return code of `urdf_step`: the integrated state left the joint limits.
 NEED_CLAMP = 100
 #: Null-space task codes.
 NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
@@ -90,17 +90,17 @@ class _Record(types.StructRef):
 
 @structref.register
 class RobotRecordType(_Record):
-    """Numba type of :class:`RobotRecord`."""
+    """Numba type of `RobotRecord`."""
 
 
 @structref.register
 class ControlRecordType(_Record):
-    """Numba type of :class:`ControlRecord`."""
+    """Numba type of `ControlRecord`."""
 
 
 @structref.register
 class RunRecordType(_Record):
-    """Numba type of :class:`RunRecord`."""
+    """Numba type of `RunRecord`."""
 
 
 class RobotRecord(structref.StructRefProxy):
@@ -112,7 +112,7 @@ class RobotRecord(structref.StructRefProxy):
     that move the frame; ``rows`` (m,): task axes among x, y, z, rx, ry, rz;
     ``R_ref``; ``rot_any`` / ``rot_full`` / ``rot0``: some / all three
     rotation axes, and the task index of the first; ``S`` (m x n): Jacobian
-    scale (a :class:`~afstik.sim.uncertainty.PerturbedJacobian`, else ones).
+    scale (a [`PerturbedJacobian`][afstik.sim.uncertainty.PerturbedJacobian], else ones).
     Plant: ``plant_fk`` (take x from another robot), its views ``Rj_p, pj_p``,
     frame ``Rf_p, pf_p`` and ``R_ref_p``; ``measure``: x from the plant
     and/or noise instead of the model.
@@ -124,9 +124,9 @@ class ControlRecord(structref.StructRefProxy):
 
     ``method`` (kernels.CIK/CSOSM/FUZZY), ``gains`` (4 x m: kp, kd, ki, k1),
     the fuzzy supervisor ``fz_n, fz_kind, fz_np, fz_peaks, fz_inv, fz_cp,
-    fz_cd, fz_min, fz_crit`` (the fields of :data:`afstik.fast.kernels.Controller`,
-    from :func:`afstik.fast.pack.pack_controller`: any spec with 1-2 inputs
-    and up to 9 sets, absolute or increment output), inverse
+    fz_cd, fz_min, fz_crit`` (the fields of `afstik.fast.kernels.Controller`,
+    from [`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller]: any spec with 1-2
+    inputs and up to 9 sets, absolute or increment output), inverse
     ``inv_kind, eps, lmax``; null space ``ns_kind`` (NS_*), ``ns_kp``
     (1/s^2), ``ns_kd`` (1/s), ``ns_c`` (centre), ``ns_lo, ns_hi, ns_m``
     (limits and margin, rad or m); ``lim_check`` with ``lim_lo, lim_hi,
@@ -262,7 +262,8 @@ def _cross_into(a, b, out):
 
 @njit(**_INLINE)
 def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
-    """Exact SO(3) error terms (:mod:`afstik.kinematics.so3`, eqs. 2-5) for ``e = log(E)``.
+    """Exact SO(3) error terms ([`afstik.kinematics.so3`][afstik.kinematics.so3], eqs. 2-5) for
+    ``e = log(E)``.
 
     ``E = R_d R^T``; ``w_d, w`` (rad/s), ``dw_d`` (rad/s^2), world axes. Writes
     the rate ``ed = A u`` (``A = Jlog3``, ``u = E^T w_d - w``), ``G = Jexp3(e)``
@@ -423,7 +424,7 @@ def urdf_step(k, rob, ctl, run):
     """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
 
     Returns ``OK``, a divergence code (``kernels.BAD_*``, ``BIG_E``; the row is
-    recorded, the state not advanced) or :data:`NEED_CLAMP` (the integrated
+    recorded, the state not advanced) or `NEED_CLAMP` (the integrated
     state left the joint limits: the caller clamps it).
     """
     # Every record field is read once into a local: an attribute access costs a
@@ -676,8 +677,8 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     """Why this URDF run cannot use the compiled step, or ``""`` if it can.
 
     Everything not listed here runs compiled: the five methods (the fuzzy
-    supervisor of :class:`~afstik.fuzzy.supervisor.FuzzySupervisor` with any
-    :class:`~afstik.fuzzy.spec.SupervisorSpec`: 1-2 inputs, up to 9 sets, both
+    supervisor of [`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor] with any
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]: 1-2 inputs, up to 9 sets, both
     t-norms, Kd modes and output modes), the exact and DLS inverses with ``m <= n``,
     position and subset tasks, pose tasks with either orientation error
     (``"exact"`` SO(3) rates or ``"approx"``), null-space centring and joint-limit
@@ -892,7 +893,7 @@ def _entry_point(dispatcher, args) -> Callable[..., int]:
 def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
     """Simulate a URDF run with the compiled step; returns ``(arrays, status, reason, last)``.
 
-    The same contract as :func:`afstik.fast.simulate_fast.run_arrays`, plus
+    The same contract as [`run_arrays`][afstik.fast.simulate_fast.run_arrays], plus
     ``limits``: with ``"enforce"`` the state is clamped through
     ``limits.clamp`` (which records every clamp) whenever the compiled step
     reports that it left the limits.

@@ -1,7 +1,7 @@
 """Supervisor specs as MATLAB Fuzzy Logic Toolbox files (``.fis``).
 
 Read by MATLAB's ``readfis`` and by GNU Octave's fuzzy-logic-toolkit. As in
-:mod:`afstik.fuzzy.fll`, the file holds the fuzzy system only (afstik clips
+[`afstik.fuzzy.fll`][afstik.fuzzy.fll], the file holds the fuzzy system only (afstik clips
 the inputs before it):
 
 * ``[System]``: ``Type='sugeno'``, ``AndMethod='prod'`` (product t-norm) or
@@ -20,8 +20,8 @@ the inputs before it):
 
 A ``% afstik: {...}`` comment carries the name, output mode, ``k0`` and
 exact increments (``%`` lines are comments to both readers), so that
-:func:`loads` of :func:`dumps` gives back the same spec. ``kd_mode="critical"``
-is refused.
+[`loads`][afstik.fuzzy.fis.loads] of [`dumps`][afstik.fuzzy.fis.dumps] gives back the same spec.
+``kd_mode="critical"`` is refused.
 
 Example
 -------
@@ -111,7 +111,8 @@ _RULE = re.compile(r"^([\d\s]+),([\d\s]+)\(\s*([^)]*)\)\s*:\s*(\d+)\s*$")
 
 
 def loads(text: str, name: str = "<fis>") -> SupervisorSpec:
-    """Parse ``.fis`` text written by :func:`dumps` (or an equivalent system) into a spec."""
+    """Parse ``.fis`` text written by [`dumps`][afstik.fuzzy.fis.dumps] (or an equivalent system)
+    into a spec."""
     meta, sections, rules = _sections(text, name)
     system = sections.get("System")
     if system is None:

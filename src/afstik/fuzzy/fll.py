@@ -1,7 +1,7 @@
 """Supervisor specs in FuzzyLite Language (``.fll``), for fuzzylite and pyfuzzylite.
 
 The file describes the supervisor's fuzzy system only; afstik computes the
-inputs (clipped, see :mod:`afstik.fuzzy.spec`) before it:
+inputs (clipped, see [`afstik.fuzzy.spec`][afstik.fuzzy.spec]) before it:
 
 * one ``InputVariable`` per fuzzy input, named ``e``, ``e_dot``, ``abs_e``,
   ``abs_e_dot`` or ``d``, ``range`` = the clipping universe ``[p_0, p_{n-1}]``
@@ -19,9 +19,9 @@ inputs (clipped, see :mod:`afstik.fuzzy.spec`) before it:
 
 A ``# afstik: {...}`` comment line carries what the engine does not express
 (the spec's name, output mode, ``k0`` and the exact increments), so that
-:func:`loads` of :func:`dumps` gives back the same spec; without it the file is
-read as an absolute-mode spec. ``kd_mode="critical"`` (kd = 2 sqrt(kp)) is not
-a rule output and is refused.
+[`loads`][afstik.fuzzy.fll.loads] of [`dumps`][afstik.fuzzy.fll.dumps] gives back the same spec;
+without it the file is read as an absolute-mode spec. ``kd_mode="critical"`` (kd = 2 sqrt(kp)) is
+not a rule output and is refused.
 
 Example
 -------
@@ -133,7 +133,8 @@ def _rule_cells(spec: SupervisorSpec):
 
 
 def loads(text: str, name: str = "<fll>") -> SupervisorSpec:
-    """Parse FLL text written by :func:`dumps` (or an equivalent engine) into a spec.
+    """Parse FLL text written by [`dumps`][afstik.fuzzy.fll.dumps] (or an equivalent engine) into a
+    spec.
 
     Accepts only what a spec can be: 1 or 2 inputs named by their kind, triangle
     partitions whose vertices are the neighbouring peaks, Constant ``kp`` and

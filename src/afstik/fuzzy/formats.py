@@ -1,12 +1,12 @@
 """Supervisor specs by name or file, in the three formats afstik reads and writes.
 
-* ``toml`` (:mod:`afstik.fuzzy.spec_toml`): afstik's own schema, every field;
-* ``fll`` (:mod:`afstik.fuzzy.fll`): FuzzyLite Language, for fuzzylite/pyfuzzylite;
-* ``fis`` (:mod:`afstik.fuzzy.fis`): MATLAB / GNU Octave fuzzy-logic-toolkit.
+* ``toml`` ([`afstik.fuzzy.spec_toml`][afstik.fuzzy.spec_toml]): afstik's own schema, every field;
+* ``fll`` ([`afstik.fuzzy.fll`][afstik.fuzzy.fll]): FuzzyLite Language, for fuzzylite/pyfuzzylite;
+* ``fis`` ([`afstik.fuzzy.fis`][afstik.fuzzy.fis]): MATLAB / GNU Octave fuzzy-logic-toolkit.
 
-:func:`resolve` turns a built-in name (``afstik``, ``rrb-afstik``,
+[`resolve`][afstik.fuzzy.formats.resolve] turns a built-in name (``afstik``, ``rrb-afstik``,
 ``rrbsi-afstik``) or a ``.toml``/``.fll``/``.fis`` path into a validated
-:class:`~afstik.fuzzy.spec.SupervisorSpec`.
+[`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
 
 Example
 -------

@@ -27,7 +27,8 @@ from afstik.spec.defaults import TNORMS
 
 __all__ = ["FuzzySystem", "TNORMS"]
 
-#: Points per block when :meth:`FuzzySystem.outputs` evaluates a large input.
+#: Points per block when [`FuzzySystem.outputs`][afstik.fuzzy.inference.FuzzySystem.outputs]
+#: evaluates a large input.
 BLOCK = 8192
 
 
@@ -80,7 +81,7 @@ class FuzzySystem:
     def outputs(self, inputs, centre_sets) -> tuple[np.ndarray, ...]:
         """Centre averages for several sets of label centres, sharing one set of strengths.
 
-        Large inputs are evaluated :data:`BLOCK` points at a time: the strengths
+        Large inputs are evaluated `BLOCK` points at a time: the strengths
         of a block (points x rules) stay in cache, where those of a whole
         801 x 801 grid (250 MB for 49 rules) made the evaluation memory-bound
         and ~2x slower. Every point's arithmetic is the same either way, so the

@@ -1,10 +1,11 @@
-"""Fuzzy supervisors as data: :class:`SupervisorSpec`, and the paper's three as specs.
+"""Fuzzy supervisors as data: [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec], and the paper's
+three as specs.
 
-A spec fixes everything a :class:`~afstik.fuzzy.supervisor.FuzzySupervisor`
+A spec fixes everything a [`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor]
 computes, per task axis, from the error ``e`` (m or rad) and its rate
 ``e_dot`` (m/s or rad/s):
 
-1. **Fuzzy inputs** (one or two), each one of :data:`INPUT_KINDS` with its own
+1. **Fuzzy inputs** (one or two), each one of `INPUT_KINDS` with its own
    triangle peaks ``p_0 < ... < p_{n-1}`` (non-uniform allowed), and clipped
    to its universe ``[p_0, p_{n-1}]``:
 
@@ -32,8 +33,8 @@ computes, per task axis, from the error ``e`` (m or rad) and its rate
 5. **kd_mode**: ``"paper"`` (kd from the rules, as above) or ``"critical"``
    (an extension: ``kd = 2 sqrt(kp)``, ``kd_centres`` unused).
 
-:func:`paper_spec` builds the paper's three rule bases (Tables 1-3) as specs,
-with the parameters a tuner varies (input half-widths, gain ranges, monotone
+[`paper_spec`][afstik.fuzzy.spec.paper_spec] builds the paper's three rule bases (Tables 1-3) as
+specs, with the parameters a tuner varies (input half-widths, gain ranges, monotone
 consequent levels, t-norm, kd mode, output mode).
 
 Example
@@ -120,7 +121,7 @@ def _labels(field_: str, value, n: int) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class FuzzyInput:
-    """One fuzzy input: its kind (:data:`INPUT_KINDS`), triangle peaks and labels.
+    """One fuzzy input: its kind (`INPUT_KINDS`), triangle peaks and labels.
 
     ``peaks`` are strictly increasing (task units: m or rad, per s for
     ``e_dot``); triangle k rises from ``peaks[k-1]`` to 1 at ``peaks[k]`` and
@@ -276,11 +277,11 @@ class SupervisorSpec:
         return tuple(i.size for i in self.inputs)
 
     def rule_array(self) -> np.ndarray:
-        """Output-label index per rule, shape :attr:`shape`."""
+        """Output-label index per rule, shape `shape`."""
         return np.asarray(self.rules, dtype=np.int64)
 
     def rule_centres(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per-rule Kp and Kd centres (after ``k0`` in increment mode), shape :attr:`shape`.
+        """Per-rule Kp and Kd centres (after ``k0`` in increment mode), shape `shape`.
 
         With ``kd_mode="critical"`` the Kd array holds the Kp centres (unused).
         """
@@ -330,7 +331,8 @@ class SupervisorSpec:
 
     @classmethod
     def from_dict(cls, doc: dict, where: str = "") -> SupervisorSpec:
-        """Build and validate a spec from :meth:`to_dict`'s plain data.
+        """Build and validate a spec from [`to_dict`][afstik.fuzzy.spec.SupervisorSpec.to_dict]'s
+        plain data.
 
         ``where`` (a file name) prefixes every error's field, e.g.
         ``sup.toml: inputs[0].peaks: got [...]; allowed: ...``.
@@ -445,7 +447,8 @@ def paper_spec(
     output: str = FUZZY_DEFAULTS["output"],
     k0=(DEFAULTS["cik.kp"], DEFAULTS["cik.kd"]),
 ) -> SupervisorSpec:
-    """One of the paper's rule bases (Tables 1-3) as a :class:`SupervisorSpec`.
+    """One of the paper's rule bases (Tables 1-3) as a
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
 
     Parameters
     ----------
@@ -464,7 +467,7 @@ def paper_spec(
         evenly spaced: the paper's 1, 167.5, ..., 1000 for ``[1, 1000]``);
         centre k is ``min + (max - min) * levels[k]``.
     tnorm, kd_mode, output, k0
-        As in :class:`SupervisorSpec`.
+        As in [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
     """
     check_choice("rule_base", rule_base, tuple(RULE_TABLES))
     re_ = input_range if e_range is None else e_range

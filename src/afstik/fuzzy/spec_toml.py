@@ -1,6 +1,7 @@
-"""Supervisor specs as TOML files (read with :mod:`tomllib`, written by hand).
+"""Supervisor specs as TOML files (read with `tomllib`, written by hand).
 
-The schema is :meth:`SupervisorSpec.to_dict` (``docs/supervisors.md``)::
+The schema is [`SupervisorSpec.to_dict`][afstik.fuzzy.spec.SupervisorSpec.to_dict]
+(``docs/supervisors.md``):
 
     name = "my-supervisor"
     tnorm = "product"            # or "min"
@@ -45,7 +46,8 @@ MAX_FILE_BYTES = MAX_INPUT_BYTES
 
 
 def dumps(spec: SupervisorSpec) -> str:
-    """The spec as TOML text (floats written losslessly, :func:`loads` gives it back)."""
+    """The spec as TOML text (floats written losslessly, [`loads`][afstik.fuzzy.spec_toml.loads]
+    gives it back)."""
     doc = spec.to_dict()
     lines = [f"# afstik supervisor spec: {spec.n_rules} rules on "
              + ", ".join(i.kind for i in spec.inputs)]  # fmt: skip

@@ -1,7 +1,7 @@
 """The fuzzy supervisor that tunes the diagonal gains Kp and Kd per task axis.
 
 For each task axis i the supervisor reads the error ``e_i`` (m or rad) and its
-rate ``e_dot_i`` (per s) and evaluates a :class:`~afstik.fuzzy.spec.SupervisorSpec`:
+rate ``e_dot_i`` (per s) and evaluates a [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]:
 the spec's fuzzy inputs (clipped to their universes), the rule strengths
 (product or min t-norm) and the centre averages
 
@@ -11,7 +11,7 @@ with ``kp = dKp`` (``output="absolute"``) or ``kp = kp0 + dKp``
 (``output="increment"``), and the same for kd, or ``kd = 2 sqrt(kp)`` with
 ``kd_mode="critical"`` (an extension, not the paper's method).
 
-The paper's three rule bases are built-in specs (:func:`~afstik.fuzzy.spec.paper_spec`):
+The paper's three rule bases are built-in specs ([`paper_spec`][afstik.fuzzy.spec.paper_spec]):
 
 * ``"afstik"`` (Table 1, 49 rules): inputs ``(e_dot, e)``, 7 triangles each;
 * ``"rrb-afstik"`` (Table 2, 16 rules): inputs ``(|e_dot|, |e|)``, 4 triangles
@@ -58,10 +58,10 @@ class FuzzySupervisor:
     ----------
     rule_base : SupervisorSpec or {"afstik", "rrb-afstik", "rrbsi-afstik"}
         A spec, or the name of one of the paper's rule bases (49, 16 or 7
-        rules), built by :func:`~afstik.fuzzy.spec.paper_spec` with the
+        rules), built by [`paper_spec`][afstik.fuzzy.spec.paper_spec] with the
         keyword options below.
     **options
-        Keyword options of :func:`~afstik.fuzzy.spec.paper_spec`, only with
+        Keyword options of [`paper_spec`][afstik.fuzzy.spec.paper_spec], only with
         a rule-base name:
 
         * ``input_range`` (float): half-width ``r`` of the input universe

@@ -1,7 +1,8 @@
-"""Robot kinematics behind one interface (:class:`Kinematics`).
+"""Robot kinematics behind one interface ([`Kinematics`][afstik.kinematics.base.Kinematics]).
 
-URDF robots (:mod:`afstik.kinematics.urdf`, :func:`load_robot`) need the
-optional extra ``afstik[robots]``; Pinocchio is imported only when one is built.
+URDF robots ([`afstik.kinematics.urdf`][afstik.kinematics.urdf],
+[`load_robot`][afstik.kinematics.urdf.load_robot]) need the optional extra ``afstik[robots]``;
+Pinocchio is imported only when one is built.
 """
 
 from afstik.kinematics.base import Kinematics, numerical_jacobian, numerical_jacobian_dot

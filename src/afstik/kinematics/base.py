@@ -1,9 +1,9 @@
 """The kinematics interface every robot backend implements.
 
-A controller only ever talks to a :class:`Kinematics`: forward kinematics
-``x = k(q)`` (eq. 2 of the paper), the analytic Jacobian ``J(q) = dk/dq``
+A controller only ever talks to a [`Kinematics`][afstik.kinematics.base.Kinematics]: forward
+kinematics ``x = k(q)`` (eq. 2 of the paper), the analytic Jacobian ``J(q) = dk/dq``
 (eq. 4) and its time derivative ``Jdot(q, qd)`` (eq. 5), plus the task error.
-Planar arms (:mod:`afstik.kinematics.planar`) and URDF robots implement it
+Planar arms ([`afstik.kinematics.planar`][afstik.kinematics.planar]) and URDF robots implement it
 alike, so no controller knows which robot it drives.
 
 Units: joint positions in rad (revolute) or m (prismatic), task positions in
@@ -28,7 +28,7 @@ class ErrorTerms:
     ``a = J qdd + Jdot qd`` that makes ``e'' = -v``. For coordinates whose
     error is a plain difference (every planar axis, positions) that is
     ``a = xdd_d + v``. Orientation errors in log coordinates need
-    ``a = G v + c`` on their rows (:mod:`afstik.kinematics.so3`); ``gain``
+    ``a = G v + c`` on their rows ([`afstik.kinematics.so3`][afstik.kinematics.so3]); ``gain``
     holds that ``G`` (identity elsewhere), ``offset`` the ``c`` (``xdd_d``
     elsewhere). Units: those of the task axes, per s and per s^2.
     """
@@ -51,7 +51,9 @@ class Kinematics(ABC):
     """Abstract serial-arm kinematics with a task space of ``len(axes)`` axes.
 
     Subclasses set ``name``, ``n_joints`` and ``axes`` and implement
-    :meth:`fk`, :meth:`jacobian` and :meth:`jacobian_dot`.
+    [`fk`][afstik.kinematics.base.Kinematics.fk],
+    [`jacobian`][afstik.kinematics.base.Kinematics.jacobian] and
+    [`jacobian_dot`][afstik.kinematics.base.Kinematics.jacobian_dot].
     """
 
     #: Short identifier, e.g. ``"planar2"``.
@@ -99,7 +101,7 @@ class Kinematics(ABC):
 
         ``J`` is the model's Jacobian at this step and ``qd`` (rad/s) the
         joint velocity. Backends whose error is not a plain difference (the
-        full orientation of :mod:`afstik.kinematics.urdf`) override this.
+        full orientation of [`afstik.kinematics.urdf`][afstik.kinematics.urdf]) override this.
         """
         return ErrorTerms(self.task_error(x_d, x), xd_d - J @ qd, xdd_d)
 

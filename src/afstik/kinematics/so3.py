@@ -41,7 +41,7 @@ constant and ``e`` stays along a fixed axis).
 
 Pinocchio's ``Hlog3`` (4.1) is 0/0 at ``e = 0`` (NaN below about 1e-8 rad)
 and loses accuracy below about 1e-3 rad (measured against the closed form:
-1e-5 relative error at 1e-4 rad). Below :data:`SERIES_ANGLE` (1e-2 rad) afstik
+1e-5 relative error at 1e-4 rad). Below `SERIES_ANGLE` (1e-2 rad) afstik
 therefore uses the series of ``A = I + [e]x / 2 + b [e]x^2``,
 ``b = 1/12 + |e|^2/720 + |e|^4/30240``:
 

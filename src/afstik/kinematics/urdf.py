@@ -1,4 +1,5 @@
-"""URDF robots through Pinocchio: a spatial :class:`Kinematics` backend.
+"""URDF robots through Pinocchio: a spatial [`Kinematics`][afstik.kinematics.base.Kinematics]
+backend.
 
 Needs the optional extra ``afstik[robots]`` (``pin``, ``example-robot-data``,
 ``scipy``). The robot is a URDF file, or a bundled example robot by name
@@ -33,7 +34,7 @@ With all three angular axes in the task, the error is the log map
     e_R = log(R_d R^T)          (rad, world axes; R_d = exp(r_d) R_ref)
 
 which is independent of ``R_ref``. ``orientation_error`` chooses its rate
-(:mod:`afstik.kinematics.so3` has the equations):
+([`afstik.kinematics.so3`][afstik.kinematics.so3] has the equations):
 
 * ``"exact"`` (default): ``e_R' = Jlog3(E) (E^T w_d - w)`` with
   ``E = R_d R^T``, and the closed-loop step asks for the angular acceleration
@@ -98,7 +99,7 @@ class RobotModelError(AfstikError, ValueError):
 
 
 def require_pinocchio():
-    """Import and return :mod:`pinocchio`, or explain how to install it."""
+    """Import and return `pinocchio`, or explain how to install it."""
     return require_extra(
         "pinocchio", "robots", "URDF robots need Pinocchio", "pin, example-robot-data, scipy"
     )
@@ -255,8 +256,8 @@ class URDFRobot(Kinematics):
     velocity_limit : joint speed limits from the URDF (rad/s or m/s).
     """
 
-    #: Where the model came from (set by :func:`load_robot`), for plants that
-    #: load the same URDF elsewhere (MuJoCo); None for a model built in memory.
+    #: Where the model came from (set by [`load_robot`][afstik.kinematics.urdf.load_robot]), for
+    #: plants that load the same URDF elsewhere (MuJoCo); None for a model built in memory.
     urdf_path: Path | None = None
     locked_joints: tuple[str, ...] = ()
 
@@ -391,7 +392,7 @@ class URDFRobot(Kinematics):
 
     @property
     def exact_orientation(self) -> bool:
-        """True when :meth:`error_terms` uses the exact SO(3) rates (full orientation task).
+        """True when `error_terms` uses the exact SO(3) rates (full orientation task).
 
         A compiled step that implements only ``e_dot = xd_d - J qd`` must not
         stand in for this model's readable step when this is True.
@@ -496,14 +497,14 @@ def load_robot(
         Task frame; default ``panda_hand_tcp`` (Panda), ``tool0`` (UR5), or the
         last frame of a URDF file (usually its tip link).
     task : str or sequence of str
-        See :func:`parse_task`.
+        See [`parse_task`][afstik.kinematics.urdf.parse_task].
     locked_joints : sequence of str, optional
         Joints to freeze at their reference value (the Panda's fingers are
         locked by default).
     q_ref : array_like, optional
         Reference posture of the (reduced) robot.
     orientation_error : {"exact", "approx"}
-        Rate of the full-orientation error; see :class:`URDFRobot`.
+        Rate of the full-orientation error; see [`URDFRobot`][afstik.kinematics.urdf.URDFRobot].
     """
     pin = require_pinocchio()
     spec = BUNDLED.get(robot)
@@ -558,7 +559,7 @@ def with_tool_offset(robot: URDFRobot, offset, name: str | None = None) -> URDFR
     """The same robot with its task frame moved by ``offset`` (m, in the frame's own axes).
 
     Models a tool or grasped object the controller does not know about: use
-    the result as the ``plant`` of :func:`afstik.simulate` while the
+    the result as the ``plant`` of [`afstik.simulate`][afstik.sim.simulator.simulate] while the
     controller keeps ``robot`` as its model. The orientation coordinates keep
     ``robot``'s reference ``R_ref`` (a pure translation does not rotate the
     frame), so model and plant coordinates compare directly.

@@ -1,11 +1,11 @@
 """Desired task-space paths: what the end effector should follow, and when.
 
-* :mod:`afstik.paths.planar`: the paper's planar curves (figure-eight,
+* [`afstik.paths.planar`][afstik.paths.planar]: the paper's planar curves (figure-eight,
   butterfly, circle) with analytic velocity and acceleration, and the
   ``Trajectory`` base every path derives from;
-* :mod:`afstik.paths.spatial`: 3-D paths for spatial robots (placed planar
+* [`afstik.paths.spatial`][afstik.paths.spatial]: 3-D paths for spatial robots (placed planar
   curves, lines, waypoint splines);
-* :mod:`afstik.paths.orientation`: orientation profiles and pose paths.
+* [`afstik.paths.orientation`][afstik.paths.orientation]: orientation profiles and pose paths.
 """
 
 from afstik.paths.planar import (

@@ -3,12 +3,12 @@
 A profile maps times ``t`` (s) to the desired orientation ``R_d(t)`` (world
 axes), its angular velocity ``w_d`` (rad/s) and angular acceleration
 ``dw_d/dt`` (rad/s^2), both in world axes, so that ``dR_d/dt = [w_d]x R_d``
-(the ``LOCAL_WORLD_ALIGNED`` convention of :mod:`afstik.kinematics.urdf`).
-:class:`PosePath` joins a 3-D position path and a profile into the six task
-coordinates of a URDF pose task.
+(the ``LOCAL_WORLD_ALIGNED`` convention of [`afstik.kinematics.urdf`][afstik.kinematics.urdf]).
+[`PosePath`][afstik.paths.orientation.PosePath] joins a 3-D position path and a profile into the six
+task coordinates of a URDF pose task.
 
-* :class:`SplineOrientation`: timed unit quaternions ``q_i`` (scalar first)
-  interpolated by a **clamped cubic spline in the tangent space at the first
+* [`SplineOrientation`][afstik.paths.orientation.SplineOrientation]: timed unit quaternions ``q_i``
+  (scalar first) interpolated by a **clamped cubic spline in the tangent space at the first
   waypoint**: with ``R_i`` the rotation of ``q_i``,
 
       phi_i = log(R_0^T R_i),   phi(t) = clamped cubic spline (scipy),
@@ -18,18 +18,18 @@ coordinates of a URDF pose task.
   every waypoint and starts and ends at rest like the position spline. With
   ``G = Jexp3(phi)`` (right Jacobian of exp) and ``H = Hlog3(exp(phi), .)``
   (Pinocchio; its small-angle series near ``phi = 0``,
-  :func:`afstik.kinematics.so3.jlog3_rate`), the body rate is
+  [`afstik.kinematics.so3.jlog3_rate`][afstik.kinematics.so3.jlog3_rate]), the body rate is
   ``w_b = G phi'``, ``w_d = R_d w_b`` and
   ``dw_d/dt = R_d G (phi'' - H(w_b) w_b)``. The tangent space at ``R_0``
   holds every orientation within ``pi`` of it; afstik asks for at most
-  :data:`MAX_ANGLE` (0.9 pi, 162 degrees) from the first waypoint, along the
+  `MAX_ANGLE` (0.9 pi, 162 degrees) from the first waypoint, along the
   whole spline.
-* :class:`TangentOrientation`: the tool's x axis along the path velocity
-  ``p'/|p'|`` and its z axis along the plane normal ``n``, ``y = z x x``.
+* [`TangentOrientation`][afstik.paths.orientation.TangentOrientation]: the tool's x axis along the
+  path velocity ``p'/|p'|`` and its z axis along the plane normal ``n``, ``y = z x x``.
   The heading ``theta`` in the plane turns at ``theta' = n . (p' x p'') /
   |p'|^2`` and ``theta'' = n . (p' x p''') / |p'|^2 - 2 theta' (p' . p'') /
   |p'|^2``; ``w_d = theta' n``. The jerk ``p'''`` is a central difference of
-  the path's analytic acceleration (step :data:`JERK_STEP` s). The tangent is
+  the path's analytic acceleration (step `JERK_STEP` s). The tangent is
   undefined where the path stops: a straight line keeps its x axis along the
   line (from its start towards its end) throughout, and a curved path that
   stops is refused.
@@ -89,7 +89,7 @@ def quaternion_rotations(quaternions, field: str = "quaternions", first_row: int
     """Rotation matrices (K, 3, 3) of unit quaternions ``(qw, qx, qy, qz)`` (scalar first).
 
     Refused, with the row (counted from ``first_row``): a quaternion whose
-    norm differs from 1 by more than :data:`UNIT_TOLERANCE`, and one whose dot
+    norm differs from 1 by more than `UNIT_TOLERANCE`, and one whose dot
     product with the previous row is negative (``q`` and ``-q`` are the same
     rotation, but a sign flip between neighbours is not a smooth sequence).
     """
@@ -165,7 +165,8 @@ class SplineOrientation(OrientationProfile):
     times : (K,) s, strictly increasing, K >= 2
     quaternions : (K, 4)
         Unit quaternions ``qw, qx, qy, qz`` (scalar first) of the task
-        frame's orientation in world axes; see :func:`quaternion_rotations`.
+        frame's orientation in world axes; see
+        [`quaternion_rotations`][afstik.paths.orientation.quaternion_rotations].
 
     Notes
     -----
@@ -294,7 +295,7 @@ class PosePath(Trajectory):
     The orientation rows are the rotation vector ``r_d = log(R_d R_ref^T)``
     (rad) relative to the robot's reference orientation ``R_ref``, the
     angular velocity ``w_d`` (rad/s) and acceleration ``dw_d/dt`` (rad/s^2),
-    world axes, as :mod:`afstik.kinematics.urdf` expects.
+    world axes, as [`afstik.kinematics.urdf`][afstik.kinematics.urdf] expects.
     """
 
     dim = 6

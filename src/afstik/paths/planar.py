@@ -2,8 +2,8 @@
 
 Each trajectory maps sample times ``t`` (s, any shape ``(N,)``) to arrays of
 shape ``(N, dim)``: ``x_d`` (m or rad), ``xd_d`` (per s) and ``xdd_d``
-(per s^2). Planar paths have ``dim = 2``; :class:`WithOrientation` appends a
-task angle ``phi_d`` for pose tasks such as the paper's three-link arm.
+(per s^2). Planar paths have ``dim = 2``; [`WithOrientation`][afstik.paths.planar.WithOrientation]
+appends a task angle ``phi_d`` for pose tasks such as the paper's three-link arm.
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ class ButterflyPrinted(Trajectory):
     ``x = 0.1 cos t e^cos t - 2 cos 4t - sin^5(t/12) + 1`` and
     ``y = 0.2 sin t e^cos t - 2 cos 4t - sin^5(t/12) + 1``. It leaves the
     three-link arm's reach, so runs on it are refused by
-    :func:`check_reachable`.
+    [`check_reachable`][afstik.paths.planar.check_reachable].
     """
 
     name: str = "butterfly-printed"
@@ -269,7 +269,8 @@ def make_trajectory(name: str, dim: int = 2, phi: float = 0.0) -> Trajectory:
 
 
 def check_reachable(kinematics, trajectory: Trajectory, t: np.ndarray, x_d=None) -> None:
-    """Raise :class:`UnreachablePathError` at the first sample outside the workspace.
+    """Raise [`UnreachablePathError`][afstik.errors.UnreachablePathError] at the first sample
+    outside the workspace.
 
     ``x_d``: the path already sampled at ``t``, to save evaluating it again.
     """

@@ -3,23 +3,24 @@
 Every path maps times ``t`` (s) to ``(x_d, xd_d, xdd_d)`` of shape ``(N, 3)``
 in world coordinates: position (m), velocity (m/s), acceleration (m/s^2).
 
-* :class:`PlacedPath` puts any planar path of :mod:`afstik.paths.planar`
-  (figure-eight, butterfly, circle) in a plane: ``p = origin + scale R [u, v,
-  0]`` where ``(u, v)`` is the planar path relative to its centre and the
+* [`PlacedPath`][afstik.paths.spatial.PlacedPath] puts any planar path of
+  [`afstik.paths.planar`][afstik.paths.planar] (figure-eight, butterfly, circle) in a plane: ``p =
+  origin + scale R [u, v, 0]`` where ``(u, v)`` is the planar path relative to its centre and the
   columns of ``R`` are the plane's in-plane axes and normal. A time scale
   ``s`` plays the planar path at ``s`` times its speed.
-* :class:`Line3D`: back and forth between two points with a cosine profile.
-* :class:`Waypoints`: a cubic spline (scipy) through timed points from a CSV
-  file, which gives velocity and acceleration; a file with the header
+* [`Line3D`][afstik.paths.spatial.Line3D]: back and forth between two points with a cosine profile.
+* [`Waypoints`][afstik.paths.spatial.Waypoints]: a cubic spline (scipy) through timed points from a
+  CSV file, which gives velocity and acceleration; a file with the header
   ``t,x,y,z,qw,qx,qy,qz`` also gives orientations (splined by
-  :mod:`afstik.paths.orientation`).
-* :class:`ConstantOrientation` appends a constant orientation (rotation
-  vector, zero angular velocity) for pose tasks; :class:`SelectAxes` keeps the
-  columns of a task subset. Varying orientations (waypoint quaternions, the
-  path tangent) are :mod:`afstik.paths.orientation`, chosen by
-  :func:`path_for_robot`.
+  [`afstik.paths.orientation`][afstik.paths.orientation]).
+* [`ConstantOrientation`][afstik.paths.spatial.ConstantOrientation] appends a constant orientation
+  (rotation vector, zero angular velocity) for pose tasks;
+  [`SelectAxes`][afstik.paths.spatial.SelectAxes] keeps the columns of a task subset. Varying
+  orientations (waypoint quaternions, the path tangent) are
+  [`afstik.paths.orientation`][afstik.paths.orientation], chosen by
+  [`path_for_robot`][afstik.paths.spatial.path_for_robot].
 
-Orientation rows follow :mod:`afstik.kinematics.urdf`: the coordinates are a
+Orientation rows follow [`afstik.kinematics.urdf`][afstik.kinematics.urdf]: the coordinates are a
 rotation vector ``r`` (rad) relative to the robot's reference orientation,
 the velocity rows the angular velocity ``w`` (rad/s) and the acceleration
 rows ``dw/dt`` (rad/s^2), world axes.
@@ -109,7 +110,7 @@ class PlacedPath(Trajectory):
     rotation : (3, 3)
         Orientation of the plane: columns are the world directions of the
         path's u axis, v axis and the plane normal. Default
-        :data:`DEFAULT_PLANE_RPY`.
+        `DEFAULT_PLANE_RPY`.
     scale : float
         Geometric scale applied to the planar path (dimensionless).
     time_scale : float
@@ -241,8 +242,8 @@ class Waypoints(Trajectory):
 
         A file whose header is ``t,x,y,z,qw,qx,qy,qz`` also carries the task
         frame's orientation (unit quaternion, scalar first, world axes); it
-        is checked (:func:`afstik.paths.orientation.quaternion_rotations`) and
-        kept in :attr:`quaternions` for :func:`path_for_robot`.
+        is checked ([`quaternion_rotations`][afstik.paths.orientation.quaternion_rotations]) and
+        kept in `quaternions` for [`path_for_robot`][afstik.paths.spatial.path_for_robot].
         """
         path = Path(path)
         try:
@@ -422,15 +423,15 @@ def path_for_robot(
 ) -> Trajectory:
     """The desired path for a URDF ``robot``'s task axes, starting where its frame is at ``q0``.
 
-    Position rows come from :func:`make_path3d` (``path_options`` go there).
-    Orientation rows (rotation vector relative to the robot's reference
-    orientation, rad; :class:`afstik.paths.orientation.PosePath`):
+    Position rows come from [`make_path3d`][afstik.paths.spatial.make_path3d] (``path_options`` go
+    there). Orientation rows (rotation vector relative to the robot's reference
+    orientation, rad; [`PosePath`][afstik.paths.orientation.PosePath]):
 
     * ``waypoints`` from a file with quaternions: their C2 spline
-      (:class:`afstik.paths.orientation.SplineOrientation`);
+      ([`SplineOrientation`][afstik.paths.orientation.SplineOrientation]);
     * ``orientation="tangent"`` (placed planar paths and the line): the
       tool's x axis along the path velocity, z along the plane normal
-      (:class:`afstik.paths.orientation.TangentOrientation`);
+      ([`TangentOrientation`][afstik.paths.orientation.TangentOrientation]);
     * otherwise (``"fixed"``): the frame's orientation at ``q0``.
 
     >>> from afstik.kinematics import load_robot                    # doctest: +SKIP

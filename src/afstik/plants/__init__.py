@@ -1,14 +1,15 @@
 """Plants: the robot a controller drives, from its joint-acceleration command to its next state.
 
-* :class:`Plant` (:mod:`afstik.plants.base`): the interface, state and
-  command in, next state out.
-* :class:`KinematicPlant` (:mod:`afstik.plants.kinematic`): the exact
-  zero-order hold of the commanded acceleration, the default of
-  :func:`afstik.simulate`.
-* :class:`~afstik.plants.mujoco.MujocoPlant` (:mod:`afstik.plants.mujoco`,
+* [`Plant`][afstik.plants.base.Plant] ([`afstik.plants.base`][afstik.plants.base]): the interface,
+  state and command in, next state out.
+* [`KinematicPlant`][afstik.plants.kinematic.KinematicPlant]
+  ([`afstik.plants.kinematic`][afstik.plants.kinematic]): the exact zero-order hold of the commanded
+  acceleration, the default of [`afstik.simulate`][afstik.sim.simulator.simulate].
+* [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant] ([`afstik.plants.mujoco`][afstik.plants.mujoco],
   extra ``afstik[mujoco]``): rigid-body dynamics in MuJoCo, driven by joint
-  torques from an inverse-dynamics layer (:mod:`afstik.plants.inverse_dynamics`)
-  on the controller's nominal model, clipped to the effort limits.
+  torques from an inverse-dynamics layer
+  ([`afstik.plants.inverse_dynamics`][afstik.plants.inverse_dynamics]) on the controller's nominal
+  model, clipped to the effort limits.
 
 The MuJoCo parts are imported on first use, so ``import afstik.plants`` does
 not need MuJoCo.

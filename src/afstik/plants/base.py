@@ -11,12 +11,14 @@ asks for at sample ``t_k = k dt``. The command is held over the period
 loop may clamp or otherwise edit the state between steps and the plant
 follows.
 
-:class:`~afstik.plants.kinematic.KinematicPlant` realises the command
-exactly; a dynamic plant (:class:`~afstik.plants.mujoco.MujocoPlant`)
+[`KinematicPlant`][afstik.plants.kinematic.KinematicPlant] realises the command
+exactly; a dynamic plant ([`MujocoPlant`][afstik.plants.mujoco.MujocoPlant])
 converts it to joint torques through an inverse-dynamics model and realises
 whatever those torques produce on the "true" robot. A plant that records
-per-step signals (torques, clips) returns them from :meth:`Plant.finish`, and
-:func:`afstik.simulate` stores them in the :class:`~afstik.sim.result.SimulationResult`.
+per-step signals (torques, clips) returns them from
+[`Plant.finish`][afstik.plants.base.Plant.finish], and
+[`afstik.simulate`][afstik.sim.simulator.simulate] stores them in the
+[`SimulationResult`][afstik.sim.result.SimulationResult].
 
 Example
 -------
@@ -64,7 +66,8 @@ class Plant(ABC):
         """Advance ``(q, qd)`` over ``dt`` s under the commanded ``qdd``; return the new state."""
 
     def finish(self, last: int) -> dict:
-        """Per-run records for :class:`~afstik.sim.result.SimulationResult`, rows ``0 .. last - 1``.
+        """Per-run records for [`SimulationResult`][afstik.sim.result.SimulationResult], rows ``0 ..
+        last - 1``.
 
         Keys are result fields (``tau``, ``torque``); the default records nothing.
         """

@@ -11,11 +11,11 @@ limits) is what the controller does not know.
 
 Two implementations:
 
-* :class:`PinocchioRNEA`: Pinocchio's recursive Newton-Euler algorithm on a
-  URDF robot's Pinocchio model (the one its kinematics use).
-* :class:`MujocoInverse`: MuJoCo's ``mj_inverse`` on a nominal MuJoCo model
-  with damping, friction loss and constraints removed; used for the planar
-  arms, whose only dynamic model is the MJCF of :mod:`afstik.plants.mjcf`.
+* [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA]: Pinocchio's recursive
+  Newton-Euler algorithm on a URDF robot's Pinocchio model (the one its kinematics use).
+* [`MujocoInverse`][afstik.plants.inverse_dynamics.MujocoInverse]: MuJoCo's ``mj_inverse`` on a
+  nominal MuJoCo model with damping, friction loss and constraints removed; used for the planar
+  arms, whose only dynamic model is the MJCF of [`afstik.plants.mjcf`][afstik.plants.mjcf].
 
 For the same URDF the two agree to round-off (``tests/plants/test_inverse_dynamics.py``).
 

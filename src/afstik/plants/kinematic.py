@@ -8,8 +8,8 @@ integrated exactly:
 
 (q in rad or m, qd per s, qdd per s^2, dt in s). This is the paper's
 integration as afstik reads it, and the default plant of
-:func:`afstik.simulate`; the compiled kernels (:mod:`afstik.fast`) compute
-the same update.
+[`afstik.simulate`][afstik.sim.simulator.simulate]; the compiled kernels
+([`afstik.fast`][afstik.fast]) compute the same update.
 
 Example
 -------

@@ -1,6 +1,6 @@
 """MuJoCo models of afstik's robots: a URDF made loadable, or a planar arm written as MJCF.
 
-URDF robots (:func:`urdf_for_mujoco`)
+URDF robots ([`urdf_for_mujoco`][afstik.plants.mjcf.urdf_for_mujoco])
 -------------------------------------
 The robot's own URDF is loaded by MuJoCo's URDF importer after four edits:
 
@@ -23,10 +23,10 @@ Joint ``<dynamics damping friction>`` become MuJoCo's joint damping (N m s/rad)
 and friction loss (N m); joint ``<limit lower upper>`` become joint limits.
 Contacts are disabled: the arm moves in free space.
 
-Planar arms (:func:`planar_mjcf`)
+Planar arms ([`planar_mjcf`][afstik.plants.mjcf.planar_mjcf])
 ---------------------------------
 The paper gives link lengths only. afstik's MuJoCo model of a planar arm
-(``planar2``, ``planar3`` or any :class:`~afstik.kinematics.planar.PlanarArm`)
+(``planar2``, ``planar3`` or any [`PlanarArm`][afstik.kinematics.planar.PlanarArm])
 makes each link ``i`` a uniform solid rod of length ``a_i`` (m) and radius
 ``r = 0.02`` m with mass ``m_i = 1 kg/m * a_i`` (1 kg for the paper's 1 m
 links), its centre of mass at ``a_i / 2`` along the link, and principal
@@ -223,7 +223,7 @@ def urdf_for_mujoco(robot, *, payload: float = 0.0, payload_com=None) -> str:
     Parameters
     ----------
     robot : URDFRobot
-        A robot from :func:`afstik.kinematics.urdf.load_robot` (which records
+        A robot from [`load_robot`][afstik.kinematics.urdf.load_robot] (which records
         its URDF file and locked joints).
     payload : float
         Point mass at the task frame (kg), 0 for none.
@@ -358,5 +358,5 @@ def compile_model(xml: str, what: str):
 
 
 def require_mujoco():
-    """Import and return :mod:`mujoco`, or explain how to install it."""
+    """Import and return [`mujoco`][afstik.plants.mujoco], or explain how to install it."""
     return require_extra("mujoco", "mujoco", "the MuJoCo plant needs MuJoCo")

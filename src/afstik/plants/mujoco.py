@@ -4,7 +4,7 @@ Each control period ``dt`` (s), from the state ``(q_k, qd_k)`` and the
 commanded acceleration ``qdd_k``:
 
 1. torque layer on the controller's nominal model
-   (:mod:`afstik.plants.inverse_dynamics`):
+   ([`afstik.plants.inverse_dynamics`][afstik.plants.inverse_dynamics]):
    ``tau_cmd = M(q) qdd_k + C(q, qd) qd + g(q)`` (N m);
 2. torque noise, seeded: ``tau_cmd += w_k``, ``w_k ~ N(0, sigma^2)`` per joint;
 3. torque limits: ``tau = clip(tau_cmd, -tau_max, tau_max)``, the URDF's
@@ -28,11 +28,12 @@ trajectories agree to about ``dt / 2 max |qd - qd_0|`` (the hand check in
 
 Models: a URDF robot is loaded from its own URDF, a planar arm is built as
 MJCF from its link lengths with the masses and inertias stated in
-:mod:`afstik.plants.mjcf`.
+[`afstik.plants.mjcf`][afstik.plants.mjcf].
 
 Other loops (a peer IK library, a user's own controller) drive the plant by
-acceleration through :meth:`MujocoPlant.step` (the same torque layer and
-limits), or by torque through :meth:`MujocoPlant.step_torque`.
+acceleration through [`MujocoPlant.step`][afstik.plants.mujoco.MujocoPlant.step] (the same torque
+layer and limits), or by torque through
+[`MujocoPlant.step_torque`][afstik.plants.mujoco.MujocoPlant.step_torque].
 
 Example
 -------
@@ -69,8 +70,8 @@ class MujocoPlant(Plant):
     Parameters
     ----------
     robot : Kinematics
-        The controller's nominal model: a :class:`~afstik.kinematics.planar.PlanarArm`
-        or a :class:`~afstik.kinematics.urdf.URDFRobot` from ``load_robot``.
+        The controller's nominal model: a [`PlanarArm`][afstik.kinematics.planar.PlanarArm]
+        or a [`URDFRobot`][afstik.kinematics.urdf.URDFRobot] from ``load_robot``.
     substeps : int
         MuJoCo steps per control period (timestep ``dt / substeps``).
     payload : float
@@ -92,7 +93,9 @@ class MujocoPlant(Plant):
     damping, friction : float
         Planar arms only: joint damping (N m s/rad) and friction loss (N m).
     inverse_dynamics : InverseDynamics, optional
-        The torque layer; default :func:`nominal_inverse_dynamics` of ``robot``.
+        The torque layer; default
+        [`nominal_inverse_dynamics`][afstik.plants.inverse_dynamics.nominal_inverse_dynamics] of
+        ``robot``.
     kinematics : Kinematics, optional
         The robot ``x_e`` is measured on (default ``robot``).
 

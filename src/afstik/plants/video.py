@@ -1,18 +1,19 @@
 """Videos of MuJoCo-plant runs, rendered offscreen, with the desired path drawn.
 
-:func:`render_video` replays a finished run's joint trajectory in the
+[`render_video`][afstik.plants.video.render_video] replays a finished run's joint trajectory in the
 plant's MuJoCo model and writes an MP4 (H.264, via the ffmpeg binary that
 ``imageio-ffmpeg`` ships) at ``fps`` frames per second of simulated time
-(default :data:`FPS` = 30, so the video plays in real time): frame ``i``
+(default `FPS` = 30, so the video plays in real time): frame ``i``
 shows the sample nearest ``t = i / fps``. The desired path (the task's
 position axes, over the run's duration) is drawn as a green line, the end
-effector's path so far as a red one. :func:`render_frame` writes one such frame as a PNG.
+effector's path so far as a red one. [`render_frame`][afstik.plants.video.render_frame] writes one
+such frame as a PNG.
 
 URDF robots are shown as MuJoCo's model gallery shows its arms
-(:func:`dressed_xml`): a gradient sky, a chequered floor with grid lines
-under the robot's base, a directional key light from above and a fill
-light, and a camera (:func:`camera_for`) aimed at the middle of the arm and
-its path, looking at the path's plane from its front and a little to the
+([`dressed_xml`][afstik.plants.video.dressed_xml]): a gradient sky, a chequered floor with grid
+lines under the robot's base, a directional key light from above and a fill
+light, and a camera ([`camera_for`][afstik.plants.video.camera_for]) aimed at the middle of the arm
+and its path, looking at the path's plane from its front and a little to the
 side, from far enough that both fit in the frame. Planar arms keep the
 top-down view of their own model (which has its floor and light).
 
@@ -20,7 +21,7 @@ Rendering needs an offscreen OpenGL backend. MuJoCo chooses it once per
 process from the ``MUJOCO_GL`` environment variable, so afstik renders in a
 child process and tries ``MUJOCO_GL=egl``, then ``osmesa`` (or only the
 value already set in ``MUJOCO_GL``). When none works it raises
-:class:`VideoError`, whose one-line message names what was tried.
+[`VideoError`][afstik.plants.video.VideoError], whose one-line message names what was tried.
 On Debian/Ubuntu, ``apt-get install libegl1 libgl1 libosmesa6`` provides both.
 """
 
@@ -92,7 +93,8 @@ def _no_backend(tried: list[str]) -> VideoError:
 
 
 def probe_gl() -> str:
-    """The first of :func:`gl_backends` that renders a tiny scene; :class:`VideoError` if none."""
+    """The first of [`gl_backends`][afstik.plants.video.gl_backends] that renders a tiny scene;
+    [`VideoError`][afstik.plants.video.VideoError] if none."""
     cands = tuple(gl_backends())
     if cands in _WORKING:
         return _WORKING[cands]

@@ -1,7 +1,7 @@
 """Static figures (matplotlib, PNG): the paper's figures and 3-D path plots.
 
-* :mod:`afstik.plots.paper`: the paper's figures (paths, errors, gains);
-* :mod:`afstik.plots.path3d`: the 3-D path figure of a spatial-robot run
+* [`afstik.plots.paper`][afstik.plots.paper]: the paper's figures (paths, errors, gains);
+* [`afstik.plots.path3d`][afstik.plots.path3d]: the 3-D path figure of a spatial-robot run
   (``python -m afstik.plots.path3d RUN_DIR OUT.png``).
 """
 

@@ -80,7 +80,8 @@ def _view(points: np.ndarray, tilt: float = 35.0) -> tuple[float, float]:
 
 
 def plot_path3d(cols: dict, title: str | None = None, R_ref=None, frames: int = 12):
-    """Figure of a run's 3-D path and errors; ``cols`` as from :func:`read_timeseries`.
+    """Figure of a run's 3-D path and errors; ``cols`` as from
+    [`read_timeseries`][afstik.plots.path3d.read_timeseries].
 
     With ``R_ref`` (the robot's reference orientation) and rotation columns,
     ``frames`` tool frames (evenly spaced in time) are drawn along the path.

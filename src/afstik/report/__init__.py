@@ -3,9 +3,9 @@
 >>> from afstik.report import build_report        # doctest: +SKIP
 >>> build_report("results").save()                # writes results/report.html
 
-:func:`build_report` works on any folder that ``afstik run``, ``reproduce``,
-``robustness``, ``batch`` or ``tune`` wrote; :func:`animate` writes one run
-as a GIF or MP4. Needs the ``report`` extra (plotly; pillow and
+[`build_report`][afstik.report.page.build_report] works on any folder that ``afstik run``,
+``reproduce``, ``robustness``, ``batch`` or ``tune`` wrote; [`animate`][afstik.report.animate]
+writes one run as a GIF or MP4. Needs the ``report`` extra (plotly; pillow and
 imageio-ffmpeg for the file animations).
 """
 
@@ -24,7 +24,8 @@ __all__ = [
 
 
 def animate(run_dir, out, fps: float = 20.0, speed: float = 1.0):
-    """Write the run in ``run_dir`` as a GIF or MP4 (see :func:`afstik.report.movie.animate`)."""
+    """Write the run in ``run_dir`` as a GIF or MP4 (see
+    [`afstik.report.movie.animate`][afstik.report.movie.animate])."""
     from afstik.report.movie import animate as _animate
 
     return _animate(run_dir, out, fps=fps, speed=speed)

@@ -1,7 +1,7 @@
 """The arm animation on the page: links moving along the path, play/pause, a time slider.
 
 Planar arms are drawn in 2-D, URDF arms as a 3-D stick figure through their
-joint frames (:mod:`afstik.report.arm`); the tip leaves its trace and the
+joint frames ([`afstik.report.arm`][afstik.report.arm]); the tip leaves its trace and the
 desired path is drawn dashed. The joint positions are computed here, in
 Python, at up to ``max_frames`` samples spread evenly over the run, and
 embedded in the page as JSON; the page's script only moves the figure to
@@ -63,7 +63,7 @@ def arm_animation(runs: list[RunData], div_id: str, max_frames: int = 300) -> st
     """HTML for the animation of the runs of one group, or None if none can be drawn.
 
     The fragment holds the controls, the plotly figure (``div_id``) and the
-    JSON data; :data:`ANIMATION_JS` (once per page) makes it move.
+    JSON data; `ANIMATION_JS` (once per page) makes it move.
     """
     go = require_extra("plotly.graph_objects", "report", "the report needs plotly")
     entries, arrays, desired, kind = _frames(runs, max_frames)

@@ -41,8 +41,8 @@ def planar_points(link_lengths, q) -> np.ndarray:
 def urdf_points(robot, q) -> np.ndarray:
     """World positions (m) of the base, every joint frame and the task frame.
 
-    ``robot`` is an :class:`afstik.kinematics.URDFRobot`; ``q`` shape (N, n)
-    (rad or m). Returns shape (N, n + 2, 3).
+    ``robot`` is an [`afstik.kinematics.URDFRobot`][afstik.kinematics.urdf.URDFRobot]; ``q`` shape
+    (N, n) (rad or m). Returns shape (N, n + 2, 3).
     """
     pin = robot._pin
     model, data = robot.model, robot.model.createData()
@@ -62,7 +62,7 @@ def robot_of(run: RunData):
 
     Planar arms are known by name (``planar2``, ``planar3``; lengths from the
     run's settings if it changed them); any other robot is loaded through
-    :func:`afstik.kinematics.load_robot` with the run's frame (needs
+    [`afstik.kinematics.load_robot`][afstik.kinematics.urdf.load_robot] with the run's frame (needs
     ``afstik[robots]``).
     """
     m = run.metrics

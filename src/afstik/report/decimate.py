@@ -61,7 +61,8 @@ def minmax_indices(y, max_points: int = 2000) -> np.ndarray:
 
 
 def decimate(t, y, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
-    """``(t[i], y[i])`` for :func:`minmax_indices` ``i`` of ``y``.
+    """``(t[i], y[i])`` for [`minmax_indices`][afstik.report.decimate.minmax_indices] ``i`` of
+    ``y``.
 
     ``t`` in s, shape (N,); ``y`` shape (N,) or (N, m).
 

@@ -1,7 +1,7 @@
 """What an afstik output folder holds: its kind, its runs, its tables.
 
-Every command writes a folder of known files; :func:`read_folder` recognises
-them and loads what a report shows:
+Every command writes a folder of known files; [`read_folder`][afstik.report.folder.read_folder]
+recognises them and loads what a report shows:
 
 ========== ==========================================================
 kind       recognised by
@@ -128,7 +128,7 @@ def _is_run(p: Path) -> bool:
 def read_folder(path) -> Folder:
     """Recognise the folder ``path`` (see the module docstring).
 
-    Raises :class:`InputError` naming the folder if it is none of :data:`KINDS`.
+    Raises [`InputError`][afstik.errors.InputError] naming the folder if it is none of `KINDS`.
     """
     path = Path(path)
     if not path.is_dir():

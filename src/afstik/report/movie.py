@@ -1,6 +1,6 @@
 """One run as a file animation: GIF (pillow) or MP4 (imageio-ffmpeg), via matplotlib.
 
-The arm is drawn as in the page (:mod:`afstik.report.arm`): planar arms in
+The arm is drawn as in the page ([`afstik.report.arm`][afstik.report.arm]): planar arms in
 2-D, URDF arms as a 3-D stick figure, with the desired path dashed and the
 tip's trace. Frame ``k`` shows the sample nearest to ``t = k * speed / fps``
 (s), so ``speed`` 2 plays twice as fast as real time; the last frame is the

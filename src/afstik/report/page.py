@@ -1,9 +1,9 @@
 """The report page: one self-contained HTML file for any afstik output folder.
 
-:func:`build_report` reads a folder (:mod:`afstik.report.folder`) and
-assembles, in this order: the results (for one run its status and headline
-metrics per axis, :mod:`afstik.report.summary`; for a study its runs by
-status, diverged and refused ones marked), its tables (Markdown documents
+[`build_report`][afstik.report.page.build_report] reads a folder
+([`afstik.report.folder`][afstik.report.folder]) and assembles, in this order: the results (for one
+run its status and headline metrics per axis, [`afstik.report.summary`][afstik.report.summary]; for
+a study its runs by status, diverged and refused ones marked), its tables (Markdown documents
 such as ``tables.md``, where ours stand beside the paper's, and its CSV
 tables), for every group of runs the path plot, the errors, the arm
 animation and the other time plots, and last the settings, folded. plotly's
@@ -112,10 +112,11 @@ def _group_of(folder: Folder, p: Path) -> str:
 def build_report(
     folder, *, max_runs: int = 40, max_points: int = 1500, max_frames: int = 300
 ) -> Report:
-    """Build the report of the output folder ``folder`` (not yet written; see :meth:`Report.save`).
+    """Build the report of the output folder ``folder`` (not yet written; see
+    [`Report.save`][afstik.report.page.Report.save]).
 
     The page leads with the results (a run's status and per-axis metrics,
-    :mod:`afstik.report.summary`; a study's runs by status), then the
+    [`afstik.report.summary`][afstik.report.summary]; a study's runs by status), then the
     folder's tables, then per group of runs the path, the errors, the arm
     animation and the other time plots; the settings come last, folded.
 
@@ -193,7 +194,7 @@ def _study_status(f: Folder, runs: list[RunData], notes: list[str]) -> str:
 
 
 def _tables(f: Folder) -> str:
-    """The folder's Markdown documents and CSV tables (:data:`DOCUMENTS`)."""
+    """The folder's Markdown documents and CSV tables (`DOCUMENTS`)."""
     mds, csvs = DOCUMENTS[f.kind]
     out = []
     for name in mds:

@@ -1,14 +1,14 @@
 """What a run report leads with, and the settings it folds away at the end.
 
-:func:`headline_html` is the first thing a reader sees: the run's status, its
-length, and per task axis the integral of absolute error (IAE), the largest
-and the RMS error after the initial transient (:data:`TRANSIENT` s, the
-default of :func:`afstik.sim.metrics.tracking_metrics`), in the axis' unit
+[`headline_html`][afstik.report.summary.headline_html] is the first thing a reader sees: the run's
+status, its length, and per task axis the integral of absolute error (IAE), the largest
+and the RMS error after the initial transient (`TRANSIENT` s, the
+default of [`tracking_metrics`][afstik.sim.metrics.tracking_metrics]), in the axis' unit
 (m or rad), plus the torque clips and joint-limit clamps the run recorded.
 The errors after the transient are computed from ``timeseries.csv``.
 
-:func:`settings_html` writes ``metrics.json``'s description of the run as a
-two-column table a person can read: nested records as ``key value`` lists
+[`settings_html`][afstik.report.summary.settings_html] writes ``metrics.json``'s description of the
+run as a two-column table a person can read: nested records as ``key value`` lists
 (no JSON), numbers to four significant digits, per-joint lists next to the
 joint names, and rotation matrices such as ``R_ref`` as a matrix with the
 equivalent angle and axis.

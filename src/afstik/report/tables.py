@@ -1,10 +1,10 @@
 """The folder's tables as HTML: its Markdown documents and its CSV files.
 
 afstik's Markdown documents (``tables.md``, ``robustness.md``,
-``heldout.md``) are headings, paragraphs and pipe tables; :func:`markdown_html`
-renders exactly that subset, cell for cell, so a table on the page reads
-as it does in the file. Rows whose ``status`` cell is not ``ok`` (diverged,
-unreachable, refused, error) get the class ``bad`` and are drawn in red.
+``heldout.md``) are headings, paragraphs and pipe tables;
+[`markdown_html`][afstik.report.tables.markdown_html] renders exactly that subset, cell for cell, so
+a table on the page reads as it does in the file. Rows whose ``status`` cell is not ``ok``
+(diverged, unreachable, refused, error) get the class ``bad`` and are drawn in red.
 """
 
 from __future__ import annotations

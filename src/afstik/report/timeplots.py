@@ -2,7 +2,7 @@
 
 Each figure overlays the runs of one group (the methods of one experiment or
 one scenario). Series are decimated for display by
-:func:`afstik.report.decimate.minmax_indices`; zoom and pan come with
+[`minmax_indices`][afstik.report.decimate.minmax_indices]; zoom and pan come with
 plotly's toolbar. The error plot has two buttons, ``linear e`` and
 ``log |e|``, that switch between the signed errors on a linear axis and their
 magnitudes on a logarithmic one (micrometre errors stay readable).
@@ -161,12 +161,12 @@ def fitted_scene(points) -> dict:
 
     ``points`` (N, 3) m: every drawn point. The three axes get the same
     range, a cube centred on the points' bounding box whose side is the
-    largest extent over :data:`PATH_FILL`, so a metre is as long on every
+    largest extent over `PATH_FILL`, so a metre is as long on every
     axis and the figure-eight looks like one. The camera looks at the centre
     along the normal of the points' best-fit plane (their least principal
     axis, turned away from the world origin, where the robot stands), raised
-    by :data:`CAMERA_TILT` towards world z (or x for a horizontal path) and
-    turned by :data:`CAMERA_TURN` about it, so that depth stays readable.
+    by `CAMERA_TILT` towards world z (or x for a horizontal path) and
+    turned by `CAMERA_TURN` about it, so that depth stays readable.
 
     >>> import numpy as np
     >>> t = np.linspace(0, 2 * np.pi, 50)

@@ -19,8 +19,8 @@ topic               type                             content
 ``/afstik/kd``      ``std_msgs/msg/Float64MultiArray`` ``kd`` per task axis (1/s)
 =================== ================================ =====================================
 
-Poses are those of :func:`afstik.ros2.frames.run_poses`. The folder holds
-``metadata.yaml`` in the rosbag2 format version :data:`ROSBAG2_VERSION`
+Poses are those of [`afstik.ros2.frames.run_poses`][afstik.ros2.frames.run_poses]. The folder holds
+``metadata.yaml`` in the rosbag2 format version `ROSBAG2_VERSION`
 (ROS 2 Jazzy and later read it with ``ros2 bag info``) and ``NAME.mcap``; the
 run's description (``metrics.json`` less its metrics) is in the metadata's
 ``custom_data`` under ``afstik.run`` (JSON), with ``afstik.version``.

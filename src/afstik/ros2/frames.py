@@ -18,7 +18,8 @@ All poses are in the robot's base frame (``world``; planar arms in the
   ``link1 .. linkn`` at the base of each link (rotated by ``theta_i = q_1 +
   ... + q_i`` about z) and ``tool`` at the tip.
 
-The arm is the controller's nominal model (:func:`afstik.report.arm.robot_of`).
+The arm is the controller's nominal model
+([`afstik.report.arm.robot_of`][afstik.report.arm.robot_of]).
 
 Example
 -------
@@ -58,7 +59,7 @@ class RunPoses(NamedTuple):
     """What the bag of a run holds besides the raw columns.
 
     ``joint_names`` (n,); ``tool`` and ``target`` as ``(positions (N, 3) m,
-    quaternions (N, 4))``; ``links`` the :class:`LinkFrames`.
+    quaternions (N, 4))``; ``links`` the [`LinkFrames`][afstik.ros2.frames.LinkFrames].
     """
 
     joint_names: tuple[str, ...]

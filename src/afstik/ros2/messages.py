@@ -1,11 +1,11 @@
 """ROS 2 message types and their construction from afstik's arrays.
 
 Every message is built with the ROS 2 Jazzy message definitions that
-``rosbags`` carries (:func:`typestore`), so no ROS installation is needed.
-Units are ROS's (REP 103): m, rad, rad/s, N m, s; time stamps are integer
-nanoseconds (:func:`stamp_ns`). Quaternions are ROS's ``(x, y, z, w)`` in
+``rosbags`` carries ([`typestore`][afstik.ros2.messages.typestore]), so no ROS installation is
+needed. Units are ROS's (REP 103): m, rad, rad/s, N m, s; time stamps are integer
+nanoseconds ([`stamp_ns`][afstik.ros2.messages.stamp_ns]). Quaternions are ROS's ``(x, y, z, w)`` in
 messages and afstik's scalar-first ``(w, x, y, z)`` in arrays
-(:func:`quaternion_from_matrix`).
+([`quaternion_from_matrix`][afstik.ros2.messages.quaternion_from_matrix]).
 
 Example
 -------
@@ -51,7 +51,8 @@ FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
 
 
 def require_rosbags() -> None:
-    """Raise a one-line :class:`AfstikError` when ``rosbags`` is not installed."""
+    """Raise a one-line [`AfstikError`][afstik.errors.AfstikError] when ``rosbags`` is not
+    installed."""
     try:
         import rosbags  # noqa: F401
     except ImportError:  # pragma: no cover - depends on the environment

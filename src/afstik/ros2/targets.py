@@ -1,6 +1,6 @@
 """Desired paths read from a recorded topic of a rosbag2 bag.
 
-A topic of one of :data:`TARGET_TYPES` becomes the run's desired path:
+A topic of one of `TARGET_TYPES` becomes the run's desired path:
 
 * ``geometry_msgs/msg/PoseStamped``, ``geometry_msgs/msg/TransformStamped``:
   one waypoint per message, at its header stamp;
@@ -11,18 +11,18 @@ A topic of one of :data:`TARGET_TYPES` becomes the run's desired path:
 
 Times are the stamps less the first one (the run's t = 0 is the first
 message), in s. Pose waypoints go through exactly the C2 interpolation of a
-waypoint CSV file: positions through :class:`afstik.paths.spatial.Waypoints`
-(clamped cubic spline), orientations through
-:class:`afstik.paths.orientation.SplineOrientation` for tasks with rotation
-axes, so the path passes through every recorded pose at its stamp and starts
+waypoint CSV file: positions through
+[`afstik.paths.spatial.Waypoints`][afstik.paths.spatial.Waypoints] (clamped cubic spline),
+orientations through [`SplineOrientation`][afstik.paths.orientation.SplineOrientation] for tasks
+with rotation axes, so the path passes through every recorded pose at its stamp and starts
 and ends at rest. Quaternions are taken in the order recorded, each flipped to
 the side of its predecessor (``q`` and ``-q`` are one rotation, and bags
 mix them). Joint targets go through the same clamped cubic spline in joint
-space and then the robot's forward kinematics (:class:`JointReplay`). Poses
-are read in the robot's base frame; ``frame_id`` is kept in
-:attr:`RecordedTopic.frame` but not transformed.
+space and then the robot's forward kinematics ([`JointReplay`][afstik.ros2.targets.JointReplay]).
+Poses are read in the robot's base frame; ``frame_id`` is kept in
+`RecordedTopic.frame` but not transformed.
 
-Refused with one line (:class:`afstik.errors.InputError`): a path that is no
+Refused with one line ([`afstik.errors.InputError`][afstik.errors.InputError]): a path that is no
 bag, a topic the bag does not have or of another type, fewer than two
 messages, stamps that do not strictly increase, and non-finite values.
 
@@ -179,8 +179,8 @@ class JointReplay(Trajectory):
     """Recorded joint positions replayed through a robot's forward kinematics.
 
     ``q(t)`` is the clamped cubic spline (scipy, as
-    :class:`afstik.paths.spatial.Waypoints`) through ``(times_i, joints_i)``;
-    ``x_d = fk(q)``, ``xd_d = J(q) qd`` and ``xdd_d = J(q) qdd + Jdot(q, qd)
+    [`afstik.paths.spatial.Waypoints`][afstik.paths.spatial.Waypoints]) through ``(times_i,
+    joints_i)``; ``x_d = fk(q)``, ``xd_d = J(q) qd`` and ``xdd_d = J(q) qdd + Jdot(q, qd)
     qd``, with the robot's task axes (for rotation rows: angular velocity and
     acceleration, world axes). Outside ``[t_0, t_K]`` it rests at the ends.
 

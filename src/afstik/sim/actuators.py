@@ -3,8 +3,8 @@
 Two pieces a simulation loop (or a plant) calls around each step; the
 controller never sees either of them.
 
-:class:`ActuatorLimits` saturates the commanded joint acceleration before it
-is integrated. Per joint ``j``, with the zero-order hold of step ``dt``:
+[`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits] saturates the commanded joint acceleration
+before it is integrated. Per joint ``j``, with the zero-order hold of step ``dt``:
 
 1. acceleration limit: ``a_j = clip(qdd_j, -qdd_max_j, qdd_max_j)``;
 2. velocity limit: ``a_j`` is further limited so that the velocity at the
@@ -24,8 +24,8 @@ joint. Each step on which step 1 changed ``a_j`` counts as one
 ``qdd_saturations[j]``; each on which step 2 changed it (after step 1), one
 ``qd_saturations[j]``.
 
-:class:`MeasurementDelay` of ``k`` samples: at sample ``t_i`` the controller
-sees ``q, qd`` of sample ``t_(i-k)`` (and ``x_e`` measured from that ``q``,
+[`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay] of ``k`` samples: at sample ``t_i`` the
+controller sees ``q, qd`` of sample ``t_(i-k)`` (and ``x_e`` measured from that ``q``,
 plus the noise of sample ``i``), with the current desired path. For the first
 ``k`` samples (``i < k``) it sees the initial state ``(q0, qd0)``, as if the
 robot had rested in it before ``t = 0``. ``k = 0`` is no delay.
@@ -84,7 +84,7 @@ def joint_limit_vector(field: str, value, n_joints: int, unit: str = "") -> np.n
 
 
 def check_delay_steps(field: str, value) -> int:
-    """``value`` as a delay in samples: an integer from 0 to :data:`MAX_DELAY_STEPS`."""
+    """``value`` as a delay in samples: an integer from 0 to `MAX_DELAY_STEPS`."""
     allowed = f"an integer from 0 to {MAX_DELAY_STEPS} (samples)"
     if isinstance(value, bool):
         raise InputError(field, value, allowed)
@@ -99,7 +99,8 @@ class ActuatorLimits:
     """Per-joint ``|qd| <= qd_max`` (rad/s) and ``|qdd| <= qdd_max`` (rad/s^2).
 
     Applied to the commanded acceleration within each zero-order-hold step, as
-    the module docstring states; :meth:`step` saturates and integrates.
+    the module docstring states; [`step`][afstik.sim.actuators.ActuatorLimits.step] saturates and
+    integrates.
 
     Parameters
     ----------
@@ -171,7 +172,7 @@ class ActuatorLimits:
         """Saturate ``qdd`` and integrate one zero-order-hold step; returns ``(q, qd)``.
 
         ``q += dt qd + dt^2/2 a``, ``qd = clip(qd + dt a, -qd_max, qd_max)``
-        with ``a`` from :meth:`saturate` (rad, rad/s, s).
+        with ``a`` from [`saturate`][afstik.sim.actuators.ActuatorLimits.saturate] (rad, rad/s, s).
         """
         a = self.saturate(qd, qdd, dt)
         q_next = q + dt * qd + 0.5 * dt * dt * a

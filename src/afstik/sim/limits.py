@@ -9,8 +9,8 @@ result as ``joint_limits.handling``:
   the limit is zeroed; a joint faster than its velocity limit is slowed to
   it. Every clamp is recorded (sample, joint, kind, value before, bound).
 * ``"avoid"``: no clamping; a null-space joint-limit avoidance task
-  (:class:`afstik.controllers.nullspace.JointLimitAvoidance`) keeps the joints away from
-  their limits as far as the main task allows. Remaining violations are
+  ([`JointLimitAvoidance`][afstik.controllers.nullspace.JointLimitAvoidance]) keeps the joints away
+  from their limits as far as the main task allows. Remaining violations are
   counted.
 * ``"off"``: nothing is done; violations are only counted.
 
@@ -64,7 +64,7 @@ class JointLimits:
 
     @classmethod
     def from_robot(cls, robot, handling="enforce") -> JointLimits:
-        """The limits of a :class:`~afstik.kinematics.urdf.URDFRobot`."""
+        """The limits of a [`URDFRobot`][afstik.kinematics.urdf.URDFRobot]."""
         return cls(robot.lower, robot.upper, robot.velocity_limit, handling, robot.joint_names)
 
     @property

@@ -1,9 +1,11 @@
 """The result of one simulated run: time series, metrics, plots and export.
 
 Modelled on python-control's response objects: the arrays are attributes,
-and the object knows how to summarise (:meth:`SimulationResult.metrics`),
-draw (:meth:`SimulationResult.plot`) and save itself
-(:meth:`SimulationResult.to_csv`, :meth:`SimulationResult.save`).
+and the object knows how to summarise
+([`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics]), draw
+([`SimulationResult.plot`][afstik.sim.result.SimulationResult.plot]) and save itself
+([`SimulationResult.to_csv`][afstik.sim.result.SimulationResult.to_csv],
+[`SimulationResult.save`][afstik.sim.result.SimulationResult.save]).
 """
 
 from __future__ import annotations
@@ -31,15 +33,17 @@ __all__ = [
 ]
 
 #: ``ok``: ran to the end; ``degraded``: ran to the end but held at its limits or
-#: off the path (:func:`degradation`); ``diverged``: stopped early, arrays hold what
-#: was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
+#: off the path ([`degradation`][afstik.sim.result.degradation]); ``diverged``: stopped early,
+#: arrays hold what was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples
+#: finished.
 STATUSES = ("ok", "degraded", "diverged", "interrupted")
 
 #: A run is degraded when its joint limits acted on more than this fraction of its samples.
 HELD_FRACTION = 0.5
 #: ... or when its RMS error after the transient exceeds this on some axis (m or rad).
 DEGRADED_ERROR = 0.05
-#: The transient (s) excluded from the error test, as in :meth:`SimulationResult.metrics`.
+#: The transient (s) excluded from the error test, as in
+#: [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics].
 DEGRADED_TRANSIENT = 2.0
 #: The error test needs at least this much of the run (s) after the transient.
 DEGRADED_LATE = 1.0
@@ -59,11 +63,11 @@ class SimulationResult:
     damping : (N,) DLS damping lambda^2 used at each sample (0 if undamped)
     axes : task axis names
     meta : robot, trajectory, method, dt, duration and settings
-    status : one of :data:`STATUSES`; ``reason`` says why it stopped
+    status : one of `STATUSES`; ``reason`` says why it stopped
     joint_limits : how joint limits were handled (``handling``: enforce, avoid
         or off), clamp counts and remaining violations; empty without limits
     clamps : (K, 5) every clamp as (sample k, joint index, kind index into
-        :data:`afstik.sim.limits.CLAMP_KINDS`, value before, bound), or None
+        `afstik.sim.limits.CLAMP_KINDS`, value before, bound), or None
     tau : (N, n) joint torques (N m, or N for prismatic joints) applied over
         ``[t_k, t_{k+1})`` by a dynamic plant, or None (kinematic plant)
     torque : the dynamic plant's torque report (limits, clips per joint,
@@ -71,10 +75,11 @@ class SimulationResult:
     tau_clips : (K, 4) every torque clip as (sample k, joint index, commanded
         tau, limit), or None
     constraints : the constrained step's report (limits, active rows per kind,
-        solver failures, solve time; :meth:`afstik.constraints.ConstrainedStep.report`);
-        empty for the other inverses
+        solver failures, solve time;
+        [`ConstrainedStep.report`][afstik.constraints.step.ConstrainedStep.report]); empty for the
+        other inverses
     actuators : the plant's actuator limits and measurement delay
-        (:mod:`afstik.sim.actuators`): ``delay_steps``, ``delay_s``, ``qd_max``,
+        ([`afstik.sim.actuators`][afstik.sim.actuators]): ``delay_steps``, ``delay_s``, ``qd_max``,
         ``qdd_max`` (null = none) and the counts ``qd_saturations``,
         ``qdd_saturations`` per joint; empty without limits or delay
     """
@@ -193,13 +198,13 @@ def degradation(result: SimulationResult, held=()) -> str:
 
     Degraded means either
 
-    * held at its joint limits: on more than :data:`HELD_FRACTION` of the
+    * held at its joint limits: on more than `HELD_FRACTION` of the
       samples a joint-limit clamp fired (position or velocity,
-      :class:`afstik.sim.limits.JointLimits`) or a position or velocity row
-      of the constrained step was active (``held``, sample indices); or
-    * off the path (:func:`off_path`): the RMS error after
-      :data:`DEGRADED_TRANSIENT` s exceeds :data:`DEGRADED_ERROR` (m or rad)
-      on some axis, in a run that lasts :data:`DEGRADED_LATE` s beyond it.
+      [`afstik.sim.limits.JointLimits`][afstik.sim.limits.JointLimits]) or a position or velocity
+      row of the constrained step was active (``held``, sample indices); or
+    * off the path ([`off_path`][afstik.sim.result.off_path]): the RMS error after
+      `DEGRADED_TRANSIENT` s exceeds `DEGRADED_ERROR` (m or rad)
+      on some axis, in a run that lasts `DEGRADED_LATE` s beyond it.
 
     Torque clips and actuator saturations do not count as held (a run that
     saturates its actuators on most samples and still tracks is not
@@ -223,9 +228,9 @@ def degradation(result: SimulationResult, held=()) -> str:
 def off_path(metrics: dict, late_s: float) -> str:
     """Why a run's metrics say it left the path, or ``""``.
 
-    ``metrics`` as :meth:`SimulationResult.metrics` gives them (a batch run's
-    document holds the same): some axis's ``rms_after_transient`` above
-    :data:`DEGRADED_ERROR` (m or rad), over at least :data:`DEGRADED_LATE` s
+    ``metrics`` as [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics] gives
+    them (a batch run's document holds the same): some axis's ``rms_after_transient`` above
+    `DEGRADED_ERROR` (m or rad), over at least `DEGRADED_LATE` s
     after the transient (``late_s``; a shorter tail is not judged).
     """
     if not late_s >= DEGRADED_LATE:

@@ -7,20 +7,20 @@ and integrated exactly:
     qd_{k+1} = qd_k + dt qdd_k
 
 at samples ``t_k = k dt``, ``k = 0 .. N`` with ``N = round(duration / dt)``,
-by the default plant, :class:`afstik.plants.KinematicPlant`. Another
-:class:`afstik.plants.Plant` (for example the MuJoCo plant, which realises the
+by the default plant, [`KinematicPlant`][afstik.plants.kinematic.KinematicPlant]. Another
+[`afstik.plants.Plant`][afstik.plants.base.Plant] (for example the MuJoCo plant, which realises the
 command through joint torques) can take its place: ``plant.step(q, qd, qdd, dt)``
 gives the next state. The measured ``x_e`` comes from the plant's kinematics
 (the "true" robot), which defaults to the controller's own model.
 
-With ``limits`` (:class:`afstik.sim.limits.JointLimits`) whose handling is
+With ``limits`` ([`afstik.sim.limits.JointLimits`][afstik.sim.limits.JointLimits]) whose handling is
 ``"enforce"``, the state is clamped to the joint limits after each step and
 every clamp is recorded; the result's ``joint_limits`` reports the handling,
 the clamps and any remaining violations.
 
-With ``actuators`` (:class:`afstik.sim.actuators.ActuatorLimits`) the commanded
+With ``actuators`` ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits]) the commanded
 ``qdd`` is saturated to the joint acceleration and velocity limits before it
-is integrated (see :mod:`afstik.sim.actuators` for exactly how, within a step);
+is integrated (see [`afstik.sim.actuators`][afstik.sim.actuators] for exactly how, within a step);
 with ``delay_steps = k`` the controller sees ``q, qd`` (and ``x_e``) of
 sample ``t_(i-k)``, the initial state for ``i < k``. The controller knows
 neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
@@ -29,21 +29,22 @@ and the saturation counts per joint.
 
 A run that finishes but is held at its joint limits on most samples, or whose
 error after the transient exceeds a stated bound, ends with
-``status = "degraded"`` and the reason (:func:`afstik.sim.result.degradation`).
-With a constrained inverse (``inverse="qp"``,
-:class:`afstik.constraints.ConstrainedStep` built without limits) the step is
-given the run's joint limits, actuator limits and the plant's torque limits
-(:func:`afstik.constraints.run_limits`), and the result's ``constraints``
+``status = "degraded"`` and the reason
+([`afstik.sim.result.degradation`][afstik.sim.result.degradation]). With a constrained inverse
+(``inverse="qp"``, [`ConstrainedStep`][afstik.constraints.step.ConstrainedStep] built without
+limits) the step is given the run's joint limits, actuator limits and the plant's torque limits
+([`run_limits`][afstik.constraints.binding.run_limits]), and the result's ``constraints``
 reports its active rows, solver failures and solve time.
 
 The run stops early, with ``status = "diverged"`` and a reason, when the state
 or command becomes non-finite, an error exceeds ``error_bound`` or ``J qdd = b``
 cannot be solved (an exactly singular J with the exact inverse); the samples
-computed so far are kept. Ctrl-C raises :class:`SimulationInterrupted`, which
-carries the samples finished so far (``status = "interrupted"``).
+computed so far are kept. Ctrl-C raises
+[`SimulationInterrupted`][afstik.sim.simulator.SimulationInterrupted], which carries the samples
+finished so far (``status = "interrupted"``).
 
 Two backends compute the same loop: ``"python"`` (this module, readable, one
-``Controller.step`` per sample) and ``"fast"`` (:mod:`afstik.fast`, compiled
+``Controller.step`` per sample) and ``"fast"`` ([`afstik.fast`][afstik.fast], compiled
 with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
 run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
 which one ran.
@@ -162,9 +163,9 @@ def simulate(
     dt, duration : float
         Step and length of the run (s); duration defaults to one period.
     plant : Kinematics or Plant, optional
-        A :class:`~afstik.kinematics.base.Kinematics`: the robot ``x_e`` is
+        A [`Kinematics`][afstik.kinematics.base.Kinematics]: the robot ``x_e`` is
         measured on, moved by the exact zero-order hold; a
-        :class:`~afstik.plants.Plant`: what turns the command into motion
+        [`Plant`][afstik.plants.base.Plant]: what turns the command into motion
         (its ``kinematics``, if any, is measured). Default: the controller's
         model under the exact zero-order hold.
     error_bound : float
@@ -174,7 +175,7 @@ def simulate(
         Refuse a path that leaves the plant's workspace (default True).
     noise : ndarray, shape (N, m), optional
         Added to the measured ``x_e`` at each sample (see
-        :meth:`afstik.sim.uncertainty.Uncertainty.noise`).
+        [`Uncertainty.noise`][afstik.sim.uncertainty.Uncertainty.noise]).
     limits : JointLimits, optional
         Joint position and velocity limits, enforced by clamping when their
         handling is ``"enforce"``, otherwise only reported.
@@ -248,8 +249,8 @@ def simulate(
 def _split_plant(plant: Kinematics | Plant | None, model: Kinematics) -> tuple[Plant, Kinematics]:
     """``(dynamics, kinematics)`` of ``simulate``'s ``plant`` argument.
 
-    A :class:`Plant` moves the robot and its ``kinematics`` (if any) is
-    measured; a :class:`Kinematics` is measured and moved by the exact
+    A [`Plant`][afstik.plants.base.Plant] moves the robot and its ``kinematics`` (if any) is
+    measured; a [`Kinematics`][afstik.kinematics.base.Kinematics] is measured and moved by the exact
     zero-order hold; with neither, the controller's ``model`` is.
     """
     dynamics = plant if isinstance(plant, Plant) else KinematicPlant()
@@ -331,7 +332,8 @@ def _plant_report(actuators: ActuatorLimits | None, delay: MeasurementDelay, dt:
 def _result(
     t, ref, loop, axes, info, limits, plant_report, dynamics, constraints
 ) -> SimulationResult:
-    """The :class:`SimulationResult` of the valid rows ``0 .. loop.last - 1``."""
+    """The [`SimulationResult`][afstik.sim.result.SimulationResult] of the valid rows ``0 ..
+    loop.last - 1``."""
     out, s = loop.arrays, slice(0, loop.last)
     Q, QD = out["Q"], out["QD"]
     lim = {} if limits is None else limits.report(t[s], Q[s], QD[s])
@@ -360,7 +362,8 @@ def _result(
 
 
 def _judge(result: SimulationResult, inverse) -> None:
-    """Mark a finished run ``degraded`` (with the reason) when :func:`degradation` says so."""
+    """Mark a finished run ``degraded`` (with the reason) when
+    [`degradation`][afstik.sim.result.degradation] says so."""
     held = (
         inverse.held_samples(("position", "velocity")) if hasattr(inverse, "held_samples") else ()
     )
@@ -369,9 +372,10 @@ def _judge(result: SimulationResult, inverse) -> None:
 
 
 class SimulationInterrupted(KeyboardInterrupt):
-    """Ctrl-C during :func:`simulate`; ``result`` holds the samples finished so far.
+    """Ctrl-C during [`simulate`][afstik.sim.simulator.simulate]; ``result`` holds the samples
+    finished so far.
 
-    It is a :class:`KeyboardInterrupt`, so code that does not look for it
+    It is a `KeyboardInterrupt`, so code that does not look for it
     stops as usual; the CLI catches it to save the partial run.
     """
 
@@ -389,10 +393,11 @@ def _python_loop(
     dt: float,
     error_bound: float,
 ) -> LoopOutput:
-    """The readable loop: one :meth:`Controller.step` and one ``dynamics.step`` per sample.
+    """The readable loop: one [`Controller.step`][afstik.controllers.base.Controller.step] and one
+    ``dynamics.step`` per sample.
 
-    ``side.delay`` (a reset :class:`MeasurementDelay`, or None) gives the
-    state the controller sees; ``side.actuators`` saturates ``qdd`` before
+    ``side.delay`` (a reset [`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay], or None)
+    gives the state the controller sees; ``side.actuators`` saturates ``qdd`` before
     integration. Rows ``0 .. last - 1`` of the output are valid. Ctrl-C ends
     it with status ``"interrupted"`` and the rows finished so far.
     """

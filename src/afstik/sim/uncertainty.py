@@ -2,8 +2,8 @@
 
 The paper motivates AFSTIK with uncertain kinematics (an unknown grasped
 object, a changed tool) but simulates only the exact model. An
-:class:`Uncertainty` describes how the real ("plant") planar arm and the
-measurements differ from the nominal model the controller uses:
+[`Uncertainty`][afstik.sim.uncertainty.Uncertainty] describes how the real ("plant") planar arm and
+the measurements differ from the nominal model the controller uses:
 
 * ``link_errors``: additive errors on the link lengths (m), plant = nominal + error;
 * ``tool_extension``: extra length on the last link (m), e.g. a grasped object;

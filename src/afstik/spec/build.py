@@ -1,12 +1,13 @@
-"""From a :class:`~afstik.spec.run.RunSpec` to the objects one run needs.
+"""From a [`RunSpec`][afstik.spec.run.RunSpec] to the objects one run needs.
 
-:func:`build_run` checks every value of a spec against the robot (joint
+[`build_run`][afstik.spec.build.build_run] checks every value of a spec against the robot (joint
 counts, limits, which options go with which robot and plant) and makes the
 nominal model, the controller, the path, the true robot and its plant, the
-initial state, the actuator limits and the noise: a :class:`BuiltRun`.
-``afstik run``, :func:`afstik.run_batch` and the tuner build their runs here.
+initial state, the actuator limits and the noise: a [`BuiltRun`][afstik.spec.build.BuiltRun].
+``afstik run``, [`afstik.run_batch`][afstik.studies.batch.run_batch] and the tuner build their runs
+here.
 
-Errors are one-line :class:`~afstik.errors.InputError`\\ s naming the field;
+Errors are one-line [`InputError`][afstik.errors.InputError]\\ s naming the field;
 ``names`` maps experiment-file keys (``"link-errors"``) to what the user
 wrote (``"--link-errors"``, ``"exp.toml: link-errors"``), so that the error
 names the flag or the file key.
@@ -118,7 +119,8 @@ class BuiltRun:
         return self.actuators is not None or self.delay_steps > 0
 
     def simulate_kwargs(self) -> dict:
-        """Keyword arguments of :func:`afstik.simulate` after ``(controller, trajectory, q0)``."""
+        """Keyword arguments of [`afstik.simulate`][afstik.sim.simulator.simulate] after
+        ``(controller, trajectory, q0)``."""
         kw = {
             "dt": self.spec.dt,
             "duration": self.duration,
@@ -136,7 +138,8 @@ class BuiltRun:
         return kw
 
     def simulate(self, **overrides):
-        """Run it with :func:`afstik.simulate`; ``overrides`` replace keyword arguments."""
+        """Run it with [`afstik.simulate`][afstik.sim.simulator.simulate]; ``overrides`` replace
+        keyword arguments."""
         from afstik.sim.simulator import simulate
 
         return simulate(
@@ -192,7 +195,8 @@ def _positive_gains(name: str, v):
 
 
 def controller_kwargs(spec: RunSpec) -> dict:
-    """Checked keyword arguments of :func:`afstik.make_controller` after the model."""
+    """Checked keyword arguments of [`afstik.make_controller`][afstik.controllers.make_controller]
+    after the model."""
     method = check_choice("method", spec.method, METHODS)
     inverse = check_choice("inverse", spec.inverse, INVERSES)
     eps = check_positive("dls_eps", spec.dls_eps)

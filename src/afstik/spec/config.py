@@ -3,7 +3,7 @@
 An experiment file is TOML (``.toml``) or JSON (``.json``) holding one flat
 table whose keys are the long flags of ``afstik run`` without the leading
 dashes; ``kd-mode`` may also be spelled ``kd_mode``. Flags given on the
-command line override the file. Example::
+command line override the file. Example:
 
     robot = "planar2"
     trajectory = "circle"
@@ -21,8 +21,8 @@ command line override the file. Example::
     delay-steps = 5              # samples of measurement delay
     out = "runs/tool"
 
-Every value is checked against :data:`RUN_SCHEMA`. A bad file raises
-:class:`~afstik.errors.InputError` naming the file, the key, the value and
+Every value is checked against `RUN_SCHEMA`. A bad file raises
+[`InputError`][afstik.errors.InputError] naming the file, the key, the value and
 what is allowed, e.g. ``exp.toml: dt: got -1; allowed: a finite number > 0``.
 """
 
@@ -215,7 +215,7 @@ def check_value(field: str, key: Key, value):
 
     Returns a str (choice, path), float (numbers), int (seed) or a tuple of
     floats (vector). Vector lengths are checked later, once the robot is known
-    (:func:`check_lengths`).
+    ([`check_lengths`][afstik.spec.config.check_lengths]).
     """
     allowed = key.allowed()
     if key.kind == "choice":
@@ -308,8 +308,8 @@ def _canonical(key: str) -> str:
 def load_config(path) -> dict:
     """Read and check an experiment file; returns ``{key: value}`` (canonical keys).
 
-    Raises :class:`ConfigError` when the file cannot be read or parsed and
-    :class:`~afstik.errors.InputError` for a bad key or value.
+    Raises [`ConfigError`][afstik.spec.config.ConfigError] when the file cannot be read or parsed
+    and [`InputError`][afstik.errors.InputError] for a bad key or value.
     """
     name = str(path)
     p = Path(path)

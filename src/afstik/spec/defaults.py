@@ -1,10 +1,10 @@
 """The defaults of a run, in one table that every layer reads.
 
 The command line (``afstik run``), experiment files (``--config``), batch
-scenarios (:class:`afstik.spec.run.RunSpec`), :func:`afstik.make_controller`
-and the paper's fuzzy rule bases (:func:`afstik.fuzzy.spec.paper_spec`) take
-their defaults from :data:`DEFAULTS`, as python-control keeps its defaults in
-one dict. Keys are ``group.name``; units are SI:
+scenarios ([`afstik.spec.run.RunSpec`][afstik.spec.run.RunSpec]),
+[`afstik.make_controller`][afstik.controllers.make_controller] and the paper's fuzzy rule bases
+([`afstik.fuzzy.spec.paper_spec`][afstik.fuzzy.spec.paper_spec]) take their defaults from
+`DEFAULTS`, as python-control keeps its defaults in one dict. Keys are ``group.name``; units are SI:
 
 ============================  =================  ==============================
 key                           default            meaning
@@ -37,7 +37,7 @@ key                           default            meaning
 ``urdf.orientation_error``    ``"exact"``        rate of the orientation error
 ============================  =================  ==============================
 
-:data:`TNORMS`, :data:`KD_MODES`, :data:`OUTPUT_MODES` and :data:`MAX_SETS`
+`TNORMS`, `KD_MODES`, `OUTPUT_MODES` and `MAX_SETS`
 (the most fuzzy sets per input, also the compiled kernels' array size) are the
 allowed values the fuzzy modules share.
 

@@ -1,30 +1,32 @@
-"""One run, in plain values: :class:`RunSpec`.
+"""One run, in plain values: [`RunSpec`][afstik.spec.run.RunSpec].
 
-A :class:`RunSpec` says everything a run needs, for the planar arms and the
+A [`RunSpec`][afstik.spec.run.RunSpec] says everything a run needs, for the planar arms and the
 URDF robots alike: the robot, the path and its parameters, the method and its
 gains, the fuzzy supervisor, the inverse, the plant and its uncertainty, the
 actuator limits, the delay and noise, the time step, the duration and the
 backend. ``None`` means "the default for this robot" (the paper's path, q0 and
-duration for the planar arms; :mod:`afstik.cli.run_robot` lists the URDF
-robots'); every other default comes from :data:`afstik.spec.defaults.DEFAULTS`.
+duration for the planar arms; [`afstik.cli.run_robot`][afstik.cli.run_robot] lists the URDF
+robots'); every other default comes from `afstik.spec.defaults.DEFAULTS`.
 
 ``afstik run`` builds one spec from the command line, the ``--config`` file
 and the defaults, in that order of precedence, and writes it beside its
-results as ``run.toml`` (:meth:`RunSpec.to_toml`); ``afstik run --config
-run.toml`` repeats the run. :func:`afstik.run_batch` takes a list of specs
-(``afstik.Scenario`` is the same class), and :func:`afstik.spec.build.build_run`
-turns one into the objects the simulator needs, checking every value.
+results as ``run.toml`` ([`RunSpec.to_toml`][afstik.spec.run.RunSpec.to_toml]); ``afstik run
+--config run.toml`` repeats the run. [`afstik.run_batch`][afstik.studies.batch.run_batch] takes a
+list of specs (``afstik.Scenario`` is the same class), and
+[`afstik.spec.build.build_run`][afstik.spec.build.build_run] turns one into the objects the
+simulator needs, checking every value.
 
 Units: m, rad, s; gains in 1/s^2 (``kp``, ``ki``, ``k1``) and 1/s (``kd``).
 
 Two forms of plain data:
 
-* :meth:`RunSpec.to_dict` / :meth:`RunSpec.from_dict`: the field names, with
-  ``uncertainty`` a table of :class:`~afstik.sim.uncertainty.Uncertainty`
-  fields (what batch JSON files hold);
-* :meth:`RunSpec.to_config` / :meth:`RunSpec.from_config`: the keys of an
-  experiment file (:mod:`afstik.spec.config`, the long flags of ``afstik
-  run``), with the uncertainty fields at the top level.
+* [`RunSpec.to_dict`][afstik.spec.run.RunSpec.to_dict] /
+  [`RunSpec.from_dict`][afstik.spec.run.RunSpec.from_dict]: the field names, with ``uncertainty`` a
+  table of [`Uncertainty`][afstik.sim.uncertainty.Uncertainty] fields (what batch JSON files hold);
+* [`RunSpec.to_config`][afstik.spec.run.RunSpec.to_config] /
+  [`RunSpec.from_config`][afstik.spec.run.RunSpec.from_config]: the keys of an experiment file
+  ([`afstik.spec.config`][afstik.spec.config], the long flags of ``afstik run``), with the
+  uncertainty fields at the top level.
 
 Example
 -------
@@ -56,7 +58,7 @@ from afstik.spec.toml import dumps
 
 __all__ = ["RunSpec", "UNCERTAINTY_KEYS", "OUTPUT_KEYS"]
 
-#: Experiment-file keys that fill :attr:`RunSpec.uncertainty` (key -> field).
+#: Experiment-file keys that fill `RunSpec.uncertainty` (key -> field).
 UNCERTAINTY_KEYS = {
     "link-errors": "link_errors",
     "tool-extension": "tool_extension",
@@ -80,7 +82,7 @@ class RunSpec:
     ``trajectory_params`` are the fields of the path's class (e.g. ``ax``,
     ``ay``, ``wx``, ``wy`` of the figure-eight, m and rad/s); ``phi`` the
     desired orientation of pose tasks (rad); ``uncertainty`` holds
-    :class:`~afstik.sim.uncertainty.Uncertainty` fields (the true robot and
+    [`Uncertainty`][afstik.sim.uncertainty.Uncertainty] fields (the true robot and
     the measurement). URDF robots: ``frame``, ``task``, ``waypoints``,
     ``plane_origin`` (m), ``plane_rpy`` (rad), ``size`` (m), ``period`` (s),
     ``orientation``, ``orientation_error``, ``limits``, ``nullspace``,
@@ -89,8 +91,8 @@ class RunSpec:
     ``payload`` (kg), ``payload_com`` (m), ``friction_scale``,
     ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``qd_max``
     (rad/s), ``qdd_max`` (rad/s^2) and ``delay_steps`` (samples) limit the
-    actuators (:mod:`afstik.sim.actuators`). ``backend`` is the backend of
-    ``afstik run``; :func:`afstik.run_batch` takes its own.
+    actuators ([`afstik.sim.actuators`][afstik.sim.actuators]). ``backend`` is the backend of
+    ``afstik run``; [`afstik.run_batch`][afstik.studies.batch.run_batch] takes its own.
     """
 
     robot: str = _D["run.robot"]
@@ -150,7 +152,8 @@ class RunSpec:
     # -- field names (batch JSON files, tuning) ---------------------------------
     @classmethod
     def from_dict(cls, d: dict) -> RunSpec:
-        """Build from :meth:`to_dict`'s plain data; unknown keys raise :class:`InputError`."""
+        """Build from [`to_dict`][afstik.spec.run.RunSpec.to_dict]'s plain data; unknown keys raise
+        [`InputError`][afstik.errors.InputError]."""
         names = _field_names()
         bad = sorted(set(d) - names)
         if bad:
@@ -175,10 +178,11 @@ class RunSpec:
     # -- experiment-file keys (afstik run --config, run.toml) ---------------------
     @classmethod
     def from_config(cls, values: dict) -> RunSpec:
-        """Build from checked experiment-file values (:func:`~afstik.spec.config.load_config`).
+        """Build from checked experiment-file values
+        ([`load_config`][afstik.spec.config.load_config]).
 
-        The output keys (:data:`OUTPUT_KEYS`) are not part of a run and are
-        left out; the uncertainty keys fill :attr:`uncertainty`.
+        The output keys (`OUTPUT_KEYS`) are not part of a run and are
+        left out; the uncertainty keys fill `uncertainty`.
         """
         kw: dict[str, Any] = {}
         unc: dict[str, Any] = {}
@@ -194,7 +198,8 @@ class RunSpec:
         return cls.from_dict(kw)
 
     def to_config(self) -> dict:
-        """Experiment-file keys and values: what :meth:`from_config` takes back.
+        """Experiment-file keys and values: what
+        [`from_config`][afstik.spec.run.RunSpec.from_config] takes back.
 
         ``None`` values and an empty ``trajectory_params`` are left out.
         """

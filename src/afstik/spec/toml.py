@@ -1,8 +1,8 @@
 """Writing TOML: the one writer behind ``run.toml`` and supervisor spec files.
 
-:mod:`tomllib` reads TOML but does not write it; :func:`value` spells one
-value (floats losslessly, ``repr``) and :func:`dumps` a whole document of
-scalars, lists, tables and arrays of tables. What :func:`dumps` writes,
+`tomllib` reads TOML but does not write it; [`value`][afstik.spec.toml.value] spells one
+value (floats losslessly, ``repr``) and [`dumps`][afstik.spec.toml.dumps] a whole document of
+scalars, lists, tables and arrays of tables. What [`dumps`][afstik.spec.toml.dumps] writes,
 ``tomllib.loads`` reads back equal.
 
 Example

@@ -1,16 +1,16 @@
 """Many simulations in one call: sweeps over q0, gains, links, rule bases, paths.
 
-A :class:`Scenario` (the run spec, :class:`afstik.spec.run.RunSpec`)
-describes one run with plain values (what a JSON file holds).
-:func:`run_batch` validates every scenario, groups the runs that share a
-compiled kernel (same joints, task axes, rule base and input range) and runs
+A [`Scenario`][afstik.spec.run.RunSpec] (the run spec,
+[`afstik.spec.run.RunSpec`][afstik.spec.run.RunSpec]) describes one run with plain values (what a
+JSON file holds). [`run_batch`][afstik.studies.batch.run_batch] validates every scenario, groups the
+runs that share a compiled kernel (same joints, task axes, rule base and input range) and runs
 each group in parallel over the CPU cores (numba ``prange``), returning per-run
 metrics and status. A diverged or unreachable run does not stop the others;
-:attr:`BatchResult.counts` counts each status. With ``timeseries=True`` every
-run is simulated one by one with :func:`afstik.simulate` (fast backend when
-available) and its full :class:`~afstik.sim.result.SimulationResult` is kept.
+`BatchResult.counts` counts each status. With ``timeseries=True`` every
+run is simulated one by one with [`afstik.simulate`][afstik.sim.simulator.simulate] (fast backend
+when available) and its full [`SimulationResult`][afstik.sim.result.SimulationResult] is kept.
 
-:func:`expand` turns a sweep description into scenarios::
+[`expand`][afstik.studies.batch.expand] turns a sweep description into scenarios:
 
     {"base":   {"robot": "planar2", "method": "rrbsi-afstik", "duration": 10},
      "grid":   {"method": ["cik", "rrbsi-afstik"], "kp_range": [[1, 1000], [1, 500]]},
@@ -24,7 +24,7 @@ uniform samples per grid point; ``runs`` lists explicit overrides of
 
 ``qd_max``, ``qdd_max`` (a number or one per joint, rad/s and rad/s^2) and
 ``delay_steps`` (samples) put actuator limits and a measurement delay into the
-plant (:mod:`afstik.sim.actuators`); each run's document then carries
+plant ([`afstik.sim.actuators`][afstik.sim.actuators]); each run's document then carries
 ``actuators`` with its saturation counts per joint, and ``runs.csv`` the
 columns ``qd_saturations_<joint>`` and ``qdd_saturations_<joint>``.
 
@@ -66,13 +66,14 @@ __all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_
 BAR_CHUNK = 64
 
 #: ``ok``; ``degraded`` (finished, but off the path after the transient,
-#: :func:`afstik.sim.result.off_path`; tuning scores it like a divergence);
+#: [`afstik.sim.result.off_path`][afstik.sim.result.off_path]; tuning scores it like a divergence);
 #: ``diverged`` (stopped early, metrics over the samples computed);
 #: ``unreachable`` (the path leaves the plant's workspace; not simulated).
 STATUSES = ("ok", "degraded", "diverged", "unreachable")
 
 
-#: One run of a batch: the run spec (the same class as :class:`afstik.spec.run.RunSpec`).
+#: One run of a batch: the run spec (the same class as
+#: [`afstik.spec.run.RunSpec`][afstik.spec.run.RunSpec]).
 Scenario = RunSpec
 
 
@@ -84,7 +85,7 @@ def _build(s: Scenario) -> BuiltRun:
 
 @dataclass
 class BatchResult:
-    """Per-run documents (:attr:`runs`), status counts and timing of one batch."""
+    """Per-run documents (`runs`), status counts and timing of one batch."""
 
     runs: list
     counts: dict
@@ -163,27 +164,30 @@ def run_batch(
     ----------
     scenarios : iterable of Scenario or dict
     timeseries : bool
-        Keep every run's full :class:`SimulationResult` in ``results``.
+        Keep every run's full [`SimulationResult`][afstik.sim.result.SimulationResult] in
+        ``results``.
     transient, settle_tol : float
-        As in :meth:`SimulationResult.metrics` (s, and m or rad).
+        As in [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics] (s, and m or
+        rad).
     backend : {"auto", "fast", "python"}
         ``"python"`` runs every scenario through the readable loop.
     client : dask.distributed.Client, optional
         Run the batch in chunks on this Dask cluster (see
-        :mod:`afstik.distributed`); the runs come back in scenario order,
+        [`afstik.distributed`][afstik.distributed]); the runs come back in scenario order,
         with the same numbers as in-process.
     checkpoint : path, optional
         Folder for the chunk files (``checkpoint/chunks/``): each finished
         chunk is written there at once, and a rerun of the same batch into
         the same folder reuses them (``chunks["reused"]``).
     chunk_size : int, optional
-        Runs per chunk (default: :func:`afstik.distributed.choose_chunk_size`).
+        Runs per chunk (default:
+        [`choose_chunk_size`][afstik.distributed.chunking.choose_chunk_size]).
     progress : callable, optional
         Called with a line of text as chunks finish.
     bar : afstik.progress.Progress, optional
         Counts the runs as they finish (chunked batches: as chunks finish).
         When it draws, the compiled groups of an in-process batch run in
-        chunks of at least :data:`BAR_CHUNK` runs so that it can move.
+        chunks of at least `BAR_CHUNK` runs so that it can move.
 
     Notes
     -----
@@ -306,7 +310,7 @@ def _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar) -> 
 def _run_chunked(
     scenarios, transient, settle_tol, backend, client, checkpoint, chunk_size, progress, bar=None
 ):
-    """run_batch in chunks through :mod:`afstik.distributed` (see run_batch)."""
+    """run_batch in chunks through [`afstik.distributed`][afstik.distributed] (see run_batch)."""
     from afstik.distributed.chunking import choose_chunk_size, split
     from afstik.distributed.engine import run_chunks
     from afstik.distributed.store import ChunkStore, chunk_key
@@ -369,7 +373,7 @@ def _run_chunked(
 
 
 def _validate(s: Scenario, d: dict, seen: dict) -> int:
-    """Check a scenario as :func:`_build` would; return its sample count.
+    """Check a scenario as `_build` would; return its sample count.
 
     Scenarios that differ only in ``q0``/``qd0`` (a random sweep of initial
     states) share one full build; the initial states are checked on their own.

@@ -46,7 +46,7 @@ class Experiment:
     dt: float = 1e-3
 
     def kinematics(self):
-        """The experiment's arm (a new :class:`~afstik.kinematics.PlanarArm`)."""
+        """The experiment's arm (a new [`PlanarArm`][afstik.kinematics.planar.PlanarArm])."""
         return ROBOTS[self.robot]()
 
     def path(self, phi: float = 0.0):
@@ -225,15 +225,16 @@ CROSSING_DTS = (5e-4, 1e-3, 2e-3)  # s
 CROSSING_INVERSES = ("dls", "exact")
 #: Runs of the default crossing study.
 CROSSING_RUNS = len(CROSSING_METHODS) * len(CROSSING_DTS) * len(CROSSING_INVERSES)
-#: Time window (s) of the crossing study in :func:`reproduce`.
+#: Time window (s) of the crossing study in [`reproduce`][afstik.studies.experiments.reproduce].
 CROSSING_WINDOW = (38.0, 42.0)
 
 
 def planned_runs(duration: float | None = None, crossing: bool = True) -> int:
-    """Runs :func:`reproduce` makes: every variant on both experiments, plus the crossing study.
+    """Runs [`reproduce`][afstik.studies.experiments.reproduce] makes: every variant on both
+    experiments, plus the crossing study.
 
     The crossing study runs only if ``crossing`` and ``duration`` (s) is None
-    or reaches the end of :data:`CROSSING_WINDOW`.
+    or reaches the end of `CROSSING_WINDOW`.
 
     >>> planned_runs(), planned_runs(2.0)
     (32, 14)
@@ -257,7 +258,7 @@ def crossing_study(
     Runs ``planar2`` on the figure-eight up to ``window[1]`` s for every
     combination and reports, per run, the status and the largest ``|e|`` (m,
     over both axes) and the largest ``|qd|`` (rad/s) inside ``window`` (s).
-    ``bar`` (:class:`afstik.progress.Progress`) counts the runs as they finish.
+    ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
     """
     rows = []
     for method in methods:
@@ -319,7 +320,7 @@ def reproduce(
     (s) shortens both experiments, for quick looks and tests. With ``crossing``
     (and a duration of at least 42 s) it also writes ``crossing.json``: the
     sensitivity of the singular crossing at t = 40 s to dt and the inverse.
-    ``bar`` (:class:`afstik.progress.Progress`) counts the runs as they finish.
+    ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
     """
     # matplotlib on first use: this module loads with ``import afstik`` (batch runs use
     # its experiments), which should not pay for the plotting library.

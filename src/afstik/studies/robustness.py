@@ -1,13 +1,13 @@
 """The robustness study: every method over the named scenarios, nothing lost.
 
 ``run_study(out_dir)`` (``afstik robustness --out DIR``) runs each method of
-:data:`afstik.controllers.METHODS` on each scenario of
-:data:`afstik.studies.scenarios.SCENARIOS`, with the damped-least-squares inverse and,
+`afstik.controllers.METHODS` on each scenario of
+`afstik.studies.scenarios.SCENARIOS`, with the damped-least-squares inverse and,
 for singular scenarios, also with the exact inverse. It writes into
 ``out_dir``:
 
 * ``runs/<scenario>/<method>-<inverse>/timeseries.csv`` and ``metrics.json``;
-* ``robustness.csv``: one row per run (see :data:`COLUMNS`);
+* ``robustness.csv``: one row per run (see `COLUMNS`);
 * ``robustness.md``: the table, the winner of each scenario and the exact vs
   DLS comparison;
 * ``summary.json``: every run's status and metrics, and the count of each
@@ -18,7 +18,7 @@ for singular scenarios, also with the exact inverse. It writes into
 Every file is written atomically, and ``robustness.csv`` and ``summary.json``
 are rewritten after each run, so a study killed at any moment leaves complete
 files describing the runs finished so far. Each finished run is also a chunk
-file under ``chunks/`` (see :mod:`afstik.distributed`): rerunning the same
+file under ``chunks/`` (see [`afstik.distributed`][afstik.distributed]): rerunning the same
 study into the same folder reuses them and computes only the missing runs.
 Ctrl-C (or SIGTERM through the CLI) stops the study, writes the tables and the
 summary (``"interrupted": true``) of the runs finished so far and returns; the
@@ -83,7 +83,7 @@ TRANSIENT = 1.0
 
 
 def position_metrics(t, e_true, qd, axes, transient: float = TRANSIENT) -> dict:
-    """Metrics of the true error (see :data:`COLUMNS`).
+    """Metrics of the true error (see `COLUMNS`).
 
     ``iae_pos_m_s`` = int |e_xy| dt over the run (m s); ``max_pos_mm`` its
     largest value (mm); after ``transient`` s: ``rms_pos_mm`` and
@@ -127,7 +127,7 @@ def run_scenario_method(
 ):
     """Simulate one method on one scenario; returns ``(result, plant)``.
 
-    Raises :class:`~afstik.errors.UnreachablePathError` when the path leaves
+    Raises [`UnreachablePathError`][afstik.errors.UnreachablePathError] when the path leaves
     the true robot's workspace.
     """
     check_choice("method", method, METHODS)
@@ -425,10 +425,10 @@ def run_study(
     is given (not None, not 0). A run that
     diverges, is refused or fails does not stop the others. Ctrl-C ends the
     study early with ``summary["interrupted"] = True``. ``bar``
-    (:class:`afstik.progress.Progress`) counts the runs as they finish.
+    ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
 
     Each (scenario, method, inverse) run is one chunk of
-    :mod:`afstik.distributed`: computed in-process, or on the Dask cluster of
+    [`afstik.distributed`][afstik.distributed]: computed in-process, or on the Dask cluster of
     ``client`` (a ``dask.distributed.Client``), and stored as
     ``chunks/chunk-NNNNNN.npz`` once its run folder is written. Running the
     same study again into the same folder reuses the finished chunks

@@ -1,8 +1,8 @@
 """The named robustness scenarios: uncertain kinematics, noise and singular paths.
 
-Each :class:`RobustnessScenario` fixes a robot (the paper's planar arms, all nominal
-links 1 m), a desired path, the initial joints, a duration and an
-:class:`~afstik.sim.uncertainty.Uncertainty` (how the true robot and the
+Each [`RobustnessScenario`][afstik.studies.scenarios.RobustnessScenario] fixes a robot (the paper's
+planar arms, all nominal links 1 m), a desired path, the initial joints, a duration and an
+[`Uncertainty`][afstik.sim.uncertainty.Uncertainty] (how the true robot and the
 measurement differ from the controller's model). Singular scenarios also run
 with the exact inverse besides damped least squares.
 
@@ -33,7 +33,8 @@ three-link arm, task (x, y, phi), the butterfly (phi_d = 0), first 6 s
 three-link arm, singular paths (DLS and exact inverse), phi_d = 0, period 6 s, 6 s
     ``p3-near-wrist``    circle whose wrist point passes 2 cm from the base
     ``p3-through-wrist`` circle whose wrist point passes exactly through the base at 3 s
-actuator limits and delay (:mod:`afstik.sim.actuators`), exact kinematics, the paths above, 6 s
+actuator limits and delay ([`afstik.sim.actuators`][afstik.sim.actuators]), exact kinematics, the
+paths above, 6 s
     ``p2-sat-qdd``   circle, |qdd| <= 0.8 rad/s^2 per joint (the path needs up to 0.91)
     ``p2-sat-qd``    circle, |qd| <= 0.55 rad/s per joint (the path needs up to 0.62)
     ``p2-delay-5ms`` circle, the controller sees q, qd 5 samples (5 ms at dt = 1 ms) late
@@ -126,7 +127,8 @@ class RobustnessScenario:
         return ", ".join(what)
 
     def actuator_limits(self) -> ActuatorLimits | None:
-        """The scenario's :class:`~afstik.sim.actuators.ActuatorLimits`, or None without limits."""
+        """The scenario's [`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], or None without
+        limits."""
         if self.qd_max is None and self.qdd_max is None:
             return None
         n = self.model().n_joints
@@ -157,7 +159,7 @@ class RobustnessScenario:
 def planar_ik(arm: PlanarArm, x, elbow: int = 1) -> np.ndarray:
     """Closed-form IK of a 2-link position arm or a 3-link pose arm (rad).
 
-    ``elbow = +1`` picks ``q2 >= 0``. Raises :class:`InputError` outside the
+    ``elbow = +1`` picks ``q2 >= 0``. Raises [`InputError`][afstik.errors.InputError] outside the
     workspace.
     """
     x = np.asarray(x, dtype=float)

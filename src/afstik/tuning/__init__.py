@@ -7,12 +7,12 @@ scenarios, and judged on scenarios it has not seen.
 
 One concept per module:
 
-* :mod:`~afstik.tuning.spaces`: what each method may change (the unit box);
-* :mod:`~afstik.tuning.scenarios`: the seeded ``train``, ``test`` and ``paper`` sets;
-* :mod:`~afstik.tuning.objective`: one evaluation = one batch-kernel call;
-* :mod:`~afstik.tuning.optimizer`: CMA-ES (``cma``, the ``tune`` extra), resume, the driver;
-* :mod:`~afstik.tuning.report`: held-out rows and tables, the convergence plot;
-* :mod:`~afstik.tuning.result`: :class:`~afstik.tuning.result.TuningResult`, its files.
+* [`spaces`][afstik.tuning.spaces]: what each method may change (the unit box);
+* [`scenarios`][afstik.tuning.scenarios]: the seeded ``train``, ``test`` and ``paper`` sets;
+* [`objective`][afstik.tuning.objective]: one evaluation = one batch-kernel call;
+* [`optimizer`][afstik.tuning.optimizer]: CMA-ES (``cma``, the ``tune`` extra), resume, the driver;
+* [`report`][afstik.tuning.report]: held-out rows and tables, the convergence plot;
+* [`result`][afstik.tuning.result]: [`TuningResult`][afstik.tuning.result.TuningResult], its files.
 
 See docs/tuning.md for the design and the study.
 """

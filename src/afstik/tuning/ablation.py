@@ -37,14 +37,15 @@ __all__ = [
     "SETTLE_TAIL",
 ]
 
-#: Band of :func:`settle_time`: within 1 % of the settled value.
+#: Band of [`settle_time`][afstik.tuning.ablation.settle_time]: within 1 % of the settled value.
 SETTLE_TOL = 0.01
 #: Share of the run at its end whose mean is the settled value, and that must stay in the band.
 SETTLE_TAIL = 0.1
 
 
 def gain_series(params: dict, scenarios: list) -> list:
-    """The :class:`~afstik.sim.result.SimulationResult` of ``params`` on each scenario."""
+    """The [`SimulationResult`][afstik.sim.result.SimulationResult] of ``params`` on each
+    scenario."""
     fields_ = scenario_fields(params)
     res = run_batch([replace(s.scenario, **fields_) for s in scenarios], timeseries=True)
     return list(res.results or [])
@@ -80,8 +81,8 @@ def frozen_fields(params: dict, scenarios: list, series: list | None = None) -> 
     """Per scenario: CIK fields whose ``kp``, ``kd`` are the supervisor's time-averages.
 
     ``params``: tuned settings of a fuzzy method (with ``method``);
-    ``scenarios``: TunedScenario; ``series``: :func:`gain_series` of them if
-    already run (else run here, one run per scenario with its time series).
+    ``scenarios``: TunedScenario; ``series``: [`gain_series`][afstik.tuning.ablation.gain_series] of
+    them if already run (else run here, one run per scenario with its time series).
     """
     out = []
     for r in gain_series(params, scenarios) if series is None else series:

@@ -1,13 +1,13 @@
 """The tuning objective: one batch-kernel call over every training scenario.
 
-For a candidate ``p`` (Scenario fields from :meth:`Space.decode`) and training
+For a candidate ``p`` (Scenario fields from `Space.decode`) and training
 scenarios ``s = 1..S``, with ``J_s(p)`` the chosen metric summed over the
 position axes x, y (SI units):
 
     r_s(p) = min(J_s(p) / J_s(ref), PENALTY),    f(p) = A(r_1(p), ..., r_S(p))
 
-with the aggregate ``A`` of ``--aggregate`` (:func:`aggregate`): ``mean``
-(``(1/S) sum_s r_s``), ``max`` (the worst scenario) or ``cvar:ALPHA`` (the
+with the aggregate ``A`` of ``--aggregate`` ([`aggregate`][afstik.tuning.objective.aggregate]):
+``mean`` (``(1/S) sum_s r_s``), ``max`` (the worst scenario) or ``cvar:ALPHA`` (the
 mean of the worst ``ceil(ALPHA S)`` scores, ``0 < ALPHA <= 1``: the
 conditional value at risk; ``cvar:1`` is the mean, ``cvar:ALPHA`` with
 ``ALPHA S <= 1`` the max).
@@ -19,19 +19,20 @@ errors, noise, actuator limits or delay (untuned CIK diverges with a delay of
 references only weight the scenarios; they are the same for every method. On
 ``nominal`` scenarios ``f = 1`` means "as good as untuned CIK". A run that
 diverges (``|e|`` beyond the error bound, or a non-finite state) or whose
-metric is not finite scores :data:`PENALTY` for that scenario instead of a
+metric is not finite scores `PENALTY` for that scenario instead of a
 crash; the evaluation's status is ``diverged`` if any run diverged.
 
 Metrics (``--objective``): ``iae`` (IAE, m s), ``itae`` (ITAE, m s^2) and
 ``rms`` (RMS of the position error after the transient, m: the root of the
 sum over the axes of the squared per-axis RMS). Training runs use a transient
-of :data:`TRAIN_TRANSIENT` s.
+of `TRAIN_TRANSIENT` s.
 
-:class:`Objective` evaluates a generation's candidates one after another in
-this process or, given a Dask ``client`` (``afstik tune --workers N`` or
-``--scheduler ADDRESS``), as :func:`afstik.distributed.run_chunks` tasks of
-consecutive candidates, one task per worker thread (:func:`evaluate_payload`);
-the values are the same either way.
+[`Objective`][afstik.tuning.objective.Objective] evaluates a generation's candidates one after
+another in this process or, given a Dask ``client`` (``afstik tune --workers N`` or
+``--scheduler ADDRESS``), as [`run_chunks`][afstik.distributed.engine.run_chunks] tasks of
+consecutive candidates, one task per worker thread
+([`evaluate_payload`][afstik.tuning.objective.evaluate_payload]); the values are the same either
+way.
 
 Example
 -------
@@ -178,11 +179,12 @@ def nominal_twin(s):
 
 
 def evaluate_payload(inp: dict) -> dict:
-    """:func:`evaluate_candidate` for each of ``inp["params"]`` (a list), for a Dask task.
+    """[`evaluate_candidate`][afstik.tuning.objective.evaluate_candidate] for each of
+    ``inp["params"]`` (a list), for a Dask task.
 
     Returns plain data, ``{"evaluations": [{"value", "status", "scores"}, ...]}``
     in the order of the candidates. Each candidate is its own
-    :func:`~afstik.studies.batch.run_batch` call, exactly as in-process, so the values
+    [`run_batch`][afstik.studies.batch.run_batch] call, exactly as in-process, so the values
     do not depend on how the candidates were grouped into tasks.
     """
     ref = np.asarray(inp["ref"])
@@ -214,7 +216,7 @@ class Objective:
         self.ref = np.where((r > 0) & (r < PENALTY), r, 1.0)
 
     def evaluate(self, params: dict) -> Evaluation:
-        """One evaluation: one :func:`~afstik.studies.batch.run_batch` call."""
+        """One evaluation: one [`run_batch`][afstik.studies.batch.run_batch] call."""
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref,
                                   how=self.aggregate)  # fmt: skip
 

@@ -3,12 +3,12 @@
 Every method gets the same optimizer, the same budget of objective evaluations
 and the same training scenarios:
 
-* CMA-ES starts at the paper's defaults (:meth:`Space.default_u`) with step
-  size :data:`SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling).
+* CMA-ES starts at the paper's defaults (`Space.default_u`) with step
+  size `SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling).
   The defaults are injected as the first candidate of the first generation,
   so evaluation 0 is always the default and the best evaluated (the result)
   is never worse than the default on the training objective;
-  a population of :data:`POPSIZE` for every method and seed ``seed`` (the
+  a population of `POPSIZE` for every method and seed ``seed`` (the
   same for every method). Its own stopping rules are ignored: it runs until
   the budget is spent. If the budget is not a multiple of the population, the
   last generation evaluates only the candidates the budget still allows.
@@ -83,7 +83,8 @@ def _state_path(state_dir, method: str) -> Path:
 
 
 def load_state(state_dir, method: str) -> MethodRun | None:
-    """The saved :class:`MethodRun` of ``method``, or None if there is none."""
+    """The saved [`MethodRun`][afstik.tuning.optimizer.MethodRun] of ``method``, or None if there is
+    none."""
     p = _state_path(state_dir, method)
     if not p.is_file():
         return None
@@ -142,7 +143,7 @@ def tune_method(
     """Run (or resume) CMA-ES on ``space`` for ``budget`` evaluations of ``objective``.
 
     ``on_generation(run)`` is called after every saved generation (e.g. to
-    write ``tuning.json``). Returns the finished :class:`MethodRun`.
+    write ``tuning.json``). Returns the finished [`MethodRun`][afstik.tuning.optimizer.MethodRun].
     """
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError("budget", budget, "an integer >= 1 (evaluations per method)")
@@ -231,7 +232,7 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
 
 
 def arms_for(methods, space: str = "full") -> list:
-    """The :class:`~afstik.tuning.spaces.Space` of every arm: ``space`` is full, reduced or both.
+    """The [`Space`][afstik.tuning.spaces.Space] of every arm: ``space`` is full, reduced or both.
 
     ``reduced`` and ``both`` change the fuzzy methods only (``both`` tunes each
     fuzzy method in both spaces, the full one first).
@@ -289,13 +290,13 @@ def run_tuning(
 
     Resumes from ``out/state`` when it holds a run with the same settings.
     ``aggregate``: the objective over training scenarios
-    (:func:`~afstik.tuning.objective.aggregate`); ``space``: :func:`arms_for`;
-    ``frozen``: add the frozen-gains ablation to the held-out rows.
-    ``client``: a Dask client to evaluate each generation's candidates on
+    ([`aggregate`][afstik.tuning.objective.aggregate]); ``space``:
+    [`arms_for`][afstik.tuning.optimizer.arms_for]; ``frozen``: add the frozen-gains ablation to the
+    held-out rows. ``client``: a Dask client to evaluate each generation's candidates on
     (the results do not depend on it).
-    ``bar`` (:class:`afstik.progress.Progress`) counts the objective
+    ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the objective
     evaluations (budget x arms) as generations finish.
-    Returns the :class:`~afstik.tuning.result.TuningResult` (already saved).
+    Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
     from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
     from afstik.tuning.report import heldout_rows
@@ -346,7 +347,8 @@ def run_tuning(
 
 
 def tune_task(inp: dict) -> dict:
-    """One arm of one seed, tuned in this process (a Dask task of :func:`run_seeds`).
+    """One arm of one seed, tuned in this process (a Dask task of
+    [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
 
     ``inp``: ``robot, method, space, budget, seed, objective, aggregate, quick,
     state_dir``. The state is saved after every generation into ``state_dir``
@@ -366,13 +368,14 @@ def tune_task(inp: dict) -> dict:
 
 def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
               budget: int | None = None, quick: bool = False, log=None, **kw) -> list:  # fmt: skip
-    """:func:`run_tuning` for every seed of ``seeds``, into ``out/seed<S>``.
+    """[`run_tuning`][afstik.tuning.optimizer.run_tuning] for every seed of ``seeds``, into
+    ``out/seed<S>``.
 
     With a Dask ``client``, every (seed, arm) is first tuned as its own task
-    (:func:`tune_task`, the arm's evaluations inside the task); each seed's
-    held-out rows are then computed here, from the saved states. Without one,
+    ([`tune_task`][afstik.tuning.optimizer.tune_task], the arm's evaluations inside the task); each
+    seed's held-out rows are then computed here, from the saved states. Without one,
     the seeds run one after another. The results are the same either way.
-    Returns the :class:`~afstik.tuning.result.TuningResult` of every seed.
+    Returns the [`TuningResult`][afstik.tuning.result.TuningResult] of every seed.
     """
     out = Path(out)
     budget = _check_budget(budget, quick)

@@ -1,13 +1,13 @@
 """Held-out evaluation of tuned and default gains: rows, ``heldout.md`` tables, convergence plot.
 
 Every arm (a method in its search space) is run on the ``test``, ``ood`` and
-``paper`` sets (:mod:`afstik.tuning.scenarios`): ``tuned = no`` with the
+``paper`` sets ([`afstik.tuning.scenarios`][afstik.tuning.scenarios]): ``tuned = no`` with the
 paper's defaults and ``tuned = yes`` with the best parameters found on
 ``train``; with ``frozen=True`` also ``tuned = frozen`` for the fuzzy arms,
 CIK at the tuned supervisor's time-averaged gains on each scenario
-(:mod:`afstik.tuning.ablation`). All runs go
-through one :func:`afstik.studies.batch.run_batch` call with the default transient of
-2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
+([`afstik.tuning.ablation`][afstik.tuning.ablation]). All runs go
+through one [`afstik.studies.batch.run_batch`][afstik.studies.batch.run_batch] call with the default
+transient of 2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
 summed over the position axes x, y and the position RMS after the transient
 (the root of the sum of the squared per-axis RMS), in SI units.
 
@@ -106,7 +106,7 @@ def group_of(row: dict) -> str:
 def summarize(rows: list, metric: str) -> dict:
     """``{(group, method, tuned): {mean, worst, n, diverged}}``; a diverged run counts as inf.
 
-    ``group`` is :func:`group_of` the row (the class on ``test``).
+    ``group`` is [`group_of`][afstik.tuning.report.group_of] the row (the class on ``test``).
     """
     groups: dict = {}
     for r in rows:

@@ -1,16 +1,17 @@
 """The result of ``afstik tune``: best parameters, every evaluation, held-out rows.
 
-:class:`TuningResult` carries its tools: :meth:`~TuningResult.save` writes the
-folder atomically through :mod:`afstik.io` and :meth:`~TuningResult.plot`
-draws the convergence of every method.
+[`TuningResult`][afstik.tuning.result.TuningResult] carries its tools:
+[`save`][afstik.tuning.result.TuningResult.save] writes the folder atomically through
+[`afstik.io`][afstik.io] and [`plot`][afstik.tuning.result.TuningResult.plot] draws the convergence
+of every method.
 
-Files written by :meth:`~TuningResult.save`:
+Files written by [`save`][afstik.tuning.result.TuningResult.save]:
 
 * ``best_<method>.toml``: an experiment file that ``afstik run --config`` takes
   as it is (the paper's path and start for the robot, the tuned settings);
 * ``tuning.json``: the settings and every evaluation (parameters, objective,
   status, per-scenario scores) of every method;
-* ``heldout.csv`` / ``heldout.md``: see :mod:`afstik.tuning.report`;
+* ``heldout.csv`` / ``heldout.md``: see [`afstik.tuning.report`][afstik.tuning.report];
 * ``convergence.png``: best objective so far against evaluations.
 
 Example
@@ -59,7 +60,7 @@ def _toml_value(v) -> str:
 
 
 def best_toml(robot: str, params: dict, header: str = "", supervisor: str = "") -> str:
-    """The experiment file of tuned ``params`` (settings from :meth:`Space.decode`).
+    """The experiment file of tuned ``params`` (settings from `Space.decode`).
 
     Settings that make a supervisor spec (``levels`` among them) are written as
     ``supervisor = "<supervisor>"``, the name of the spec file beside it.

@@ -3,8 +3,8 @@
 ``train`` and ``test`` hold random smooth reachable paths (circles and Fay
 butterflies with random centre, size, speed and phase; on planar3 also a random
 constant ``phi_d``) with random start errors (the IK of ``x_d(0)`` plus a random
-joint offset, at rest), in the classes of :data:`CLASSES`, drawn from
-:data:`IN_RANGE`:
+joint offset, at rest), in the classes of `CLASSES`, drawn from
+`IN_RANGE`:
 
 * ``nominal``: the controller's model is the plant;
 * ``uncertainty``: link-length errors up to 5 cm, joint offsets up to 0.03 rad,
@@ -14,7 +14,7 @@ joint offset, at rest), in the classes of :data:`CLASSES`, drawn from
 * ``saturation``: joint limits |qd| <= 1 to 3 rad/s and |qdd| <= 2 to 10 rad/s^2;
 * ``delay``: a measurement delay of 1 to 8 samples (untuned CIK diverges from 3 on).
 
-``ood`` draws the same classes from :data:`OOD`, outside the training
+``ood`` draws the same classes from `OOD`, outside the training
 distribution: 3 to 10 times the training duration, circles up to twice as
 fast as the fastest training circle, butterflies larger than the largest,
 start offsets up to 3 times larger, and each class's perturbation beyond its
@@ -27,8 +27,8 @@ The sets draw from separate random streams (``SeedSequence([seed, set, robot])``
 every scenario carries its own noise / Jacobian seed from disjoint ranges
 (``train``: 10_000 + i, ``test``: 20_000 + i, ``ood``: 30_000 + i), and a
 held-out scenario is redrawn until it is apart from every training scenario of
-the same seed: :func:`path_distance` at least :data:`MIN_PATH_DISTANCE` and
-start postures at least :data:`MIN_START_DISTANCE` rad apart
+the same seed: [`path_distance`][afstik.tuning.scenarios.path_distance] at least `MIN_PATH_DISTANCE`
+and start postures at least `MIN_START_DISTANCE` rad apart
 (``tests/tuning/test_tuning_scenarios.py`` checks it for several seeds).
 ``paper`` holds the paper's experiment for the robot:
 ``paper-planar2-figure-eight`` or ``paper-planar3-butterfly``, with the
@@ -108,10 +108,12 @@ OOD = {
     "qdd_max": (1.0, 2.0),
     "delay_steps": (9, 16),
 }
-#: Scale of each path parameter in :func:`path_distance` (m, rad/s, rad).
+#: Scale of each path parameter in [`path_distance`][afstik.tuning.scenarios.path_distance] (m,
+#: rad/s, rad).
 PATH_SCALES = {"cx": 1.0, "cy": 1.0, "radius": 0.25, "omega": 1.5, "phase": 2 * np.pi,
                "sx": 0.03, "sy": 0.04, "phi": 1.0}  # fmt: skip
-#: Least :func:`path_distance` between a held-out scenario and every training one.
+#: Least [`path_distance`][afstik.tuning.scenarios.path_distance] between a held-out scenario and
+#: every training one.
 MIN_PATH_DISTANCE = 0.05
 #: Least start-posture distance ``max_j |q0_j - q0'_j|`` (rad) to every training scenario.
 MIN_START_DISTANCE = 0.01
@@ -120,7 +122,8 @@ _PAPER = {"planar2": "paper-planar2-figure-eight", "planar3": "paper-planar3-but
 
 @dataclass(frozen=True)
 class TunedScenario:
-    """A scenario of a set: its ``name``, ``cls`` (class) and batch :class:`Scenario`."""
+    """A scenario of a set: its ``name``, ``cls`` (class) and batch
+    [`Scenario`][afstik.spec.run.RunSpec]."""
 
     name: str
     cls: str
@@ -144,7 +147,7 @@ def path_distance(a: Scenario, b: Scenario) -> float:
     """Distance of two scenarios' paths: inf for other families, else a scaled norm.
 
     ``sqrt(sum_p ((p_a - p_b) / scale_p)^2)`` over the path's parameters and
-    ``phi`` (:data:`PATH_SCALES`; the phase difference wrapped to [-pi, pi]).
+    ``phi`` (`PATH_SCALES`; the phase difference wrapped to [-pi, pi]).
     """
     if a.trajectory != b.trajectory:
         return math.inf

@@ -1,8 +1,9 @@
 """Parameter spaces of ``afstik tune``: what each method may change, on the unit box.
 
-The optimizer works on ``u`` in the unit box ``[0, 1]^d``; :meth:`Space.decode`
-maps ``u`` to the fields of :class:`afstik.studies.batch.Scenario` that the method
-reads. Three kinds of parameter:
+The optimizer works on ``u`` in the unit box ``[0, 1]^d``;
+[`Space.decode`][afstik.tuning.spaces.Space.decode] maps ``u`` to the fields of
+[`afstik.studies.batch.Scenario`][afstik.spec.run.RunSpec] that the method reads. Three kinds of
+parameter:
 
 * ``log``: ``value = 10 ** (lo + u (hi - lo))`` (gains, half-widths);
 * ``ratio``: the upper end of a range, ``value = low_end * 10 ** (lo + u (hi - lo))``,
@@ -18,7 +19,7 @@ reads. Three kinds of parameter:
   ``max >= min * 10**lo`` and ``max <= 10**hi``: both ends stay in the box.
 
 Parameters with the same meaning have the same box in every method
-(:data:`KP_BOX`, :data:`KD_BOX`, decimal exponents; gains in 1/s^2 and 1/s,
+(`KP_BOX`, `KD_BOX`, decimal exponents; gains in 1/s^2 and 1/s,
 half-widths in m or rad):
 
 * ``cik`` (2): ``kp`` in [0.1, 1e5], ``kd`` in [0.1, 1e4];
@@ -30,8 +31,9 @@ half-widths in m or rad):
   in the Kd box; the consequent centres as monotone ``levels`` in [0, 1] (six
   gaps ``gap1..gap6`` in [0.02, 1], ``levels = cumsum(gaps) / sum(gaps)``, so
   level 0 is the range's min and level 6 its max); the kd mode, the t-norm
-  and the output mode (absolute or increment). :func:`scenario_fields` turns
-  them into a ``supervisor`` spec via :func:`afstik.fuzzy.spec.paper_spec`.
+  and the output mode (absolute or increment).
+  [`scenario_fields`][afstik.tuning.spaces.scenario_fields] turns them into a ``supervisor`` spec
+  via [`afstik.fuzzy.spec.paper_spec`][afstik.fuzzy.spec.paper_spec].
 * fuzzy methods, ``reduced`` (4, as many as CSOSM-AIK): ``e_range``,
   ``e_dot_range``, the top of the Kp range and the top of the Kd range (boxes
   as above); the rest is fixed at the paper's values (ranges from 1, evenly
@@ -129,7 +131,7 @@ class Param:
 class Space:
     """The parameters of one method; ``fixed`` holds ``(name, value)`` pairs not searched.
 
-    ``space`` is ``full`` or ``reduced`` (fuzzy methods); :attr:`label` names
+    ``space`` is ``full`` or ``reduced`` (fuzzy methods); `label` names
     the arm in results and file names.
     """
 
@@ -162,7 +164,8 @@ class Space:
         return out
 
     def decode(self, u) -> dict:
-        """The tuned settings at ``u`` (plain data; :func:`scenario_fields` makes them runnable)."""
+        """The tuned settings at ``u`` (plain data;
+        [`scenario_fields`][afstik.tuning.spaces.scenario_fields] makes them runnable)."""
         v = self.values(u)
         out: dict[str, Any] = {}
         gaps = [v[n] for n in v if n.startswith("gap")]
@@ -210,7 +213,7 @@ _PAPER_FUZZY: dict[str, Any] = {
 
 
 def _fuzzy_params(space: str) -> tuple:
-    """``(params, fixed)`` of the fuzzy space ``space`` (:data:`SPACES`)."""
+    """``(params, fixed)`` of the fuzzy space ``space`` (`SPACES`)."""
     from afstik.fuzzy.spec import OUTPUT_MODES, SPEC_KD_MODES, SPEC_TNORMS
 
     d = _PAPER_FUZZY
@@ -230,12 +233,12 @@ def _fuzzy_params(space: str) -> tuple:
 
 
 def scenario_fields(params: dict) -> dict:
-    """The :class:`~afstik.studies.batch.Scenario` fields of tuned settings.
+    """The [`Scenario`][afstik.spec.run.RunSpec] fields of tuned settings.
 
-    From :meth:`Space.decode`.
+    From [`Space.decode`][afstik.tuning.spaces.Space.decode].
 
     Settings with ``levels`` become a ``supervisor`` spec built by
-    :func:`afstik.fuzzy.spec.paper_spec` for the method's rule base.
+    [`afstik.fuzzy.spec.paper_spec`][afstik.fuzzy.spec.paper_spec] for the method's rule base.
     """
     if "levels" not in params:
         return dict(params)
@@ -249,9 +252,9 @@ def scenario_fields(params: dict) -> dict:
 
 
 def space_for(method: str, space: str = "full") -> Space:
-    """The :class:`Space` of ``method`` (one of :data:`TUNABLE_METHODS`).
+    """The [`Space`][afstik.tuning.spaces.Space] of ``method`` (one of `TUNABLE_METHODS`).
 
-    ``space`` (:data:`SPACES`) picks the fuzzy methods' full or reduced space;
+    ``space`` (`SPACES`) picks the fuzzy methods' full or reduced space;
     CIK and CSOSM-AIK have one space, which ``space`` does not change.
     """
     check_choice("method", method, TUNABLE_METHODS)
