@@ -469,6 +469,7 @@ def _bag_path(spec: RunSpec, robot):
     for name in ("bag", "topic"):
         if not getattr(spec, name):
             raise InputError(name, None, f"a {name} (--{name}) with trajectory bag")
+    assert spec.bag is not None and spec.topic is not None
     return bag_path(robot, spec.bag, spec.topic)
 
 
