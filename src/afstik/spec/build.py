@@ -466,10 +466,10 @@ def _bag_path(spec: RunSpec, robot):
     """The desired path of ``trajectory = "bag"``: the recorded ``topic`` of ``bag``."""
     from afstik.ros2.targets import bag_path
 
-    for name in ("bag", "topic"):
-        if not getattr(spec, name):
-            raise InputError(name, None, f"a {name} (--{name}) with trajectory bag")
-    assert spec.bag is not None and spec.topic is not None
+    if not spec.bag:
+        raise InputError("bag", None, "a bag (--bag) with trajectory bag")
+    if not spec.topic:
+        raise InputError("topic", None, "a topic (--topic) with trajectory bag")
     return bag_path(robot, spec.bag, spec.topic)
 
 
