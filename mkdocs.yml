@@ -5,7 +5,33 @@ docs_dir: docs
 site_dir: site
 strict: true
 theme:
-  name: mkdocs
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - navigation.footer
+    - navigation.indexes
+    - search.suggest
+    - search.highlight
+    - content.code.copy
+  palette:
+    - media: "(prefers-color-scheme: light)"
+      scheme: default
+      toggle:
+        icon: material/brightness-7
+        name: Dark mode
+    - media: "(prefers-color-scheme: dark)"
+      scheme: slate
+      toggle:
+        icon: material/brightness-4
+        name: Light mode
+markdown_extensions:
+  - toc:
+      permalink: true
+  - tables
+  - admonition
+  - pymdownx.highlight
+  - pymdownx.superfences
 hooks:
   - tools/docs_hooks.py
 validation:
@@ -15,19 +41,29 @@ validation:
   anchors: warn
 nav:
   - Home: index.md
-  - Reports and animations: reports.md
-  - The paper's experiments (report): reports/reproduce.html
-  - URDF robots: robots.md
-  - Dynamics (MuJoCo): dynamics.md
-  - Supervisors as data: supervisors.md
-  - Robustness: robustness.md
+  - First steps:
+      - Install and first run: getting-started.md
+      - The methods: methods.md
+      - The paper's experiments: paper.md
+      - The paper's experiments (report): reports/reproduce.html
+  - Your own arm:
+      - URDF robots: robots.md
+      - Supervisors as data: supervisors.md
+      - ROS 2 bags: ros2.md
+  - Dynamics and robustness:
+      - Dynamics (MuJoCo): dynamics.md
+      - Robustness: robustness.md
   - Tuning: tuning.md
-  - Distributed studies: distributed.md
-  - Performance: performance.md
+  - Scale-out:
+      - Distributed studies: distributed.md
+      - Performance: performance.md
+  - Reports and animations: reports.md
+  - Package layout: layout.md
   - API reference:
       - api/index.md
       - api/kinematics.md
       - api/controllers.md
+      - api/constraints.md
       - api/fuzzy.md
       - api/simulation.md
       - api/plant.md
@@ -37,6 +73,7 @@ nav:
       - api/tuning.md
       - api/distributed.md
       - api/report.md
+      - api/ros2.md
       - api/support.md
       - api/cli.md
 plugins:
@@ -51,7 +88,14 @@ plugins:
             docstring_style: numpy
             show_source: false
             show_root_heading: true
-            show_if_no_docstring: true
+            # what has no docstring is not shown: attributes appear only where a
+            # docstring documents them (every public function and class has one,
+            # tools/check_api_docs.py)
+            show_if_no_docstring: false
             members_order: source
             filters: ["!^_"]
             show_submodules: false
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: true
+            merge_init_into_class: true

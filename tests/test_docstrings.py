@@ -29,12 +29,18 @@ MODULES = [
     "afstik.report.tables",
     "afstik.report.animation",
     "afstik.report.movie",
+    "afstik.ros2.messages",
+    "afstik.ros2.frames",
+    "afstik.report.summary",
+    "afstik.report.timeplots",
+    "afstik.plants.video",
     "afstik.tuning.spaces",
     "afstik.tuning.scenarios",
     "afstik.tuning.objective",
     "afstik.tuning.optimizer",
     "afstik.tuning.report",
     "afstik.tuning.result",
+    "afstik.tuning.ablation",
 ]
 
 

@@ -1,6 +1,5 @@
 """tools/tuning_tables.py: the docs' study tables from tune folders, one seed or several."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -11,13 +10,8 @@ METHODS = ("cik", "csosm-aik", "rrbsi-afstik")
 
 
 @pytest.fixture(scope="module")
-def tool():
-    spec = importlib.util.spec_from_file_location(
-        "tuning_tables", ROOT / "tools" / "tuning_tables.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def tool(load_tool):
+    return load_tool("tuning_tables")
 
 
 def _folder(root: Path, robot: str, seed: int, iae: dict) -> Path:
@@ -31,6 +25,8 @@ def _folder(root: Path, robot: str, seed: int, iae: dict) -> Path:
     for (cls, m), v in iae.items():
         st, val = ("diverged", "nan") if v is None else ("ok", repr(v))
         s, name = ("paper", "paper-x") if cls == "paper" else ("test", f"test-{cls}-00")
+        if cls.startswith("ood "):
+            s, name = "ood", f"ood-{cls[4:]}-00"
         rows.append(f"{s},{name},{m},yes,{st},{val},0,0,0")
         rows.append(f"{s},{name},{m},no,ok,99.0,0,0,0")  # defaults: not counted
     (d / "heldout.csv").write_text("\n".join(rows) + "\n")
@@ -86,3 +82,39 @@ def test_write_replaces_only_the_marked_section(tool, tmp_path):
     text = doc.read_text()
     assert text.startswith("head\n") and text.endswith("tail\n") and "old" not in text
     assert tool.main([str(tmp_path / "missing")]) == 2
+
+
+def _summary_row(text: str, cls: str) -> list:
+    """The cells of the summary table's row of ``cls`` (the one with a ``best tuned`` name)."""
+    head = text.index("### Summary")
+    row = next(ln for ln in text[head:].splitlines() if ln.startswith(f"| {cls} |"))
+    return [c.strip() for c in row.strip("|").split("|")]
+
+
+def test_a_diverged_reference_prints_diverged_not_zero(tool, tmp_path):
+    d = _folder(tmp_path, "planar2", 0, {("delay", "cik"): None, ("delay", "csosm-aik"): 2.0,
+                                         ("delay", "rrbsi-afstik"): 1.0})  # fmt: skip
+    cells = _summary_row(tool.section([d]), "delay")
+    assert cells[1:] == ["rrbsi-afstik", "diverged (tuned cik)",
+                         "diverged (tuned cik) (rrbsi-afstik)"]  # fmt: skip
+
+
+def test_ties_are_ties_in_the_summary_and_the_win_counts(tool, tmp_path):
+    tie = {("nominal", "cik"): 2.0, ("nominal", "csosm-aik"): 1.0, ("nominal", "rrbsi-afstik"): 1.0}
+    other = {("nominal", "cik"): 2.0, ("nominal", "csosm-aik"): 3.0,
+             ("nominal", "rrbsi-afstik"): 1.0}  # fmt: skip
+    dirs = [_folder(tmp_path, "planar2", 0, tie), _folder(tmp_path, "planar2", 1, other)]
+    text = tool.section(dirs)
+    assert _summary_row(text, "nominal")[1:3] == ["csosm-aik = rrbsi-afstik", "0.5"]
+    row = next(ln for ln in text.splitlines() if ln.startswith("| nominal | 1,"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2].endswith("0/2 (+1 tied)") and cells[3].endswith("1/2 (+1 tied)")
+
+
+def test_ood_rows_are_grouped_by_class_apart_from_test(tool, tmp_path):
+    iae = {("ood delay", "cik"): 2.0, ("ood delay", "csosm-aik"): 1.0,
+           ("delay", "cik"): 1.0, ("delay", "csosm-aik"): 3.0}  # fmt: skip
+    d = _folder(tmp_path, "planar2", 0, iae)
+    text = tool.section([d])
+    assert _summary_row(text, "ood delay")[1:3] == ["csosm-aik", "0.5"]
+    assert _summary_row(text, "delay")[1:3] == ["cik", "1"]

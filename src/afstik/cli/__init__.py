@@ -12,6 +12,7 @@
     afstik rules
     afstik report results            (needs afstik[report])
     afstik animate runs/demo demo.gif --fps 20 --speed 4
+    afstik export runs/panda panda_bag   (needs afstik[ros2])
     afstik --version
 
 Bad input ends with one line on stderr and exit code 2, never a traceback.
@@ -19,8 +20,8 @@ A run that diverges writes what it computed, says so and exits with 1.
 
 One module per subcommand, each with ``NAME``, ``add_parser(subparsers)`` and
 ``cmd(args) -> int``; the option groups they share are in
-:mod:`afstik.cli.options`. A new subcommand is a new module listed in
-:data:`SUBCOMMANDS`.
+[`afstik.cli.options`][afstik.cli.options]. A new subcommand is a new module listed in
+`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from afstik.cli import animate, batch, report, reproduce, robustness, rules, run, tune
+from afstik.cli import animate, batch, export, report, reproduce, robustness, rules, run, tune
 from afstik.cli.batch import batch_config
 from afstik.cli.common import (
     EXIT_DIVERGED,
@@ -38,7 +39,6 @@ from afstik.cli.common import (
     Parser,
     simulate_and_save,
 )
-from afstik.cli.options import controller_options
 from afstik.errors import AfstikError
 from afstik.parsing import parse_number, parse_vector
 
@@ -49,7 +49,6 @@ __all__ = [
     "parse_vector",
     "SUBCOMMANDS",
     "COMMANDS",
-    "controller_options",
     "simulate_and_save",
     "batch_config",
     "EXIT_OK",
@@ -59,13 +58,13 @@ __all__ = [
 ]
 
 #: The subcommand modules, in the order ``afstik --help`` lists them.
-SUBCOMMANDS = (run, batch, reproduce, rules, robustness, tune, report, animate)
+SUBCOMMANDS = (run, batch, reproduce, rules, robustness, tune, report, animate, export)
 #: Subcommand name -> its ``cmd(args) -> int``.
 COMMANDS = {m.NAME: m.cmd for m in SUBCOMMANDS}
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``afstik`` parser with every subcommand of :data:`SUBCOMMANDS`."""
+    """The ``afstik`` parser with every subcommand of `SUBCOMMANDS`."""
     from afstik import __version__
 
     p = Parser(prog="afstik", description="Fuzzy self-tuning closed-loop inverse kinematics.")
@@ -84,9 +83,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code.
 
     The ``afstik`` command with no arguments (``main([])``, or ``argv`` None
-    and nothing on ``sys.argv``) prints the help and returns 0 (issue 12).
+    and nothing on ``sys.argv``) prints the help and returns 0.
     SIGTERM is handled like Ctrl-C: the command keeps what it finished, says
-    where, and returns :data:`EXIT_INTERRUPTED`.
+    where, and returns `EXIT_INTERRUPTED`.
     """
     import signal
     import threading

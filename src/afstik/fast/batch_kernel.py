@@ -1,9 +1,9 @@
-"""Packing a group of batch runs for :func:`afstik.fast.kernels.run_batch`.
+"""Packing a group of batch runs for `afstik.fast.kernels.run_batch`.
 
 All runs of a group share the joints ``n``, task axes ``m`` and the inverse
 (one compiled kernel); everything else varies per run, the fuzzy supervisor
 included (one controller record per run). Measurement noise is passed as one flat buffer; groups
-whose noise would exceed :data:`NOISE_BUDGET_BYTES` are split into chunks.
+whose noise would exceed `NOISE_BUDGET_BYTES` are split into chunks.
 """
 
 from __future__ import annotations
@@ -48,7 +48,8 @@ class GroupRun(NamedTuple):
     reason: str
     #: Samples computed.
     samples: int
-    #: The tracking metrics, as :func:`afstik.sim.metrics.tracking_metrics` reports them.
+    #: The tracking metrics, as [`tracking_metrics`][afstik.sim.metrics.tracking_metrics] reports
+    #: them.
     metrics: dict
     #: (2, n) velocity- and acceleration-limit saturation counts per joint.
     saturations: np.ndarray
@@ -57,9 +58,9 @@ class GroupRun(NamedTuple):
 def run_group(built, key, transient, settle_tol) -> list[GroupRun]:
     """Run every built scenario of one group.
 
-    Returns one :class:`GroupRun` ``(status, reason, samples, metrics,
+    Returns one [`GroupRun`][afstik.fast.batch_kernel.GroupRun] ``(status, reason, samples, metrics,
     saturations)`` per scenario, in order;
-    :mod:`afstik.studies.batch` turns them into its result documents (this module
+    [`afstik.studies.batch`][afstik.studies.batch] turns them into its result documents (this module
     never imports it, so the two do not import each other).
     """
     m = key[1]
@@ -135,7 +136,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[GroupRun]:
 
 
 def _outcome(last, code, axis, dt, bound, axes, M, counts) -> GroupRun:
-    """One run's :class:`GroupRun` from the kernel's outputs."""
+    """One run's [`GroupRun`][afstik.fast.batch_kernel.GroupRun] from the kernel's outputs."""
     met = _metrics(M, last, dt, axes)
     if code == kernels.OK:
         return GroupRun("ok", "", last, met, counts)
@@ -175,7 +176,8 @@ def _shared_paths(built, traj_code, m):
 
 
 def _metrics(M, last, dt, axes) -> dict:
-    """The kernel's accumulated sums as :func:`afstik.sim.metrics.tracking_metrics` reports them."""
+    """The kernel's accumulated sums as [`tracking_metrics`][afstik.sim.metrics.tracking_metrics]
+    reports them."""
     K = records
     out: dict[str, dict] = {"IAE": {}, "ISE": {}, "ITAE": {}, "max_abs_error": {}}
     out.update({"rms_after_transient": {}, "settling_time": {}})

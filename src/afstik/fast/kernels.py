@@ -1,12 +1,12 @@
 """Numba kernels for planar arms: the whole closed-loop run as one compiled loop.
 
-:func:`run` (one run, every time series recorded) and :func:`run_batch`
+`run` (one run, every time series recorded) and `run_batch`
 (many runs in parallel, metrics only) are short loops over the step helpers
-of :mod:`afstik.fast.step`, which the URDF step (:mod:`afstik.fast.urdf_step`)
+of `afstik.fast.step`, which the URDF step ([`afstik.fast.urdf_step`][afstik.fast.urdf_step])
 calls too; this module adds what is planar: the arm's fk, J and Jdot, and the
 paths a batch evaluates in the loop. They take the records of
-:mod:`afstik.fast.records` (whose codes and records are re-exported here);
-the packing of afstik objects into them lives in :mod:`afstik.fast.pack`.
+`afstik.fast.records` (whose codes and records are re-exported here);
+the packing of afstik objects into them lives in [`afstik.fast.pack`][afstik.fast.pack].
 
 The kernels repeat what the readable path does (``kinematics/planar.py``,
 ``fuzzy/``, ``controllers/``, ``sim/simulator.py``); the tests check the two
@@ -95,7 +95,7 @@ def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
     """``x``, ``J * S`` and ``Jdot * S`` of a planar arm; ``cs``: (3, n) scratch.
 
     ``geo`` (2 + m, n): link lengths (m), joint offsets (rad) and the rows of
-    the Jacobian scale ``S`` (:func:`arm_geometry`).
+    the Jacobian scale ``S`` (`arm_geometry`).
     """
     n = len(dims.n)
     pose = len(dims.m) == 3
@@ -139,7 +139,7 @@ def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
 
 @njit(**INLINE)
 def arm_geometry(a, off, S, n, m):
-    """The ``geo`` array of :func:`planar_evaluate` (2 + m, n) from lengths, offsets and ``S``."""
+    """The ``geo`` array of `planar_evaluate` (2 + m, n) from lengths, offsets and ``S``."""
     geo = np.empty((2 + m, n))
     for j in range(n):
         geo[0, j] = a[j]
@@ -190,17 +190,17 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 # -- the closed loop ---------------------------------------------------------------
 @njit(**JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
-    """Simulate one run of a planar arm; returns an :data:`Outcome` (samples, code, axis).
+    """Simulate one run of a planar arm; returns an `Outcome` (samples, code, axis).
 
-    ``robot`` (:data:`PlanarRobot`), ``law`` (:data:`GainLaw`), ``path``
-    (:data:`Path`), ``setup`` (:data:`Setup`: initial state, dt, samples,
-    error bound, noise), ``plant`` (:data:`PlantLimits`: saturates ``qdd``
+    ``robot`` (`PlanarRobot`), ``law`` (`GainLaw`), ``path``
+    (`Path`), ``setup`` (`Setup`: initial state, dt, samples,
+    error bound, noise), ``plant`` (`PlantLimits`: saturates ``qdd``
     before the integration and delays the state the controller sees by
     ``delay`` samples; saturation counts go to its ``counts``), ``rec``
-    (:data:`Recording`: the time series when ``rec.record``), ``summary``
-    (:data:`Summary`: the metrics always accumulate, rows ``M_*``; on
+    (`Recording`: the time series when ``rec.record``), ``summary``
+    (`Summary`: the metrics always accumulate, rows ``M_*``; on
     divergence ``fail`` holds q, qd, qdd, e of the last step; ``w_out`` the
-    final CSOSM integrator) and ``dims`` (:data:`Dims`).
+    final CSOSM integrator) and ``dims`` (`Dims`).
     """
     # n (joints) and m (task axes) are tuple lengths, so compile-time constants
     # and the small loops unroll; this halves the cost of a step (measured).
@@ -312,7 +312,7 @@ _run_batch_loop = njit(**JIT, fastmath={"contract"})(
 #: sampled path shared by several runs, ``samples[path_id[r]]`` ((K, 3, N, m):
 #: x_d, xd_d, xdd_d) when ``path_id[r] >= 0`` (then ``code[r] = -1``).
 BatchPaths = collections.namedtuple("BatchPaths", ["code", "P", "samples", "path_id"])
-#: :data:`Setup` with a run axis on every field; ``noise`` is one flat
+#: `Setup` with a run axis on every field; ``noise`` is one flat
 #: ``(rows, m)`` buffer, run ``r`` reads rows ``noise_start[r] ..`` when
 #: ``noise_start[r] >= 0``.
 BatchSetup = collections.namedtuple(
@@ -322,7 +322,7 @@ BatchSetup = collections.namedtuple(
 
 @njit(**JIT)
 def _batch_run(r, batch, dims):
-    """Run ``r`` of :func:`run_batch` (``batch``: its records) through the loop, into ``out[r]``.
+    """Run ``r`` of `run_batch` (``batch``: its records) through the loop, into ``out[r]``.
 
     (A function of its own, so that the prange body holds one call: numba's
     parfor array analysis rejected these slices and records in the body, and
@@ -368,12 +368,12 @@ def _batch_run(r, batch, dims):
 def run_batch(robot, law, paths, setup, plant, summary, out, dims):
     """Many runs in parallel (``prange``), metrics only; every record has a leading run axis.
 
-    Per run ``r``: the records of :func:`run` indexed by ``r`` (each run has
+    Per run ``r``: the records of `run` indexed by ``r`` (each run has
     its own robot, gain law and fuzzy supervisor, limits); ``paths``
-    (:data:`BatchPaths`), ``setup`` (:data:`BatchSetup`), ``summary``
-    (:data:`Summary` with scalar ``transient`` and ``settle_tol``), ``out``
-    (:data:`Outcome` of arrays (R,)). The sizes and the inverse (``dims``)
-    are shared by all runs of one call. Each run is the loop of :func:`run`,
+    (`BatchPaths`), ``setup`` (`BatchSetup`), ``summary``
+    (`Summary` with scalar ``transient`` and ``settle_tol``), ``out``
+    (`Outcome` of arrays (R,)). The sizes and the inverse (``dims``)
+    are shared by all runs of one call. Each run is the loop of `run`,
     compiled with FMA contraction (``_run_batch_loop``).
     """
     # The prange body takes records of arrays and scalars only: numba's parfor

@@ -1,9 +1,10 @@
 """Turning afstik objects into the plain arrays the kernels take, and back.
 
-:func:`unsupported_reason` says whether a controller / plant pair can run in
-the compiled path; :func:`pack_controller` and :func:`pack_robot` build the
-kernel arguments; :func:`divergence_reason` rebuilds the readable path's
-message from a kernel's divergence code.
+[`unsupported_reason`][afstik.fast.pack.unsupported_reason] says whether a controller / plant pair
+can run in the compiled path; [`pack_controller`][afstik.fast.pack.pack_controller] and
+[`pack_robot`][afstik.fast.pack.pack_robot] build the kernel arguments;
+[`divergence_reason`][afstik.fast.pack.divergence_reason] rebuilds the readable path's message from
+a kernel's divergence code.
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ def unsupported_reason(controller, plant=None) -> str:
 
 
 def pack_robot(model, plant=None, measure: bool = False):
-    """The :data:`~afstik.fast.records.PlanarRobot` record of a planar ``model`` (and ``plant``).
+    """The `PlanarRobot` record of a planar ``model`` (and ``plant``).
 
     ``measure``: the controller sees the plant's fk (plus noise), not the model's.
     """
@@ -155,7 +156,7 @@ def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
 
 
 def pack_supervisor(sup) -> dict:
-    """The fuzzy fields of :data:`~afstik.fast.records.GainLaw` for a FuzzySupervisor.
+    """The fuzzy fields of `GainLaw` for a FuzzySupervisor.
 
     Cached per spec: the arrays are shared, read-only by convention.
     """
@@ -168,7 +169,7 @@ def inverse_kind(ctrl) -> int:
 
 
 def pack_controller(ctrl) -> GainLaw:
-    """The :data:`~afstik.fast.records.GainLaw` record of a controller."""
+    """The `GainLaw` record of a controller."""
     m = ctrl.model.n_axes
     method = _METHOD[type(ctrl)]
     gains = np.ones((4, m))
@@ -192,14 +193,14 @@ def pack_controller(ctrl) -> GainLaw:
 
 
 def stack_controllers(records: list) -> GainLaw:
-    """One batch :data:`~afstik.fast.records.GainLaw` record: every field gets a run axis."""
+    """One batch `GainLaw` record: every field gets a run axis."""
     return stack_records(records, GainLaw)
 
 
 def pack_plant_limits(actuators, delay_steps: int, n: int):
-    """The kernels' :data:`~afstik.fast.records.PlantLimits` record of one run.
+    """The kernels' `PlantLimits` record of one run.
 
-    ``actuators``: an :class:`~afstik.sim.actuators.ActuatorLimits` or None (no
+    ``actuators``: an [`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits] or None (no
     limits: ``inf``); ``delay_steps``: samples; ``n``: joints. The ``counts``
     field is a fresh (2, n) buffer the kernel fills.
     """
@@ -251,7 +252,8 @@ def path_code(traj) -> tuple[int, np.ndarray] | None:
 
 
 class FastRun(NamedTuple):
-    """What a compiled run hands back to :func:`afstik.sim.simulator.simulate`."""
+    """What a compiled run hands back to
+    [`afstik.sim.simulator.simulate`][afstik.sim.simulator.simulate]."""
 
     #: ``Q, QD, X, E, ED, KP, KD, LAM`` of the readable loop (all ``N`` rows
     #: allocated, the first ``last`` filled).
@@ -265,7 +267,7 @@ class FastRun(NamedTuple):
 
 
 def new_recording(N: int, n: int, m: int) -> Recording:
-    """An empty :data:`~afstik.fast.records.Recording` of ``N`` rows (``record`` on)."""
+    """An empty `Recording` of ``N`` rows (``record`` on)."""
     return Recording(True, np.empty((2, N, n)), np.empty((5, N, m)), np.empty(N))
 
 

@@ -2,17 +2,17 @@
 
 Every kernel takes a few of these records instead of long positional lists
 (numba types a namedtuple field by field, so a record of arrays costs nothing
-in the loop). The planar single run (:func:`afstik.fast.kernels.run`), the
-planar batch (:func:`afstik.fast.kernels.run_batch`, the same records with a
+in the loop). The planar single run (`afstik.fast.kernels.run`), the
+planar batch (`afstik.fast.kernels.run_batch`, the same records with a
 leading run axis on every field) and the URDF step
-(:func:`afstik.fast.urdf_step.urdf_step`, which keeps them in its structrefs)
-hand them to the same step helpers (:mod:`afstik.fast.step`).
+(`afstik.fast.urdf_step.urdf_step`, which keeps them in its structrefs)
+hand them to the same step helpers (`afstik.fast.step`).
 
 Units as everywhere in afstik: rad, m, s. Codes:
 
 * method: ``CIK = 0`` (fixed PD), ``CSOSM = 1`` (super-twisting
   reconstruction), ``FUZZY = 2`` (a fuzzy supervisor);
-* fuzzy input kinds (:data:`afstik.fuzzy.spec.INPUT_KINDS` order): ``IN_E``,
+* fuzzy input kinds (`afstik.fuzzy.spec.INPUT_KINDS` order): ``IN_E``,
   ``IN_E_DOT``, ``IN_ABS_E``, ``IN_ABS_E_DOT``, ``IN_D``;
 * inverse: ``EXACT = 0``, ``DLS = 1``;
 * path (batch only; single runs take sampled arrays): ``TRAJ_ARRAYS = -1``,
@@ -37,9 +37,9 @@ NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
 #: Rows of the metrics buffer, per task axis.
 M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
 N_METRIC_ROWS = 7
-#: Rows of :data:`PlantLimits` ``counts``.
+#: Rows of `PlantLimits` ``counts``.
 SAT_QD, SAT_QDD = 0, 1
-#: Rows of the per-step task array ``tk`` (T_ROWS, m) of :mod:`afstik.fast.step`.
+#: Rows of the per-step task array ``tk`` (T_ROWS, m) of `afstik.fast.step`.
 T_X, T_E, T_ED, T_KP, T_KD, T_V, T_PREV = range(7)
 T_ROWS = 7
 #: Entries of a supervisor's ``fz_meta`` (int64): inputs, kinds, set counts, t-norm, Kd mode.
@@ -55,22 +55,22 @@ JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
 # passing arrays costs ~0.4 us here (measured), more than the work itself.
 INLINE = dict(JIT, inline="always")
 
-#: The gain law of one run (:func:`afstik.fast.pack.pack_controller`); named
-#: so as not to be confused with :class:`afstik.controllers.Controller`:
-#: ``method`` (CIK, CSOSM or FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis
-#: (CIK, CSOSM), ``eps``, ``lmax``: the DLS parameters; the fuzzy supervisor
-#: (:class:`afstik.fuzzy.spec.SupervisorSpec`) as two arrays: ``fz_meta``
-#: (int64, FZ_META_SIZE): ``FZ_N`` inputs (1 or 2), their kinds ``FZ_KIND + r``
-#: (``IN_*``), set counts ``FZ_NP + r``, ``FZ_MIN`` (min t-norm), ``FZ_CRIT``
-#: (kd = 2 sqrt(kp)); ``fz_tab`` (4, MAX_SETS, MAX_SETS): peaks
-#: ``[TB_PEAKS, r, :]``, inverse cell widths ``[TB_INV, r, :]``, per-rule Kp
-#: and Kd centres in gain units ``[TB_CP]``, ``[TB_CD]`` (row 0 for one input,
-#: ``k0`` already added in increment mode).
+#: The gain law of one run ([`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller]);
+#: named so as not to be confused with
+#: [`afstik.controllers.Controller`][afstik.controllers.base.Controller]: ``method`` (CIK, CSOSM or
+#: FUZZY), ``gains`` (4, m): kp, kd, ki, k1 per axis (CIK, CSOSM), ``eps``, ``lmax``: the DLS
+#: parameters; the fuzzy supervisor
+#: ([`afstik.fuzzy.spec.SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]) as two arrays:
+#: ``fz_meta`` (int64, FZ_META_SIZE): ``FZ_N`` inputs (1 or 2), their kinds ``FZ_KIND + r``
+#: (``IN_*``), set counts ``FZ_NP + r``, ``FZ_MIN`` (min t-norm), ``FZ_CRIT`` (kd = 2 sqrt(kp));
+#: ``fz_tab`` (4, MAX_SETS, MAX_SETS): peaks ``[TB_PEAKS, r, :]``, inverse cell widths
+#: ``[TB_INV, r, :]``, per-rule Kp and Kd centres in gain units ``[TB_CP]``, ``[TB_CD]`` (row 0 for
+#: one input, ``k0`` already added in increment mode).
 GainLaw = namedtuple("GainLaw", ["method", "gains", "eps", "lmax", "fz_meta", "fz_tab"])
 
 #: Actuator limits and measurement delay: ``qd_max, qdd_max`` (n,) in rad/s and
 #: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
-#: (2, n) int64: row :data:`SAT_QD` velocity-limit, row :data:`SAT_QDD`
+#: (2, n) int64: row `SAT_QD` velocity-limit, row `SAT_QDD`
 #: acceleration-limit saturations per joint.
 PlantLimits = namedtuple("PlantLimits", ["qd_max", "qdd_max", "delay", "counts"])
 

@@ -1,8 +1,8 @@
 """The compiled loop behind ``simulate(..., backend="fast")``.
 
-:func:`run_arrays` takes the same validated inputs as the readable loop in
-:mod:`afstik.sim.simulator` (sampled path, initial state, noise) and returns the
-same arrays, computed by :func:`afstik.fast.kernels.run`.
+[`run_arrays`][afstik.fast.simulate_fast.run_arrays] takes the same validated inputs as the readable
+loop in [`afstik.sim.simulator`][afstik.sim.simulator] (sampled path, initial state, noise) and
+returns the same arrays, computed by `afstik.fast.kernels.run`.
 """
 
 from __future__ import annotations
@@ -30,15 +30,16 @@ def run_arrays(
     controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound,
     *, actuators=None, delay_steps=0, limits=None,
 ) -> FastRun:  # fmt: skip
-    """Simulate with the kernel; returns a :class:`FastRun` ``(arrays, status, reason, last)``.
+    """Simulate with the kernel; returns a [`FastRun`][afstik.fast.pack.FastRun] ``(arrays, status,
+    reason, last)``.
 
-    ``actuators`` (:class:`~afstik.sim.actuators.ActuatorLimits`, optional) and
+    ``actuators`` ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional) and
     ``delay_steps`` act as in the readable loop; the saturation counts are
     written back into ``actuators``. URDF robots run through
-    :func:`afstik.fast.urdf_step.run_arrays` (which takes the joint ``limits``
-    and neither actuator limits nor delay: :func:`afstik.fast.choose_backend`
-    keeps those runs on the readable path); planar arms through
-    :func:`kernels.run`.
+    [`afstik.fast.urdf_step.run_arrays`][afstik.fast.urdf_step.run_arrays] (which takes the joint
+    ``limits`` and neither actuator limits nor delay:
+    [`afstik.fast.choose_backend`][afstik.fast.choose_backend] keeps those runs on the readable
+    path); planar arms through `kernels.run`.
 
     Leaves the controller in its end state (``e``, ``e_dot``, ``kp``, ``kd``,
     CSOSM ``w``, ``inverse.damping``) as the readable loop does.

@@ -1,13 +1,13 @@
 """The compiled helpers one closed-loop step is made of, written once.
 
-The planar single run and batch (:mod:`afstik.fast.kernels`) and the URDF
-step (:mod:`afstik.fast.urdf_step`) are each a short loop over these: the
+The planar single run and batch (`afstik.fast.kernels`) and the URDF
+step ([`afstik.fast.urdf_step`][afstik.fast.urdf_step]) are each a short loop over these: the
 fuzzy gains, the tracking error, the feedback laws (CIK, CSOSM, fuzzy), the
 task acceleration, the inverse (exact or DLS with variable damping) with the
 null-space term, row recording, on-the-fly metrics, the divergence test and
 the integration (exact zero-order hold, optionally under actuator limits and
 a measurement delay). They take arrays (the fields of the records of
-:mod:`afstik.fast.records`, which a kernel reads once, before its loop) and
+`afstik.fast.records`, which a kernel reads once, before its loop) and
 are inlined into the loops: a call passing arrays costs more than the work
 itself, and reading a record's field inside the loop costs a reference-count
 update per field and step (measured 7x on the fuzzy gains).
@@ -87,7 +87,7 @@ from afstik.fast.records import (
 def _fz_input(kind, tab, r, n, e, ed):
     """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
 
-    As :meth:`afstik.fuzzy.spec.FuzzyInput.value`; ``d = min(|e|, hi) -
+    As [`FuzzyInput.value`][afstik.fuzzy.spec.FuzzyInput.value]; ``d = min(|e|, hi) -
     min(|e_dot|, -lo)``. (Rows are indexed, never sliced: a slice is a new
     array, and its reference counting in the loop cost 2x, measured.)
     """
@@ -190,10 +190,10 @@ def _dense_mu(tab, r, x, n, out):
 
 @njit(**INLINE)
 def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
-    """As :func:`fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
+    """As `fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
 
     This is the textbook cost model behind the paper's complexity claim; the
-    simulation uses :func:`fuzzy_gains`. ``mua, mub``: scratch buffers.
+    simulation uses `fuzzy_gains`. ``mua, mub``: scratch buffers.
     """
     n0 = meta[FZ_NP]
     _dense_mu(tab, 0, _fz_input(meta[FZ_KIND], tab, 0, n0, e, ed), n0, mua)
@@ -221,7 +221,7 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
 
 @njit(**JIT)
 def fuzzy_gains_many(law, e, ed, kp, kd):
-    """:func:`fuzzy_gains` of a :data:`GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
+    """`fuzzy_gains` of a `GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
     tab = law.fz_tab
     for k in range(e.size):
@@ -230,7 +230,7 @@ def fuzzy_gains_many(law, e, ed, kp, kd):
 
 @njit(**JIT)
 def fuzzy_gains_dense_many(law, e, ed, kp, kd):
-    """:func:`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
+    """`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
     tab = law.fz_tab
     mua = np.empty(MAX_SETS)
@@ -334,7 +334,8 @@ def _jacobi_min(G, m, W):
 
 @njit(**INLINE)
 def damping_for(sigma_min, eps, lmax):
-    """Variable DLS damping ``lambda^2`` (as :meth:`DampedLeastSquares.damping_for`)."""
+    """Variable DLS damping ``lambda^2`` (as
+    [`DampedLeastSquares.damping_for`][afstik.controllers.inverse.DampedLeastSquares.damping_for])."""
     lam2 = 0.0
     if sigma_min < eps:
         r = sigma_min / eps
@@ -442,8 +443,8 @@ def normal_equations(kind, eps, lmax, J, G, W, m, n):
     """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
 
     ``EXACT``: ``J^-1 b`` (square) or ``J^T (J J^T)^-1 b`` (= ``J^+ b`` at full
-    rank) follows from :func:`back_substitute`; ``DLS``: ``J^T (J J^T +
-    lambda^2 I)^-1 b`` with the variable damping of :func:`dls_damping`.
+    rank) follows from `back_substitute`; ``DLS``: ``J^T (J J^T +
+    lambda^2 I)^-1 b`` with the variable damping of `dls_damping`.
     """
     square = kind == EXACT and m == n
     for i in range(m):
@@ -465,7 +466,7 @@ def normal_equations(kind, eps, lmax, J, G, W, m, n):
 
 @njit(**INLINE)
 def back_substitute(kind, J, G, b, y, qdd, m, n):
-    """``qdd`` from ``G`` of :func:`normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
+    """``qdd`` from ``G`` of `normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
     (``qdd = y`` when ``J`` is square and the inverse exact.)
     """
@@ -516,7 +517,7 @@ def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
 
 @njit(**INLINE)
 def nullspace_solve(G, W, a1, m):
-    """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before :func:`back_substitute` factorises G)."""
+    """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before `back_substitute` factorises G)."""
     for i in range(m):
         for j in range(m):
             W[i, j] = G[i, j]
@@ -535,7 +536,7 @@ def nullspace_add(J, a0, a1, qdd, m, n):
 
 @njit(**INLINE)
 def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
-    """Row ``k`` of a :data:`~afstik.fast.records.Recording`: state, x, e, e_dot, gains, damping."""
+    """Row ``k`` of a `Recording`: state, x, e, e_dot, gains, damping."""
     for j in range(q.size):
         QQ[0, k, j] = q[j]
         QQ[1, k, j] = qd[j]
@@ -590,7 +591,7 @@ def divergence(q, qd, qdd, tk, bound, fail, n, m):
     """True when the step diverged; then q, qd, qdd, e go to ``fail``.
 
     One cheap test per step (a sum is finite, the largest ``|e|`` within the
-    bound); the caller takes the code from :func:`first_failure` on failure
+    bound); the caller takes the code from `first_failure` on failure
     only (as the readable path's ``_divergence``). (No call in here: an
     inlined helper that calls out keeps its array arguments' reference counts
     in the loop, measured.)
@@ -651,7 +652,7 @@ def hold(q, qd, qdd, dt, n):
 def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
-    As :meth:`afstik.sim.actuators.ActuatorLimits.step`: clip ``qdd`` to
+    As [`ActuatorLimits.step`][afstik.sim.actuators.ActuatorLimits.step]: clip ``qdd`` to
     ``+-qdd_max``, then to ``[(-qd_max - qd) / dt, (qd_max - qd) / dt]``,
     integrate exactly with the applied value, clip ``qd`` to ``+-qd_max``;
     ``counts`` (rows SAT_QD, SAT_QDD) counts the saturations per joint.

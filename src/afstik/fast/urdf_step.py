@@ -1,21 +1,21 @@
 """The compiled URDF step: one Pinocchio call, then one numba call per sample.
 
-``simulate(..., backend="auto" | "fast")`` runs a :class:`~afstik.kinematics.urdf.URDFRobot`
-(Panda, UR5, any URDF) through this module when :func:`unsupported_reason`
-is empty. Each sample ``k`` costs
+``simulate(..., backend="auto" | "fast")`` runs a [`URDFRobot`][afstik.kinematics.urdf.URDFRobot]
+(Panda, UR5, any URDF) through this module when
+[`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason] is empty. Each sample ``k`` costs
 
 1. one Pinocchio call, ``computeJointJacobiansTimeVariation(model, data, q, qd)``,
    which fills the joint placements ``oMi``, the world-frame joint Jacobian
    ``data.J`` and its time variation ``data.dJ`` in preallocated memory (plus
    ``forwardKinematics`` on the plant when the plant is another robot);
-2. one call of the compiled :func:`urdf_step`, which reads that memory in
+2. one call of the compiled `urdf_step`, which reads that memory in
    place (numpy views of Pinocchio's ``data``, taken once per run) and does
    the rest of the readable path's step: the frame Jacobian and its rate in
    ``LOCAL_WORLD_ALIGNED``, the task coordinates and error (rotation vector
    ``log(R R_ref^T)``, orientation error ``log(R_d R^T)``), the controller
    (CIK, CSOSM-AIK, the fuzzy gains), the inverse (DLS with variable damping,
    or exact), the null-space task, divergence detection and the
-   zero-order-hold integration: the step helpers of :mod:`afstik.fast.step`,
+   zero-order-hold integration: the step helpers of `afstik.fast.step`,
    which the planar kernels call too.
 
 The frame Jacobian from the world-frame joint Jacobian, column ``j`` (joints
@@ -29,7 +29,7 @@ that do not move the frame masked out), with ``p`` the frame origin (m):
 
 Joint limits: ``"enforce"`` is checked in the compiled step; when a joint
 leaves its limits the Python loop calls the very same
-:meth:`~afstik.sim.limits.JointLimits.clamp` as the readable path, so every clamp
+[`clamp`][afstik.sim.limits.JointLimits.clamp] as the readable path, so every clamp
 is recorded identically. ``"avoid"`` and ``"off"`` need nothing in the loop.
 The readable path stays the oracle: the tests run both to 1e-9.
 
@@ -100,7 +100,7 @@ __all__ = [
     "NS_LIMITS",
 ]
 
-#: Return code of :func:`urdf_step`: the integrated state left the joint limits.
+#: Return code of `urdf_step`: the integrated state left the joint limits.
 NEED_CLAMP = 100
 
 
@@ -112,17 +112,17 @@ class _Record(types.StructRef):
 
 @structref.register
 class RobotRecordType(_Record):
-    """Numba type of :class:`RobotRecord`."""
+    """Numba type of `RobotRecord`."""
 
 
 @structref.register
 class ControlRecordType(_Record):
-    """Numba type of :class:`ControlRecord`."""
+    """Numba type of `ControlRecord`."""
 
 
 @structref.register
 class RunRecordType(_Record):
-    """Numba type of :class:`RunRecord`."""
+    """Numba type of `RunRecord`."""
 
 
 class RobotRecord(structref.StructRefProxy):
@@ -134,7 +134,7 @@ class RobotRecord(structref.StructRefProxy):
     that move the frame; ``rows`` (m,): task axes among x, y, z, rx, ry, rz;
     ``R_ref``; ``rot_any`` / ``rot_full`` / ``rot0``: some / all three
     rotation axes, and the task index of the first; ``S`` (m x n): Jacobian
-    scale (a :class:`~afstik.sim.uncertainty.PerturbedJacobian`, else ones).
+    scale (a [`PerturbedJacobian`][afstik.sim.uncertainty.PerturbedJacobian], else ones).
     Plant: ``plant_fk`` (take x from another robot), its views ``Rj_p, pj_p``,
     frame ``Rf_p, pf_p`` and ``R_ref_p``; ``measure``: x from the plant
     and/or noise instead of the model; ``exact``: the exact SO(3) error terms.
@@ -144,11 +144,11 @@ class RobotRecord(structref.StructRefProxy):
 class ControlRecord(structref.StructRefProxy):
     """Gain law, inverse, null-space task and joint-limit check of one run.
 
-    The fields of the :data:`~afstik.fast.records.GainLaw` of
-    :func:`afstik.fast.pack.pack_controller` (``method, gains, eps, lmax,
-    fz_meta, fz_tab``: any fuzzy spec with 1-2 inputs and up to 9 sets,
+    The fields of the `GainLaw` of
+    [`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller] (``method, gains, eps,
+    lmax, fz_meta, fz_tab``: any fuzzy spec with 1-2 inputs and up to 9 sets,
     absolute or increment output); ``inv_kind`` (``EXACT``/``DLS``); the
-    :data:`~afstik.fast.records.NullSpace` task as ``ns_kind``, ``ns_gain``
+    `NullSpace` task as ``ns_kind``, ``ns_gain``
     (kp, kd) and ``ns_vecs`` (4, n: centre, lower, upper, margin);
     ``lim_check`` with ``lim_lo, lim_hi, lim_vel`` (rad, rad/s).
     """
@@ -280,7 +280,8 @@ def _cross_into(a, b, out):
 
 @njit(**INLINE)
 def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
-    """Exact SO(3) error terms (:mod:`afstik.kinematics.so3`, eqs. 2-5) for ``e = log(E)``.
+    """Exact SO(3) error terms ([`afstik.kinematics.so3`][afstik.kinematics.so3], eqs. 2-5) for
+    ``e = log(E)``.
 
     ``E = R_d R^T``; ``w_d, w`` (rad/s), ``dw_d`` (rad/s^2), world axes. Writes
     the rate ``ed = A u`` (``A = Jlog3``, ``u = E^T w_d - w``), ``G = Jexp3(e)``
@@ -499,7 +500,7 @@ def urdf_step(k, rob, ctl, run):
     """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
 
     Returns ``OK``, a divergence code (``BAD_*``, ``BIG_E``; the row is
-    recorded, the state not advanced) or :data:`NEED_CLAMP` (the integrated
+    recorded, the state not advanced) or `NEED_CLAMP` (the integrated
     state left the joint limits: the caller clamps it).
     """
     q, qd, qdd, tk, d3, dt = run.q, run.qd, run.qdd, run.tk, run.d3, run.dt
@@ -580,8 +581,8 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     """Why this URDF run cannot use the compiled step, or ``""`` if it can.
 
     Everything not listed here runs compiled: the five methods (the fuzzy
-    supervisor of :class:`~afstik.fuzzy.supervisor.FuzzySupervisor` with any
-    :class:`~afstik.fuzzy.spec.SupervisorSpec`: 1-2 inputs, up to 9 sets, both
+    supervisor of [`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor] with any
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]: 1-2 inputs, up to 9 sets, both
     t-norms, Kd modes and output modes), the exact and DLS inverses with ``m <= n``,
     position and subset tasks, pose tasks with either orientation error
     (``"exact"`` SO(3) rates or ``"approx"``), null-space centring and joint-limit
@@ -646,7 +647,7 @@ def _support_mask(robot) -> np.ndarray:
 
 
 def _robot_record(controller, plant, data, pdata, measure):
-    """The :class:`RobotRecord` of one run: live views of ``data`` (and the plant's ``pdata``)."""
+    """The `RobotRecord` of one run: live views of ``data`` (and the plant's ``pdata``)."""
     from afstik.kinematics.urdf import TASK_AXES
 
     robot, S = _urdf_of(controller.model)
@@ -687,7 +688,7 @@ def _robot_record(controller, plant, data, pdata, measure):
 
 
 def null_space(sec, n: int) -> NullSpace:
-    """The :data:`~afstik.fast.records.NullSpace` record of a secondary task (or None)."""
+    """The `NullSpace` record of a secondary task (or None)."""
     from afstik.controllers.nullspace import JointCentring
 
     z = np.zeros(n)
@@ -701,7 +702,7 @@ def null_space(sec, n: int) -> NullSpace:
 
 
 def _control_record(controller, limits, n: int):
-    """The :class:`ControlRecord` of one run."""
+    """The `ControlRecord` of one run."""
     law = pack_controller(controller)
     ns = null_space(controller.secondary, n)
     z = np.zeros(n)
@@ -723,7 +724,7 @@ def _control_record(controller, limits, n: int):
 
 
 def _run_record(q, qd, path, noise, dt, error_bound, n, m):
-    """The :class:`RunRecord` of one run (``path``: x_d, xd_d, xdd_d); the arrays it shares."""
+    """The `RunRecord` of one run (``path``: x_d, xd_d, xdd_d); the arrays it shares."""
     f = np.zeros
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     rec = new_recording(path[0].shape[0], n, m)
@@ -760,9 +761,9 @@ def _entry_point(dispatcher, args) -> Callable[..., int]:
 
 
 def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
-    """Simulate a URDF run with the compiled step; returns a :class:`~afstik.fast.pack.FastRun`.
+    """Simulate a URDF run with the compiled step; returns a [`FastRun`][afstik.fast.pack.FastRun].
 
-    The same contract as :func:`afstik.fast.simulate_fast.run_arrays`, plus
+    The same contract as [`run_arrays`][afstik.fast.simulate_fast.run_arrays], plus
     ``limits``: with ``"enforce"`` the state is clamped through
     ``limits.clamp`` (which records every clamp) whenever the compiled step
     reports that it left the limits.

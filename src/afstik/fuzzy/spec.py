@@ -1,10 +1,11 @@
-"""Fuzzy supervisors as data: :class:`SupervisorSpec`, and the paper's three as specs.
+"""Fuzzy supervisors as data: [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec], and the paper's
+three as specs.
 
-A spec fixes everything a :class:`~afstik.fuzzy.supervisor.FuzzySupervisor`
+A spec fixes everything a [`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor]
 computes, per task axis, from the error ``e`` (m or rad) and its rate
 ``e_dot`` (m/s or rad/s):
 
-1. **Fuzzy inputs** (one or two), each one of :data:`INPUT_KINDS` with its own
+1. **Fuzzy inputs** (one or two), each one of `INPUT_KINDS` with its own
    triangle peaks ``p_0 < ... < p_{n-1}`` (non-uniform allowed), and clipped
    to its universe ``[p_0, p_{n-1}]``:
 
@@ -32,8 +33,8 @@ computes, per task axis, from the error ``e`` (m or rad) and its rate
 5. **kd_mode**: ``"paper"`` (kd from the rules, as above) or ``"critical"``
    (an extension: ``kd = 2 sqrt(kp)``, ``kd_centres`` unused).
 
-:func:`paper_spec` builds the paper's three rule bases (Tables 1-3) as specs,
-with the parameters a tuner varies (input half-widths, gain ranges, monotone
+[`paper_spec`][afstik.fuzzy.spec.paper_spec] builds the paper's three rule bases (Tables 1-3) as
+specs, with the parameters a tuner varies (input half-widths, gain ranges, monotone
 consequent levels, t-norm, kd mode, output mode).
 
 Example
@@ -57,6 +58,14 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.fuzzy.membership import GAIN_LABELS, INPUT_LABELS, MAGNITUDE_LABELS
 from afstik.fuzzy.rulebases import RULE_TABLES
+from afstik.spec.defaults import (
+    DEFAULTS,
+    FUZZY_DEFAULTS,
+    KD_MODES,
+    MAX_SETS,
+    OUTPUT_MODES,
+    TNORMS,
+)
 
 __all__ = [
     "INPUT_KINDS",
@@ -74,13 +83,10 @@ __all__ = [
 
 #: Names of the fuzzy inputs a spec may use (also their names in FLL/FIS files).
 INPUT_KINDS = ("e", "e_dot", "abs_e", "abs_e_dot", "d")
-#: ``absolute``: K is the defuzzified value; ``increment``: K = K0 + dK.
-OUTPUT_MODES = ("absolute", "increment")
-SPEC_TNORMS = ("product", "min")
-SPEC_KD_MODES = ("paper", "critical")
+SPEC_TNORMS = TNORMS
+SPEC_KD_MODES = KD_MODES
 #: Limits of the compiled kernels (and of a spec).
 MAX_INPUTS = 2
-MAX_SETS = 9
 
 
 def _floats(field_: str, value, allowed: str) -> tuple[float, ...]:
@@ -115,7 +121,7 @@ def _labels(field_: str, value, n: int) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class FuzzyInput:
-    """One fuzzy input: its kind (:data:`INPUT_KINDS`), triangle peaks and labels.
+    """One fuzzy input: its kind (`INPUT_KINDS`), triangle peaks and labels.
 
     ``peaks`` are strictly increasing (task units: m or rad, per s for
     ``e_dot``); triangle k rises from ``peaks[k-1]`` to 1 at ``peaks[k]`` and
@@ -189,10 +195,10 @@ class SupervisorSpec:
     output_labels: tuple[str, ...]
     kp_centres: tuple[float, ...]
     kd_centres: tuple[float, ...] = ()
-    tnorm: str = "product"
-    kd_mode: str = "paper"
-    output: str = "absolute"
-    k0: tuple[float, float] = (450.0, 450.0)
+    tnorm: str = FUZZY_DEFAULTS["tnorm"]
+    kd_mode: str = FUZZY_DEFAULTS["kd_mode"]
+    output: str = FUZZY_DEFAULTS["output"]
+    k0: tuple[float, float] = (DEFAULTS["cik.kp"], DEFAULTS["cik.kd"])
     description: str = field(default="", compare=False)
 
     def __post_init__(self):
@@ -271,11 +277,11 @@ class SupervisorSpec:
         return tuple(i.size for i in self.inputs)
 
     def rule_array(self) -> np.ndarray:
-        """Output-label index per rule, shape :attr:`shape`."""
+        """Output-label index per rule, shape `shape`."""
         return np.asarray(self.rules, dtype=np.int64)
 
     def rule_centres(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per-rule Kp and Kd centres (after ``k0`` in increment mode), shape :attr:`shape`.
+        """Per-rule Kp and Kd centres (after ``k0`` in increment mode), shape `shape`.
 
         With ``kd_mode="critical"`` the Kd array holds the Kp centres (unused).
         """
@@ -325,7 +331,8 @@ class SupervisorSpec:
 
     @classmethod
     def from_dict(cls, doc: dict, where: str = "") -> SupervisorSpec:
-        """Build and validate a spec from :meth:`to_dict`'s plain data.
+        """Build and validate a spec from [`to_dict`][afstik.fuzzy.spec.SupervisorSpec.to_dict]'s
+        plain data.
 
         ``where`` (a file name) prefixes every error's field, e.g.
         ``sup.toml: inputs[0].peaks: got [...]; allowed: ...``.
@@ -429,18 +436,19 @@ def _half_uniform(lo: float, hi: float, n: int) -> tuple[float, ...]:
 def paper_spec(
     rule_base: str = "rrbsi-afstik",
     *,
-    input_range: float = 0.1,
+    input_range: float = FUZZY_DEFAULTS["input_range"],
     e_range: float | None = None,
     e_dot_range: float | None = None,
-    kp_range=(1.0, 1000.0),
-    kd_range=(1.0, 1000.0),
+    kp_range=FUZZY_DEFAULTS["kp_range"],
+    kd_range=FUZZY_DEFAULTS["kd_range"],
     levels=None,
-    tnorm: str = "product",
-    kd_mode: str = "paper",
-    output: str = "absolute",
-    k0=(450.0, 450.0),
+    tnorm: str = FUZZY_DEFAULTS["tnorm"],
+    kd_mode: str = FUZZY_DEFAULTS["kd_mode"],
+    output: str = FUZZY_DEFAULTS["output"],
+    k0=(DEFAULTS["cik.kp"], DEFAULTS["cik.kd"]),
 ) -> SupervisorSpec:
-    """One of the paper's rule bases (Tables 1-3) as a :class:`SupervisorSpec`.
+    """One of the paper's rule bases (Tables 1-3) as a
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
 
     Parameters
     ----------
@@ -459,7 +467,7 @@ def paper_spec(
         evenly spaced: the paper's 1, 167.5, ..., 1000 for ``[1, 1000]``);
         centre k is ``min + (max - min) * levels[k]``.
     tnorm, kd_mode, output, k0
-        As in :class:`SupervisorSpec`.
+        As in [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
     """
     check_choice("rule_base", rule_base, tuple(RULE_TABLES))
     re_ = input_range if e_range is None else e_range

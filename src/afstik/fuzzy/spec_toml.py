@@ -1,6 +1,7 @@
-"""Supervisor specs as TOML files (read with :mod:`tomllib`, written by hand).
+"""Supervisor specs as TOML files (read with `tomllib`, written by hand).
 
-The schema is :meth:`SupervisorSpec.to_dict` (``docs/supervisors.md``)::
+The schema is [`SupervisorSpec.to_dict`][afstik.fuzzy.spec.SupervisorSpec.to_dict]
+(``docs/supervisors.md``):
 
     name = "my-supervisor"
     tnorm = "product"            # or "min"
@@ -31,12 +32,12 @@ True
 
 from __future__ import annotations
 
-import json
 import tomllib
 
 from afstik.errors import AfstikError, InputError
 from afstik.fuzzy.spec import SupervisorSpec
 from afstik.io import MAX_INPUT_BYTES, read_input_text
+from afstik.spec.toml import value as _value
 
 __all__ = ["dumps", "loads", "load", "MAX_FILE_BYTES"]
 
@@ -44,20 +45,9 @@ __all__ = ["dumps", "loads", "load", "MAX_FILE_BYTES"]
 MAX_FILE_BYTES = MAX_INPUT_BYTES
 
 
-def _value(v) -> str:
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, int):
-        return str(v)
-    return "[" + ", ".join(_value(x) for x in v) + "]"
-
-
 def dumps(spec: SupervisorSpec) -> str:
-    """The spec as TOML text (floats written losslessly, :func:`loads` gives it back)."""
+    """The spec as TOML text (floats written losslessly, [`loads`][afstik.fuzzy.spec_toml.loads]
+    gives it back)."""
     doc = spec.to_dict()
     lines = [f"# afstik supervisor spec: {spec.n_rules} rules on "
              + ", ".join(i.kind for i in spec.inputs)]  # fmt: skip

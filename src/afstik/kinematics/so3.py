@@ -41,7 +41,7 @@ constant and ``e`` stays along a fixed axis).
 
 Pinocchio's ``Hlog3`` (4.1) is 0/0 at ``e = 0`` (NaN below about 1e-8 rad)
 and loses accuracy below about 1e-3 rad (measured against the closed form:
-1e-5 relative error at 1e-4 rad). Below :data:`SERIES_ANGLE` (1e-2 rad) afstik
+1e-5 relative error at 1e-4 rad). Below `SERIES_ANGLE` (1e-2 rad) afstik
 therefore uses the series of ``A = I + [e]x / 2 + b [e]x^2``,
 ``b = 1/12 + |e|^2/720 + |e|^4/30240``:
 
@@ -65,15 +65,18 @@ Example
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
-from afstik.errors import AfstikError
+from afstik._extras import require_extra
 
 __all__ = [
     "ORIENTATION_ERRORS",
     "SERIES_ANGLE",
     "jlog3_rate",
     "exact_error_terms",
+    "RotationErrorTerms",
     "error_acceleration",
     "error_rate",
     "rotation_error",
@@ -94,11 +97,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _pin():
-    try:
-        import pinocchio as pin
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise AfstikError("the SO(3) error needs Pinocchio: pip install 'afstik[robots]'") from None
-    return pin
+    """Pinocchio (the ``robots`` extra), or a one-line error."""
+    return require_extra("pinocchio", "robots", "the SO(3) error needs Pinocchio")
 
 
 def jlog3_rate(E: np.ndarray, e: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -155,13 +155,25 @@ def error_acceleration(
     return pin.Jlog3(E) @ du + jlog3_rate(E, pin.log3(E), u)
 
 
+class RotationErrorTerms(NamedTuple):
+    """The exact orientation error terms: ``e`` (rad), ``e_dot`` (rad/s), ``G`` and ``c`` (rad/s^2).
+
+    ``e`` is eq. (1), ``e_dot`` eq. (3); ``dw/dt = G v + c`` (eq. 5) gives ``e'' = -v``.
+    """
+
+    e: np.ndarray
+    e_dot: np.ndarray
+    G: np.ndarray
+    c: np.ndarray
+
+
 def exact_error_terms(
     R_d: np.ndarray,
     R: np.ndarray,
     w_d: np.ndarray,
     dw_d: np.ndarray,
     w: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> RotationErrorTerms:
     """Error, exact rate and the map ``dw/dt = G v + c`` that gives ``e'' = -v``.
 
     Parameters
@@ -187,4 +199,4 @@ def exact_error_terms(
     A = pin.Jlog3(E)
     G = pin.Jexp3(e)
     c = E.T @ np.asarray(dw_d, dtype=float) - _cross(u, Ew_d) + G @ jlog3_rate(E, e, u)
-    return e, A @ u, G, c
+    return RotationErrorTerms(e, A @ u, G, c)

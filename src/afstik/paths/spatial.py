@@ -3,23 +3,24 @@
 Every path maps times ``t`` (s) to ``(x_d, xd_d, xdd_d)`` of shape ``(N, 3)``
 in world coordinates: position (m), velocity (m/s), acceleration (m/s^2).
 
-* :class:`PlacedPath` puts any planar path of :mod:`afstik.paths.planar`
-  (figure-eight, butterfly, circle) in a plane: ``p = origin + scale R [u, v,
-  0]`` where ``(u, v)`` is the planar path relative to its centre and the
+* [`PlacedPath`][afstik.paths.spatial.PlacedPath] puts any planar path of
+  [`afstik.paths.planar`][afstik.paths.planar] (figure-eight, butterfly, circle) in a plane: ``p =
+  origin + scale R [u, v, 0]`` where ``(u, v)`` is the planar path relative to its centre and the
   columns of ``R`` are the plane's in-plane axes and normal. A time scale
   ``s`` plays the planar path at ``s`` times its speed.
-* :class:`Line3D`: back and forth between two points with a cosine profile.
-* :class:`Waypoints`: a cubic spline (scipy) through timed points from a CSV
-  file, which gives velocity and acceleration; a file with the header
+* [`Line3D`][afstik.paths.spatial.Line3D]: back and forth between two points with a cosine profile.
+* [`Waypoints`][afstik.paths.spatial.Waypoints]: a cubic spline (scipy) through timed points from a
+  CSV file, which gives velocity and acceleration; a file with the header
   ``t,x,y,z,qw,qx,qy,qz`` also gives orientations (splined by
-  :mod:`afstik.paths.orientation`).
-* :class:`ConstantOrientation` appends a constant orientation (rotation
-  vector, zero angular velocity) for pose tasks; :class:`SelectAxes` keeps the
-  columns of a task subset. Varying orientations (waypoint quaternions, the
-  path tangent) are :mod:`afstik.paths.orientation`, chosen by
-  :func:`path_for_robot`.
+  [`afstik.paths.orientation`][afstik.paths.orientation]).
+* [`ConstantOrientation`][afstik.paths.spatial.ConstantOrientation] appends a constant orientation
+  (rotation vector, zero angular velocity) for pose tasks;
+  [`SelectAxes`][afstik.paths.spatial.SelectAxes] keeps the columns of a task subset. Varying
+  orientations (waypoint quaternions, the path tangent) are
+  [`afstik.paths.orientation`][afstik.paths.orientation], chosen by
+  [`path_for_robot`][afstik.paths.spatial.path_for_robot].
 
-Orientation rows follow :mod:`afstik.kinematics.urdf`: the coordinates are a
+Orientation rows follow [`afstik.kinematics.urdf`][afstik.kinematics.urdf]: the coordinates are a
 rotation vector ``r`` (rad) relative to the robot's reference orientation,
 the velocity rows the angular velocity ``w`` (rad/s) and the acceleration
 rows ``dw/dt`` (rad/s^2), world axes.
@@ -42,7 +43,15 @@ from pathlib import Path
 
 import numpy as np
 
-from afstik.errors import InputError, check_positive, check_vector
+from afstik._extras import require_extra
+from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.paths.orientation import (
+    ORIENTATIONS,
+    PosePath,
+    SplineOrientation,
+    TangentOrientation,
+    quaternion_rotations,
+)
 from afstik.paths.planar import Butterfly, Circle, FigureEight, Trajectory
 
 __all__ = [
@@ -101,7 +110,7 @@ class PlacedPath(Trajectory):
     rotation : (3, 3)
         Orientation of the plane: columns are the world directions of the
         path's u axis, v axis and the plane normal. Default
-        :data:`DEFAULT_PLANE_RPY`.
+        `DEFAULT_PLANE_RPY`.
     scale : float
         Geometric scale applied to the planar path (dimensionless).
     time_scale : float
@@ -205,8 +214,9 @@ class Waypoints(Trajectory):
     dim = 3
 
     def __init__(self, times, points, bc: str = "clamped"):
-        from scipy.interpolate import CubicSpline
-
+        CubicSpline = require_extra(
+            "scipy.interpolate", "robots", "waypoint paths need SciPy"
+        ).CubicSpline
         t = check_vector("waypoint times", times)
         p = np.asarray(points, dtype=float)
         if t.size < 2 or p.shape != (t.size, 3) or not np.all(np.isfinite(p)):
@@ -232,8 +242,8 @@ class Waypoints(Trajectory):
 
         A file whose header is ``t,x,y,z,qw,qx,qy,qz`` also carries the task
         frame's orientation (unit quaternion, scalar first, world axes); it
-        is checked (:func:`afstik.paths.orientation.quaternion_rotations`) and
-        kept in :attr:`quaternions` for :func:`path_for_robot`.
+        is checked ([`quaternion_rotations`][afstik.paths.orientation.quaternion_rotations]) and
+        kept in `quaternions` for [`path_for_robot`][afstik.paths.spatial.path_for_robot].
         """
         path = Path(path)
         try:
@@ -268,8 +278,6 @@ class Waypoints(Trajectory):
             )
         out = cls(data[:, 0], data[:, 1:4], bc=bc)
         if ncol == 8:
-            from afstik.paths.orientation import quaternion_rotations
-
             quaternion_rotations(data[:, 4:], "waypoint quaternion", first)  # refuse bad rows now
             out.quaternions = data[:, 4:]
             out.first_row = first
@@ -376,8 +384,6 @@ def make_path3d(
     ``origin`` None the path is shifted so that it starts at ``start``;
     otherwise ``origin`` is the world point of its centre.
     """
-    from afstik.errors import check_choice
-
     check_choice("trajectory", name, PATHS3D)
     start = check_vector("start", start, 3)
     R = plane_rotation(rpy)
@@ -417,15 +423,15 @@ def path_for_robot(
 ) -> Trajectory:
     """The desired path for a URDF ``robot``'s task axes, starting where its frame is at ``q0``.
 
-    Position rows come from :func:`make_path3d` (``path_options`` go there).
-    Orientation rows (rotation vector relative to the robot's reference
-    orientation, rad; :class:`afstik.paths.orientation.PosePath`):
+    Position rows come from [`make_path3d`][afstik.paths.spatial.make_path3d] (``path_options`` go
+    there). Orientation rows (rotation vector relative to the robot's reference
+    orientation, rad; [`PosePath`][afstik.paths.orientation.PosePath]):
 
     * ``waypoints`` from a file with quaternions: their C2 spline
-      (:class:`afstik.paths.orientation.SplineOrientation`);
+      ([`SplineOrientation`][afstik.paths.orientation.SplineOrientation]);
     * ``orientation="tangent"`` (placed planar paths and the line): the
       tool's x axis along the path velocity, z along the plane normal
-      (:class:`afstik.paths.orientation.TangentOrientation`);
+      ([`TangentOrientation`][afstik.paths.orientation.TangentOrientation]);
     * otherwise (``"fixed"``): the frame's orientation at ``q0``.
 
     >>> from afstik.kinematics import load_robot                    # doctest: +SKIP
@@ -433,9 +439,6 @@ def path_for_robot(
     >>> path_for_robot(panda, panda.q_ref, "circle").dim            # doctest: +SKIP
     6
     """
-    from afstik.errors import check_choice
-    from afstik.paths.orientation import ORIENTATIONS
-
     check_choice("orientation", orientation, ORIENTATIONS)
     p0, R0 = robot.placement(q0)
     path = make_path3d(name, p0, **path_options)
@@ -455,8 +458,6 @@ def path_for_robot(
 
 def _oriented(robot, path: Trajectory, orientation: str, rpy) -> Trajectory | None:
     """The pose path of a varying orientation, or None for a fixed one."""
-    from afstik.paths.orientation import PosePath, SplineOrientation, TangentOrientation
-
     if isinstance(path, Waypoints):
         if orientation == "tangent":
             raise InputError(

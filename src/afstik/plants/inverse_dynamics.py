@@ -11,11 +11,11 @@ limits) is what the controller does not know.
 
 Two implementations:
 
-* :class:`PinocchioRNEA`: Pinocchio's recursive Newton-Euler algorithm on a
-  URDF robot's Pinocchio model (the one its kinematics use).
-* :class:`MujocoInverse`: MuJoCo's ``mj_inverse`` on a nominal MuJoCo model
-  with damping, friction loss and constraints removed; used for the planar
-  arms, whose only dynamic model is the MJCF of :mod:`afstik.plants.mjcf`.
+* [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA]: Pinocchio's recursive
+  Newton-Euler algorithm on a URDF robot's Pinocchio model (the one its kinematics use).
+* [`MujocoInverse`][afstik.plants.inverse_dynamics.MujocoInverse]: MuJoCo's ``mj_inverse`` on a
+  nominal MuJoCo model with damping, friction loss and constraints removed; used for the planar
+  arms, whose only dynamic model is the MJCF of [`afstik.plants.mjcf`][afstik.plants.mjcf].
 
 For the same URDF the two agree to round-off (``tests/plants/test_inverse_dynamics.py``).
 
@@ -31,9 +31,14 @@ array([2.6669, 0.8334])
 
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
 
 import numpy as np
+
+from afstik.errors import InputError
+from afstik.kinematics.planar import PlanarArm
+from afstik.plants.mjcf import compile_model, planar_mjcf, require_mujoco
 
 __all__ = ["InverseDynamics", "PinocchioRNEA", "MujocoInverse", "nominal_inverse_dynamics"]
 
@@ -84,10 +89,7 @@ class MujocoInverse(InverseDynamics):
     name = "mujoco mj_inverse (nominal model)"
 
     def __init__(self, model):
-        import copy
-
-        import mujoco
-
+        mujoco = require_mujoco()
         self._mj = mujoco
         m = copy.copy(model)
         m.dof_damping[:] = 0.0
@@ -109,14 +111,8 @@ class MujocoInverse(InverseDynamics):
 
 def nominal_inverse_dynamics(robot) -> InverseDynamics:
     """The torque layer for a controller model: RNEA for URDF robots, mj_inverse for planar arms."""
-    from afstik.kinematics.planar import PlanarArm
-
     if isinstance(robot, PlanarArm):
-        from afstik.plants.mjcf import compile_model, planar_mjcf
-
         return MujocoInverse(compile_model(planar_mjcf(robot), robot.name))
     if hasattr(robot, "model") and hasattr(robot, "_pin"):
         return PinocchioRNEA(robot)
-    from afstik.errors import InputError
-
     raise InputError("robot", getattr(robot, "name", robot), "a planar arm or a URDF robot")

@@ -4,7 +4,7 @@ Each control period ``dt`` (s), from the state ``(q_k, qd_k)`` and the
 commanded acceleration ``qdd_k``:
 
 1. torque layer on the controller's nominal model
-   (:mod:`afstik.plants.inverse_dynamics`):
+   ([`afstik.plants.inverse_dynamics`][afstik.plants.inverse_dynamics]):
    ``tau_cmd = M(q) qdd_k + C(q, qd) qd + g(q)`` (N m);
 2. torque noise, seeded: ``tau_cmd += w_k``, ``w_k ~ N(0, sigma^2)`` per joint;
 3. torque limits: ``tau = clip(tau_cmd, -tau_max, tau_max)``, the URDF's
@@ -24,15 +24,16 @@ semi-implicit Euler moves ``q`` by ``dt qd_{k+1} = dt qd_k + dt^2 qdd_k``,
 the exact zero-order hold by ``dt qd_k + dt^2 / 2 qdd_k``. Summed over a run
 the two position updates differ by ``dt / 2 (qd_N - qd_0)``, so the joint
 trajectories agree to about ``dt / 2 max |qd - qd_0|`` (the hand check in
-``tests/plants/test_mujoco.py``).
+``tests/plants/test_plant_mujoco.py``).
 
 Models: a URDF robot is loaded from its own URDF, a planar arm is built as
 MJCF from its link lengths with the masses and inertias stated in
-:mod:`afstik.plants.mjcf`.
+[`afstik.plants.mjcf`][afstik.plants.mjcf].
 
 Other loops (a peer IK library, a user's own controller) drive the plant by
-acceleration through :meth:`MujocoPlant.step` (the same torque layer and
-limits), or by torque through :meth:`MujocoPlant.step_torque`.
+acceleration through [`MujocoPlant.step`][afstik.plants.mujoco.MujocoPlant.step] (the same torque
+layer and limits), or by torque through
+[`MujocoPlant.step_torque`][afstik.plants.mujoco.MujocoPlant.step_torque].
 
 Example
 -------
@@ -52,6 +53,7 @@ import numpy as np
 
 from afstik.errors import InputError, check_choice, check_finite, check_positive, check_vector
 from afstik.kinematics.base import Kinematics
+from afstik.kinematics.planar import PlanarArm
 from afstik.plants.base import Plant
 from afstik.plants.inverse_dynamics import InverseDynamics, nominal_inverse_dynamics
 from afstik.plants.mjcf import compile_model, planar_mjcf, require_mujoco, urdf_for_mujoco
@@ -68,8 +70,8 @@ class MujocoPlant(Plant):
     Parameters
     ----------
     robot : Kinematics
-        The controller's nominal model: a :class:`~afstik.kinematics.planar.PlanarArm`
-        or a :class:`~afstik.kinematics.urdf.URDFRobot` from ``load_robot``.
+        The controller's nominal model: a [`PlanarArm`][afstik.kinematics.planar.PlanarArm]
+        or a [`URDFRobot`][afstik.kinematics.urdf.URDFRobot] from ``load_robot``.
     substeps : int
         MuJoCo steps per control period (timestep ``dt / substeps``).
     payload : float
@@ -91,7 +93,9 @@ class MujocoPlant(Plant):
     damping, friction : float
         Planar arms only: joint damping (N m s/rad) and friction loss (N m).
     inverse_dynamics : InverseDynamics, optional
-        The torque layer; default :func:`nominal_inverse_dynamics` of ``robot``.
+        The torque layer; default
+        [`nominal_inverse_dynamics`][afstik.plants.inverse_dynamics.nominal_inverse_dynamics] of
+        ``robot``.
     kinematics : Kinematics, optional
         The robot ``x_e`` is measured on (default ``robot``).
 
@@ -121,19 +125,9 @@ class MujocoPlant(Plant):
         inverse_dynamics: InverseDynamics | None = None,
         kinematics: Kinematics | None = None,
     ):
-        from afstik.kinematics.planar import PlanarArm
-
         mujoco = require_mujoco()
         self._mj = mujoco
-        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
-            raise InputError("substeps", substeps, "an integer >= 1")
-        self.substeps = int(substeps)
-        self.friction_scale = check_finite("friction_scale", friction_scale)
-        if self.friction_scale < 0:
-            raise InputError("friction_scale", friction_scale, "a factor >= 0")
-        self.torque_noise = check_finite("torque_noise", torque_noise)
-        if self.torque_noise < 0:
-            raise InputError("torque_noise", torque_noise, "a standard deviation >= 0 N m")
+        self._check_settings(substeps, friction_scale, torque_noise)
         self.seed = int(seed)
         self.payload = check_finite("payload", payload)
         self.payload_com = check_vector(
@@ -143,21 +137,7 @@ class MujocoPlant(Plant):
         self.kinematics = kinematics
         n = robot.n_joints
         planar = isinstance(robot, PlanarArm)
-        if planar:
-            for field, v in (("damping", damping), ("friction", friction)):
-                if check_finite(field, v) < 0:
-                    raise InputError(field, v, "a value >= 0")
-            self.xml = planar_mjcf(
-                robot, payload=payload, payload_com=payload_com, damping=damping, friction=friction
-            )
-            what = f"the {robot.name} model"
-        else:
-            if damping or friction:
-                raise InputError(
-                    "damping", damping, "0 for URDF robots (their URDF gives damping and friction)"
-                )
-            self.xml = urdf_for_mujoco(robot, payload=payload, payload_com=payload_com)
-            what = f"URDF {getattr(robot, 'urdf_path', None) or robot.name}"
+        self.xml, what = self._model_text(robot, planar, payload, payload_com, damping, friction)
         self.model = compile_model(self.xml, what)
         m = self.model
         if m.nv != n or m.nq != n:
@@ -176,6 +156,40 @@ class MujocoPlant(Plant):
         self.reset(0, n)
 
     # -- set-up -----------------------------------------------------------
+    def _check_settings(self, substeps, friction_scale: float, torque_noise: float) -> None:
+        """Check and keep the MuJoCo step count, friction scale and torque noise (N m)."""
+        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+            raise InputError("substeps", substeps, "an integer >= 1")
+        self.substeps = int(substeps)
+        self.friction_scale = check_finite("friction_scale", friction_scale)
+        if self.friction_scale < 0:
+            raise InputError("friction_scale", friction_scale, "a factor >= 0")
+        self.torque_noise = check_finite("torque_noise", torque_noise)
+        if self.torque_noise < 0:
+            raise InputError("torque_noise", torque_noise, "a standard deviation >= 0 N m")
+
+    @staticmethod
+    def _model_text(robot, planar: bool, payload, payload_com, damping, friction):
+        """``(xml, what)``: the true robot's MJCF (planar) or URDF text, and its name for errors.
+
+        Planar arms are built with the given joint ``damping`` (N m s/rad) and
+        ``friction`` (N m); URDF robots take both from their URDF.
+        """
+        if planar:
+            for field, v in (("damping", damping), ("friction", friction)):
+                if check_finite(field, v) < 0:
+                    raise InputError(field, v, "a value >= 0")
+            xml = planar_mjcf(
+                robot, payload=payload, payload_com=payload_com, damping=damping, friction=friction
+            )
+            return xml, f"the {robot.name} model"
+        if damping or friction:
+            raise InputError(
+                "damping", damping, "0 for URDF robots (their URDF gives damping and friction)"
+            )
+        xml = urdf_for_mujoco(robot, payload=payload, payload_com=payload_com)
+        return xml, f"URDF {getattr(robot, 'urdf_path', None) or robot.name}"
+
     def _joint_order(self, robot, planar: bool) -> np.ndarray:
         """MuJoCo qpos index of each of the robot's joints (by name for URDF robots)."""
         m, mj = self.model, self._mj

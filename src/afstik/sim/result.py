@@ -1,9 +1,11 @@
 """The result of one simulated run: time series, metrics, plots and export.
 
 Modelled on python-control's response objects: the arrays are attributes,
-and the object knows how to summarise (:meth:`SimulationResult.metrics`),
-draw (:meth:`SimulationResult.plot`) and save itself
-(:meth:`SimulationResult.to_csv`, :meth:`SimulationResult.save`).
+and the object knows how to summarise
+([`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics]), draw
+([`SimulationResult.plot`][afstik.sim.result.SimulationResult.plot]) and save itself
+([`SimulationResult.to_csv`][afstik.sim.result.SimulationResult.to_csv],
+[`SimulationResult.save`][afstik.sim.result.SimulationResult.save]).
 """
 
 from __future__ import annotations
@@ -21,11 +23,30 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "STATUSES"]
+__all__ = [
+    "SimulationResult",
+    "STATUSES",
+    "degradation",
+    "off_path",
+    "HELD_FRACTION",
+    "DEGRADED_ERROR",
+]
 
-#: ``ok``: ran to the end; ``diverged``: stopped early, arrays hold what was computed;
-#: ``interrupted``: stopped by Ctrl-C, arrays hold the samples finished.
-STATUSES = ("ok", "diverged", "interrupted")
+#: ``ok``: ran to the end; ``degraded``: ran to the end but held at its limits or
+#: off the path ([`degradation`][afstik.sim.result.degradation]); ``diverged``: stopped early,
+#: arrays hold what was computed; ``interrupted``: stopped by Ctrl-C, arrays hold the samples
+#: finished.
+STATUSES = ("ok", "degraded", "diverged", "interrupted")
+
+#: A run is degraded when its joint limits acted on more than this fraction of its samples.
+HELD_FRACTION = 0.5
+#: ... or when its RMS error after the transient exceeds this on some axis (m or rad).
+DEGRADED_ERROR = 0.05
+#: The transient (s) excluded from the error test, as in
+#: [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics].
+DEGRADED_TRANSIENT = 2.0
+#: The error test needs at least this much of the run (s) after the transient.
+DEGRADED_LATE = 1.0
 
 
 @dataclass
@@ -42,19 +63,23 @@ class SimulationResult:
     damping : (N,) DLS damping lambda^2 used at each sample (0 if undamped)
     axes : task axis names
     meta : robot, trajectory, method, dt, duration and settings
-    status : one of :data:`STATUSES`; ``reason`` says why it stopped
+    status : one of `STATUSES`; ``reason`` says why it stopped
     joint_limits : how joint limits were handled (``handling``: enforce, avoid
         or off), clamp counts and remaining violations; empty without limits
     clamps : (K, 5) every clamp as (sample k, joint index, kind index into
-        :data:`afstik.sim.limits.CLAMP_KINDS`, value before, bound), or None
+        `afstik.sim.limits.CLAMP_KINDS`, value before, bound), or None
     tau : (N, n) joint torques (N m, or N for prismatic joints) applied over
         ``[t_k, t_{k+1})`` by a dynamic plant, or None (kinematic plant)
     torque : the dynamic plant's torque report (limits, clips per joint,
         max |tau| per joint); empty for the kinematic plant
     tau_clips : (K, 4) every torque clip as (sample k, joint index, commanded
         tau, limit), or None
+    constraints : the constrained step's report (limits, active rows per kind,
+        solver failures, solve time;
+        [`ConstrainedStep.report`][afstik.constraints.step.ConstrainedStep.report]); empty for the
+        other inverses
     actuators : the plant's actuator limits and measurement delay
-        (:mod:`afstik.sim.actuators`): ``delay_steps``, ``delay_s``, ``qd_max``,
+        ([`afstik.sim.actuators`][afstik.sim.actuators]): ``delay_steps``, ``delay_s``, ``qd_max``,
         ``qdd_max`` (null = none) and the counts ``qd_saturations``,
         ``qdd_saturations`` per joint; empty without limits or delay
     """
@@ -79,6 +104,7 @@ class SimulationResult:
     torque: dict = field(default_factory=dict)
     tau_clips: np.ndarray | None = None
     actuators: dict = field(default_factory=dict)
+    constraints: dict = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:
@@ -112,6 +138,8 @@ class SimulationResult:
             doc.update(self.torque)
         if self.actuators:
             doc["actuators"] = self.actuators
+        if self.constraints:
+            doc["constraints"] = self.constraints
         doc["settings"] = {
             k: v
             for k, v in self.meta.items()
@@ -153,6 +181,7 @@ class SimulationResult:
     # -- plots ------------------------------------------------------------
     def plot(self, kind: str = "errors", ax: Axes | None = None, **kw) -> Figure:
         """Draw ``"errors"``, ``"path"``, ``"kp"`` or ``"kd"``; returns the figure."""
+        # matplotlib on first use, so that ``import afstik`` does not load it
         from afstik.plots import paper as plots
 
         return plots.plot_results([self], kind=kind, ax=ax, **kw)
@@ -162,3 +191,51 @@ class SimulationResult:
             f"SimulationResult({self.meta.get('robot')}, {self.meta.get('trajectory')}, "
             f"{self.method}, {self.n_samples} samples, status={self.status!r})"
         )
+
+
+def degradation(result: SimulationResult, held=()) -> str:
+    """Why a finished run is ``degraded``, or ``""``.
+
+    Degraded means either
+
+    * held at its joint limits: on more than `HELD_FRACTION` of the
+      samples a joint-limit clamp fired (position or velocity,
+      [`afstik.sim.limits.JointLimits`][afstik.sim.limits.JointLimits]) or a position or velocity
+      row of the constrained step was active (``held``, sample indices); or
+    * off the path ([`off_path`][afstik.sim.result.off_path]): the RMS error after
+      `DEGRADED_TRANSIENT` s exceeds `DEGRADED_ERROR` (m or rad)
+      on some axis, in a run that lasts `DEGRADED_LATE` s beyond it.
+
+    Torque clips and actuator saturations do not count as held (a run that
+    saturates its actuators on most samples and still tracks is not
+    degraded); what they cost in tracking shows in the second test.
+    A clamped state stays bounded, so the divergence test alone does not see
+    such runs.
+    """
+    n = result.n_samples
+    if n == 0:
+        return ""
+    marks = [np.asarray(held, dtype=int).ravel()]
+    if result.clamps is not None and len(result.clamps):
+        marks.append(np.asarray(result.clamps)[:, 0].astype(int))
+    count = len(np.unique(np.concatenate(marks)))
+    if count > HELD_FRACTION * n:
+        return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
+    late = float(result.t[-1]) - DEGRADED_TRANSIENT
+    return off_path(result.metrics(transient=DEGRADED_TRANSIENT), late)
+
+
+def off_path(metrics: dict, late_s: float) -> str:
+    """Why a run's metrics say it left the path, or ``""``.
+
+    ``metrics`` as [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics] gives
+    them (a batch run's document holds the same): some axis's ``rms_after_transient`` above
+    `DEGRADED_ERROR` (m or rad), over at least `DEGRADED_LATE` s
+    after the transient (``late_s``; a shorter tail is not judged).
+    """
+    if not late_s >= DEGRADED_LATE:
+        return ""
+    for axis, v in metrics.get("rms_after_transient", {}).items():
+        if v > DEGRADED_ERROR:  # nan (no sample after the transient) is not
+            return f"RMS |e_{axis}| after the transient is {v:.4g}, beyond {DEGRADED_ERROR:g}"
+    return ""

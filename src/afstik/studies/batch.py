@@ -1,15 +1,16 @@
 """Many simulations in one call: sweeps over q0, gains, links, rule bases, paths.
 
-A :class:`Scenario` describes one run with plain values (what a JSON file
-holds). :func:`run_batch` validates every scenario, groups the runs that share
-a compiled kernel (same joints, task axes, rule base and input range) and runs
+A [`Scenario`][afstik.spec.run.RunSpec] (the run spec,
+[`afstik.spec.run.RunSpec`][afstik.spec.run.RunSpec]) describes one run with plain values (what a
+JSON file holds). [`run_batch`][afstik.studies.batch.run_batch] validates every scenario, groups the
+runs that share a compiled kernel (same joints, task axes, rule base and input range) and runs
 each group in parallel over the CPU cores (numba ``prange``), returning per-run
 metrics and status. A diverged or unreachable run does not stop the others;
-:attr:`BatchResult.counts` counts each status. With ``timeseries=True`` every
-run is simulated one by one with :func:`afstik.simulate` (fast backend when
-available) and its full :class:`~afstik.sim.result.SimulationResult` is kept.
+`BatchResult.counts` counts each status. With ``timeseries=True`` every
+run is simulated one by one with [`afstik.simulate`][afstik.sim.simulator.simulate] (fast backend
+when available) and its full [`SimulationResult`][afstik.sim.result.SimulationResult] is kept.
 
-:func:`expand` turns a sweep description into scenarios::
+[`expand`][afstik.studies.batch.expand] turns a sweep description into scenarios:
 
     {"base":   {"robot": "planar2", "method": "rrbsi-afstik", "duration": 10},
      "grid":   {"method": ["cik", "rrbsi-afstik"], "kp_range": [[1, 1000], [1, 500]]},
@@ -23,7 +24,7 @@ uniform samples per grid point; ``runs`` lists explicit overrides of
 
 ``qd_max``, ``qdd_max`` (a number or one per joint, rad/s and rad/s^2) and
 ``delay_steps`` (samples) put actuator limits and a measurement delay into the
-plant (:mod:`afstik.sim.actuators`); each run's document then carries
+plant ([`afstik.sim.actuators`][afstik.sim.actuators]); each run's document then carries
 ``actuators`` with its saturation counts per joint, and ``runs.csv`` the
 columns ``qd_saturations_<joint>`` and ``qdd_saturations_<joint>``.
 
@@ -40,29 +41,21 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from afstik.controllers import METHODS, Controller, make_controller
-from afstik.controllers.inverse import make_inverse
-from afstik.errors import AfstikError, InputError, check_choice, check_positive
+from afstik.errors import AfstikError, InputError, check_choice
 from afstik.fast.pack import path_code as _traj_code
-from afstik.fuzzy.spec import SupervisorSpec
 from afstik.io import write_json, write_text
-from afstik.kinematics import ROBOTS, PlanarArm
-from afstik.paths.planar import (
-    TRAJECTORIES,
-    Trajectory,
-    WithOrientation,
-    check_reachable,
-)
-from afstik.sim.actuators import ActuatorLimits, check_delay_steps
+from afstik.kinematics import ROBOTS
+from afstik.paths.planar import check_reachable
 from afstik.sim.metrics import METRIC_NAMES
-from afstik.sim.uncertainty import Uncertainty
-from afstik.studies.experiments import EXPERIMENTS
+from afstik.sim.result import off_path
+from afstik.spec.build import BuiltRun, build_run
+from afstik.spec.run import RunSpec
 
 if TYPE_CHECKING:
     from afstik.progress import Progress
@@ -72,163 +65,27 @@ __all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_
 #: Smallest chunk of compiled runs between two moves of a progress bar (runs).
 BAR_CHUNK = 64
 
-#: ``ok``; ``diverged`` (stopped early, metrics over the samples computed);
+#: ``ok``; ``degraded`` (finished, but off the path after the transient,
+#: [`afstik.sim.result.off_path`][afstik.sim.result.off_path]; tuning scores it like a divergence);
+#: ``diverged`` (stopped early, metrics over the samples computed);
 #: ``unreachable`` (the path leaves the plant's workspace; not simulated).
-STATUSES = ("ok", "diverged", "unreachable")
+STATUSES = ("ok", "degraded", "diverged", "unreachable")
 
 
-@dataclass(frozen=True)
-class Scenario:
-    """One run, in plain values. ``None`` means the paper's default for the robot.
-
-    ``trajectory_params`` are the fields of the path's class (e.g. ``ax``,
-    ``ay``, ``wx``, ``wy`` of the figure-eight, in m and rad/s);
-    ``link_lengths`` replaces the nominal model's lengths (m); ``uncertainty``
-    holds :class:`~afstik.sim.uncertainty.Uncertainty` fields.
-    """
-
-    robot: str = "planar2"
-    method: str = "rrbsi-afstik"
-    q0: tuple | None = None
-    qd0: tuple | None = None
-    link_lengths: tuple | None = None
-    trajectory: str | None = None
-    trajectory_params: dict = field(default_factory=dict)
-    phi: float = 0.0
-    dt: float = 1e-3
-    duration: float | None = None
-    inverse: str = "dls"
-    dls_eps: float = 0.05
-    dls_lambda_max: float = 0.05
-    kp: float | tuple | None = None
-    kd: float | tuple | None = None
-    ki: float | tuple | None = None
-    k1: float | tuple | None = None
-    tnorm: str = "product"
-    kd_mode: str = "paper"
-    kp_range: tuple = (1.0, 1000.0)
-    kd_range: tuple = (1.0, 1000.0)
-    input_range: float = 0.1
-    output: str = "absolute"
-    supervisor: object = None  # a SupervisorSpec or its dict (docs/supervisors.md)
-    error_bound: float = 10.0
-    uncertainty: dict | None = None
-    qd_max: float | tuple | None = None
-    qdd_max: float | tuple | None = None
-    delay_steps: int = 0
-
-    @classmethod
-    def from_dict(cls, d: dict) -> Scenario:
-        """Build from a dict; unknown keys raise :class:`InputError`."""
-        names = {f.name for f in fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise InputError("scenario", bad[0], "one of " + ", ".join(sorted(names)))
-        d = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
-        return cls(**d)
-
-    def to_dict(self) -> dict:
-        """Plain fields (a shallow copy; ``dataclasses.asdict`` costs 0.3 ms a run)."""
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
-        for k in ("trajectory_params", "uncertainty"):
-            if isinstance(d[k], dict):
-                d[k] = dict(d[k])
-        if isinstance(d["supervisor"], SupervisorSpec):
-            d["supervisor"] = d["supervisor"].to_dict()
-        return d
+#: One run of a batch: the run spec (the same class as
+#: [`afstik.spec.run.RunSpec`][afstik.spec.run.RunSpec]).
+Scenario = RunSpec
 
 
-@dataclass
-class _Built:
-    """A validated scenario: the objects the simulator needs."""
-
-    scenario: Scenario
-    controller: Controller
-    plant: PlanarArm
-    trajectory: Trajectory
-    q0: np.ndarray
-    qd0: np.ndarray
-    n_samples: int
-    noise: np.ndarray | None
-    actuators: ActuatorLimits | None = None
-    delay_steps: int = 0
-
-    @property
-    def plant_limited(self) -> bool:
-        """True when the plant has actuator limits or a measurement delay."""
-        return self.actuators is not None or self.delay_steps > 0
-
-
-def _supervisor(sup):
-    """A scenario's supervisor: None, a SupervisorSpec or its plain-data form."""
-    if sup is None or isinstance(sup, SupervisorSpec):
-        return sup
-    if isinstance(sup, dict):
-        return SupervisorSpec.from_dict(sup, where="supervisor")
-    raise InputError("supervisor", sup, "a SupervisorSpec or its table (docs/supervisors.md)")
-
-
-def _build(s: Scenario) -> _Built:
-    robot = check_choice("robot", s.robot, ROBOTS)
-    check_choice("method", s.method, METHODS)
-    exp = EXPERIMENTS[robot]
-    nominal = ROBOTS[robot]()
-    if s.link_lengths is not None:
-        nominal = PlanarArm(s.link_lengths, task=nominal.task, name=nominal.name)
-    unc = Uncertainty(**(s.uncertainty or {})) if s.uncertainty is not None else Uncertainty()
-    model, plant = unc.model(nominal), unc.plant(nominal)
-    traj_name = check_choice("trajectory", s.trajectory or exp.trajectory, TRAJECTORIES)
-    try:
-        traj = TRAJECTORIES[traj_name](**dict(s.trajectory_params))
-    except TypeError as exc:
-        allowed = f"fields of {traj_name}"
-        raise InputError("trajectory_params", s.trajectory_params, allowed) from exc
-    if nominal.n_axes == 3:
-        traj = WithOrientation(traj, phi=s.phi)
-    dt = check_positive("dt", s.dt)
-    if s.duration is not None:
-        duration = check_positive("duration", s.duration)
-    else:
-        duration = exp.duration if traj_name == exp.trajectory else traj.period
-    n_samples = int(round(duration / dt)) + 1
-    inverse = make_inverse(s.inverse, eps=s.dls_eps, lambda_max=s.dls_lambda_max)
-    extra = {k: getattr(s, k) for k in ("ki", "k1") if getattr(s, k) is not None}
-    if extra and s.method != "csosm-aik":
-        raise InputError("ki/k1", extra, "only with method csosm-aik")
-    ctrl = make_controller(
-        s.method,
-        model,
-        inverse,
-        kp=s.kp,
-        kd=s.kd,
-        tnorm=s.tnorm,
-        kd_mode=s.kd_mode,
-        kp_range=s.kp_range,
-        kd_range=s.kd_range,
-        input_range=s.input_range,
-        output=s.output,
-        supervisor=_supervisor(s.supervisor),
-        **extra,
-    )
-    n = nominal.n_joints
-    q0 = np.asarray(exp.q0 if s.q0 is None else s.q0, dtype=float)
-    qd0 = np.zeros(n) if s.qd0 is None else np.asarray(s.qd0, dtype=float)
-    for name, v in (("q0", q0), ("qd0", qd0)):
-        if v.shape != (n,) or not np.all(np.isfinite(v)):
-            raise InputError(name, v.tolist(), f"{n} finite numbers (rad or rad/s)")
-    check_positive("error_bound", s.error_bound)
-    noise = unc.noise(n_samples, nominal.n_axes)
-    actuators = None
-    if s.qd_max is not None or s.qdd_max is not None:
-        actuators = ActuatorLimits.from_values(s.qd_max, s.qdd_max, n_joints=n)
-        actuators.check_start(qd0)
-    delay = check_delay_steps("delay_steps", s.delay_steps)
-    return _Built(s, ctrl, plant, traj, q0, qd0, n_samples, noise, actuators, delay)
+def _build(s: Scenario) -> BuiltRun:
+    """Check a batch scenario and build its run (planar arms only, for now)."""
+    check_choice("robot", s.robot, ROBOTS)
+    return build_run(s)
 
 
 @dataclass
 class BatchResult:
-    """Per-run documents (:attr:`runs`), status counts and timing of one batch."""
+    """Per-run documents (`runs`), status counts and timing of one batch."""
 
     runs: list
     counts: dict
@@ -262,8 +119,12 @@ class BatchResult:
         return np.array([r["metrics"].get(name, {}).get(axis, np.nan) for r in self.runs])
 
 
-def _doc(i, b: _Built, status, reason, samples, metrics, backend, saturations=None) -> dict:
+def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=None,
+         transient=2.0) -> dict:  # fmt: skip
     """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
+    if status == "ok" and metrics:  # off the path after the transient: degraded, as simulate says
+        reason = off_path(metrics, (samples - 1) * b.scenario.dt - transient)
+        status = "degraded" if reason else status
     doc = {
         "index": i,
         "status": status,
@@ -303,27 +164,30 @@ def run_batch(
     ----------
     scenarios : iterable of Scenario or dict
     timeseries : bool
-        Keep every run's full :class:`SimulationResult` in ``results``.
+        Keep every run's full [`SimulationResult`][afstik.sim.result.SimulationResult] in
+        ``results``.
     transient, settle_tol : float
-        As in :meth:`SimulationResult.metrics` (s, and m or rad).
+        As in [`SimulationResult.metrics`][afstik.sim.result.SimulationResult.metrics] (s, and m or
+        rad).
     backend : {"auto", "fast", "python"}
         ``"python"`` runs every scenario through the readable loop.
     client : dask.distributed.Client, optional
         Run the batch in chunks on this Dask cluster (see
-        :mod:`afstik.distributed`); the runs come back in scenario order,
+        [`afstik.distributed`][afstik.distributed]); the runs come back in scenario order,
         with the same numbers as in-process.
     checkpoint : path, optional
         Folder for the chunk files (``checkpoint/chunks/``): each finished
         chunk is written there at once, and a rerun of the same batch into
         the same folder reuses them (``chunks["reused"]``).
     chunk_size : int, optional
-        Runs per chunk (default: :func:`afstik.distributed.choose_chunk_size`).
+        Runs per chunk (default:
+        [`choose_chunk_size`][afstik.distributed.chunking.choose_chunk_size]).
     progress : callable, optional
         Called with a line of text as chunks finish.
     bar : afstik.progress.Progress, optional
         Counts the runs as they finish (chunked batches: as chunks finish).
         When it draws, the compiled groups of an in-process batch run in
-        chunks of at least :data:`BAR_CHUNK` runs so that it can move.
+        chunks of at least `BAR_CHUNK` runs so that it can move.
 
     Notes
     -----
@@ -355,31 +219,9 @@ def run_batch(
             bar,
         )
     t_start = time.perf_counter()
-    built = []
-    for i, s in enumerate(scenarios):
-        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
-        try:
-            built.append(_build(s))
-        except InputError as exc:
-            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
-    docs: list = [None] * len(built)
+    built = _build_all(scenarios)
+    docs, todo = _unreachable_docs(built)
     results: list | None = [None] * len(built) if timeseries else None
-    # Reachability once per distinct (plant lengths, task, path, samples).
-    reach: dict = {}
-    todo = []
-    for i, b in enumerate(built):
-        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
-        if rkey not in reach:
-            t = np.arange(b.n_samples) * b.scenario.dt
-            try:
-                check_reachable(b.plant, b.trajectory, t)
-                reach[rkey] = ""
-            except AfstikError as exc:
-                reach[rkey] = str(exc)
-        if reach[rkey]:
-            docs[i] = _doc(i, b, "unreachable", reach[rkey], 0, {}, None)
-        else:
-            todo.append(i)
     if bar is not None:
         bar.set_total(len(built))
         bar.advance(len(built) - len(todo))
@@ -400,24 +242,7 @@ def run_batch(
             if bar is not None:
                 bar.advance()
     if kernel_runs:
-        from afstik.fast.batch_kernel import run_group
-
-        groups: dict = {}
-        for i in kernel_runs:
-            c = built[i].controller
-            key = (c.model.n_joints, c.model.n_axes, 0 if c.inverse.name == "exact" else 1)
-            groups.setdefault(key, []).append(i)
-        for key, group in groups.items():
-            size = len(group)
-            if bar is not None and bar.drawing:
-                size = max(BAR_CHUNK, -(-len(group) // 50))
-            for start in range(0, len(group), size):
-                idx = group[start : start + size]
-                outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
-                for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
-                    docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat)
-                if bar is not None:
-                    bar.advance(len(idx))
+        _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar)
     counts: dict = {}
     steps = 0
     for d in docs:
@@ -426,10 +251,66 @@ def run_batch(
     return BatchResult(docs, counts, time.perf_counter() - t_start, steps, results)
 
 
+def _build_all(scenarios) -> list[BuiltRun]:
+    """Every scenario built (checked) before anything runs; errors name the run."""
+    built = []
+    for i, s in enumerate(scenarios):
+        s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
+        try:
+            built.append(_build(s))
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+    return built
+
+
+def _unreachable_docs(built: list[BuiltRun]) -> tuple[list, list[int]]:
+    """Documents of the runs whose path leaves the plant's workspace, and the others' indices."""
+    docs: list = [None] * len(built)
+    # Reachability once per distinct (plant lengths, task, path, samples).
+    reach: dict = {}
+    todo = []
+    for i, b in enumerate(built):
+        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
+        if rkey not in reach:
+            t = np.arange(b.n_samples) * b.scenario.dt
+            try:
+                check_reachable(b.plant, b.trajectory, t)
+                reach[rkey] = ""
+            except AfstikError as exc:
+                reach[rkey] = str(exc)
+        if reach[rkey]:
+            docs[i] = _doc(i, b, "unreachable", reach[rkey], 0, {}, None)
+        else:
+            todo.append(i)
+    return docs, todo
+
+
+def _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar) -> None:
+    """The compiled runs, grouped by kernel shape; fills ``docs`` in place."""
+    from afstik.fast.batch_kernel import run_group
+
+    groups: dict = {}
+    for i in kernel_runs:
+        c = built[i].controller
+        key = (c.model.n_joints, c.model.n_axes, 0 if c.inverse.name == "exact" else 1)
+        groups.setdefault(key, []).append(i)
+    for key, group in groups.items():
+        size = len(group)
+        if bar is not None and bar.drawing:
+            size = max(BAR_CHUNK, -(-len(group) // 50))
+        for start in range(0, len(group), size):
+            idx = group[start : start + size]
+            outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
+            for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
+                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat, transient)
+            if bar is not None:
+                bar.advance(len(idx))
+
+
 def _run_chunked(
     scenarios, transient, settle_tol, backend, client, checkpoint, chunk_size, progress, bar=None
 ):
-    """run_batch in chunks through :mod:`afstik.distributed` (see run_batch)."""
+    """run_batch in chunks through [`afstik.distributed`][afstik.distributed] (see run_batch)."""
     from afstik.distributed.chunking import choose_chunk_size, split
     from afstik.distributed.engine import run_chunks
     from afstik.distributed.store import ChunkStore, chunk_key
@@ -492,7 +373,7 @@ def _run_chunked(
 
 
 def _validate(s: Scenario, d: dict, seen: dict) -> int:
-    """Check a scenario as :func:`_build` would; return its sample count.
+    """Check a scenario as `_build` would; return its sample count.
 
     Scenarios that differ only in ``q0``/``qd0`` (a random sweep of initial
     states) share one full build; the initial states are checked on their own.
@@ -543,7 +424,7 @@ def _batch_chunk(inp: dict) -> dict:
     return {"runs": res.runs, "robot_steps": res.robot_steps, "elapsed_s": res.elapsed_s}
 
 
-def _run_one(i, b: _Built, backend, transient, settle_tol):
+def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     from afstik.sim.simulator import simulate
 
     res = simulate(
@@ -565,7 +446,9 @@ def _run_one(i, b: _Built, backend, transient, settle_tol):
     sat = None
     if b.actuators is not None:
         sat = np.stack([b.actuators.qd_saturations, b.actuators.qdd_saturations])
-    doc = _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat)
+    doc = _doc(
+        i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
+    )
     return doc, res
 
 
