@@ -27,9 +27,10 @@ from __future__ import annotations
 from collections import namedtuple
 from typing import Any
 
+from afstik.spec.defaults import MAX_SETS
+
 CIK, CSOSM, FUZZY = 0, 1, 2
 IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
-MAX_SETS = 9
 EXACT, DLS = 0, 1
 TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
 OK, BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E = 0, 1, 2, 3, 4, 5
