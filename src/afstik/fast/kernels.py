@@ -235,8 +235,10 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     reset_metrics(M, m)
     x, xm, b, y, w_int = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
     J, Jd, G, W = np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))
-    d3, tk, cs, qdd = np.zeros((3, m)), np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
-    xd, vd, ad = d3[0], d3[1], d3[2]
+    # (x_d, xd_d, xdd_d as arrays of their own: views of one (3, m) array cost
+    # reference-count updates per step in the batch's inlined path evaluation)
+    xd, vd, ad = np.zeros(m), np.zeros(m), np.zeros(m)
+    tk, cs, qdd = np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
     has_noise = noise.shape[0] > 0
     prev_t = 0.0
     last, code, axis = N, OK, -1
@@ -292,18 +294,33 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
 # (benchmarks/batch_throughput.py). The single-run loop stays as it is: no
 # new compiled variant for `afstik reproduce`; the batch compiles this copy
 # instead of its own specialisation of `run`, as before.
-def _renamed(f, name):
-    """A copy of the Python function ``f`` called ``name`` (its own numba cache entry)."""
-    g = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
+def _renamed(f, name, **globals_):
+    """A copy of the Python function ``f`` called ``name`` (its own numba cache entry).
+
+    ``globals_`` replace names of ``f``'s module in the copy only.
+    """
+    scope = dict(f.__globals__, **globals_) if globals_ else f.__globals__
+    g = types.FunctionType(f.__code__, scope, name, f.__defaults__, f.__closure__)
     g.__qualname__ = name
     g.__doc__ = f.__doc__
     return g
 
 
-# With NUMBA_DISABLE_JIT=1 (the coverage run) ``njit`` returns the Python
-# function itself, which has no ``py_func``.
+def _source(f):
+    """The Python function behind a compiled one (``f`` itself with NUMBA_DISABLE_JIT=1,
+    the coverage run, where ``njit`` returns the function unchanged)."""
+    return getattr(f, "py_func", f)
+
+
+# In the batch's copy the feedback inlines the fuzzy gains instead of calling
+# them: the call that made the single run faster made the batch slower (400
+# planar2 RRBSI-AFSTIK runs: 1.44x the CPU per step of the previous kernels
+# with the call, 1.2x inlined; benchmarks/batch_throughput.py --against).
+_feedback_inlined = njit(**INLINE)(
+    _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=fuzzy_gains)
+)
 _run_batch_loop = njit(**JIT, fastmath={"contract"})(
-    _renamed(getattr(run, "py_func", run), "_run_batch_loop")
+    _renamed(_source(run), "_run_batch_loop", feedback=_feedback_inlined)
 )
 
 

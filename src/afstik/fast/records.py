@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections import namedtuple
 from typing import Any
 
-from afstik.spec.defaults import MAX_SETS
+from afstik.spec.defaults import MAX_SETS  # noqa: F401  (re-exported: the records size their tables by it)
 
 CIK, CSOSM, FUZZY = 0, 1, 2
 IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
