@@ -65,8 +65,11 @@ class JointCentring(NullSpaceTask):
 
     def __init__(self, lower, upper, centre=None, kp: float = 25.0, kd: float = 10.0):
         super().__init__(kp, kd)
-        lo, hi = check_vector("lower", lower), check_vector("upper", upper)
-        self.centre = 0.5 * (lo + hi) if centre is None else check_vector("centre", centre, lo.size)
+        lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+        if centre is None:  # mid-range; 0 on a joint without position limits (continuous)
+            mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+            centre = np.nan_to_num(mid)
+        self.centre = check_vector("centre", centre, lo.size)
 
     def acceleration(self, q, qd):
         return self.kp * (self.centre - q) - self.kd * qd
@@ -79,7 +82,8 @@ class JointLimitAvoidance(NullSpaceTask):
 
     def __init__(self, lower, upper, margin: float = 0.1, kp: float = 100.0, kd: float = 10.0):
         super().__init__(kp, kd)
-        self.lower, self.upper = check_vector("lower", lower), check_vector("upper", upper)
+        # -inf / inf bounds (continuous joints): m = inf and the push below stays 0
+        self.lower, self.upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         self.margin = check_positive("margin", margin)
         self.m = self.margin * (self.upper - self.lower)  # rad or m
 
@@ -87,9 +91,10 @@ class JointLimitAvoidance(NullSpaceTask):
         m = self.m
         d_lo = np.maximum(q - self.lower, 1e-3 * m)
         d_hi = np.maximum(self.upper - q, 1e-3 * m)
-        push = np.where(d_lo < m, m * (m / d_lo - 1.0), 0.0) - np.where(
-            d_hi < m, m * (m / d_hi - 1.0), 0.0
-        )
+        with np.errstate(invalid="ignore"):  # inf / inf on unlimited joints, not selected
+            push = np.where(d_lo < m, m * (m / d_lo - 1.0), 0.0) - np.where(
+                d_hi < m, m * (m / d_hi - 1.0), 0.0
+            )
         return self.kp * push - self.kd * qd
 
 

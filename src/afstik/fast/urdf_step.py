@@ -775,11 +775,11 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     n, m, N = robot.n_joints, robot.n_axes, x_d.shape[0]
     model, jjtv = robot.model, pin.computeJointJacobiansTimeVariation
     data = model.createData()  # the fast path's own, so the readable one stays untouched
-    jjtv(model, data, q, qd)
+    jjtv(model, data, robot.configuration(q), qd)
     pdata = None
     if plant is not None and plant is not controller.model:
         pdata = plant.model.createData()
-        pin.forwardKinematics(plant.model, pdata, q)
+        pin.forwardKinematics(plant.model, pdata, plant.configuration(q))
     rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
     ctl = _control_record(controller, limits, n)
     run, A, rec = _run_record(q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, n, m)
@@ -792,9 +792,9 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
-                jjtv(model, data, qv, qdv)
+                jjtv(model, data, robot.configuration(qv), qdv)  # q_pin of continuous joints
                 if pdata is not None:
-                    fk(pmodel, pdata, qv)
+                    fk(pmodel, pdata, plant.configuration(qv))
                 code = step(k, rob, ctl, run)
                 if code:
                     if code != NEED_CLAMP:

@@ -88,6 +88,7 @@ __all__ = [
     "parse_task",
     "example_robot_data_root",
     "require_pinocchio",
+    "working_posture",
 ]
 
 #: The six task axes of a spatial robot, in row order of the LWA Jacobian.
@@ -234,8 +235,10 @@ class URDFRobot(Kinematics):
     Parameters
     ----------
     model : pinocchio.Model
-        Kinematic model; every joint must have one position coordinate
-        (revolute or prismatic, ``nq == nv``).
+        Kinematic model; every joint has one degree of freedom: revolute,
+        prismatic, or continuous (an unbounded revolute joint, which
+        Pinocchio stores as ``(cos q, sin q)``; afstik's ``q`` keeps its
+        angle, see [`URDFRobot.configuration`][afstik.kinematics.urdf.URDFRobot.configuration]).
     frame : str
         Name of the task frame (a link, joint or fixed frame of the model).
     task : str or sequence of str
@@ -252,7 +255,9 @@ class URDFRobot(Kinematics):
     Attributes
     ----------
     q_ref : reference posture; ``R_ref`` is the frame orientation there.
-    lower, upper : joint position limits from the URDF (rad or m).
+    lower, upper : joint position limits from the URDF (rad or m); ``-inf, inf``
+        on continuous joints (no position limit).
+    continuous : (n,) bool, which joints are continuous.
     velocity_limit : joint speed limits from the URDF (rad/s or m/s).
     """
 
@@ -275,11 +280,12 @@ class URDFRobot(Kinematics):
             "orientation_error", orientation_error, ORIENTATION_ERRORS
         )
         self._pin = pin
-        if model.nq != model.nv:
+        many = [str(model.names[j]) for j in range(1, model.njoints) if model.joints[j].nv != 1]
+        if many:
             raise RobotModelError(
-                f"robot {model.name!r} has joints with more than one position coordinate "
-                "(continuous, spherical or free-flyer joints); afstik supports revolute "
-                "and prismatic joints only"
+                f"robot {model.name!r} has joints with more than one degree of freedom "
+                f"({', '.join(many)}: spherical, planar or free-flyer); afstik supports "
+                "revolute, continuous and prismatic joints only"
             )
         if model.nv < 1:
             raise RobotModelError(f"robot {model.name!r} has no movable joint")
@@ -301,8 +307,21 @@ class URDFRobot(Kinematics):
         self.n_joints = model.nv
         self.name = name or model.name
         self.joint_names = tuple(model.names[1:])
-        self.lower = np.array(model.lowerPositionLimit, dtype=float)
-        self.upper = np.array(model.upperPositionLimit, dtype=float)
+        joints = [model.joints[j] for j in range(1, model.njoints)]
+        self._iv = np.array([jm.idx_v for jm in joints], dtype=np.int64)
+        self._iq = np.array([jm.idx_q for jm in joints], dtype=np.int64)
+        two = np.array([jm.nq == 2 for jm in joints], dtype=bool)
+        self.continuous = np.zeros(model.nv, dtype=bool)
+        self.continuous[self._iv[two]] = True
+        # (v index, q index) of the one-coordinate joints and of the continuous ones
+        self._plain = (self._iv[~two], self._iq[~two])
+        self._unbounded = (self._iv[two], self._iq[two]) if two.any() else None
+        lower_q = np.array(model.lowerPositionLimit, dtype=float)
+        upper_q = np.array(model.upperPositionLimit, dtype=float)
+        self.lower = np.full(model.nv, -np.inf)
+        self.upper = np.full(model.nv, np.inf)
+        self.lower[self._plain[0]] = lower_q[self._plain[1]]
+        self.upper[self._plain[0]] = upper_q[self._plain[1]]
         self.velocity_limit = np.array(model.velocityLimit, dtype=float)
         if q_ref is None:
             q_ref = np.zeros(self.n_joints)
@@ -339,10 +358,46 @@ class URDFRobot(Kinematics):
             )
 
     # -- Pinocchio calls --------------------------------------------------
+    def configuration(self, q) -> np.ndarray:
+        """Pinocchio's configuration vector (size ``model.nq``) of joint coordinates ``q``.
+
+        afstik's state keeps one coordinate per joint (``q`` of size ``nv``: rad
+        or m). Pinocchio stores a continuous joint's angle ``q_j`` as the pair
+        ``(cos q_j, sin q_j)``; every other joint's coordinate is copied. With
+        no continuous joint this is ``q`` itself (as a float array), so every
+        Pinocchio call of afstik (this class and the compiled step) goes
+        through here.
+
+        >>> from afstik.kinematics.urdf import load_robot               # doctest: +SKIP
+        >>> kinova = load_robot("kinova.urdf")                          # doctest: +SKIP
+        >>> kinova.configuration(np.zeros(6)).size                      # doctest: +SKIP
+        9
+        """
+        q = np.asarray(q, dtype=float)
+        if self._unbounded is None:
+            return q
+        out = np.empty(self.model.nq)
+        out[self._plain[1]] = q[self._plain[0]]
+        iv, iq = self._unbounded
+        out[iq] = np.cos(q[iv])
+        out[iq + 1] = np.sin(q[iv])
+        return out
+
+    def coordinates(self, q_pin) -> np.ndarray:
+        """Joint coordinates ``q`` (size ``nv``; angles in (-pi, pi] on continuous joints)
+        of a Pinocchio configuration ``q_pin`` (size ``nq``): the inverse of `configuration`."""
+        q_pin = np.asarray(q_pin, dtype=float)
+        q = np.empty(self.n_joints)
+        q[self._plain[0]] = q_pin[self._plain[1]]
+        if self._unbounded is not None:
+            iv, iq = self._unbounded
+            q[iv] = np.arctan2(q_pin[iq + 1], q_pin[iq])
+        return q
+
     def placement(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Frame position ``p`` (m) and rotation ``R`` (world axes) at ``q``."""
         pin = self._pin
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        pin.forwardKinematics(self.model, self.data, self.configuration(q))
         M = pin.updateFramePlacement(self.model, self.data, self.frame_id)
         return M.translation.copy(), M.rotation.copy()
 
@@ -362,7 +417,7 @@ class URDFRobot(Kinematics):
 
     def jacobian(self, q):
         J = self._pin.computeFrameJacobian(
-            self.model, self.data, np.asarray(q, dtype=float), self.frame_id, self._LWA
+            self.model, self.data, self.configuration(q), self.frame_id, self._LWA
         )
         return self._six(J)[self._rows]
 
@@ -373,7 +428,7 @@ class URDFRobot(Kinematics):
         pin, model, data, fid = self._pin, self.model, self.data, self.frame_id
         # One pass: joint placements, joint Jacobians and their time variation.
         pin.computeJointJacobiansTimeVariation(
-            model, data, np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+            model, data, self.configuration(q), np.asarray(qd, dtype=float)
         )
         M = pin.updateFramePlacement(model, data, fid)
         J = self._six(pin.getFrameJacobian(model, data, fid, self._LWA))
@@ -439,7 +494,7 @@ class URDFRobot(Kinematics):
         """
         pin, model = self._pin, self.model
         data = model.createData()
-        pin.forwardKinematics(model, data, self.q_ref)
+        pin.forwardKinematics(model, data, self.configuration(self.q_ref))
         pin.updateFramePlacement(model, data, self.frame_id)
         chain, j = [], model.frames[self.frame_id].parentJoint
         while j > 0:
@@ -477,6 +532,39 @@ class URDFRobot(Kinematics):
             f"{self.name}: URDF robot, {self.n_joints} joints, frame {self.frame}, "
             f"task {', '.join(self.axes)}"
         )
+
+
+def working_posture(robot: URDFRobot, samples: int = 256, seed: int = 0) -> np.ndarray:
+    """A start posture (rad or m) where the frame moves freely, for an arm afstik does not name.
+
+    ``robot.q_ref`` when the smallest singular value ``s_min`` of its position
+    Jacobian (m/rad) is at least ``0.1 r`` (``r`` the arm's reach sphere
+    radius, m); otherwise the posture of largest ``s_min`` among ``q_ref``
+    and ``samples`` postures drawn (seeded, so the choice is repeatable)
+    from the central half of every joint range (``[-pi/2, pi/2]`` on a
+    continuous joint). Mid-range or zero postures of many URDFs are
+    stretched out or folded flat (singular); this one is bent.
+    """
+    rows = [i for i, a in enumerate(robot.axes) if a in ("x", "y", "z")]
+
+    def s_min(q) -> float:
+        if not rows:
+            return 0.0
+        return float(np.linalg.svd(robot.jacobian(q)[rows], compute_uv=False)[-1])
+
+    best, score = robot.q_ref.copy(), s_min(robot.q_ref)
+    if score >= 0.1 * robot._reach or not rows:
+        return best
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    mid, half = 0.5 * (lo + hi), 0.25 * (hi - lo)
+    rng = np.random.default_rng(seed)
+    for _ in range(samples):
+        q = mid + rng.uniform(-half, half)
+        s = s_min(q)
+        if s > score:
+            best, score = q, s
+    return best
 
 
 def load_robot(

@@ -40,11 +40,12 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from afstik._extras import require_extra
-from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.errors import AfstikError, InputError, check_choice, check_positive, check_vector
 from afstik.paths.orientation import (
     ORIENTATIONS,
     PosePath,
@@ -62,8 +63,14 @@ __all__ = [
     "SelectAxes",
     "plane_rotation",
     "PATHS3D",
+    "FITTED",
     "make_path3d",
     "path_for_robot",
+    "follow_path",
+    "fit_default_path",
+    "FittedPath",
+    "LimitHit",
+    "PathLimitError",
 ]
 
 #: Default plane orientation (roll, pitch, yaw in rad): the path's u axis is
@@ -356,6 +363,8 @@ POSE_HEADER = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
 
 #: 3-D paths by name, for robots; ``waypoints`` needs a CSV file.
 PATHS3D = ("figure-eight", "butterfly", "circle", "line", "waypoints")
+#: The paths [`fit_default_path`][afstik.paths.spatial.fit_default_path] sizes for an unnamed arm.
+FITTED = ("figure-eight", "butterfly", "circle", "line")
 
 
 def make_path3d(
@@ -475,3 +484,119 @@ def _oriented(robot, path: Trajectory, orientation: str, rpy) -> Trajectory | No
     plane = plane_rotation(rpy)
     straight = np.subtract(path.b, path.a) if isinstance(path, Line3D) else None
     return PosePath(path, TangentOrientation(path, plane, straight), robot.R_ref)
+
+
+# -- the default path of an arm afstik does not name ------------------------------------
+class PathLimitError(AfstikError, ValueError):
+    """No default path keeps the arm inside its joint limits (the message names joint and time)."""
+
+
+class LimitHit(NamedTuple):
+    """Where following a path first fails: ``joint`` name, ``kind`` and time ``t`` (s).
+
+    ``kind`` is ``"lower"``, ``"upper"`` (a position limit less ``margin`` of
+    the range), ``"velocity"`` (a speed limit times ``speed``) or
+    ``"tracking"`` (the task error grew past its bound: out of reach or
+    singular).
+    """
+
+    joint: str
+    kind: str
+    t: float
+
+
+class FittedPath(NamedTuple):
+    """The default path chosen by [`fit_default_path`][afstik.paths.spatial.fit_default_path]."""
+
+    path: Trajectory
+    size: float  # m, the main dimension given to make_path3d
+    rpy: tuple  # rad, the plane's roll, pitch, yaw
+    reach: float  # m, radius of the arm's reach sphere
+
+
+def follow_path(robot, q0, path: Trajectory, t, margin: float = 0.02, speed: float = 0.8):
+    """Follow ``path`` at times ``t`` (s, evenly spaced) from rest at ``q0``: None or a `LimitHit`.
+
+    Integrates closed-loop inverse kinematics on the exact model,
+    ``qdd = J^+ (xdd_d - Jdot qd + Kd e_dot + Kp e)`` with ``Kp = 400`` 1/s^2,
+    ``Kd = 40`` 1/s (semi-implicit Euler at the spacing of ``t``), which is
+    what every afstik controller converges to, and reports the first sample
+    where a joint comes within ``margin`` (fraction of its range) of a
+    position limit, exceeds ``speed`` times its velocity limit, or the task
+    error exceeds a quarter of the path's extent.
+    """
+    t = np.asarray(t, dtype=float)
+    x_d, xd_d, xdd_d = path.evaluate(t)
+    h = float(t[1] - t[0]) if t.size > 1 else 1e-3
+    span = np.where(np.isfinite(robot.upper - robot.lower), robot.upper - robot.lower, 0.0)
+    lo, hi = robot.lower + margin * span, robot.upper - margin * span
+    vmax = np.where(robot.velocity_limit > 0, speed * robot.velocity_limit, np.inf)
+    bound = 0.25 * float(np.ptp(x_d[:, : min(3, x_d.shape[1])], axis=0).max()) + 1e-3
+    q, qd = np.array(q0, dtype=float), np.zeros(robot.n_joints)
+    m = len(robot.axes)
+    for k in range(t.size):
+        x, J, Jd = robot.evaluate(q, qd)
+        e = robot.task_error(x_d[k], x)
+        if np.abs(e).max() > bound:
+            return LimitHit("", "tracking", float(t[k]))
+        a = xdd_d[k] - Jd @ qd + 40.0 * (xd_d[k] - J @ qd) + 400.0 * e
+        qd = qd + h * (J.T @ np.linalg.solve(J @ J.T + 1e-8 * np.eye(m), a))
+        q = q + h * qd
+        for kind, bad in (("lower", q < lo), ("upper", q > hi), ("velocity", np.abs(qd) > vmax)):
+            if bad.any():
+                return LimitHit(robot.joint_names[int(np.argmax(bad))], kind, float(t[k]))
+    return None
+
+
+def fit_default_path(
+    robot, q0, name: str = "figure-eight", *, period: float | None = None,
+    duration: float | None = None, dt: float = 1e-3, halvings: int = 4,
+    orientation: str = "fixed",
+) -> FittedPath:  # fmt: skip
+    """The default path of an arm afstik does not name, sized and placed from its reach and limits.
+
+    The rule: the path starts at the frame's position at ``q0``, with main
+    size ``s0 = r / 6`` (m; ``r`` the radius of the arm's reach sphere, so an
+    arm of about 1.2 m reach gets the 0.2 m of the Panda and UR5 defaults).
+    Two planes are tried: the default vertical plane
+    (`DEFAULT_PLANE_RPY`) and the plane of the two directions the frame
+    moves most easily at ``q0`` (the two leading left singular vectors of
+    the position Jacobian). Each is followed by
+    [`follow_path`][afstik.paths.spatial.follow_path] at the run's samples
+    (every 4 ms at most) over ``duration`` (default one period); the first
+    that keeps every joint 2 % of its range inside its position limits and
+    below 80 % of its speed limit is chosen. If neither plane passes, the
+    size is halved (up to ``halvings`` times); if still none passes, a
+    [`PathLimitError`][afstik.paths.spatial.PathLimitError] names the joint
+    and time of the first failure at the smallest size.
+    """
+    r = float(robot._reach)
+    J = robot.jacobian(q0)
+    rows = [i for i, a in enumerate(robot.axes) if a in ("x", "y", "z")]
+    U = np.linalg.svd(J[rows], full_matrices=True)[0] if len(rows) == 3 else np.eye(3)
+    easy = np.column_stack([U[:, 0], U[:, 1], np.cross(U[:, 0], U[:, 1])])
+    planes = [tuple(DEFAULT_PLANE_RPY), _rpy_of(easy)]
+    T = period or 10.0
+    step = max(1, int(np.ceil(4e-3 / dt - 1e-9)))
+    times = np.arange(0.0, duration or T, dt * step)
+    size, hit = r / 6.0, None
+    for _ in range(halvings + 1):
+        for rpy in planes:
+            full = path_for_robot(robot, q0, name, orientation, rpy=rpy, size=size, period=period)
+            hit = follow_path(robot, q0, full, times)
+            if hit is None:
+                return FittedPath(full, size, rpy, r)
+        size /= 2
+    assert hit is not None
+    where = f"joint {hit.joint} reaches its {hit.kind} limit" if hit.joint else "it cannot follow"
+    raise PathLimitError(
+        f"no default {name} path fits robot {robot.name}: even at size {2 * size:.3g} m "
+        f"{where} at t = {hit.t:.3g} s; give --q0, --size or --plane-rpy"
+    )
+
+
+def _rpy_of(R) -> tuple:
+    """Roll, pitch, yaw (rad) of a rotation ``R = Rz Ry Rx`` (the inverse of `plane_rotation`)."""
+    R = np.asarray(R, dtype=float)
+    pitch = float(-np.arcsin(np.clip(R[2, 0], -1.0, 1.0)))
+    return (float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0])))

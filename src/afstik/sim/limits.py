@@ -35,6 +35,7 @@ HANDLINGS = ("enforce", "avoid", "off")
 #: Kinds of clamp events: below the lower or above the upper position limit,
 #: or faster than the velocity limit.
 CLAMP_KINDS = ("lower", "upper", "velocity")
+_NONE = 1e300  # stands in for an infinite position bound while the bounds are checked
 
 
 class JointLimits:
@@ -42,16 +43,19 @@ class JointLimits:
 
     Parameters
     ----------
-    lower, upper : (n,) rad or m
+    lower, upper : (n,) rad or m; ``-inf`` / ``inf`` for no position limit.
     velocity : (n,) rad/s or m/s; ``inf`` or <= 0 means no velocity limit.
     handling : {"enforce", "avoid", "off"}
     names : joint names, for reports.
     """
 
     def __init__(self, lower, upper, velocity=None, handling="enforce", names=None):
-        self.lower = check_vector("lower", lower)
+        # lower -inf and upper inf mean no position limit (a URDF continuous joint)
+        self.lower = check_vector("lower", np.nan_to_num(lower, neginf=-_NONE)).clip(min=-_NONE)
         n = self.lower.size
-        self.upper = check_vector("upper", upper, n)
+        self.upper = check_vector("upper", np.nan_to_num(upper, posinf=_NONE), n).clip(max=_NONE)
+        self.lower[self.lower <= -_NONE] = -np.inf
+        self.upper[self.upper >= _NONE] = np.inf
         if np.any(self.upper < self.lower):
             raise InputError("upper", self.upper.tolist(), "upper limits >= lower limits")
         v = np.full(n, np.inf) if velocity is None else np.asarray(velocity, dtype=float)

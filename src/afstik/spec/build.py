@@ -476,8 +476,8 @@ def _bag_path(spec: RunSpec, robot):
 def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     """A URDF robot (panda, ur5, PATH.urdf): joint limits, null space, tool offset."""
     from afstik.controllers.nullspace import make_secondary
-    from afstik.kinematics.urdf import load_robot, with_tool_offset
-    from afstik.paths.spatial import DEFAULT_PLANE_RPY, path_for_robot
+    from afstik.kinematics.urdf import BUNDLED, load_robot, with_tool_offset, working_posture
+    from afstik.paths.spatial import DEFAULT_PLANE_RPY, FITTED, fit_default_path, path_for_robot
     from afstik.sim.limits import JointLimits
 
     for f in ("link_lengths",):
@@ -497,7 +497,8 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     )
     n = robot.n_joints
     _lengths(spec, names, n)
-    q0, qd0 = _start(spec, n, robot.q_ref.copy())
+    unnamed = spec.robot not in BUNDLED
+    q0, qd0 = _start(spec, n, working_posture(robot) if unnamed else robot.q_ref.copy())
     _check_q0_limits(robot, q0, o["handling"])
     rpy = _vector3("plane_rpy", spec.plane_rpy)
     path_options = {
@@ -512,6 +513,15 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     # The path starts where the real tool is (the plant's frame, if any).
     if o["trajectory"] == "bag":
         traj = _bag_path(spec, plant or robot)
+    elif (
+        unnamed and o["trajectory"] in FITTED and (spec.size, rpy, spec.plane_origin) == (None,) * 3
+    ):
+        # An arm afstik does not name: start posture, size and plane from its reach and limits.
+        fit = fit_default_path(plant or robot, q0, o["trajectory"], period=path_options["period"],
+                               duration=spec.duration, dt=spec.dt,
+                               orientation=o["orientation"])  # fmt: skip
+        traj = fit.path
+        path_options.update(size=fit.size, rpy=fit.rpy)
     else:
         traj = path_for_robot(plant or robot, q0, o["trajectory"], o["orientation"], **path_options)
     dynamics = _dynamics(spec, robot, plant)
