@@ -59,14 +59,15 @@ class NominalDynamics:
             self._pin = inverse_dynamics._pin
             self._model = inverse_dynamics.model
             self._data = self._model.createData()
+            self._config = inverse_dynamics.configuration
 
     def mass_and_bias(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(M(q), h(q, qd))`` in kg m^2 and N m."""
         if self._pin is not None:
-            pin, model, data = self._pin, self._model, self._data
-            M = np.array(pin.crba(model, data, q))
+            pin, model, data, qp = self._pin, self._model, self._data, self._config(q)
+            M = np.array(pin.crba(model, data, qp))
             M[self._lower] = M.T[self._lower]  # CRBA fills the upper triangle
-            return M, np.array(pin.nonLinearEffects(model, data, q, qd))
+            return M, np.array(pin.nonLinearEffects(model, data, qp, qd))
         ID, n = self.inverse_dynamics, self.n_joints
         zero = np.zeros(n)
         g = ID(q, zero, zero)

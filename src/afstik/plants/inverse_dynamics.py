@@ -72,9 +72,10 @@ class PinocchioRNEA(InverseDynamics):
         self.model = robot.model
         self.data = robot.model.createData()
         self.n_joints = robot.model.nv
+        self.configuration = robot.configuration  # q (nv) -> Pinocchio's q (continuous joints)
 
     def __call__(self, q, qd, qdd):
-        return np.array(self._pin.rnea(self.model, self.data, q, qd, qdd))
+        return np.array(self._pin.rnea(self.model, self.data, self.configuration(q), qd, qdd))
 
 
 class MujocoInverse(InverseDynamics):

@@ -49,7 +49,7 @@ def urdf_points(robot, q) -> np.ndarray:
     q = np.atleast_2d(np.asarray(q, dtype=float))
     out = np.zeros((q.shape[0], model.njoints + 1, 3))
     for k, qk in enumerate(q):
-        pin.forwardKinematics(model, data, qk)
+        pin.forwardKinematics(model, data, robot.configuration(qk))
         pin.updateFramePlacements(model, data)
         for j in range(1, model.njoints):
             out[k, j] = data.oMi[j].translation

@@ -99,7 +99,7 @@ def urdf_frames(robot, q) -> LinkFrames:
     P = np.zeros((q.shape[0], len(ids), 3))
     R = np.zeros((q.shape[0], len(ids), 3, 3))
     for k, qk in enumerate(q):
-        pin.forwardKinematics(model, data, qk)
+        pin.forwardKinematics(model, data, robot.configuration(qk))
         pin.updateFramePlacements(model, data)
         for j, fid in enumerate(ids):
             P[k, j], R[k, j] = data.oMf[fid].translation, data.oMf[fid].rotation
