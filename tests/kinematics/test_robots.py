@@ -287,11 +287,12 @@ def test_broken_urdf_reports_the_parser_reason(tmp_path):
     assert isinstance(info.value, AfstikError)
 
 
-def test_continuous_joints_are_refused(tmp_path):
-    text = planar_urdf([1.0]).replace('type="revolute"', 'type="continuous"')
-    (tmp_path / "c.urdf").write_text(text)
-    with pytest.raises(RobotModelError, match="revolute and prismatic"):
-        load_robot(str(tmp_path / "c.urdf"))
+def test_floating_joints_are_refused_in_one_line(tmp_path):
+    text = planar_urdf([1.0]).replace('type="revolute"', 'type="floating"')
+    (tmp_path / "f.urdf").write_text(text)
+    with pytest.raises(RobotModelError, match="revolute, continuous and prismatic") as info:
+        load_robot(str(tmp_path / "f.urdf"))
+    assert "\n" not in str(info.value) and "j1" in str(info.value)
 
 
 # -- CLI ------------------------------------------------------------------------
