@@ -7,8 +7,6 @@ clamp and a bounded error after the 2 s transient.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-
 import numpy as np
 import pytest
 
@@ -16,7 +14,7 @@ pytest.importorskip("pinocchio")
 pytest.importorskip("scipy")
 
 from afstik.cli import main  # noqa: E402
-from afstik.kinematics.urdf import example_robot_data_root, load_robot  # noqa: E402
+from afstik.kinematics.urdf import example_arms, example_robot_data_root, load_robot  # noqa: E402
 from afstik.paths.spatial import PathLimitError, fit_default_path, follow_path  # noqa: E402
 from afstik.spec.build import build_run  # noqa: E402
 from afstik.spec.run import RunSpec  # noqa: E402
@@ -24,25 +22,7 @@ from afstik.spec.run import RunSpec  # noqa: E402
 ROOT = example_robot_data_root()
 
 
-def revolute_arms() -> list[str]:
-    """URDFs (relative to ROOT) with 5 to 7 movable joints, every one revolute or continuous.
-
-    A file that is not XML is listed too, so that its test fails with the parser's reason.
-    """
-    found = []
-    for path in sorted(ROOT.rglob("*.urdf")):
-        try:
-            joints = ET.parse(path).getroot().findall("joint")
-        except ET.ParseError:
-            found.append(str(path.relative_to(ROOT)))
-            continue
-        moving = [j.get("type") for j in joints if j.get("type") != "fixed"]
-        if 5 <= len(moving) <= 7 and set(moving) <= {"revolute", "continuous"}:
-            found.append(str(path.relative_to(ROOT)))
-    return found
-
-
-ARMS = revolute_arms()
+ARMS = [str(p.relative_to(ROOT)) for p in example_arms()]
 
 
 def test_the_arms_are_found():

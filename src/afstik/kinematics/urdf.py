@@ -67,6 +67,7 @@ import contextlib
 import os
 import re
 import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
@@ -89,6 +90,7 @@ __all__ = [
     "example_robot_data_root",
     "require_pinocchio",
     "working_posture",
+    "example_arms",
 ]
 
 #: The six task axes of a spatial robot, in row order of the LWA Jacobian.
@@ -532,6 +534,26 @@ class URDFRobot(Kinematics):
             f"{self.name}: URDF robot, {self.n_joints} joints, frame {self.frame}, "
             f"task {', '.join(self.axes)}"
         )
+
+
+def example_arms(fewest: int = 5, most: int = 7) -> list[Path]:
+    """example-robot-data's URDFs with ``fewest`` to ``most`` movable joints, all revolute or
+    continuous (the arms, and a biped's two legs); a file that is not XML is listed too.
+
+    Read from the URDF text, not through Pinocchio, so that a file Pinocchio
+    cannot load is still listed (and its load error shows).
+    """
+    found = []
+    for path in sorted(example_robot_data_root().rglob("*.urdf")):
+        try:
+            kinds = [j.get("type") for j in ET.parse(path).getroot().findall("joint")]
+        except ET.ParseError:
+            found.append(path)
+            continue
+        moving = [k for k in kinds if k != "fixed"]
+        if fewest <= len(moving) <= most and set(moving) <= {"revolute", "continuous"}:
+            found.append(path)
+    return found
 
 
 def working_posture(robot: URDFRobot, samples: int = 256, seed: int = 0) -> np.ndarray:

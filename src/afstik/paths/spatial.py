@@ -588,7 +588,11 @@ def fit_default_path(
                 return FittedPath(full, size, rpy, r)
         size /= 2
     assert hit is not None
-    where = f"joint {hit.joint} reaches its {hit.kind} limit" if hit.joint else "it cannot follow"
+    where = {
+        "lower": f"joint {hit.joint} comes within 2 % of its lower limit",
+        "upper": f"joint {hit.joint} comes within 2 % of its upper limit",
+        "velocity": f"joint {hit.joint} passes 80 % of its speed limit",
+    }.get(hit.kind, "the frame falls behind the path (out of reach or singular)")
     raise PathLimitError(
         f"no default {name} path fits robot {robot.name}: even at size {2 * size:.3g} m "
         f"{where} at t = {hit.t:.3g} s; give --q0, --size or --plane-rpy"
