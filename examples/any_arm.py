@@ -62,7 +62,7 @@ def main() -> None:
         c1, e1, size = measure(path)
         joints = f"{robot.n_joints} ({int(robot.continuous.sum())})"
         size_s = "-" if size is None else f"{size:.3f}"
-        print(f"| {name} | {joints} | {robot._reach:.3f} | {size_s} | {c0} / {c1} | {e0} / {e1} |")
+        print(f"| {name} | {joints} | {robot.reach:.3f} | {size_s} | {c0} / {c1} | {e0} / {e1} |")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def test_default_path_needs_no_clamp(rel):
     assert res.joint_limits["clamps"] == 0, res.joint_limits["first_clamps"][:3]
     assert res.joint_limits["max_position_violation"] == 0.0
     size = run.meta["path_options"]["size"]
-    assert 0 < size <= run.controller.model._reach / 6 + 1e-12
+    assert 0 < size <= run.controller.model.reach / 6 + 1e-12
     after = res.t >= 2.0
     assert np.abs(res.e[after]).max() < 2e-3  # m
 

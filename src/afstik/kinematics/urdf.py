@@ -513,6 +513,11 @@ class URDFRobot(Kinematics):
                 reach += float(abs(self.upper[i] - self.lower[i]))
         return np.array(pts[0], dtype=float), reach
 
+    @property
+    def reach(self) -> float:
+        """Radius (m) of the sphere around the first joint that holds the workspace."""
+        return self._reach
+
     def reachable(self, x_d):
         x_d = np.atleast_2d(np.asarray(x_d, dtype=float))
         if not all(a in self.axes for a in ("x", "y", "z")):
@@ -575,7 +580,7 @@ def working_posture(robot: URDFRobot, samples: int = 256, seed: int = 0) -> np.n
         return float(np.linalg.svd(robot.jacobian(q)[rows], compute_uv=False)[-1])
 
     best, score = robot.q_ref.copy(), s_min(robot.q_ref)
-    if score >= 0.1 * robot._reach or not rows:
+    if score >= 0.1 * robot.reach or not rows:
         return best
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)

@@ -570,7 +570,7 @@ def fit_default_path(
     [`PathLimitError`][afstik.paths.spatial.PathLimitError] names the joint
     and time of the first failure at the smallest size.
     """
-    r = float(robot._reach)
+    r = float(robot.reach)
     J = robot.jacobian(q0)
     rows = [i for i, a in enumerate(robot.axes) if a in ("x", "y", "z")]
     U = np.linalg.svd(J[rows], full_matrices=True)[0] if len(rows) == 3 else np.eye(3)
