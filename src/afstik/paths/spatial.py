@@ -571,6 +571,12 @@ def fit_default_path(
     and time of the first failure at the smallest size.
     """
     r = float(robot.reach)
+    options = (name, period, duration, dt, halvings, orientation)
+    key = _fingerprint(robot, q0, options)
+    if key in _FITS:  # batches and the tuner build the same run many times
+        size, rpy = _FITS[key]
+        return FittedPath(path_for_robot(robot, q0, name, orientation, rpy=rpy, size=size,
+                                         period=period), size, rpy, r)  # fmt: skip
     J = robot.jacobian(q0)
     rows = [i for i, a in enumerate(robot.axes) if a in ("x", "y", "z")]
     U = np.linalg.svd(J[rows], full_matrices=True)[0] if len(rows) == 3 else np.eye(3)
@@ -585,6 +591,8 @@ def fit_default_path(
             full = path_for_robot(robot, q0, name, orientation, rpy=rpy, size=size, period=period)
             hit = follow_path(robot, q0, full, times)
             if hit is None:
+                if key is not None:
+                    _FITS[key] = (size, rpy)
                 return FittedPath(full, size, rpy, r)
         size /= 2
     assert hit is not None
@@ -597,6 +605,21 @@ def fit_default_path(
         f"no default {name} path fits robot {robot.name}: even at size {2 * size:.3g} m "
         f"{where} at t = {hit.t:.3g} s; give --q0, --size or --plane-rpy"
     )
+
+
+#: Fitted (size, rpy) by robot and options (see `_fingerprint`).
+_FITS: dict[tuple, tuple[float, tuple]] = {}
+
+
+def _fingerprint(robot, q0, options: tuple) -> tuple | None:
+    """What a fit depends on: the URDF, frame, task, limits, start pose; None if unknown."""
+    path = getattr(robot, "urdf_path", None)
+    if path is None:
+        return None
+    p, R = robot.placement(q0)
+    arrays = (np.asarray(q0, dtype=float), p, R, robot.lower, robot.upper, robot.velocity_limit)
+    return (str(path), robot.frame, tuple(robot.axes), tuple(robot.locked_joints), options,
+            *(np.asarray(a, dtype=float).tobytes() for a in arrays))  # fmt: skip
 
 
 def _rpy_of(R) -> tuple:

@@ -498,7 +498,8 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     n = robot.n_joints
     _lengths(spec, names, n)
     unnamed = spec.robot not in BUNDLED
-    q0, qd0 = _start(spec, n, working_posture(robot) if unnamed else robot.q_ref.copy())
+    bent = unnamed and spec.q0 is None  # no --q0 for an arm afstik does not name
+    q0, qd0 = _start(spec, n, working_posture(robot) if bent else robot.q_ref.copy())
     _check_q0_limits(robot, q0, o["handling"])
     rpy = _vector3("plane_rpy", spec.plane_rpy)
     path_options = {
