@@ -156,3 +156,18 @@ def test_cli_runs_an_arm_with_continuous_joints(tmp_path, capsys):
     assert code == 0, capsys.readouterr().err
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["joint_limits"]["clamps"] == 0
+
+
+def test_dynamics_and_drawings_take_the_angles(arm_path):
+    """RNEA, the report's arm drawing and the ROS 2 frames convert q like the kinematics."""
+    from afstik.plants.inverse_dynamics import PinocchioRNEA
+    from afstik.report.arm import urdf_points
+
+    robot = load_robot(str(arm_path))
+    q, qd, qdd = np.array([4.0, 0.3, -0.5, -3.5]), np.full(4, 0.2), np.full(4, -0.1)
+    tau = PinocchioRNEA(robot)(q, qd, qdd)
+    data = robot.model.createData()
+    np.testing.assert_allclose(
+        tau, pin.rnea(robot.model, data, robot.configuration(q), qd, qdd), atol=1e-12
+    )
+    np.testing.assert_allclose(urdf_points(robot, q)[0, -1], robot.placement(q)[0], atol=1e-12)
