@@ -41,7 +41,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit, types
@@ -94,6 +94,11 @@ __all__ = [
     "unsupported_reason",
     "run_arrays",
     "urdf_step",
+    "urdf_command",
+    "control_law",
+    "prepare_run",
+    "finish_run",
+    "CompiledRun",
     "NEED_CLAMP",
     "NS_NONE",
     "NS_CENTRING",
@@ -495,21 +500,19 @@ def _left_limits(ctl, q, qd, n):
     return out
 
 
-@njit(**JIT)
-def urdf_step(k, rob, ctl, run):
-    """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
+@njit(**INLINE)
+def control_law(k, rob, ctl, run):
+    """The step after the kinematics: ``run.x`` and the model's ``J, Jd`` are set.
 
-    Returns ``OK``, a divergence code (``BAD_*``, ``BIG_E``; the row is
-    recorded, the state not advanced) or `NEED_CLAMP` (the integrated
-    state left the joint limits: the caller clamps it).
+    Tracking error, feedback, task acceleration, inverse, null-space task,
+    recording of row ``k`` and divergence detection; ``run.qdd`` holds the
+    command. Returns ``OK`` or a divergence code (``BAD_*``, ``BIG_E``).
     """
     q, qd, qdd, tk, d3, dt = run.q, run.qd, run.qdd, run.tk, run.d3, run.dt
     J, Jd, G, W, b, y = run.J, run.Jd, run.G, run.W, run.b, run.y
     XD, VD, AD = run.XD, run.VD, run.AD
     n = q.size
     m = rob.rows.size
-    _model_kinematics(rob, run, n, m)
-    _measured_x(rob, run, k, m)
     for i in range(m):
         d3[0, i] = XD[k, i]
         d3[1, i] = VD[k, i]
@@ -534,9 +537,44 @@ def urdf_step(k, rob, ctl, run):
     code = OK
     if divergence(q, qd, qdd, tk, run.bound, run.fail, n, m):
         code = first_failure(run.fail, run.bound, n, m)
+    return code
+
+
+@njit(**INLINE)
+def left_limits(ctl, q, qd, n):
+    """Whether ``q, qd`` left the joint limits ``ctl`` enforces (False when none are)."""
+    return ctl.lim_check and _left_limits(ctl, q, qd, n)
+
+
+@njit(**JIT)
+def urdf_command(k, rob, ctl, run):
+    """Sample ``k`` up to the command: `urdf_step` without the integration.
+
+    ``run.qdd`` holds the commanded acceleration (rad/s^2); a loop whose plant
+    integrates (the MuJoCo loop of `afstik.fast.mujoco_loop`) advances
+    ``run.q, run.qd`` itself. Returns ``OK`` or a divergence code.
+    """
+    _model_kinematics(rob, run, run.q.size, rob.rows.size)
+    _measured_x(rob, run, k, rob.rows.size)
+    return control_law(k, rob, ctl, run)
+
+
+@njit(**JIT)
+def urdf_step(k, rob, ctl, run):
+    """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
+
+    Returns ``OK``, a divergence code (``BAD_*``, ``BIG_E``; the row is
+    recorded, the state not advanced) or `NEED_CLAMP` (the integrated
+    state left the joint limits: the caller clamps it).
+    """
+    q, qd = run.q, run.qd
+    n = q.size
+    _model_kinematics(rob, run, n, rob.rows.size)
+    _measured_x(rob, run, k, rob.rows.size)
+    code = control_law(k, rob, ctl, run)
     if code == OK:
-        hold(q, qd, qdd, dt, n)
-        if ctl.lim_check and _left_limits(ctl, q, qd, n):
+        hold(q, qd, run.qdd, run.dt, n)
+        if left_limits(ctl, q, qd, n):
             code = NEED_CLAMP
     return code
 
@@ -742,6 +780,7 @@ def _run_record(q, qd, path, noise, dt, error_bound, n, m):
         *state.values(),
         *scratch,
     )
+    state["qdd"] = scratch[0]  # the command, for loops whose plant integrates
     return run, state, rec
 
 
@@ -760,6 +799,66 @@ def _entry_point(dispatcher, args) -> Callable[..., int]:
     return getattr(cres, "entry_point", None) or dispatcher
 
 
+class CompiledRun(NamedTuple):
+    """The Pinocchio side and the records of one compiled URDF run (see `prepare_run`).
+
+    ``data`` (and the plant's ``pdata``, or None) are the run's own Pinocchio
+    data, whose memory ``rob`` views; ``state`` maps ``q, qd, w_int, QQ, XE,
+    LAM, fail, qdd`` to the arrays the compiled step updates in place.
+    """
+
+    pin: Any
+    robot: Any
+    data: Any
+    pmodel: Any
+    pdata: Any
+    rob: Any
+    ctl: Any
+    run: Any
+    state: dict
+    rec: Any
+
+
+def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) -> CompiledRun:
+    """Pinocchio data, the three records and the shared arrays of one compiled URDF run.
+
+    ``path``: ``(x_d, xd_d, xdd_d)``, each (N, m); the other arguments as in
+    `run_arrays`. Pinocchio's kinematics are filled at ``(q, qd)``.
+    """
+    from afstik.kinematics.urdf import require_pinocchio
+
+    pin = require_pinocchio()
+    robot, _ = _urdf_of(controller.model)
+    n, m = robot.n_joints, robot.n_axes
+    data = robot.model.createData()  # the fast path's own, so the readable one stays untouched
+    pin.computeJointJacobiansTimeVariation(robot.model, data, q, qd)
+    pdata = None
+    if plant is not None and plant is not controller.model:
+        pdata = plant.model.createData()
+        pin.forwardKinematics(plant.model, pdata, q)
+    rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
+    ctl = _control_record(controller, limits, n)
+    run, A, rec = _run_record(q, qd, path, noise, dt, error_bound, n, m)
+    pmodel = plant.model if pdata is not None else None
+    return CompiledRun(pin, robot, data, pmodel, pdata, rob, ctl, run, A, rec)
+
+
+def finish_run(controller, cr: CompiledRun, code: int, last: int, status: str, reason: str,
+               dt: float, error_bound: float) -> FastRun:  # fmt: skip
+    """The [`FastRun`][afstik.fast.pack.FastRun] of a compiled run that ended with ``code``
+    after ``last`` samples; leaves ``controller`` in its end state."""
+    robot, A = cr.robot, cr.state
+    n, m = robot.n_joints, robot.n_axes
+    out = recorded_arrays(cr.rec)
+    end_state(controller, out, last, A["w_int"])
+    if code in _DIVERGED:
+        fail = A["fail"]
+        axis = int(np.argmax(np.abs(fail[3, :m]) > error_bound)) if code == BIG_E else -1
+        why = divergence_reason(code, axis, fail, n, m, robot.axes, error_bound)
+        return FastRun(out, "diverged", f"t = {(last - 1) * dt:.6g} s: {why}", last)
+    return FastRun(out, status, reason, last)
+
+
 def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
     """Simulate a URDF run with the compiled step; returns a [`FastRun`][afstik.fast.pack.FastRun].
 
@@ -768,22 +867,11 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     ``limits.clamp`` (which records every clamp) whenever the compiled step
     reports that it left the limits.
     """
-    from afstik.kinematics.urdf import require_pinocchio
-
-    pin = require_pinocchio()
-    robot, _ = _urdf_of(controller.model)
-    n, m, N = robot.n_joints, robot.n_axes, x_d.shape[0]
-    model, jjtv = robot.model, pin.computeJointJacobiansTimeVariation
-    data = model.createData()  # the fast path's own, so the readable one stays untouched
-    jjtv(model, data, q, qd)
-    pdata = None
-    if plant is not None and plant is not controller.model:
-        pdata = plant.model.createData()
-        pin.forwardKinematics(plant.model, pdata, q)
-    rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
-    ctl = _control_record(controller, limits, n)
-    run, A, rec = _run_record(q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, n, m)
-    pmodel = plant.model if pdata is not None else None
+    cr = prepare_run(controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits)
+    pin, N = cr.pin, x_d.shape[0]
+    model, data, pdata, pmodel = cr.robot.model, cr.data, cr.pdata, cr.pmodel
+    rob, ctl, run, A = cr.rob, cr.ctl, cr.run, cr.state
+    jjtv = pin.computeJointJacobiansTimeVariation
     fk: Any = pin.forwardKinematics
     qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
     step = _entry_point(urdf_step, (0, rob, ctl, run))
@@ -807,11 +895,4 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
         reason = f"interrupted at t = {k * dt:.6g} s"
-    out = recorded_arrays(rec)
-    end_state(controller, out, last, A["w_int"])
-    if code in _DIVERGED:
-        fail = A["fail"]
-        axis = int(np.argmax(np.abs(fail[3, :m]) > error_bound)) if code == BIG_E else -1
-        why = divergence_reason(code, axis, fail, n, m, robot.axes, error_bound)
-        return FastRun(out, "diverged", f"t = {(last - 1) * dt:.6g} s: {why}", last)
-    return FastRun(out, status, reason, last)
+    return finish_run(controller, cr, code, last, status, reason, dt, error_bound)
