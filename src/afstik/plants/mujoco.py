@@ -249,10 +249,7 @@ class MujocoPlant(Plant):
         acceleration went bad (the loop then reports a divergence).
         """
         mj, m, d = self._mj, self.model, self.data
-        if dt != self.dt:
-            dt = check_positive("dt", dt)
-            m.opt.timestep = dt / self.substeps
-            self.dt = dt
+        self.set_period(dt)
         tau_cmd = np.asarray(tau, dtype=float)
         if self.torque_noise > 0:
             tau_cmd = tau_cmd + self._rng.normal(0.0, self.torque_noise, tau_cmd.shape)
@@ -276,6 +273,35 @@ class MujocoPlant(Plant):
             nan = np.full(len(o), np.nan)
             return nan, nan.copy()
         return d.qpos[o].copy(), d.qvel[o].copy()
+
+    def set_period(self, dt: float) -> None:
+        """Take ``dt`` (s, > 0) as the control period: MuJoCo's timestep is ``dt / substeps``."""
+        if dt != self.dt:
+            dt = check_positive("dt", dt)
+            self.model.opt.timestep = dt / self.substeps
+            self.dt = dt
+
+    def noise_draws(self, n_steps: int) -> np.ndarray:
+        """The torque noise (N m) of the next ``n_steps`` periods, shape (n_steps, n).
+
+        The very draws `step_torque` would make one period at a time (the
+        generator's stream is the same in one block); zeros without noise.
+        """
+        n = self.robot.n_joints
+        if self.torque_noise > 0:
+            return self._rng.normal(0.0, self.torque_noise, (n_steps, n))
+        return np.zeros((0, n))
+
+    def load_records(self, tau: np.ndarray, clips: np.ndarray, qacc: np.ndarray) -> None:
+        """Take a compiled loop's records as this plant's own.
+
+        ``tau`` (steps, n): applied torques (N m); ``clips`` (K, 4): rows
+        ``(k, joint, commanded tau, limit)``; ``qacc`` (n,): MuJoCo's
+        acceleration over the last period's first sub-step (rad/s^2).
+        """
+        self._tau = list(np.array(tau, dtype=float))
+        self._clips = [(int(k), int(j), float(c), float(lim)) for k, j, c, lim in clips]
+        self.qacc = np.array(qacc, dtype=float)
 
     # -- records ------------------------------------------------------------
     def clip_count(self) -> int:

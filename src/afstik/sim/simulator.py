@@ -45,9 +45,9 @@ finished so far (``status = "interrupted"``).
 
 Two backends compute the same loop: ``"python"`` (this module, readable, one
 ``Controller.step`` per sample) and ``"fast"`` ([`afstik.fast`][afstik.fast], compiled
-with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
-run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
-which one ran.
+with numba; on the MuJoCo plant [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop]).
+``backend="auto"`` (the default) picks ``"fast"`` whenever the run has a
+compiled form and ``"python"`` otherwise; ``meta["backend"]`` says which one ran.
 """
 
 from __future__ import annotations
@@ -60,8 +60,8 @@ from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
 from afstik.controllers.nullspace import JointLimitAvoidance
-from afstik.errors import InputError, check_positive, check_vector
-from afstik.fast import choose_backend
+from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.fast import BACKENDS, choose_backend
 from afstik.kinematics.base import Kinematics
 from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
@@ -217,7 +217,15 @@ def simulate(
         limits.reset()
         if limits.enforce:
             q, qd = limits.clamp(q, qd, 0)
-    if backend == "fast":
+    if backend == "fast" and not isinstance(dynamics, KinematicPlant):
+        # The compiled MuJoCo loop (the kernels' import cost is paid by fast runs only).
+        from afstik.fast import mujoco_loop
+
+        loop = LoopOutput(
+            *mujoco_loop.run_arrays(controller, plant, dynamics, q, qd, ref, noise, dt,
+                                    error_bound, limits)
+        )  # fmt: skip
+    elif backend == "fast":
         # The compiled kernels take a noticeable time to import; only fast runs pay it.
         from afstik.fast.simulate_fast import run_arrays
 
@@ -290,11 +298,25 @@ def _pick_backend(
     actuators: ActuatorLimits | None,
     delay: MeasurementDelay,
 ) -> str:
-    """The loop that runs: a dynamic plant has only the readable one."""
+    """The loop that runs: ``"fast"`` or ``"python"`` (``meta["backend"]``).
+
+    A dynamic plant runs compiled when
+    [`afstik.fast.mujoco_loop.unsupported_reason`][afstik.fast.mujoco_loop.unsupported_reason]
+    is empty (the MuJoCo plant under a URDF robot), otherwise on the readable loop.
+    """
     if not isinstance(dynamics, KinematicPlant):
-        if backend == "fast":
-            raise InputError("backend", backend, f"auto or python with the {dynamics.name} plant")
-        backend = "python"
+        check_choice("backend", backend, BACKENDS)
+        if backend == "python":
+            return backend
+        from afstik.fast import mujoco_loop  # the kernels' import cost: only for dynamic plants
+
+        plant_limits = actuators is not None or delay.steps > 0
+        why = mujoco_loop.unsupported_reason(controller, plant, dynamics, limits, plant_limits)
+        if why and backend == "fast":
+            raise InputError(
+                "backend", backend, f"auto or python with the {dynamics.name} plant here: {why}"
+            )
+        return "python" if why else "fast"
     return choose_backend(
         backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
     )

@@ -1,0 +1,115 @@
+"""The compiled MuJoCo loop (afstik.fast.mujoco_loop) against the readable loop, to 1e-9."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("mujoco")
+
+from afstik import planar2  # noqa: E402
+from afstik.controllers import make_controller  # noqa: E402
+from afstik.errors import InputError  # noqa: E402
+from afstik.fast.mujoco_loop import unsupported_reason  # noqa: E402
+from afstik.kinematics.urdf import load_robot  # noqa: E402
+from afstik.paths.planar import FigureEight  # noqa: E402
+from afstik.paths.spatial import path_for_robot  # noqa: E402
+from afstik.plants.inverse_dynamics import MujocoInverse  # noqa: E402
+from afstik.plants.mjcf import compile_model, urdf_for_mujoco  # noqa: E402
+from afstik.plants.mujoco import MujocoPlant  # noqa: E402
+from afstik.sim.actuators import ActuatorLimits  # noqa: E402
+from afstik.sim.limits import JointLimits  # noqa: E402
+from afstik.sim.simulator import simulate  # noqa: E402
+
+TOL = 1e-9
+FIELDS = ("t", "q", "qd", "x_d", "x", "e", "e_dot", "kp", "kd", "damping", "tau")
+
+
+@pytest.fixture(scope="module")
+def robots():
+    return {task: load_robot("panda", task=task) for task in ("position", "pose")}
+
+
+def run(robot, method, backend, duration=0.4, plant_kw=None, **kw):
+    plant = MujocoPlant(robot, **(plant_kw or {"payload": 1.0}))
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    limits = JointLimits.from_robot(robot, "enforce")
+    res = simulate(
+        make_controller(method, robot), traj, robot.q_ref, duration=duration, plant=plant,
+        limits=limits, backend=backend, **kw,
+    )  # fmt: skip
+    return res, plant
+
+
+def assert_same(fast, slow, pf, ps):
+    assert fast.meta["backend"] == "fast" and slow.meta["backend"] == "python"
+    assert (fast.status, fast.reason) == (slow.status, slow.reason)
+    for f in FIELDS:
+        a, b = getattr(fast, f), getattr(slow, f)
+        assert a.shape == b.shape, f
+        scale = max(1.0, float(np.nanmax(np.abs(b)))) if f in ("kp", "kd", "tau") else 1.0
+        np.testing.assert_allclose(a, b, rtol=0, atol=TOL * scale, err_msg=f)
+    assert fast.tau_clips.shape == slow.tau_clips.shape
+    np.testing.assert_allclose(fast.tau_clips, slow.tau_clips, rtol=0, atol=TOL * 100)
+    assert fast.torque["torque_clips"] == slow.torque["torque_clips"]
+    assert fast.torque["torque_clips_per_joint"] == slow.torque["torque_clips_per_joint"]
+    np.testing.assert_allclose(pf.qacc, ps.qacc, rtol=0, atol=TOL * 100)
+    assert fast.joint_limits["clamps"] == slow.joint_limits["clamps"]
+    assert fast.meta["mujoco"] == slow.meta["mujoco"]
+
+
+@pytest.mark.parametrize(
+    "task, method, plant_kw",
+    [
+        ("position", "cik", {"payload": 1.0}),  # CIK's start-up clips joint 2
+        ("position", "rrbsi-afstik", {"payload": 3.0, "torque_noise": 0.5, "seed": 4}),
+        ("pose", "cik", {"payload": 1.0, "substeps": 2}),
+        ("pose", "rrbsi-afstik", {"payload": 1.0, "torque_limits": [60.0] * 4 + [5.0] * 3}),
+        ("position", "csosm-aik", {"payload": 1.0, "friction_scale": 3.0}),
+    ],
+)
+def test_compiled_loop_equals_readable(robots, task, method, plant_kw):
+    robot = robots[task]
+    slow, ps = run(robot, method, "python", plant_kw=plant_kw)
+    fast, pf = run(robot, method, "auto", plant_kw=plant_kw)
+    assert_same(fast, slow, pf, ps)
+    if method == "cik" and "torque_limits" not in plant_kw:
+        assert slow.torque["torque_clips"] > 0  # the limits were exercised
+    if "torque_limits" in plant_kw:
+        assert slow.torque["torque_clips"] > 0
+
+
+def test_divergence_is_the_readable_one(robots):
+    robot = robots["position"]
+    slow, ps = run(robot, "cik", "python", error_bound=2e-4)
+    fast, pf = run(robot, "cik", "fast", error_bound=2e-4)
+    assert slow.status == "diverged"
+    assert_same(fast, slow, pf, ps)
+
+
+def test_auto_falls_back_with_a_reason(robots):
+    robot = robots["position"]
+    ctrl = make_controller("cik", robot)
+    plant = MujocoPlant(robot)
+    assert unsupported_reason(ctrl, robot, plant) == ""
+    act = ActuatorLimits(np.full(7, 10.0), np.full(7, 1e3))
+    assert "actuator" in unsupported_reason(ctrl, robot, plant, plant_limits=True)
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act)
+    assert res.meta["backend"] == "python"
+    with pytest.raises(InputError, match="actuator limits"):
+        simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act,
+                 backend="fast")  # fmt: skip
+    model = compile_model(urdf_for_mujoco(robot), "panda")
+    other = MujocoPlant(robot, inverse_dynamics=MujocoInverse(model))
+    assert "MujocoInverse" in unsupported_reason(ctrl, robot, other)
+    arm = planar2()
+    arm_ctrl = make_controller("cik", arm)
+    arm_plant = MujocoPlant(arm)
+    assert "not a URDF robot" in unsupported_reason(arm_ctrl, arm, arm_plant)
+    res = simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant)
+    assert res.meta["backend"] == "python"
+    with pytest.raises(InputError, match="not a URDF robot"):
+        simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant,
+                 backend="fast")  # fmt: skip
