@@ -34,7 +34,11 @@ def test_example_loop_equals_simulate_with_the_mujoco_plant():
     from afstik.plants.mujoco import MujocoPlant
     from afstik.sim.simulator import simulate
 
-    mine = runpy.run_path(str(EXAMPLE))["main"](duration=0.3, method="cik", payload=1.0)
+    main = runpy.run_path(str(EXAMPLE))["main"]
+    mine = main(duration=0.3, method="cik", payload=1.0)  # the compiled step
+    readable = main(duration=0.3, method="cik", payload=1.0, backend="python")
+    assert mine["position_error_mm"] == pytest.approx(readable["position_error_mm"], rel=1e-9)
+    assert mine["torque_clips"] == readable["torque_clips"]
     robot = load_robot("panda")
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
     plant = MujocoPlant(robot, payload=1.0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Literal, overload
+
 from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
@@ -14,6 +16,9 @@ from afstik.fuzzy.spec import SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics.base import Kinematics
 from afstik.spec.defaults import DEFAULTS, FUZZY_DEFAULTS
+
+if TYPE_CHECKING:
+    from afstik.fast.user_step import FastStep
 
 __all__ = [
     "Controller",
@@ -29,6 +34,28 @@ __all__ = [
 FUZZY_METHODS = {"afstik": 49, "rrb-afstik": 16, "rrbsi-afstik": 7}
 #: Every method, in the order tables list them.
 METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
+#: Values of ``make_controller``'s ``backend``.
+BACKENDS = ("python", "fast", "auto")
+
+
+@overload
+def make_controller(
+    method: str, model: Kinematics, inverse: Inverse | str = ..., *,
+    backend: Literal["python"] = ..., **options: Any,
+) -> Controller: ...  # fmt: skip
+
+
+@overload
+def make_controller(
+    method: str, model: Kinematics, inverse: Inverse | str = ..., *,
+    backend: Literal["fast"], **options: Any,
+) -> FastStep: ...  # fmt: skip
+
+
+@overload
+def make_controller(
+    method: str, model: Kinematics, inverse: Inverse | str = ..., *, backend: str, **options: Any
+) -> Controller | FastStep: ...
 
 
 def make_controller(
@@ -46,8 +73,9 @@ def make_controller(
     output: str = FUZZY_DEFAULTS["output"],
     k0: tuple[float, float] | None = None,
     supervisor: SupervisorSpec | None = None,
+    backend: str = "python",
     **csosm,
-) -> Controller:
+) -> Controller | FastStep:
     """Build a controller by method name.
 
     ``kp``/``kd`` set the fixed gains of ``cik`` (default 450, 450) and of
@@ -59,22 +87,39 @@ def make_controller(
     a fuzzy method altogether; the fuzzy options must then stay at their
     defaults (the spec holds them). Every default is in
     `afstik.spec.defaults.DEFAULTS`.
+
+    ``backend="fast"`` returns the compiled step for your own loop, a
+    [`FastStep`][afstik.fast.user_step.FastStep] with the same ``step`` (URDF
+    robots; anything else is refused with one line); ``"auto"`` returns it when
+    the controller has a compiled form, else the readable controller; ``"python"``
+    (the default) the readable controller.
     """
+    check_choice("backend", backend, BACKENDS)
+    ctrl = _readable(method, model, inverse, kp, kd, supervisor, csosm, options={
+        "tnorm": tnorm, "kd_mode": kd_mode, "kp_range": tuple(kp_range),
+        "kd_range": tuple(kd_range), "input_range": input_range, "output": output, "k0": k0,
+    })  # fmt: skip
+    if backend == "python":
+        return ctrl
+    # the compiled step imports numba and Pinocchio: only its users pay for that
+    from afstik.fast.urdf_step import unsupported_reason
+    from afstik.fast.user_step import FastStep
+
+    if backend == "auto" and unsupported_reason(ctrl):
+        return ctrl
+    return FastStep(ctrl)
+
+
+def _readable(method, model, inverse, kp, kd, supervisor, csosm, options) -> Controller:
+    """The readable controller of [`make_controller`][afstik.controllers.make_controller]."""
     check_choice("method", method, METHODS)
     cik_kp = DEFAULTS["cik.kp"] if kp is None else kp
     cik_kd = DEFAULTS["cik.kd"] if kd is None else kd
     if supervisor is not None:
         if method not in FUZZY_METHODS:
             raise InputError("supervisor", supervisor.name, "only with a fuzzy method")
-        options = {
-            "tnorm": tnorm,
-            "kd_mode": kd_mode,
-            "kp_range": tuple(kp_range),
-            "kd_range": tuple(kd_range),
-            "input_range": input_range,
-            "output": output,
-        }
-        given = {k: v for k, v in options.items() if v != FUZZY_DEFAULTS[k]}
+        k0 = options["k0"]
+        given = {k: v for k, v in options.items() if k != "k0" and v != FUZZY_DEFAULTS[k]}
         if k0 is not None:
             given["k0"] = k0
         if given:
@@ -87,14 +132,15 @@ def make_controller(
     if method == "csosm-aik":
         gains = {k: v for k, v in (("kp", kp), ("kd", kd)) if v is not None}
         return CSOSMAIK(model, inverse, **gains, **csosm)
+    k0 = options["k0"]
     sup = FuzzySupervisor(
         method,
-        input_range=input_range,
-        kp_range=kp_range,
-        kd_range=kd_range,
-        tnorm=tnorm,
-        kd_mode=kd_mode,
-        output=output,
+        input_range=options["input_range"],
+        kp_range=options["kp_range"],
+        kd_range=options["kd_range"],
+        tnorm=options["tnorm"],
+        kd_mode=options["kd_mode"],
+        output=options["output"],
         k0=(cik_kp, cik_kd) if k0 is None else k0,
     )
     return FuzzySelfTuningCIK(model, inverse, supervisor=sup)
