@@ -2,6 +2,7 @@
 
     python benchmarks/dynamics.py [--duration 10] [--payloads 0,1,3] [--frame PNG]
     python benchmarks/dynamics.py --hand-check
+    python benchmarks/dynamics.py --step-cost [--steps 3000] [--repeat 7]
 
 For each payload (kg, at the hand's task frame, unknown to the controller and
 to the torque layer) and each method, one run of ``afstik run --robot panda
@@ -16,6 +17,22 @@ also renders the last frame of the RRBSI-AFSTIK run with the largest payload
 (the picture in docs/dynamics.md). Needs the
 ``afstik[robots,mujoco]`` extras. Other drivers of the same plant (for
 example peer IK libraries) can add rows with :func:`row_from_result`.
+
+``--step-cost`` measures, side by side in one process (rounds interleaved,
+best of ``--repeat``), the cost of one control step of the Panda on
+the MuJoCo plant (the default figure-eight, 1 kg payload, URDF effort limits,
+joint limits enforced) with the readable and the compiled loop
+(``simulate(..., backend="python" | "fast")`` divided by its samples, set-up
+and result included), against the calls a step cannot avoid, each timed
+alone at one state (CPU time of the process: on a loaded machine it follows
+the work better than wall time): ``mj_step``, Pinocchio's ``rnea`` and Pinocchio's
+kinematics (x, J and Jdot of the task frame:
+``computeJointJacobiansTimeVariation``, ``updateFramePlacement``,
+``getFrameJacobian``, ``getFrameJacobianTimeVariation``); and the compiled
+controller step for users' own loops (``make_controller(...,
+backend="fast").step``) against the readable ``Controller.step`` and
+Pinocchio's kinematics. Writes ``benchmarks/results/mujoco_step.md`` and
+``.json``.
 """
 
 from __future__ import annotations
@@ -130,6 +147,153 @@ def hand_check() -> str:
     return "\n".join(lines) + "\n"
 
 
+N_EVAL = 2000  # calls per timing of one part
+
+
+def _parts(robot, plant, method):
+    """``{name: callable}`` timing ``N_EVAL`` calls of each unavoidable part and of both steps."""
+    import mujoco
+    import pinocchio as pin
+
+    model, data, fid = robot.model, robot.model.createData(), robot.frame_id
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    rng = np.random.default_rng(0)
+    q, qd = robot.q_ref.copy(), 0.1 * rng.standard_normal(robot.n_joints)
+    qdd = rng.standard_normal(robot.n_joints)
+    m_mj, d_mj = plant.model, plant.data
+    m_mj.opt.timestep = 1e-3
+    x_d = robot.fk(q) + 0.01
+    zero = np.zeros(robot.n_axes)
+    slow = make_controller(method, robot)
+    fast = make_controller(method, robot, backend="fast")
+
+    def mj_step():
+        d_mj.qpos[:], d_mj.qvel[:] = q, qd
+        d_mj.qfrc_applied[:] = pin.rnea(model, data, q, qd, np.zeros(robot.n_joints))
+        for _ in range(N_EVAL):
+            mujoco.mj_step(m_mj, d_mj)
+
+    def rnea():
+        for _ in range(N_EVAL):
+            pin.rnea(model, data, q, qd, qdd)
+
+    def kinematics():
+        for _ in range(N_EVAL):
+            pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+            M = pin.updateFramePlacement(model, data, fid)
+            M.translation, M.rotation  # noqa: B018 - read as a user would
+            pin.getFrameJacobian(model, data, fid, lwa)
+            pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
+
+    def step(ctrl):
+        def run():
+            for _ in range(N_EVAL):
+                ctrl.step(q, qd, x_d, zero, zero, 1e-3)
+
+        return run
+
+    return {
+        "mj_step": mj_step,
+        "rnea": rnea,
+        "kinematics": kinematics,
+        "step_fast": step(fast),
+        "step_readable": step(slow),
+    }
+
+
+def step_costs(steps: int = 3000, repeat: int = 7, methods=("cik", "rrbsi-afstik")) -> dict:
+    """Seconds per step of every timed variant (see the module docstring), best of ``repeat``."""
+    robot = load_robot("panda")
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    timers = {}  # name: (callable, divisor)
+    for method in methods:
+        for backend in ("python", "fast"):
+
+            def run(method=method, backend=backend):
+                plant = MujocoPlant(robot, payload=1.0)
+                limits = JointLimits.from_robot(robot, "enforce")
+                ctrl = make_controller(method, robot)
+                res = simulate(ctrl, traj, robot.q_ref, duration=steps * 1e-3, plant=plant,
+                               limits=limits, backend=backend)  # fmt: skip
+                assert res.status == "ok" and res.meta["backend"] == backend, res.reason
+
+            run()  # warm-up: compile, or load the compiled loop from the cache
+            timers[f"loop {method} {backend}"] = (run, steps + 1)
+        parts = _parts(robot, MujocoPlant(robot, payload=1.0), method)
+        for name, fn in parts.items():
+            if name.startswith("step") or name not in timers:
+                key = f"{name} {method}" if name.startswith("step") else name
+                fn()  # warm-up
+                timers[key] = (fn, N_EVAL)
+    best = {k: float("inf") for k in timers}
+    for _ in range(repeat):
+        for k, (fn, div) in timers.items():
+            t0 = time.process_time()
+            fn()
+            best[k] = min(best[k], (time.process_time() - t0) / div)
+    return best
+
+
+def step_markdown(best: dict, methods) -> str:
+    """The table of :func:`step_costs` (µs per step) with the two ratios."""
+    us = {k: v * 1e6 for k, v in best.items()}
+    floor = us["mj_step"] + us["rnea"] + us["kinematics"]
+    lines = [
+        "| what | µs per step | ratio |",
+        "|---|---|---|",
+        f"| `mj_step` alone | {us['mj_step']:.2f} | |",
+        f"| Pinocchio `rnea` alone | {us['rnea']:.2f} | |",
+        f"| Pinocchio kinematics alone (x, J, Jdot: 4 calls) | {us['kinematics']:.2f} | |",
+        f"| sum: the calls a step cannot avoid | {floor:.2f} | 1 |",
+    ]
+    for method in methods:
+        slow, fast = us[f"loop {method} python"], us[f"loop {method} fast"]
+        lines += [
+            f"| {method}: whole step, readable loop | {slow:.1f} | {slow / floor:.2f} x sum |",
+            f"| {method}: whole step, compiled loop | {fast:.1f} | {fast / floor:.2f} x sum |",
+        ]
+    for method in methods:
+        kin = us["kinematics"]
+        s, f = us[f"step_readable {method}"], us[f"step_fast {method}"]
+        lines += [
+            f"| {method}: `Controller.step` (readable) | {s:.2f} | {s / kin:.2f} x kinematics |",
+            f'| {method}: `make_controller(..., backend="fast").step` | {f:.2f} | '
+            f"{f / kin:.2f} x kinematics |",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def step_cost_main(steps: int, repeat: int) -> None:
+    """``--step-cost``: measure, print and write ``results/mujoco_step.md`` and ``.json``."""
+    import os
+
+    import mujoco
+    import pinocchio
+
+    methods = ("cik", "rrbsi-afstik")
+    best = step_costs(steps, repeat, methods)
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    command = "python benchmarks/dynamics.py " + " ".join(sys.argv[1:])
+    head = (
+        f"From `{command.strip()}` ({stamp}; MuJoCo {mujoco.__version__}, Pinocchio "
+        f"{pinocchio.__version__}; Panda figure-eight on the MuJoCo plant, 1 kg payload, "
+        f"{steps} steps, best of {repeat} interleaved rounds, CPU time; load average {load} "
+        f"on {os.cpu_count()} cores).\n\n"
+    )
+    md = step_markdown(best, methods)
+    print(head + md)
+    out = HERE / "results"
+    out.mkdir(exist_ok=True)
+    (out / "mujoco_step.md").write_text(head + md)
+    meta = {"generated": stamp, "command": command, "load_average": load,
+            "mujoco": mujoco.__version__, "pinocchio": pinocchio.__version__,
+            "machine": platform.platform(), "steps": steps, "repeat": repeat}  # fmt: skip
+    us = {k: v * 1e6 for k, v in best.items()}
+    body = {"meta": meta, "us_per_step": us}
+    (out / "mujoco_step.json").write_text(json.dumps(body, indent=2) + "\n")
+
+
 def markdown(rows, duration: float) -> str:
     lines = [
         f"#### Panda figure-eight on the MuJoCo plant ({duration:g} s, dt = 1 ms, errors after "
@@ -156,9 +320,15 @@ def main() -> None:
     p.add_argument("--payloads", default="0,1,3", help="payloads in kg (default 0,1,3)")
     p.add_argument("--frame", help="also write a PNG of the last RRBSI-AFSTIK run's end")
     p.add_argument("--hand-check", action="store_true", help="print the hand-check table only")
+    p.add_argument("--step-cost", action="store_true", help="time one step (module docstring)")
+    p.add_argument("--steps", type=int, default=3000, help="--step-cost: steps per run")
+    p.add_argument("--repeat", type=int, default=7, help="--step-cost: interleaved rounds")
     a = p.parse_args()
     if a.hand_check:
         print(hand_check())
+        return
+    if a.step_cost:
+        step_cost_main(a.steps, a.repeat)
         return
     payloads = [float(v) for v in a.payloads.split(",")]
     rows = afstik_rows(payloads, a.duration, a.frame)

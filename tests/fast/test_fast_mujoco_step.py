@@ -80,3 +80,12 @@ def test_backends_of_make_controller(robots):
     fast = make_controller("cik", robots["position"], backend="fast")
     with pytest.raises(InputError, match="shape"):
         fast.step(np.zeros(6), np.zeros(7), np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)
+
+
+def test_docstring_example():
+    import doctest
+
+    import afstik.fast.user_step as mod
+
+    failures, attempted = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert failures == 0 and attempted > 0

@@ -217,27 +217,11 @@ def simulate(
         limits.reset()
         if limits.enforce:
             q, qd = limits.clamp(q, qd, 0)
-    if backend == "fast" and not isinstance(dynamics, KinematicPlant):
-        # The compiled MuJoCo loop (the kernels' import cost is paid by fast runs only).
-        from afstik.fast import mujoco_loop
-
-        loop = LoopOutput(
-            *mujoco_loop.run_arrays(controller, plant, dynamics, q, qd, ref, noise, dt,
-                                    error_bound, limits)
-        )  # fmt: skip
-    elif backend == "fast":
-        # The compiled kernels take a noticeable time to import; only fast runs pay it.
-        from afstik.fast.simulate_fast import run_arrays
-
-        loop = LoopOutput(
-            *run_arrays(
-                controller, plant, q, qd, *ref, noise, dt, error_bound,
-                actuators=actuators, delay_steps=delay.steps, limits=limits,
-            )
-        )  # fmt: skip
+    side = PlantSide(plant, dynamics, noise, limits, actuators, delay)
+    if backend == "fast":
+        loop = _fast_loop(controller, side, q, qd, ref, dt, error_bound)
     else:
         delay.reset(q, qd)
-        side = PlantSide(plant, dynamics, noise, limits, actuators, delay)
         loop = _python_loop(controller, side, q, qd, ref, dt, error_bound)
     info = _run_info(controller, plant, trajectory, q0, dt, t, backend, limits, dynamics)
     plant_report = _plant_report(actuators, delay, dt)
@@ -404,6 +388,29 @@ class SimulationInterrupted(KeyboardInterrupt):
     def __init__(self, result: SimulationResult):
         super().__init__(result.reason)
         self.result = result
+
+
+def _fast_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bound) -> LoopOutput:
+    """The compiled loop: [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop] on a dynamic plant,
+    else [`afstik.fast.simulate_fast`][afstik.fast.simulate_fast] (same contract as
+    `_python_loop`)."""
+    # The compiled kernels take a noticeable time to import; only fast runs pay it.
+    if not isinstance(side.dynamics, KinematicPlant):
+        from afstik.fast import mujoco_loop
+
+        return LoopOutput(
+            *mujoco_loop.run_arrays(controller, side.kinematics, side.dynamics, q, qd, ref,
+                                    side.noise, dt, error_bound, side.limits)
+        )  # fmt: skip
+    from afstik.fast.simulate_fast import run_arrays
+
+    delay = side.delay.steps if side.delay is not None else 0
+    return LoopOutput(
+        *run_arrays(
+            controller, side.kinematics, q, qd, *ref, side.noise, dt, error_bound,
+            actuators=side.actuators, delay_steps=delay, limits=side.limits,
+        )
+    )  # fmt: skip
 
 
 def _python_loop(
