@@ -113,3 +113,20 @@ def test_auto_falls_back_with_a_reason(robots):
     with pytest.raises(InputError, match="not a URDF robot"):
         simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant,
                  backend="fast")  # fmt: skip
+
+
+def test_measured_on_another_robot_with_noise(robots):
+    """x_e measured on a robot with a tool offset (plus noise), torque noise on the plant."""
+    from afstik.kinematics.urdf import with_tool_offset
+
+    robot = robots["position"]
+    true = with_tool_offset(robot, [0.0, 0.0, 0.03])
+    N = 301
+    noise = 1e-4 * np.random.default_rng(3).standard_normal((N, 3))
+    kw = {"payload": 1.0, "kinematics": true, "torque_noise": 0.2}
+    slow, ps = run(robot, "rrbsi-afstik", "python", duration=0.3, plant_kw=kw, noise=noise)
+    fast, pf = run(robot, "rrbsi-afstik", "auto", duration=0.3, plant_kw=kw, noise=noise)
+    assert_same(fast, slow, pf, ps)
+    # the controller saw the true robot's x_e plus the noise, not its model's
+    np.testing.assert_allclose(fast.x[0], true.fk(fast.q[0]) + noise[0], rtol=0, atol=1e-12)
+    assert np.abs(true.fk(fast.q[0]) - robot.fk(fast.q[0])).max() > 1e-3
