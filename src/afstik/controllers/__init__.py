@@ -96,8 +96,8 @@ def make_controller(
     """
     check_choice("backend", backend, BACKENDS)
     ctrl = _readable(method, model, inverse, kp, kd, supervisor, csosm, options={
-        "tnorm": tnorm, "kd_mode": kd_mode, "kp_range": tuple(kp_range),
-        "kd_range": tuple(kd_range), "input_range": input_range, "output": output, "k0": k0,
+        "tnorm": tnorm, "kd_mode": kd_mode, "kp_range": kp_range, "kd_range": kd_range,
+        "input_range": input_range, "output": output, "k0": k0,
     })  # fmt: skip
     if backend == "python":
         return ctrl
@@ -119,7 +119,11 @@ def _readable(method, model, inverse, kp, kd, supervisor, csosm, options) -> Con
         if method not in FUZZY_METHODS:
             raise InputError("supervisor", supervisor.name, "only with a fuzzy method")
         k0 = options["k0"]
-        given = {k: v for k, v in options.items() if k != "k0" and v != FUZZY_DEFAULTS[k]}
+        given = {}
+        for key, v in options.items():
+            v = tuple(v) if key in ("kp_range", "kd_range") else v
+            if key != "k0" and v != FUZZY_DEFAULTS[key]:
+                given[key] = v
         if k0 is not None:
             given["k0"] = k0
         if given:
