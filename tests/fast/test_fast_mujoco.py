@@ -130,3 +130,17 @@ def test_measured_on_another_robot_with_noise(robots):
     # the controller saw the true robot's x_e plus the noise, not its model's
     np.testing.assert_allclose(fast.x[0], true.fk(fast.q[0]) + noise[0], rtol=0, atol=1e-12)
     assert np.abs(true.fk(fast.q[0]) - robot.fk(fast.q[0])).max() > 1e-3
+
+
+def test_continuous_joints_are_refused(robots):
+    """q goes to Pinocchio as is: a model whose configuration is not its angles is refused."""
+    import types
+
+    import pinocchio as pin
+
+    from afstik.fast.mujoco_loop import config_reason
+
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "wheel")  # nq 2, nv 1
+    assert "continuous" in config_reason(types.SimpleNamespace(model=model))
+    assert config_reason(robots["position"]) == ""

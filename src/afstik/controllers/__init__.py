@@ -102,10 +102,11 @@ def make_controller(
     if backend == "python":
         return ctrl
     # the compiled step imports numba and Pinocchio: only its users pay for that
+    from afstik.fast.mujoco_loop import config_reason
     from afstik.fast.urdf_step import unsupported_reason
     from afstik.fast.user_step import FastStep
 
-    if backend == "auto" and unsupported_reason(ctrl):
+    if backend == "auto" and (unsupported_reason(ctrl) or config_reason(ctrl.model)):
         return ctrl
     return FastStep(ctrl)
 

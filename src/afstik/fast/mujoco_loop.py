@@ -55,7 +55,14 @@ from afstik.fast.urdf_step import unsupported_reason as urdf_reason
 from afstik.plants.inverse_dynamics import PinocchioRNEA
 from afstik.plants.mujoco import MujocoPlant
 
-__all__ = ["unsupported_reason", "run_arrays", "apply_torque", "read_state", "TorqueSide"]
+__all__ = [
+    "unsupported_reason",
+    "config_reason",
+    "run_arrays",
+    "apply_torque",
+    "read_state",
+    "TorqueSide",
+]
 
 
 class TorqueSide(NamedTuple):
@@ -180,7 +187,7 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
         return "numba is not installed"
     if plant_limits:
         return "actuator limits and measurement delay on the MuJoCo plant have no compiled form"
-    why = urdf_reason(controller, plant, limits)
+    why = urdf_reason(controller, plant, limits) or config_reason(controller.model)
     if why:
         return why
     torque = dynamics.inverse_dynamics
@@ -188,6 +195,18 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
         return f"torque layer {type(torque).__name__} has no compiled form (PinocchioRNEA has)"
     if torque.n_joints != controller.model.n_joints:
         return "the torque layer and the controller's model differ in joints"
+    return ""
+
+
+def config_reason(model) -> str:
+    """Why a model's joint angles are not its Pinocchio configuration (``""`` if they are).
+
+    The compiled MuJoCo loop and `afstik.fast.user_step.FastStep` hand ``q``
+    to Pinocchio as is, which needs ``nq == nv`` (no continuous joints).
+    """
+    pmodel = getattr(getattr(model, "base", model), "model", None)
+    if pmodel is not None and pmodel.nq != pmodel.nv:
+        return "joints whose Pinocchio configuration is not the angle (continuous joints)"
     return ""
 
 

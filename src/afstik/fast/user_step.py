@@ -41,6 +41,7 @@ import numpy as np
 from numba import njit
 
 from afstik.errors import InputError
+from afstik.fast.mujoco_loop import config_reason
 from afstik.fast.records import JIT
 from afstik.fast.urdf_step import (
     _entry_point,
@@ -98,7 +99,7 @@ class FastStep:
     """
 
     def __init__(self, controller):
-        why = unsupported_reason(controller)
+        why = unsupported_reason(controller) or config_reason(controller.model)
         if why:
             raise InputError("backend", "fast", f"auto or python for this controller: {why}")
         self.controller = controller
