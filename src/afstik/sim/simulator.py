@@ -45,9 +45,9 @@ finished so far (``status = "interrupted"``).
 
 Two backends compute the same loop: ``"python"`` (this module, readable, one
 ``Controller.step`` per sample) and ``"fast"`` ([`afstik.fast`][afstik.fast], compiled
-with numba). ``backend="auto"`` (the default) picks ``"fast"`` whenever the
-run has a compiled form and ``"python"`` otherwise; ``meta["backend"]`` says
-which one ran.
+with numba; on the MuJoCo plant [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop]).
+``backend="auto"`` (the default) picks ``"fast"`` whenever the run has a
+compiled form and ``"python"`` otherwise; ``meta["backend"]`` says which one ran.
 """
 
 from __future__ import annotations
@@ -60,8 +60,8 @@ from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
 from afstik.controllers.nullspace import JointLimitAvoidance
-from afstik.errors import InputError, check_positive, check_vector
-from afstik.fast import choose_backend
+from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.fast import BACKENDS, choose_backend
 from afstik.kinematics.base import Kinematics
 from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
@@ -217,19 +217,11 @@ def simulate(
         limits.reset()
         if limits.enforce:
             q, qd = limits.clamp(q, qd, 0)
+    side = PlantSide(plant, dynamics, noise, limits, actuators, delay)
     if backend == "fast":
-        # The compiled kernels take a noticeable time to import; only fast runs pay it.
-        from afstik.fast.simulate_fast import run_arrays
-
-        loop = LoopOutput(
-            *run_arrays(
-                controller, plant, q, qd, *ref, noise, dt, error_bound,
-                actuators=actuators, delay_steps=delay.steps, limits=limits,
-            )
-        )  # fmt: skip
+        loop = _fast_loop(controller, side, q, qd, ref, dt, error_bound)
     else:
         delay.reset(q, qd)
-        side = PlantSide(plant, dynamics, noise, limits, actuators, delay)
         loop = _python_loop(controller, side, q, qd, ref, dt, error_bound)
     info = _run_info(controller, plant, trajectory, q0, dt, t, backend, limits, dynamics)
     plant_report = _plant_report(actuators, delay, dt)
@@ -290,11 +282,25 @@ def _pick_backend(
     actuators: ActuatorLimits | None,
     delay: MeasurementDelay,
 ) -> str:
-    """The loop that runs: a dynamic plant has only the readable one."""
+    """The loop that runs: ``"fast"`` or ``"python"`` (``meta["backend"]``).
+
+    A dynamic plant runs compiled when
+    [`afstik.fast.mujoco_loop.unsupported_reason`][afstik.fast.mujoco_loop.unsupported_reason]
+    is empty (the MuJoCo plant under a URDF robot), otherwise on the readable loop.
+    """
     if not isinstance(dynamics, KinematicPlant):
-        if backend == "fast":
-            raise InputError("backend", backend, f"auto or python with the {dynamics.name} plant")
-        backend = "python"
+        check_choice("backend", backend, BACKENDS)
+        if backend == "python":
+            return backend
+        from afstik.fast import mujoco_loop  # the kernels' import cost: only for dynamic plants
+
+        plant_limits = actuators is not None or delay.steps > 0
+        why = mujoco_loop.unsupported_reason(controller, plant, dynamics, limits, plant_limits)
+        if why and backend == "fast":
+            raise InputError(
+                "backend", backend, f"auto or python with the {dynamics.name} plant here: {why}"
+            )
+        return "python" if why else "fast"
     return choose_backend(
         backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
     )
@@ -382,6 +388,29 @@ class SimulationInterrupted(KeyboardInterrupt):
     def __init__(self, result: SimulationResult):
         super().__init__(result.reason)
         self.result = result
+
+
+def _fast_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bound) -> LoopOutput:
+    """The compiled loop: [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop] on a dynamic plant,
+    else [`afstik.fast.simulate_fast`][afstik.fast.simulate_fast] (same contract as
+    `_python_loop`)."""
+    # The compiled kernels take a noticeable time to import; only fast runs pay it.
+    if not isinstance(side.dynamics, KinematicPlant):
+        from afstik.fast import mujoco_loop
+
+        return LoopOutput(
+            *mujoco_loop.run_arrays(controller, side.kinematics, side.dynamics, q, qd, ref,
+                                    side.noise, dt, error_bound, side.limits)
+        )  # fmt: skip
+    from afstik.fast.simulate_fast import run_arrays
+
+    delay = side.delay.steps if side.delay is not None else 0
+    return LoopOutput(
+        *run_arrays(
+            controller, side.kinematics, q, qd, *ref, side.noise, dt, error_bound,
+            actuators=side.actuators, delay_steps=delay, limits=side.limits,
+        )
+    )  # fmt: skip
 
 
 def _python_loop(
