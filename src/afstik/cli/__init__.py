@@ -16,7 +16,9 @@
     afstik --version
 
 Bad input ends with one line on stderr and exit code 2, never a traceback.
-A run that diverges writes what it computed, says so and exits with 1.
+A run that diverges writes what it computed, says so and exits with 1
+(`EXIT_DIVERGED`); one that finishes degraded (off the path after the
+transient, or held at its joint limits) exits with 3 (`EXIT_DEGRADED`).
 
 One module per subcommand, each with ``NAME``, ``add_parser(subparsers)`` and
 ``cmd(args) -> int``; the option groups they share are in
@@ -32,6 +34,7 @@ import sys
 from afstik.cli import animate, batch, export, report, reproduce, robustness, rules, run, tune
 from afstik.cli.batch import batch_config
 from afstik.cli.common import (
+    EXIT_DEGRADED,
     EXIT_DIVERGED,
     EXIT_INTERRUPTED,
     EXIT_OK,
@@ -53,6 +56,7 @@ __all__ = [
     "batch_config",
     "EXIT_OK",
     "EXIT_DIVERGED",
+    "EXIT_DEGRADED",
     "EXIT_USAGE",
     "EXIT_INTERRUPTED",
 ]

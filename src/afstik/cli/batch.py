@@ -3,6 +3,9 @@
     afstik batch --config sweep.json --out runs/sweep
     afstik batch --set duration=10 --grid method=cik;rrbsi-afstik \
                  --runs 100 --uniform q0=-0.1,2.7:0.1,3.0 --out runs/sweep
+    afstik batch --robot ur5 --set task=pose --grid kp=100;400 --out runs/ur5
+    afstik batch --robot panda --plant mujoco --grid payload=0;1 --out runs/payload
+    afstik batch --inverse qp --set qdd_max=20 --out runs/qp
 """
 
 from __future__ import annotations
@@ -44,12 +47,26 @@ def add_parser(sub) -> argparse.ArgumentParser:
     b.add_argument("--runs", help="random samples per grid point (with --uniform)")
     b.add_argument("--seed", default="0", help="seed of the random samples (default 0)")
     b.add_argument("--timeseries", action="store_true", help="also write every run's time series")
+    g = b.add_argument_group(
+        "run fields", "set the base field of every run (as --set KEY=VALUE; --set wins)"
+    )
+    for flag, what in _FIELD_FLAGS.items():
+        g.add_argument(flag, help=what)
     opt.add_backend(b)
     opt.add_out(b)
     opt.add_actuator_flags(b)
     opt.add_cluster(b)
     opt.add_report_flags(b)
     return b
+
+
+#: Flags that set one base field of the sweep -> their help.
+_FIELD_FLAGS = {
+    "--robot": "planar2 (default), planar3, panda, ur5 or the path of a .urdf file",
+    "--plant": "kinematic (default) or mujoco (readable loop; payload, payload_com, "
+    "friction_scale, torque_noise, torque_limits as fields)",
+    "--inverse": "dls (default), exact or qp (the constrained step; readable loop per run)",
+}
 
 
 def _batch_value(field: str, text: str):
@@ -97,6 +114,10 @@ def batch_config(a) -> dict:
         flag = getattr(a, key, None)
         if flag is not None:
             base[key] = list(value) if isinstance(value, tuple) else value
+    for flag in _FIELD_FLAGS:
+        value = getattr(a, flag[2:], None)
+        if value is not None:
+            base[flag[2:]] = value.strip()
     for item in a.set:
         k, v = _key_value("--set", item)
         base[k] = _batch_value(f"--set {k}", v)

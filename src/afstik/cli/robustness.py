@@ -12,6 +12,7 @@ import sys
 from afstik.cli import options as opt
 from afstik.cli.common import EXIT_INTERRUPTED, EXIT_OK
 from afstik.controllers import METHODS
+from afstik.controllers.inverse import INVERSES
 from afstik.errors import AfstikError, InputError, check_choice, check_positive
 from afstik.parsing import parse_number
 
@@ -39,6 +40,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="run every scenario for this many s instead of its own duration (a quick check)",
     )
     opt.add_dt(rb)
+    rb.add_argument(
+        "--inverse",
+        help="comma-separated inverses among " + ", ".join(INVERSES) + " run on every scenario "
+        "instead of its own (dls, and exact on singular paths); qp runs use the readable loop",
+    )
     rb.add_argument("--no-figures", action="store_true", help="skip the figures")
     opt.add_report_flags(rb)
     rb.add_argument("--list", action="store_true", help="describe the scenarios and exit")
@@ -77,6 +83,7 @@ def cmd(a) -> int:
         raise AfstikError("--out is required (or give --list)")
     scenarios = _names("--scenarios", a.scenarios, SCENARIOS)
     methods = _names("--methods", a.methods, METHODS)
+    inverses = _names("--inverse", a.inverse, INVERSES)
     dt = check_positive("--dt", parse_number("--dt", a.dt))
     duration = None
     if a.duration is not None:
@@ -101,6 +108,7 @@ def cmd(a) -> int:
             client=eng.client,
             actuators=actuators if any(actuators.values()) else None,
             bar=bar,
+            inverses=inverses,
         )
     counts = ", ".join(f"{v} {k}" for k, v in summary["counts"].items() if v)
     if summary["interrupted"]:

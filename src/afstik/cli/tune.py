@@ -85,6 +85,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
         action="store_true",
         help="one short training and test scenario per class and a small budget",
     )
+    t.add_argument(
+        "--inverse",
+        default="dls",
+        help="inverse of every training, reference and held-out run: dls (default), exact or "
+        "qp (the constrained step; readable loop, much slower); a degraded run scores as a "
+        "divergence",
+    )
     opt.add_out(t)
     opt.add_cluster(t, chunks=False)
     opt.add_report_flags(t)
@@ -135,6 +142,7 @@ def _int(flag: str, text: str, low: int) -> int:
 def cmd(a) -> int:
     """Run ``afstik tune``; returns the exit code."""
     from afstik.cli.report import require_report_extra, write_if_asked
+    from afstik.controllers.inverse import INVERSES
     from afstik.errors import check_choice
     from afstik.progress import Progress
     from afstik.tuning.objective import OBJECTIVES, check_aggregate
@@ -153,13 +161,14 @@ def cmd(a) -> int:
         allowed = "mean, max or cvar:ALPHA (0 < ALPHA <= 1)"
         raise InputError("--aggregate", a.aggregate, allowed) from None
     space = check_choice("--space", a.space, (*SPACES, "both"))
+    inverse = check_choice("--inverse", a.inverse, INVERSES)
     if a.report:
         require_report_extra()
     out = opt.check_out_dir("--out", a.out)
     command = "afstik " + " ".join(shlex.quote(x) for x in sys.argv[1:]) if sys.argv[1:] else ""
     bar = Progress(desc="tune", quiet=a.quiet, unit="eval")
     kw = {"objective": objective, "aggregate": aggregate, "space": space, "frozen": a.frozen,
-          "command": command}  # fmt: skip
+          "command": command, "inverse": inverse}  # fmt: skip
     with opt.cluster_engine(a) as eng, bar:
         log = None if a.quiet else bar.write
         if seeds is not None:

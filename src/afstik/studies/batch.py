@@ -78,9 +78,35 @@ Scenario = RunSpec
 
 
 def _build(s: Scenario) -> BuiltRun:
-    """Check a batch scenario and build its run (planar arms only, for now)."""
-    check_choice("robot", s.robot, ROBOTS)
+    """Check a batch scenario and build its run (any robot, as ``afstik run`` does)."""
     return build_run(s)
+
+
+def _loop_of(b: BuiltRun, backend: str) -> str:
+    """Where run ``b`` goes: ``"kernel"`` (the compiled batch kernel), ``"fast"`` or ``"python"``.
+
+    The batch kernel takes the planar arms on the kinematic plant without
+    joint limits; every other run goes through
+    [`afstik.simulate`][afstik.sim.simulator.simulate] with the loop it resolves to
+    (the compiled URDF step when there is one). ``backend="fast"`` on a run
+    that has no compiled form raises the same error as ``afstik run``.
+    """
+    from afstik.fast import AVAILABLE, choose_backend, unsupported_reason
+
+    planar = b.spec.robot in ROBOTS and b.dynamics is None and b.limits is None
+    if (
+        planar
+        and backend != "python"
+        and AVAILABLE
+        and not unsupported_reason(b.controller, b.plant)
+        and _traj_code(b.trajectory) is not None
+    ):
+        return "kernel"
+    if b.dynamics is not None:  # the MuJoCo plant: the readable loop only
+        if backend == "fast":
+            raise InputError("backend", backend, f"auto or python with the {b.dynamics.name} plant")
+        return "python"
+    return choose_backend(backend, b.controller, b.plant, b.limits, plant_limits=b.plant_limited)
 
 
 @dataclass
@@ -136,6 +162,8 @@ def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=
     }
     if b.plant_limited and status != "unreachable":  # unreachable runs are not simulated
         names = [f"q{j + 1}" for j in range(b.q0.size)]
+        if b.actuators is not None:  # a URDF robot's joint names, as afstik run reports them
+            names = list(b.actuators.names)
         counts = np.zeros((2, b.q0.size), dtype=int) if saturations is None else saturations
         doc["actuators"] = {
             "delay_steps": b.delay_steps,
@@ -201,7 +229,7 @@ def run_batch(
     InputError
         Before anything runs, if a scenario is invalid.
     """
-    from afstik.fast import AVAILABLE, BACKENDS, unsupported_reason
+    from afstik.fast import BACKENDS
 
     check_choice("backend", backend, BACKENDS)
     if client is not None or checkpoint is not None or chunk_size is not None:
@@ -220,23 +248,20 @@ def run_batch(
         )
     t_start = time.perf_counter()
     built = _build_all(scenarios)
+    loops = _loops(built, backend)
     docs, todo = _unreachable_docs(built)
     results: list | None = [None] * len(built) if timeseries else None
     if bar is not None:
         bar.set_total(len(built))
         bar.advance(len(built) - len(todo))
-    fast = backend != "python" and AVAILABLE and not timeseries
     kernel_runs = []
     for i in todo:
         b = built[i]
-        if (
-            fast
-            and not unsupported_reason(b.controller, b.plant)
-            and _traj_code(b.trajectory) is not None
-        ):
+        if loops[i] == "kernel" and not timeseries:
             kernel_runs.append(i)
         else:
-            docs[i], res = _run_one(i, b, backend, transient, settle_tol)
+            loop = "python" if loops[i] == "python" else backend
+            docs[i], res = _run_one(i, b, loop, transient, settle_tol)
             if results is not None:
                 results[i] = res
             if bar is not None:
@@ -263,18 +288,33 @@ def _build_all(scenarios) -> list[BuiltRun]:
     return built
 
 
+def _loops(built: list[BuiltRun], backend: str) -> list[str]:
+    """`_loop_of` of every run; errors name the run."""
+    loops = []
+    for i, b in enumerate(built):
+        try:
+            loops.append(_loop_of(b, backend))
+        except InputError as exc:
+            raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
+    return loops
+
+
 def _unreachable_docs(built: list[BuiltRun]) -> tuple[list, list[int]]:
     """Documents of the runs whose path leaves the plant's workspace, and the others' indices."""
     docs: list = [None] * len(built)
-    # Reachability once per distinct (plant lengths, task, path, samples).
+    # Planar arms: reachability once per distinct (plant lengths, task, path, samples).
+    # A URDF robot's path starts at its tool (it depends on q0): checked for every run.
     reach: dict = {}
     todo = []
     for i, b in enumerate(built):
-        rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.scenario.dt)
+        measured = b.plant or b.kinematics  # the true robot (a URDF robot's tool offset)
+        rkey: Any = i
+        if b.spec.robot in ROBOTS:
+            rkey = (tuple(b.plant.a), b.plant.task, repr(b.trajectory), b.n_samples, b.spec.dt)
         if rkey not in reach:
             t = np.arange(b.n_samples) * b.scenario.dt
             try:
-                check_reachable(b.plant, b.trajectory, t)
+                check_reachable(measured, b.trajectory, t)
                 reach[rkey] = ""
             except AfstikError as exc:
                 reach[rkey] = str(exc)
@@ -322,7 +362,7 @@ def _run_chunked(
         s = s if isinstance(s, Scenario) else Scenario.from_dict(s)
         d = s.to_dict()
         try:
-            steps += _validate(s, d, seen)
+            steps += _validate(s, d, seen, backend)
         except InputError as exc:
             raise InputError(f"run {i}: {exc.field}", exc.value, exc.allowed) from None
         dicts.append(d)
@@ -372,15 +412,18 @@ def _run_chunked(
     return BatchResult(docs, counts, time.perf_counter() - t_start, total, None, info)
 
 
-def _validate(s: Scenario, d: dict, seen: dict) -> int:
+def _validate(s: Scenario, d: dict, seen: dict, backend: str) -> int:
     """Check a scenario as `_build` would; return its sample count.
 
-    Scenarios that differ only in ``q0``/``qd0`` (a random sweep of initial
-    states) share one full build; the initial states are checked on their own.
+    Planar scenarios that differ only in ``q0``/``qd0`` (a random sweep of
+    initial states) share one full build; the initial states are checked on
+    their own. A URDF robot's start is checked against its joint limits and
+    places its path: every URDF scenario is built.
     """
     key = repr({k: v for k, v in d.items() if k not in ("q0", "qd0")})
-    if key not in seen:
+    if key not in seen or s.robot not in ROBOTS:
         b = _build(s)
+        _loop_of(b, backend)
         seen[key] = (b.n_samples, b.controller.model.n_joints, s.q0 is None, s.qd0 is None)
         return b.n_samples
     n_samples, n, q0_default, qd0_default = seen[key]
@@ -427,21 +470,11 @@ def _batch_chunk(inp: dict) -> dict:
 def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     from afstik.sim.simulator import simulate
 
-    res = simulate(
-        b.controller,
-        b.trajectory,
-        b.q0,
-        qd0=b.qd0,
-        dt=b.scenario.dt,
-        duration=(b.n_samples - 1) * b.scenario.dt,
-        plant=b.plant,
-        error_bound=b.scenario.error_bound,
-        check_reach=False,
-        noise=b.noise,
-        backend=backend,
-        actuators=b.actuators,
-        delay_steps=b.delay_steps,
-    )
+    # The same call as ``afstik run`` (BuiltRun.simulate_kwargs), with the batch's backend:
+    # the plant (kinematic or MuJoCo), joint limits, actuators, delay and noise of the spec.
+    kw = b.simulate_kwargs()
+    kw.update(backend=backend, check_reach=False)
+    res = simulate(b.controller, b.trajectory, b.q0, **kw)
     met = res.metrics(transient=transient, settle_tol=settle_tol)
     sat = None
     if b.actuators is not None:
@@ -505,7 +538,7 @@ def expand(config: dict) -> list[Scenario]:
         for _ in range(n):
             draw = {}
             for k, (lo, hi) in bounds.items():
-                v = rng.uniform(lo, hi)
+                v = np.asarray(rng.uniform(lo, hi))  # a scalar bound draws a float
                 draw[k] = float(v) if v.ndim == 0 else tuple(v.tolist())
             out.append(_override(s, draw))
     return out

@@ -222,7 +222,9 @@ def error_dynamics_poles(gains=(1.0, 167.5, 500.5, 1000.0)) -> list[dict]:
 
 CROSSING_METHODS = ("cik", "csosm-aik", "rrbsi-afstik")
 CROSSING_DTS = (5e-4, 1e-3, 2e-3)  # s
-CROSSING_INVERSES = ("dls", "exact")
+#: DLS, the exact inverse and the constrained step (``qp``: DLS under the run's limits, here
+#: none, solved as a QP each sample; the readable loop, about 1 ms per sample).
+CROSSING_INVERSES = ("dls", "exact", "qp")
 #: Runs of the default crossing study.
 CROSSING_RUNS = len(CROSSING_METHODS) * len(CROSSING_DTS) * len(CROSSING_INVERSES)
 #: Time window (s) of the crossing study in [`reproduce`][afstik.studies.experiments.reproduce].
@@ -237,7 +239,7 @@ def planned_runs(duration: float | None = None, crossing: bool = True) -> int:
     or reaches the end of `CROSSING_WINDOW`.
 
     >>> planned_runs(), planned_runs(2.0)
-    (32, 14)
+    (41, 14)
     """
     n = len(EXPERIMENTS) * len(VARIANTS)
     if crossing and (duration is None or duration >= CROSSING_WINDOW[1]):

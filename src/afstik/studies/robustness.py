@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from afstik.controllers import METHODS, make_controller
-from afstik.controllers.inverse import make_inverse
+from afstik.controllers.inverse import INVERSES, make_inverse
 from afstik.distributed.engine import run_chunks
 from afstik.distributed.store import ChunkStore, chunk_key
 from afstik.errors import AfstikError, UnreachablePathError, check_choice
@@ -173,12 +173,14 @@ def _key_text(sc: RobustnessScenario) -> str:
     return "Scenario" + repr(sc).removeprefix(type(sc).__name__)
 
 
-def _plan(scenarios, methods, actuators=None) -> list[tuple[RobustnessScenario, str, str]]:
+def _plan(
+    scenarios, methods, actuators=None, inverses=None
+) -> list[tuple[RobustnessScenario, str, str]]:
     plan = []
     given = {k: v for k, v in (actuators or {}).items() if v is not None and v != 0}
     for name in scenarios:
         sc = replace(SCENARIOS[name], **given)
-        for inverse in sc.inverses:
+        for inverse in inverses or sc.inverses:
             for method in methods:
                 plan.append((sc, method, inverse))
     return plan
@@ -262,7 +264,8 @@ def markdown_report(rows: list[dict], meta: dict) -> str:
             f"{_num(r['iae_pos_m_s'])} | "
             f"{_num(r['rms_phi_mrad'])} | {_num(r['max_qd_rad_s'])} |"
         )
-    out += ["", "## Who wins where (DLS inverse, lowest rms_pos among runs that finished)", ""]
+    main = _main_inverse(rows).upper() if _main_inverse(rows) != "exact" else "exact"
+    out += ["", f"## Who wins where ({main} inverse, lowest rms_pos among runs that finished)", ""]
     out += winners_table(rows)
     plant = plant_limits_table(rows)
     if plant:
@@ -281,8 +284,9 @@ def winners_table(rows: list[dict]) -> list[str]:
         "| scenario | best rms_pos | 2nd | rrbsi-afstik (paper) | best iae_pos |",
         "|---|---|---|---|---|",
     ]
+    main = _main_inverse(rows)
     for name in dict.fromkeys(r["scenario"] for r in rows):
-        dls = [r for r in rows if r["scenario"] == name and r["inverse"] == "dls"]
+        dls = [r for r in rows if r["scenario"] == name and r["inverse"] == main]
         ok = [r for r in dls if r["status"] == "ok"]
         if not ok:
             st = {r["status"] for r in dls}
@@ -300,6 +304,12 @@ def winners_table(rows: list[dict]) -> list[str]:
             + f" | {by_iae['method']} ({_num(by_iae['iae_pos_m_s'])}) |"
         )
     return lines
+
+
+def _main_inverse(rows: list[dict]) -> str:
+    """The inverse the winners and the overview compare on: DLS if it ran, else the first."""
+    ran = [r["inverse"] for r in rows]
+    return "dls" if "dls" in ran or not ran else ran[0]
 
 
 def plant_limits_table(rows: list[dict]) -> list[str]:
@@ -375,12 +385,13 @@ def _figure(out: Path, sc: RobustnessScenario, results: list) -> None:
 
 def _overview(out: Path, rows: list[dict], methods) -> None:
     plt = plots.plt
-    names = list(dict.fromkeys(r["scenario"] for r in rows if r["inverse"] == "dls"))
+    main = _main_inverse(rows)
+    names = list(dict.fromkeys(r["scenario"] for r in rows if r["inverse"] == main))
     if not names:
         return
     grid = np.full((len(names), len(methods)), np.nan)
     for r in rows:
-        if r["inverse"] == "dls" and r["status"] == "ok" and r["method"] in methods:
+        if r["inverse"] == main and r["status"] == "ok" and r["method"] in methods:
             grid[names.index(r["scenario"]), list(methods).index(r["method"])] = r["rms_pos_mm"]
     fig, ax = plt.subplots(figsize=(1.4 * len(methods) + 3, 0.4 * len(names) + 1.5))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -395,7 +406,7 @@ def _overview(out: Path, rows: list[dict], methods) -> None:
                 ax.text(j, i, "not ok", ha="center", va="center", fontsize=7, color="k")
     fig.colorbar(im, ax=ax, label="log10 rms_pos (mm)")
     ax.set_title(
-        "rms position error after the transient (mm), DLS inverse; "
+        f"rms position error after the transient (mm), {main} inverse; "
         "white: not finished ok (refused, diverged)",
         fontsize=9,
     )
@@ -415,6 +426,7 @@ def run_study(
     client=None,
     actuators: dict | None = None,
     bar: Progress | None = None,
+    inverses=None,
 ) -> dict:
     """Run the study into ``out_dir``; returns the summary (also ``summary.json``).
 
@@ -422,7 +434,10 @@ def run_study(
     (s) replaces every scenario's own duration, for quick checks.
     ``actuators`` (keys ``qd_max``, ``qdd_max``, ``delay_steps``; rad/s,
     rad/s^2, samples) replaces those settings of every scenario where a value
-    is given (not None, not 0). A run that
+    is given (not None, not 0). ``inverses`` (names of
+    [`afstik.controllers.inverse.INVERSES`][afstik.controllers.inverse.INVERSES], e.g. ``["qp"]``)
+    replaces every scenario's own inverses (DLS, and the exact inverse on
+    singular paths); ``"qp"`` runs go through the readable loop. A run that
     diverges, is refused or fails does not stop the others. Ctrl-C ends the
     study early with ``summary["interrupted"] = True``. ``bar``
     ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
@@ -441,11 +456,13 @@ def run_study(
         check_choice("scenario", name, SCENARIOS)
     for m in methods:
         check_choice("method", m, METHODS)
+    for inv in inverses or ():
+        check_choice("inverse", inv, INVERSES)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clean_stale_temps(out)
     say = progress or (lambda msg: None)
-    plan = _plan(scenarios, methods, actuators)
+    plan = _plan(scenarios, methods, actuators, inverses)
     if bar is not None:
         bar.set_total(len(plan))
     settings = {
@@ -455,6 +472,8 @@ def run_study(
         "methods": methods,
         "actuators": actuators,
     }
+    if inverses:  # only when given: study folders written without it keep their chunks
+        settings["inverses"] = list(inverses)
     inputs = [{"scenario": sc, "method": m, "inverse": inv, "dt": dt, "duration": duration}
               for sc, m, inv in plan]  # fmt: skip
     keys = [

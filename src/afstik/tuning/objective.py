@@ -49,6 +49,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from afstik.controllers.inverse import INVERSES
 from afstik.errors import InputError, check_choice
 from afstik.studies.batch import run_batch
 
@@ -197,14 +198,23 @@ def evaluate_payload(inp: dict) -> dict:
 
 
 class Objective:
-    """``f(p)`` of the module docstring over ``scenarios`` (a list of TunedScenario)."""
+    """``f(p)`` of the module docstring over ``scenarios`` (a list of TunedScenario).
+
+    ``inverse`` (``"dls"``, ``"exact"``, ``"qp"``) replaces the scenarios' own
+    inverse in every training run and reference run (``afstik tune --inverse``).
+    A run that ends ``degraded`` scores `PENALTY`, as a divergence does.
+    """
 
     def __init__(self, scenarios: list, objective: str = "iae", client=None,
-                 aggregate: str = "mean"):  # fmt: skip
+                 aggregate: str = "mean", inverse: str | None = None):  # fmt: skip
         self.name = check_choice("objective", objective, OBJECTIVES)
         self.aggregate = check_aggregate(aggregate)
         self.metric = OBJECTIVES[objective]
         self.scenarios = list(scenarios)
+        if inverse is not None:  # every run, the references' too ("qp": the readable loop)
+            inverse = check_choice("inverse", inverse, INVERSES)
+            self.scenarios = [replace(s, scenario=replace(s.scenario, inverse=inverse))
+                              for s in self.scenarios]  # fmt: skip
         self.client = client
         twins = [replace(s, scenario=nominal_twin(s.scenario)) for s in self.scenarios]
         ref = evaluate_candidate(

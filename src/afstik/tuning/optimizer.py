@@ -285,6 +285,7 @@ def run_tuning(
     command: str = "",
     log=None,
     bar=None,
+    inverse: str = "dls",
 ):
     """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
 
@@ -311,9 +312,11 @@ def run_tuning(
     out = Path(out)
     settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen)
     settings["command"] = command
+    if inverse != "dls":  # only then: states saved before --inverse existed still resume
+        settings["inverse"] = inverse
     state_dir = _prepare(out, settings)
     train = scenario_set("train", robot, seed, quick)
-    obj = Objective(train, objective, client, aggregate)
+    obj = Objective(train, objective, client, aggregate, inverse)
     runs: dict = {}
     if bar is not None:
         bar.set_total(budget * len(arms))
@@ -340,7 +343,7 @@ def run_tuning(
                 f"{len(run.evaluations)} evaluations")  # fmt: skip
     labels = [a.label for a in arms]
     best = {m: runs[m].best()["params"] for m in labels}
-    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen)
+    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen, inverse=inverse)
     res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows)
     res.save(out)
     return res
@@ -360,7 +363,7 @@ def tune_task(inp: dict) -> dict:
     from afstik.tuning.spaces import space_for
 
     train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"])
-    obj = Objective(train, inp["objective"], None, inp["aggregate"])
+    obj = Objective(train, inp["objective"], None, inp["aggregate"], inp.get("inverse", "dls"))
     run = tune_method(space_for(inp["method"], inp["space"]), obj, budget=inp["budget"],
                       seed=inp["seed"], state_dir=inp["state_dir"])  # fmt: skip
     return {"evaluations": len(run.evaluations)}
@@ -390,10 +393,13 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
             st = _settings(robot, arms, budget, s, kw.get("objective", "iae"), quick, agg,
                            kw.get("frozen", False))  # fmt: skip
             st["command"] = kw.get("command", "")
+            if kw.get("inverse", "dls") != "dls":
+                st["inverse"] = kw["inverse"]
             state_dir = _prepare(out / f"seed{s}", st)
             inputs += [{"robot": robot, "method": a.method, "space": a.space, "budget": budget,
                         "seed": s, "objective": st["objective"], "aggregate": agg,
-                        "quick": bool(quick), "state_dir": str(state_dir)}
+                        "quick": bool(quick), "state_dir": str(state_dir),
+                        "inverse": kw.get("inverse", "dls")}
                        for a in arms]  # fmt: skip
         keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
         run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,

@@ -56,8 +56,9 @@ HELDOUT_SETS = ("test", "ood", "paper")
 
 
 def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
-                 frozen: bool = False) -> list:  # fmt: skip
-    """Rows for every arm of ``best`` (label -> tuned settings with ``method``).
+                 frozen: bool = False, inverse: str = "dls") -> list:  # fmt: skip
+    """Rows for every arm of ``best`` (label -> tuned settings with ``method``), every run
+    with ``inverse``.
 
     Defaults (``tuned = no``), tuned (``yes``) and, with ``frozen``, the
     frozen-gains ablation of each fuzzy arm (``frozen``).
@@ -70,10 +71,12 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
         for tuned, p in (("no", {"method": params["method"]}), ("yes", params)):
             for set_name, ts in sets:
                 plan.append((set_name, ts, label, tuned))
-                runs.append(replace(ts.scenario, **scenario_fields(p)))
+                runs.append(replace(ts.scenario, inverse=inverse, **scenario_fields(p)))
         if frozen and "levels" in params:
             plan += [(n, ts, label, "frozen") for n, ts in sets]
-            runs += frozen_runs(params, [ts for _, ts in sets])
+            runs += [
+                replace(r, inverse=inverse) for r in frozen_runs(params, [ts for _, ts in sets])
+            ]
     res = run_batch(runs)
     rows = []
     for (set_name, ts, method, tuned), doc in zip(plan, res.runs, strict=True):

@@ -1,0 +1,129 @@
+"""Batches outside the planar kernel: URDF robots, the MuJoCo plant, the qp inverse.
+
+Every run of such a batch goes through ``simulate`` exactly as ``afstik run``
+does (``BuiltRun.simulate_kwargs``), so each must equal the same spec run alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from afstik.errors import InputError
+from afstik.spec.build import build_run
+from afstik.studies.batch import Scenario, run_batch
+
+
+def _alone(s: Scenario):
+    """The spec run alone, as ``afstik run`` runs it."""
+    return build_run(s).simulate()
+
+
+def _same(batch_res, alone) -> None:
+    assert batch_res.status == alone.status
+    assert batch_res.meta["backend"] == alone.meta["backend"]
+    for name in ("q", "qd", "x", "e"):
+        np.testing.assert_allclose(getattr(batch_res, name), getattr(alone, name), atol=1e-9)
+
+
+def _same_metrics(a: dict, b: dict) -> None:
+    """Equal metric documents (nan equal to nan: metrics after a transient longer than the run)."""
+    assert a.keys() == b.keys()
+    for name in a:
+        assert a[name].keys() == b[name].keys()
+        np.testing.assert_array_equal(list(a[name].values()), list(b[name].values()))
+
+
+def test_ur5_batch_equals_single_runs():
+    pytest.importorskip("pinocchio")
+    specs = [
+        Scenario(robot="ur5", method="cik", kp=200.0, kd=200.0, duration=0.3),
+        Scenario(robot="ur5", method="rrbsi-afstik", task="pose", duration=0.3),
+        Scenario(robot="ur5", method="cik", tool_offset=(0.0, 0.0, 0.05), duration=0.3),
+        Scenario(robot="ur5", method="csosm-aik", qdd_max=5.0, delay_steps=2, duration=0.3),
+    ]
+    res = run_batch(specs, timeseries=True)
+    assert res.counts == {"ok": 4}
+    # the compiled URDF step where it exists; actuator limits and delay: readable loop
+    assert [d["backend"] for d in res.runs] == ["fast", "fast", "fast", "python"]
+    for s, r in zip(specs, res.results, strict=True):
+        _same(r, _alone(s))
+    # saturation counts per URDF joint name, as afstik run reports them
+    names = build_run(specs[3]).meta["joint_names"]
+    assert list(res.runs[3]["actuators"]["qdd_saturations"]) == names
+    # the same documents without time series, and in chunks
+    plain = run_batch(specs)
+    chunked = run_batch(specs, chunk_size=3)
+    for a, b, c in zip(res.runs, plain.runs, chunked.runs, strict=True):
+        _same_metrics(a["metrics"], b["metrics"])
+        _same_metrics(a["metrics"], c["metrics"])
+        assert a["status"] == b["status"] == c["status"]
+
+
+def test_mujoco_batch_equals_single_runs():
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("mujoco")
+    specs = [
+        Scenario(robot="ur5", method="cik", plant="mujoco", duration=0.1),
+        Scenario(robot="ur5", method="cik", plant="mujoco", payload=1.0, friction_scale=2.0,
+                 torque_noise=0.01, duration=0.1),  # fmt: skip
+    ]
+    res = run_batch(specs, timeseries=True)
+    assert [d["backend"] for d in res.runs] == ["python", "python"]
+    for s, r in zip(specs, res.results, strict=True):
+        _same(r, _alone(s))
+    assert not np.allclose(res.results[0].q, res.results[1].q)  # the payload matters
+
+
+def test_qp_batch_equals_single_runs():
+    pytest.importorskip("daqp")
+    specs = [
+        Scenario(method="cik", inverse="qp", duration=0.3),
+        Scenario(method="rrbsi-afstik", inverse="qp", qdd_max=20.0, duration=0.3),
+        Scenario(method="cik", duration=0.3),  # the compiled kernel, in the same batch
+    ]
+    res = run_batch(specs, timeseries=True)
+    assert [d["backend"] for d in res.runs][:2] == ["python", "python"]
+    for s, r in zip(specs, res.results, strict=True):
+        _same(r, _alone(s))
+    _same_metrics(run_batch(specs).runs[0]["metrics"], res.runs[0]["metrics"])
+
+
+def test_degraded_runs_count_like_divergences():
+    """A degraded batch run is counted apart and scores the tuning penalty."""
+    from afstik.tuning.objective import PENALTY, evaluate_runs
+
+    # a velocity limit far below what the path needs: finishes, but off the path
+    s = Scenario(method="cik", qd_max=0.05, duration=4.0)
+    res = run_batch([s, Scenario(method="cik", duration=4.0)])
+    assert [d["status"] for d in res.runs] == ["degraded", "ok"]
+    assert res.counts == {"degraded": 1, "ok": 1}
+    ev = evaluate_runs([s], "IAE", np.ones(1))
+    assert ev.status == "diverged" and ev.scores == (PENALTY,)
+    assert math.isfinite(res.runs[0]["metrics"]["IAE"]["x"])
+
+
+@pytest.mark.parametrize(
+    ("spec", "field"),
+    [
+        ({"robot": "ur6"}, "run 1: robot"),
+        ({"plant": "rigid"}, "run 1: plant"),
+        ({"robot": "ur5", "payload": 1.0}, "run 1: payload"),
+        ({"robot": "ur5", "plant": "mujoco", "payload": -1.0}, "run 1: payload"),
+        ({"inverse": "qpp"}, "run 1: inverse"),
+        ({"robot": "ur5", "q0": (0.0, 1.0)}, "run 1: q0"),
+    ],
+)
+def test_bad_values_name_the_run_and_field(spec, field):
+    pytest.importorskip("pinocchio")
+    with pytest.raises(InputError) as err:
+        run_batch([Scenario(duration=0.1), Scenario(duration=0.1, **spec)])
+    assert err.value.field == field
+
+
+def test_fast_backend_refused_where_there_is_none():
+    pytest.importorskip("pinocchio")
+    with pytest.raises(InputError, match="run 0: backend"):
+        run_batch([Scenario(robot="ur5", qd_max=1.0, duration=0.1)], backend="fast")
