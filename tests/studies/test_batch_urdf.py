@@ -67,8 +67,15 @@ def test_mujoco_batch_equals_single_runs():
     pytest.importorskip("mujoco")
     specs = [
         Scenario(robot="ur5", method="cik", plant="mujoco", duration=0.1),
-        Scenario(robot="ur5", method="cik", plant="mujoco", payload=1.0, friction_scale=2.0,
-                 torque_noise=0.01, duration=0.1),  # fmt: skip
+        Scenario(
+            robot="ur5",
+            method="cik",
+            plant="mujoco",
+            payload=1.0,
+            friction_scale=2.0,
+            torque_noise=0.01,
+            duration=0.1,
+        ),  # fmt: skip
     ]
     res = run_batch(specs, timeseries=True)
     assert [d["backend"] for d in res.runs] == ["python", "python"]
