@@ -55,6 +55,7 @@ nav:
       - Robustness: robustness.md
   - Tuning: tuning.md
   - Scale-out:
+      - Batch runs (URDF, MuJoCo, qp): batch.md
       - Distributed studies: distributed.md
       - Performance: performance.md
   - Reports and animations: reports.md
