@@ -3,7 +3,8 @@
 ``run_study(out_dir)`` (``afstik robustness --out DIR``) runs each method of
 `afstik.controllers.METHODS` on each scenario of
 `afstik.studies.scenarios.SCENARIOS`, with the damped-least-squares inverse and,
-for singular scenarios, also with the exact inverse. It writes into
+for singular scenarios, also with the exact inverse (``inverses=``, ``afstik robustness
+--inverse qp,dls``, replaces those). It writes into
 ``out_dir``:
 
 * ``runs/<scenario>/<method>-<inverse>/timeseries.csv`` and ``metrics.json``;
