@@ -10,10 +10,11 @@ per-run metrics and status. Every other run (URDF robots: the compiled URDF step
 plant, ``inverse="qp"``, URDF actuator limits: the readable loop) is the same
 [`afstik.simulate`][afstik.sim.simulator.simulate] call as ``afstik run`` makes for its spec, one
 run after another (their loops hold the GIL: threads do not help); ``client=`` or
-``afstik batch --workers N`` spreads them over processes in chunks. A diverged or unreachable run does not stop the others;
-`BatchResult.counts` counts each status. With ``timeseries=True`` every
-run is simulated one by one with [`afstik.simulate`][afstik.sim.simulator.simulate] (fast backend
-when available) and its full [`SimulationResult`][afstik.sim.result.SimulationResult] is kept.
+``afstik batch --workers N`` spreads them over processes in chunks. A diverged or
+unreachable run does not stop the others; `BatchResult.counts` counts each status. With
+``timeseries=True`` every run is simulated one by one with
+[`afstik.simulate`][afstik.sim.simulator.simulate] (fast backend when available) and its full
+[`SimulationResult`][afstik.sim.result.SimulationResult] is kept.
 
 [`expand`][afstik.studies.batch.expand] turns a sweep description into scenarios:
 
