@@ -41,6 +41,7 @@ MODULES = [
     "afstik.tuning.report",
     "afstik.tuning.result",
     "afstik.tuning.ablation",
+    "afstik.tuning.supervisor_space",
 ]
 
 

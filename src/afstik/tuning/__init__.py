@@ -8,6 +8,8 @@ scenarios, and judged on scenarios it has not seen.
 One concept per module:
 
 * [`spaces`][afstik.tuning.spaces]: what each method may change (the unit box);
+* [`supervisor_space`][afstik.tuning.supervisor_space]: the numbers of a user's own
+  supervisor spec (``afstik tune --supervisor FILE``);
 * [`scenarios`][afstik.tuning.scenarios]: the seeded ``train``, ``test`` and ``paper`` sets;
 * [`objective`][afstik.tuning.objective]: one evaluation = one batch-kernel call;
 * [`optimizer`][afstik.tuning.optimizer]: CMA-ES (``cma``, the ``tune`` extra), resume, the driver;

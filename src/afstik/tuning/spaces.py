@@ -17,6 +17,12 @@ parameter:
 * ``upper``: the upper end of a range above the parameter ``of``,
   ``value = 10 ** (a + u (hi - a))`` with ``a = log10(values[of]) + lo``, so
   ``max >= min * 10**lo`` and ``max <= 10**hi``: both ends stay in the box.
+* ``around``: log scale about the default ``d``,
+  ``value = d * 10 ** ((u - u_d) (hi - lo))`` with ``u_d`` the coordinate of ``d``,
+  clipped to ``[10**lo, 10**hi]`` (widened to ``d`` if ``d`` is outside by a
+  rounding error): the same box as ``log``, and ``u = u_d`` gives ``d`` exactly
+  (no rounding), so a user's own numbers are evaluated as given
+  ([`afstik.tuning.supervisor_space`][afstik.tuning.supervisor_space]).
 
 Parameters with the same meaning have the same box in every method
 (`KP_BOX`, `KD_BOX`, decimal exponents; gains in 1/s^2 and 1/s,
@@ -69,6 +75,8 @@ __all__ = [
     "SPACES",
     "KP_BOX",
     "KD_BOX",
+    "WIDTH_BOX",
+    "has_supervisor",
 ]
 
 #: The methods ``afstik tune`` can tune, in the order ``--method all`` runs them.
@@ -80,13 +88,16 @@ SPACES = ("full", "reduced")
 KP_BOX = (-1.0, 5.0)
 #: The Kd box of every method, decimal exponents: Kd in [0.1, 1e4] 1/s.
 KD_BOX = (-1.0, 4.0)
+#: The box of every input half-width, decimal exponents: [1e-6, 1] m or rad (per s for rates).
+WIDTH_BOX = (-6.0, 0.0)
 #: Smallest max/min of a fuzzy gain range, decimal exponent (max >= 1.12 min).
 MIN_SPREAD = 0.05
 
 
 @dataclass(frozen=True)
 class Param:
-    """One tunable parameter: ``kind`` is ``log``, ``linear``, ``ratio``, ``upper`` or ``choice``.
+    """One tunable parameter: ``kind`` is ``log``, ``linear``, ``ratio``, ``upper``, ``around``
+    or ``choice``.
 
     ``lo``/``hi`` are decimal exponents (``log``, ``ratio``); ``of`` names the
     parameter whose value a ``ratio`` multiplies; ``default`` is the paper's
@@ -111,6 +122,10 @@ class Param:
         if self.kind == "upper":
             a = math.log10(values[self.of]) + self.lo
             return 10.0 ** (a + u * (self.hi - a))
+        if self.kind == "around":
+            d = self._number()
+            v = d * 10.0 ** ((u - self._u_default()) * (self.hi - self.lo))
+            return min(max(v, min(d, 10.0**self.lo)), max(d, 10.0**self.hi))
         v = 10.0 ** (self.lo + u * (self.hi - self.lo))
         return values[self.of] * v if self.kind == "ratio" else v
 
@@ -123,8 +138,22 @@ class Param:
         if self.kind == "upper":
             a = math.log10(values[self.of]) + self.lo
             return min(max((math.log10(float(value)) - a) / (self.hi - a), 0.0), 1.0)
+        if self.kind == "around":
+            step = math.log10(float(value) / self._number()) / (self.hi - self.lo)
+            return min(max(self._u_default() + step, 0.0), 1.0)
         v = float(value) / values[self.of] if self.kind == "ratio" else float(value)
         return min(max((math.log10(v) - self.lo) / (self.hi - self.lo), 0.0), 1.0)
+
+    def _u_default(self) -> float:
+        """The unit coordinate of the default (``around``: in the box, up to rounding)."""
+        u = (math.log10(self._number()) - self.lo) / (self.hi - self.lo)
+        return min(max(u, 0.0), 1.0)
+
+    def _number(self) -> float:
+        d = self.default
+        if isinstance(d, bool) or not isinstance(d, int | float):
+            raise InputError(self.name, d, "a number (the default of an around parameter)")
+        return float(d)
 
 
 @dataclass(frozen=True)
@@ -182,6 +211,10 @@ class Space:
             out["levels"] = tuple(float(x) for x in c / c[-1])
         return out
 
+    def default_params(self) -> dict:
+        """The settings of the untuned arm (``tuned = no``): the method's paper defaults."""
+        return {"method": self.method}
+
     def default_u(self) -> np.ndarray:
         """The unit coordinates of the paper's defaults (the optimizer's start)."""
         values: dict = dict(self.fixed)
@@ -217,8 +250,8 @@ def _fuzzy_params(space: str) -> tuple:
     from afstik.fuzzy.spec import OUTPUT_MODES, SPEC_KD_MODES, SPEC_TNORMS
 
     d = _PAPER_FUZZY
-    widths = (Param("e_range", "log", -6.0, 0.0, default=d["half_width"]),
-              Param("e_dot_range", "log", -6.0, 0.0, default=d["half_width"]))  # fmt: skip
+    widths = (Param("e_range", "log", *WIDTH_BOX, default=d["half_width"]),
+              Param("e_dot_range", "log", *WIDTH_BOX, default=d["half_width"]))  # fmt: skip
     kp_min, kp_max = _range("kp", KP_BOX, d["kp"])
     kd_min, kd_max = _range("kd", KD_BOX, d["kd"])
     gap_names = [f"gap{k}" for k in range(1, 7)]
@@ -238,17 +271,29 @@ def scenario_fields(params: dict) -> dict:
     From [`Space.decode`][afstik.tuning.spaces.Space.decode].
 
     Settings with ``levels`` become a ``supervisor`` spec built by
-    [`afstik.fuzzy.spec.paper_spec`][afstik.fuzzy.spec.paper_spec] for the method's rule base.
+    [`afstik.fuzzy.spec.paper_spec`][afstik.fuzzy.spec.paper_spec] for the method's rule base;
+    settings with ``supervisor`` (a user's tuned spec as plain data,
+    [`SupervisorSpace.decode`][afstik.tuning.supervisor_space.SupervisorSpace.decode]) carry it.
     """
+    from afstik.fuzzy.spec import SupervisorSpec, paper_spec
+
+    if "supervisor" in params:
+        sup = params["supervisor"]
+        spec = sup if isinstance(sup, SupervisorSpec) else SupervisorSpec.from_dict(sup)
+        return {"method": params["method"], "supervisor": spec}
     if "levels" not in params:
         return dict(params)
-    from afstik.fuzzy.spec import paper_spec
 
     p: dict[str, Any] = dict(params)
     method = p.pop("method")
     options: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in p.items()}
     spec = paper_spec(method, **options)
     return {"method": method, "supervisor": spec}
+
+
+def has_supervisor(params: dict) -> bool:
+    """Whether tuned settings make a supervisor spec (``levels`` or ``supervisor`` in them)."""
+    return "levels" in params or "supervisor" in params
 
 
 def space_for(method: str, space: str = "full") -> Space:
