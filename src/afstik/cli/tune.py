@@ -5,6 +5,7 @@
     afstik tune --quick --method all --out runs/quick
     afstik tune --method all --workers 2 --out runs/tune     (needs afstik[distributed])
     afstik tune --method all --seeds 0-9 --aggregate cvar:0.2 --out study/planar2
+    afstik tune --supervisor my.toml [--method rrbsi-afstik] --out runs/mine
 
 Rerunning into the same folder with the same settings resumes from the last
 finished generation (after Ctrl-C or kill -9). See [`afstik.tuning`][afstik.tuning].
@@ -19,7 +20,7 @@ import sys
 from afstik.cli import options as opt
 from afstik.errors import InputError
 
-__all__ = ["NAME", "add_parser", "cmd", "parse_methods", "parse_seeds"]
+__all__ = ["NAME", "add_parser", "cmd", "parse_methods", "parse_seeds", "supervisor_arm"]
 
 NAME = "tune"
 
@@ -44,8 +45,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     t.add_argument(
         "--method",
-        required=True,
-        help=f"comma-separated, among {', '.join(TUNABLE_METHODS)}, or all",
+        help=f"comma-separated, among {', '.join(TUNABLE_METHODS)}, or all (required "
+        "without --supervisor)",
     )
     t.add_argument("--robot", default="planar2", help="planar2 (default) or planar3")
     t.add_argument(
@@ -85,10 +86,58 @@ def add_parser(sub) -> argparse.ArgumentParser:
         action="store_true",
         help="one short training and test scenario per class and a small budget",
     )
+    _add_supervisor_flag(t)
     opt.add_out(t)
     opt.add_cluster(t, chunks=False)
     opt.add_report_flags(t)
     return t
+
+
+# -- --supervisor FILE: tune a user's own spec ------------------------------------
+
+
+def _add_supervisor_flag(t: argparse.ArgumentParser) -> None:
+    from afstik.spec.defaults import DEFAULTS
+    from afstik.tuning.spaces import FUZZY_METHODS
+
+    t.add_argument(
+        "--supervisor",
+        metavar="FILE",
+        help="tune your own supervisor spec (.toml, .fll or .fis, docs/supervisors.md): its "
+        "input half-widths, its Kp/Kd centres (levels and ranges, in the same boxes as every "
+        "method) and, with two inputs, its t-norm; its inputs, sets and rules are kept. "
+        f"One arm, for one fuzzy method ({', '.join(FUZZY_METHODS)}; default "
+        f"{DEFAULTS['run.method']}); writes best_<method>.supervisor.toml",
+    )
+
+
+def supervisor_arm(file: str, methods: list[str] | None, space: str = "full"):
+    """``(spec, methods)`` of ``--supervisor FILE [--method NAME]``, checked (one-line errors).
+
+    ``methods`` (parsed ``--method``, None if not given) defaults to the run
+    default method (a fuzzy one); the spec's own errors name the file.
+    """
+    from afstik.fuzzy import formats
+    from afstik.spec.defaults import DEFAULTS
+    from afstik.tuning.optimizer import arms_for
+
+    try:
+        spec = formats.load(file)
+    except InputError as exc:
+        if exc.field != "supervisor":
+            raise
+        raise InputError("--supervisor", exc.value, exc.allowed) from None
+    methods = [DEFAULTS["run.method"]] if methods is None else methods
+    try:
+        arms_for(methods, space, spec)
+    except InputError as exc:
+        if exc.field.startswith("--"):
+            raise
+        raise InputError(f"{file}: {exc.field}", exc.value, exc.allowed) from None
+    return spec, methods
+
+
+# -- the rest ------------------------------------------------------------------------
 
 
 def parse_methods(text: str) -> list[str]:
@@ -141,7 +190,7 @@ def cmd(a) -> int:
     from afstik.tuning.optimizer import run_seeds, run_tuning
     from afstik.tuning.spaces import SPACES
 
-    methods = parse_methods(a.method)
+    methods = None if a.method is None else parse_methods(a.method)
     robot = check_choice("--robot", a.robot, ("planar2", "planar3"))
     objective = check_choice("--objective", a.objective, OBJECTIVES)
     budget = None if a.budget is None else _int("--budget", a.budget, 1)
@@ -153,6 +202,11 @@ def cmd(a) -> int:
         allowed = "mean, max or cvar:ALPHA (0 < ALPHA <= 1)"
         raise InputError("--aggregate", a.aggregate, allowed) from None
     space = check_choice("--space", a.space, (*SPACES, "both"))
+    supervisor = None
+    if a.supervisor is not None:
+        supervisor, methods = supervisor_arm(a.supervisor, methods, space)
+    elif methods is None:
+        raise InputError("--method", None, "method names (required without --supervisor)")
     if a.report:
         require_report_extra()
     out = opt.check_out_dir("--out", a.out)
@@ -160,6 +214,8 @@ def cmd(a) -> int:
     bar = Progress(desc="tune", quiet=a.quiet, unit="eval")
     kw = {"objective": objective, "aggregate": aggregate, "space": space, "frozen": a.frozen,
           "command": command}  # fmt: skip
+    if supervisor is not None:
+        kw["supervisor"] = supervisor
     with opt.cluster_engine(a) as eng, bar:
         log = None if a.quiet else bar.write
         if seeds is not None:

@@ -211,7 +211,7 @@ def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", fro
 
 
 _RESUME_KEYS = ("robot", "budget", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
-                "classes")  # fmt: skip
+                "classes", "supervisor")  # fmt: skip
 
 
 def _check_resume(state_dir: Path, settings: dict) -> None:
@@ -231,15 +231,20 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
             )
 
 
-def arms_for(methods, space: str = "full") -> list:
+def arms_for(methods, space: str = "full", supervisor=None) -> list:
     """The [`Space`][afstik.tuning.spaces.Space] of every arm: ``space`` is full, reduced or both.
 
     ``reduced`` and ``both`` change the fuzzy methods only (``both`` tunes each
-    fuzzy method in both spaces, the full one first).
+    fuzzy method in both spaces, the full one first). With ``supervisor`` (a
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]) there is one arm, that spec's
+    [`SupervisorSpace`][afstik.tuning.supervisor_space.SupervisorSpace] for the one fuzzy
+    method of ``methods``.
     """
     from afstik.tuning.spaces import FUZZY_METHODS, SPACES, space_for
 
     check_choice("space", space, (*SPACES, "both"))
+    if supervisor is not None:
+        return [_supervisor_arm(methods, space, supervisor)]
     out = []
     for m in methods:
         if m in FUZZY_METHODS and space != "full":
@@ -248,6 +253,18 @@ def arms_for(methods, space: str = "full") -> list:
         else:
             out.append(space_for(m))
     return out
+
+
+def _supervisor_arm(methods, space: str, supervisor):
+    """The one arm of a user's spec: one fuzzy method, its own space (one-line errors)."""
+    from afstik.tuning.supervisor_space import FUZZY_ONLY, supervisor_space
+
+    if len(methods) != 1:
+        raise InputError("--method", ",".join(methods), FUZZY_ONLY + " with --supervisor")
+    if space != "full":
+        raise InputError("--space", space, "full (the default) with --supervisor: the spec's own "
+                         "numbers are the space")  # fmt: skip
+    return supervisor_space(methods[0], supervisor)
 
 
 def _prepare(out: Path, settings: dict) -> Path:
@@ -285,6 +302,7 @@ def run_tuning(
     command: str = "",
     log=None,
     bar=None,
+    supervisor=None,
 ):
     """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
 
@@ -295,7 +313,10 @@ def run_tuning(
     held-out rows. ``client``: a Dask client to evaluate each generation's candidates on
     (the results do not depend on it).
     ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the objective
-    evaluations (budget x arms) as generations finish.
+    evaluations (budget x arms) as generations finish. ``supervisor``: a user's
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec] to tune instead, for the one fuzzy
+    method of ``methods`` ([`arms_for`][afstik.tuning.optimizer.arms_for]); its held-out
+    ``tuned = no`` rows are that spec as given.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
     from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
@@ -306,11 +327,12 @@ def run_tuning(
     check_choice("objective", objective, OBJECTIVES)
     check_choice("robot", robot, ("planar2", "planar3"))
     aggregate = check_aggregate(aggregate)
-    arms = arms_for(methods, space)
+    arms = arms_for(methods, space, supervisor)
     budget = _check_budget(budget, quick)
     out = Path(out)
     settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen)
     settings["command"] = command
+    settings["supervisor"] = None if supervisor is None else supervisor.to_dict()
     state_dir = _prepare(out, settings)
     train = scenario_set("train", robot, seed, quick)
     obj = Objective(train, objective, client, aggregate)
@@ -340,7 +362,8 @@ def run_tuning(
                 f"{len(run.evaluations)} evaluations")  # fmt: skip
     labels = [a.label for a in arms]
     best = {m: runs[m].best()["params"] for m in labels}
-    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen)
+    defaults = {a.label: a.default_params() for a in arms}
+    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen, defaults=defaults)
     res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows)
     res.save(out)
     return res
@@ -351,18 +374,26 @@ def tune_task(inp: dict) -> dict:
     [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
 
     ``inp``: ``robot, method, space, budget, seed, objective, aggregate, quick,
-    state_dir``. The state is saved after every generation into ``state_dir``
-    as in-process, so a task that is stopped resumes. Returns the count of
-    evaluations (the state file holds them).
+    state_dir`` and, for a user's spec, ``supervisor`` (its plain data). The state
+    is saved after every generation into ``state_dir`` as in-process, so a task
+    that is stopped resumes. Returns the count of evaluations (the state file
+    holds them).
     """
+    from afstik.fuzzy.spec import SupervisorSpec
     from afstik.tuning.objective import Objective
     from afstik.tuning.scenarios import scenario_set
-    from afstik.tuning.spaces import space_for
+    from afstik.tuning.spaces import Space, space_for
+    from afstik.tuning.supervisor_space import supervisor_space
 
     train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"])
     obj = Objective(train, inp["objective"], None, inp["aggregate"])
-    run = tune_method(space_for(inp["method"], inp["space"]), obj, budget=inp["budget"],
-                      seed=inp["seed"], state_dir=inp["state_dir"])  # fmt: skip
+    arm: Space
+    if inp.get("supervisor") is not None:
+        arm = supervisor_space(inp["method"], SupervisorSpec.from_dict(inp["supervisor"]))
+    else:
+        arm = space_for(inp["method"], inp["space"])
+    run = tune_method(arm, obj, budget=inp["budget"], seed=inp["seed"],
+                      state_dir=inp["state_dir"])  # fmt: skip
     return {"evaluations": len(run.evaluations)}
 
 
@@ -384,16 +415,19 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
         from afstik.tuning.objective import check_aggregate
 
         agg = check_aggregate(kw.get("aggregate", "mean"))
-        arms = arms_for(methods, kw.get("space", "full"))
+        sup = kw.get("supervisor")
+        arms = arms_for(methods, kw.get("space", "full"), sup)
+        sup_doc = None if sup is None else sup.to_dict()
         inputs = []
         for s in seeds:
             st = _settings(robot, arms, budget, s, kw.get("objective", "iae"), quick, agg,
                            kw.get("frozen", False))  # fmt: skip
             st["command"] = kw.get("command", "")
+            st["supervisor"] = sup_doc
             state_dir = _prepare(out / f"seed{s}", st)
             inputs += [{"robot": robot, "method": a.method, "space": a.space, "budget": budget,
                         "seed": s, "objective": st["objective"], "aggregate": agg,
-                        "quick": bool(quick), "state_dir": str(state_dir)}
+                        "quick": bool(quick), "state_dir": str(state_dir), "supervisor": sup_doc}
                        for a in arms]  # fmt: skip
         keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
         run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,

@@ -29,7 +29,7 @@ import numpy as np
 from afstik.studies.batch import run_batch
 from afstik.tuning.objective import run_metrics
 from afstik.tuning.scenarios import scenario_set
-from afstik.tuning.spaces import scenario_fields
+from afstik.tuning.spaces import has_supervisor, scenario_fields
 
 __all__ = [
     "HELDOUT_COLUMNS",
@@ -56,22 +56,26 @@ HELDOUT_SETS = ("test", "ood", "paper")
 
 
 def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
-                 frozen: bool = False) -> list:  # fmt: skip
+                 frozen: bool = False, defaults: dict | None = None) -> list:  # fmt: skip
     """Rows for every arm of ``best`` (label -> tuned settings with ``method``).
 
     Defaults (``tuned = no``), tuned (``yes``) and, with ``frozen``, the
-    frozen-gains ablation of each fuzzy arm (``frozen``).
+    frozen-gains ablation of each fuzzy arm (``frozen``). ``defaults`` (label ->
+    settings, [`Space.default_params`][afstik.tuning.spaces.Space.default_params]) gives an
+    arm's untuned settings, e.g. a user's spec as given; otherwise they are the
+    method's paper defaults.
     """
     from afstik.tuning.ablation import frozen_runs
 
     sets = [(n, s) for n in HELDOUT_SETS for s in scenario_set(n, robot, seed, quick)]
     plan, runs = [], []
     for label, params in best.items():
-        for tuned, p in (("no", {"method": params["method"]}), ("yes", params)):
+        default = (defaults or {}).get(label, {"method": params["method"]})
+        for tuned, p in (("no", default), ("yes", params)):
             for set_name, ts in sets:
                 plan.append((set_name, ts, label, tuned))
                 runs.append(replace(ts.scenario, **scenario_fields(p)))
-        if frozen and "levels" in params:
+        if frozen and has_supervisor(params):
             plan += [(n, ts, label, "frozen") for n, ts in sets]
             runs += frozen_runs(params, [ts for _, ts in sets])
     res = run_batch(runs)
@@ -243,8 +247,9 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
         "",
         "## Defaults against tuned",
         "",
-        "The paper's defaults (`tuned = no`) and the tuned settings of each method; "
-        "ratio = tuned / default (below 1: tuning helped).",
+        "The defaults (`tuned = no`: the paper's, or with `--supervisor` your spec as "
+        "given) and the tuned settings of each method; ratio = tuned / default (below 1: "
+        "tuning helped).",
         "",
         *_against_table(s, classes, methods, "no"),
     ]
@@ -255,9 +260,21 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
                   "helped).", "", *_against_table(s, classes, methods, "frozen")]  # fmt: skip
     lines += ["", "## Best parameters", ""]
     for m, p in meta.get("best", {}).items():
-        shown = ", ".join(f"{k} = {_fmt(v)}" for k, v in p.items() if k != "method")
-        lines.append(f"- {m}: {shown}")
+        lines.append(f"- {m}: {_shown(m, p)}")
     return "\n".join(lines) + "\n"
+
+
+def _shown(label: str, params: dict) -> str:
+    """Tuned settings as one line; a user's tuned spec by its numbers and its file."""
+    if "supervisor" not in params:
+        return ", ".join(f"{k} = {_fmt(v)}" for k, v in params.items() if k != "method")
+    spec = scenario_fields(params)["supervisor"]
+    kp, kd = spec.gain_centres()
+    cells = [f"{i.kind} peaks = {_fmt(i.peaks)}" for i in spec.inputs]
+    cells += [f"tnorm = {spec.tnorm}", f"Kp = {_fmt(kp)}"]
+    if spec.kd_mode == "paper":
+        cells.append(f"Kd = {_fmt(kd)}")
+    return f"supervisor `best_{label}.supervisor.toml` ({', '.join(cells)})"
 
 
 def _fmt(v) -> str:

@@ -9,6 +9,9 @@ Files written by [`save`][afstik.tuning.result.TuningResult.save]:
 
 * ``best_<method>.toml``: an experiment file that ``afstik run --config`` takes
   as it is (the paper's path and start for the robot, the tuned settings);
+* ``best_<method>.supervisor.toml``: a fuzzy arm's tuned supervisor spec, which
+  ``best_<method>.toml`` names (loadable by ``afstik run --supervisor`` and
+  ``afstik tune --supervisor``);
 * ``tuning.json``: the settings and every evaluation (parameters, objective,
   status, per-scenario scores) of every method;
 * ``heldout.csv`` / ``heldout.md``: see [`afstik.tuning.report`][afstik.tuning.report];
@@ -32,6 +35,7 @@ from pathlib import Path
 
 from afstik.io import write_bytes, write_json, write_text
 from afstik.tuning.report import convergence_figure, heldout_csv, heldout_markdown
+from afstik.tuning.spaces import has_supervisor, scenario_fields
 
 __all__ = ["TuningResult", "best_toml", "TOML_KEYS"]
 
@@ -62,12 +66,12 @@ def _toml_value(v) -> str:
 def best_toml(robot: str, params: dict, header: str = "", supervisor: str = "") -> str:
     """The experiment file of tuned ``params`` (settings from `Space.decode`).
 
-    Settings that make a supervisor spec (``levels`` among them) are written as
-    ``supervisor = "<supervisor>"``, the name of the spec file beside it.
+    Settings that make a supervisor spec (``levels`` or ``supervisor`` among them) are
+    written as ``supervisor = "<supervisor>"``, the name of the spec file beside it.
     """
     lines = [header] if header else []
     lines += [f"robot = {_toml_value(robot)}", f"method = {_toml_value(params['method'])}"]
-    if "levels" in params:
+    if has_supervisor(params):
         return "\n".join([*lines, f"supervisor = {_toml_value(supervisor)}"]) + "\n"
     for k, v in params.items():
         if k == "method":
@@ -118,12 +122,12 @@ class TuningResult:
                 f"--robot {self.robot} --out R"
             )
             sup = ""
-            if "levels" in p:
+            if has_supervisor(p):
                 from afstik.fuzzy.formats import dumps
-                from afstik.tuning.spaces import scenario_fields
 
                 sup = f"best_{m}.supervisor.toml"
-                write_text(out / sup, dumps(scenario_fields(p)["supervisor"], "toml"))
+                spec = scenario_fields(p)["supervisor"]
+                write_text(out / sup, header.split("\n")[0] + "\n" + dumps(spec, "toml"))
             write_text(out / f"best_{m}.toml", best_toml(self.robot, p, header, sup))
         write_json(out / "tuning.json", self.tuning_doc())
         if self.rows:
