@@ -10,6 +10,7 @@ from afstik.cli import main
 from afstik.fuzzy import formats
 from afstik.fuzzy.spec import example_spec
 from afstik.tuning.objective import Objective
+from afstik.tuning.optimizer import load_state, tune_task
 from afstik.tuning.scenarios import scenario_set
 
 METHOD = "rrbsi-afstik"  # the default method with --supervisor
@@ -25,7 +26,7 @@ def given(tmp_path_factory):
 @pytest.fixture(scope="module")
 def tuned(given, tmp_path_factory):
     out = tmp_path_factory.mktemp("tune-sup")
-    assert main(["tune", "--supervisor", str(given), "--quick", "--budget", "12",
+    assert main(["tune", "--supervisor", str(given), "--quick", "--budget", "12", "--frozen",
                  "--out", str(out)]) == 0  # fmt: skip
     return out
 
@@ -52,6 +53,8 @@ def test_the_tuned_spec_keeps_the_structure_and_loads(tuned, given):
     doc = json.loads((tuned / "tuning.json").read_text())
     assert doc["settings"]["supervisor"] == spec.to_dict()
     assert doc["best"][METHOD]["supervisor"] == best.to_dict()
+    with open(tuned / "heldout.csv", newline="") as fh:
+        assert {r["tuned"] for r in csv.DictReader(fh)} == {"no", "yes", "frozen"}
     evs = _evaluations(tuned)
     assert len(evs) == 12 and evs[0]["params"] == {"method": METHOD, **{
         "supervisor": spec.to_dict()}}  # the spec as given is evaluated first  # fmt: skip
@@ -92,6 +95,16 @@ def test_the_tuned_spec_tunes_again_from_where_it_ended(tuned, tmp_path):
     doc = json.loads((out / "tuning.json").read_text())
     assert doc["methods"]["afstik"]["evaluations"][0]["objective"] == best
     assert (out / "best_afstik.supervisor.toml").is_file()
+
+
+def test_a_dask_seed_task_tunes_the_spec_it_is_given(given, tmp_path):
+    spec = formats.load(given)
+    inp = {"robot": "planar2", "method": "afstik", "space": "supervisor", "budget": 2, "seed": 1,
+           "objective": "iae", "aggregate": "mean", "quick": True, "state_dir": str(tmp_path),
+           "supervisor": spec.to_dict()}  # fmt: skip
+    assert tune_task(inp) == {"evaluations": 2}
+    run = load_state(tmp_path, "afstik")
+    assert run.evaluations[0]["params"] == {"method": "afstik", "supervisor": spec.to_dict()}
 
 
 def test_another_spec_into_the_same_folder_is_refused(tuned, tmp_path, capsys):
