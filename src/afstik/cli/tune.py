@@ -137,7 +137,7 @@ def supervisor_arm(file: str, methods: list[str] | None, space: str = "full"):
     return spec, methods
 
 
-# -- the rest ------------------------------------------------------------------------
+# -- --method, --seeds and the command ---------------------------------------------
 
 
 def parse_methods(text: str) -> list[str]:
