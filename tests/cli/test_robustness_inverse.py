@@ -71,9 +71,12 @@ def test_tuning_objective_passes_the_inverse_through():
 
 def test_crossing_study_has_qp_rows():
     pytest.importorskip("daqp")
-    from afstik.studies.experiments import CROSSING_INVERSES, crossing_study
+    from afstik.studies.experiments import CROSSING_QP_DT, crossing_study
 
-    assert "qp" in CROSSING_INVERSES
-    rows = crossing_study(methods=("cik",), dts=(1e-3,), inverses=("dls", "qp"), window=(0.2, 0.3))
-    assert [r["inverse"] for r in rows] == ["dls", "qp"]
+    assert CROSSING_QP_DT == 1e-3
+    rows = crossing_study(methods=("cik",), dts=(1e-3,), inverses=("dls",), window=(0.2, 0.3))
+    assert [(r["inverse"], r["dt"]) for r in rows] == [("dls", 1e-3), ("qp", 1e-3)]
     assert all(r["status"] == "ok" for r in rows)
+    # no limit is active on planar2 here, so the constrained step is the DLS step
+    dls, qp = rows
+    assert qp["max_abs_e_window"] == pytest.approx(dls["max_abs_e_window"], rel=1e-9, abs=1e-15)

@@ -235,10 +235,8 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     reset_metrics(M, m)
     x, xm, b, y, w_int = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
     J, Jd, G, W = np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))
-    # (x_d, xd_d, xdd_d as arrays of their own: views of one (3, m) array cost
-    # reference-count updates per step in the batch's inlined path evaluation)
-    xd, vd, ad = np.zeros(m), np.zeros(m), np.zeros(m)
-    tk, cs, qdd = np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
+    d3, tk, cs, qdd = np.zeros((3, m)), np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
+    xd, vd, ad = d3[0], d3[1], d3[2]
     has_noise = noise.shape[0] > 0
     prev_t = 0.0
     last, code, axis = N, OK, -1

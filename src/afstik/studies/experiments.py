@@ -222,11 +222,14 @@ def error_dynamics_poles(gains=(1.0, 167.5, 500.5, 1000.0)) -> list[dict]:
 
 CROSSING_METHODS = ("cik", "csosm-aik", "rrbsi-afstik")
 CROSSING_DTS = (5e-4, 1e-3, 2e-3)  # s
-#: DLS, the exact inverse and the constrained step (``qp``: DLS under the run's limits, here
-#: none, solved as a QP each sample; the readable loop, about 1 ms per sample).
-CROSSING_INVERSES = ("dls", "exact", "qp")
+#: DLS and the exact inverse at every dt of `CROSSING_DTS`.
+CROSSING_INVERSES = ("dls", "exact")
+#: The constrained step (``qp``: DLS under the run's limits, here none, solved as a QP each
+#: sample) at this dt only (s): it runs on the readable loop, about 0.3 ms a sample, and
+#: three rows at every dt would add minutes to `reproduce`.
+CROSSING_QP_DT = 1e-3
 #: Runs of the default crossing study.
-CROSSING_RUNS = len(CROSSING_METHODS) * len(CROSSING_DTS) * len(CROSSING_INVERSES)
+CROSSING_RUNS = len(CROSSING_METHODS) * (len(CROSSING_DTS) * len(CROSSING_INVERSES) + 1)
 #: Time window (s) of the crossing study in [`reproduce`][afstik.studies.experiments.reproduce].
 CROSSING_WINDOW = (38.0, 42.0)
 
@@ -239,7 +242,7 @@ def planned_runs(duration: float | None = None, crossing: bool = True) -> int:
     or reaches the end of `CROSSING_WINDOW`.
 
     >>> planned_runs(), planned_runs(2.0)
-    (41, 14)
+    (32, 14)
     """
     n = len(EXPERIMENTS) * len(VARIANTS)
     if crossing and (duration is None or duration >= CROSSING_WINDOW[1]):
@@ -252,37 +255,41 @@ def crossing_study(
     dts=CROSSING_DTS,
     inverses=CROSSING_INVERSES,
     window=(38.0, 42.0),
+    qp_dt: float | None = CROSSING_QP_DT,
     progress: Callable[[str], None] | None = None,
     bar: Progress | None = None,
 ) -> list[dict]:
     """How the singular crossing of the base at t = 40 s depends on dt and the inverse.
 
     Runs ``planar2`` on the figure-eight up to ``window[1]`` s for every
-    combination and reports, per run, the status and the largest ``|e|`` (m,
+    combination of method, inverse and dt, and the constrained step (``qp``) at ``qp_dt``
+    (s; None: not), and reports, per run, the status and the largest ``|e|`` (m,
     over both axes) and the largest ``|qd|`` (rad/s) inside ``window`` (s).
     ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
     """
     rows = []
     for method in methods:
-        for inverse in inverses:
-            for dt in dts:
-                res = run_experiment("planar2", method, dt=dt, duration=window[1], inverse=inverse)
-                sel = res.t >= window[0]
-                row = {
-                    "method": method,
-                    "inverse": inverse,
-                    "dt": dt,
-                    "status": res.status,
-                    "reason": res.reason,
-                    "max_abs_e_window": float(np.abs(res.e[sel]).max()) if sel.any() else None,
-                    "max_abs_qd_window": float(np.abs(res.qd[sel]).max()) if sel.any() else None,
-                    "max_damping": float(res.damping.max()),
-                }
-                rows.append(row)
-                if progress:
-                    progress(f"crossing {method} {inverse} dt={dt * 1e3:g} ms: {res.status}")
-                if bar is not None:
-                    bar.advance()
+        runs = [(inverse, dt) for inverse in inverses for dt in dts]
+        if qp_dt is not None:
+            runs.append(("qp", qp_dt))
+        for inverse, dt in runs:
+            res = run_experiment("planar2", method, dt=dt, duration=window[1], inverse=inverse)
+            sel = res.t >= window[0]
+            row = {
+                "method": method,
+                "inverse": inverse,
+                "dt": dt,
+                "status": res.status,
+                "reason": res.reason,
+                "max_abs_e_window": float(np.abs(res.e[sel]).max()) if sel.any() else None,
+                "max_abs_qd_window": float(np.abs(res.qd[sel]).max()) if sel.any() else None,
+                "max_damping": float(res.damping.max()),
+            }
+            rows.append(row)
+            if progress:
+                progress(f"crossing {method} {inverse} dt={dt * 1e3:g} ms: {res.status}")
+            if bar is not None:
+                bar.advance()
     return rows
 
 
