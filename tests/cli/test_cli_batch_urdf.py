@@ -66,7 +66,7 @@ def test_batch_mujoco_plant(tmp_path):
     runs = _batch(tmp_path, "--robot", "ur5", "--plant", "mujoco", "--set", "method=cik",
                   "--set", "duration=0.1", "--grid", "payload=0;1.5")  # fmt: skip
     assert [d["scenario"]["payload"] for d in runs] == [0, 1.5]
-    assert {d["backend"] for d in runs} == {"python"}
+    assert {d["backend"] for d in runs} == {"fast"}
     _each_run_alone(runs)
 
 
@@ -75,7 +75,7 @@ def test_batch_inverse_qp(tmp_path):
     runs = _batch(tmp_path, "--inverse", "qp", "--set", "duration=0.3",
                   "--grid", "method=cik;rrbsi-afstik", "--set", "qdd_max=20")  # fmt: skip
     assert [d["scenario"]["inverse"] for d in runs] == ["qp", "qp"]
-    assert {d["backend"] for d in runs} == {"python"}
+    assert {d["backend"] for d in runs} == {"fast"}
     _each_run_alone(runs)
 
 

@@ -302,7 +302,8 @@ def test_exact_so3_terms_match_the_readable_module():
 
     @njit
     def call(E, e, w_d, dw_d, w, ed, G, c, V):
-        so3_exact(E, e, w_d, dw_d, w, ed, G, c, V)
+        so3_exact(E, e, w_d, dw_d, w, G, c, V)
+        ed[:] = V[2]
 
     rng = np.random.default_rng(6)
     for th in (1e-9, 1e-5, 5e-3, 1.5e-2, 0.3, 1.0, 2.5):

@@ -78,7 +78,7 @@ def test_mujoco_batch_equals_single_runs():
         ),  # fmt: skip
     ]
     res = run_batch(specs, timeseries=True)
-    assert [d["backend"] for d in res.runs] == ["python", "python"]
+    assert [d["backend"] for d in res.runs] == ["fast", "fast"]
     for s, r in zip(specs, res.results, strict=True):
         _same(r, _alone(s))
     assert not np.allclose(res.results[0].q, res.results[1].q)  # the payload matters

@@ -86,7 +86,7 @@ def test_progress_bar_counts_every_planned_run(tmp_path):
 
     runs = 2 * len(VARIANTS)  # every variant (incl. +critical, +increment) on both arms
     assert runs == 14
-    assert planned_runs() == planned_runs(80.0) == runs + CROSSING_RUNS == 32
+    assert planned_runs() == planned_runs(80.0) == runs + CROSSING_RUNS == 35
     assert planned_runs(2.0) == planned_runs(None, crossing=False) == runs
     bar = Bar()
     reproduce(tmp_path, duration=0.1, backend="python", bar=bar)

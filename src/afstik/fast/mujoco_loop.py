@@ -41,12 +41,16 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit
 
+from afstik.errors import InputError, check_choice
+from afstik.fast import BACKENDS
 from afstik.fast.pack import FastRun
 from afstik.fast.records import JIT, OK
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
+    clamp_in_place,
     finish_run,
+    interrupted_at,
     left_limits,
     prepare_run,
     urdf_command,
@@ -56,6 +60,7 @@ from afstik.plants.inverse_dynamics import PinocchioRNEA
 from afstik.plants.mujoco import MujocoPlant
 
 __all__ = [
+    "choose_backend",
     "unsupported_reason",
     "config_reason",
     "run_arrays",
@@ -166,6 +171,24 @@ def read_state(q, qd, ts, bad, ctl):
     if left_limits(ctl, q, qd, n):
         code = NEED_CLAMP
     return code
+
+
+def choose_backend(backend, controller, plant, dynamics, limits=None, plant_limits=False) -> str:
+    """Resolve ``"auto" | "fast" | "python"`` for a run on the dynamic plant ``dynamics``.
+
+    ``"fast"`` when `unsupported_reason` is empty, else ``"python"``; an explicit
+    ``"fast"`` that has no compiled loop raises
+    [`InputError`][afstik.errors.InputError] naming the reason.
+    """
+    check_choice("backend", backend, BACKENDS)
+    if backend == "python":
+        return backend
+    why = unsupported_reason(controller, plant, dynamics, limits, plant_limits)
+    if why and backend == "fast":
+        raise InputError(
+            "backend", backend, f"auto or python with the {dynamics.name} plant here: {why}"
+        )
+    return "python" if why else "fast"
 
 
 def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=False) -> str:
@@ -281,13 +304,11 @@ def run_arrays(
                         mj_step(m_mj, d_mj)
                 now = warn.number
                 if read(qv, qdv, ts, now != seen or not ok, ctl):
-                    q2, qd2 = limits.clamp(qv, qdv, k + 1)
-                    qv[:] = q2
-                    qdv[:] = qd2
+                    clamp_in_place(limits, qv, qdv, k + 1)
                 seen = now
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
-        reason = f"interrupted at t = {k * dt:.6g} s"
+        reason = interrupted_at(k, dt)
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound)

@@ -173,7 +173,7 @@ _CONTROL_FIELDS = (
 ).split()
 _RUN_FIELDS = (
     "XD VD AD noise dt bound q qd w_int QQ XE LAM fail "
-    "qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 ed3 wv so3v"
+    "qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 wv so3v"
 ).split()
 
 structref.define_proxy(RobotRecord, RobotRecordType, _ROBOT_FIELDS)
@@ -284,19 +284,19 @@ def _cross_into(a, b, out):
 
 
 @njit(**INLINE)
-def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
+def so3_exact(E, e, w_d, dw_d, w, G, c, V):
     """Exact SO(3) error terms ([`afstik.kinematics.so3`][afstik.kinematics.so3], eqs. 2-5) for
     ``e = log(E)``.
 
     ``E = R_d R^T``; ``w_d, w`` (rad/s), ``dw_d`` (rad/s^2), world axes. Writes
-    the rate ``ed = A u`` (``A = Jlog3``, ``u = E^T w_d - w``), ``G = Jexp3(e)``
+    the rate ``e_dot = A u`` into ``V[2]`` (``A = Jlog3``, ``u = E^T w_d - w``), ``G = Jexp3(e)``
     and ``c = E^T dw_d - u x (E^T w_d) + G A' u`` (the frame's angular
     acceleration is ``G v + c``). ``A = I + [e]x / 2 + b [e]x^2`` with
     ``b = 1 / th^2 - (1 + cos th) / (2 th sin th)``; ``A' u`` is its
     derivative along the motion, with ``db/dt = b'(th) (e . e') / th``,
     ``b'(th) = -2 / th^3 + (th + sin th) / (2 th^2 (1 - cos th))``; below
     ``th = 1e-2`` rad the series of so3.py (``b = 1/12 + th^2/720 + th^4/30240``).
-    ``V``: (6, 3) scratch.
+    ``V``: (6, 3) scratch, whose row 2 holds ``e_dot`` on return.
     """
     ew, u, edv, t1, t2, t3 = V[0], V[1], V[2], V[3], V[4], V[5]
     th2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
@@ -319,7 +319,6 @@ def so3_exact(E, e, w_d, dw_d, w, ed, G, c, V):
     _cross_into(e, t1, t2)
     for i in range(3):
         edv[i] = u[i] + 0.5 * t1[i] + bb * t2[i]
-        ed[i] = edv[i]
     ee = e[0] * edv[0] + e[1] * edv[1] + e[2] * edv[2]
     if th < 1e-2:
         db = ee * (1.0 / 360.0 + th2 / 7560.0)
@@ -464,16 +463,15 @@ def _orientation_error(rob, run, k, n):
     for i in range(3):
         tk[T_E, o + i] = e3[i]
     if rob.exact:
-        J, qd, wv, ed3 = run.J, run.qd, run.wv, run.ed3  # w = J_ang qd
+        J, qd, wv, so3v = run.J, run.qd, run.wv, run.so3v  # w = J_ang qd
         for i in range(3):
             acc = 0.0
             for j in range(n):
                 acc += J[o + i, j] * qd[j]
             wv[i] = acc
-        so3_exact(R, e3, run.VD[k, o : o + 3], run.AD[k, o : o + 3], wv, ed3, T2, run.c3,
-                  run.so3v)  # fmt: skip
+        so3_exact(R, e3, run.VD[k, o : o + 3], run.AD[k, o : o + 3], wv, T2, run.c3, so3v)
         for i in range(3):
-            tk[T_ED, o + i] = ed3[i]
+            tk[T_ED, o + i] = so3v[2, i]
 
 
 @njit(**INLINE)
@@ -768,10 +766,10 @@ def _run_record(q, qd, path, noise, dt, error_bound, n, m):
     rec = new_recording(path[0].shape[0], n, m)
     state = {"q": np.array(q, dtype=float), "qd": np.array(qd, dtype=float), "w_int": f(m),
              "QQ": rec.QQ, "XE": rec.XE, "LAM": rec.LAM, "fail": f((4, max(n, m)))}  # fmt: skip
-    # qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 ed3 wv so3v
+    # qdd tk x xm d3 b y J Jd G W a0 a1 R p J6 dJ6 T1 T2 c3 v6 e3 wv so3v
     scratch = (f(n), f((T_ROWS, m)), f(m), f(m), f((3, m)), f(m), f(m), f((m, n)), f((m, n)),
                f((m, m)), f((m, m)), f(n), f(m), f((3, 3)), f(3), f((6, n)), f((6, n)),
-               f((3, 3)), f((3, 3)), f(3), f(6), f(3), f(3), f(3), f((6, 3)))  # fmt: skip
+               f((3, 3)), f((3, 3)), f(3), f(6), f(3), f(3), f((6, 3)))  # fmt: skip
     run = _new_run_record(
         *(c(a) for a in path),
         np.zeros((0, m)) if noise is None else c(noise),
@@ -859,6 +857,19 @@ def finish_run(controller, cr: CompiledRun, code: int, last: int, status: str, r
     return FastRun(out, status, reason, last)
 
 
+def clamp_in_place(limits, q, qd, k: int) -> None:
+    """``q, qd`` (rad, rad/s) clamped into the joint limits in place; ``limits`` records
+    the clamp at sample ``k``."""
+    q2, qd2 = limits.clamp(q, qd, k)
+    q[:] = q2
+    qd[:] = qd2
+
+
+def interrupted_at(k: int, dt: float) -> str:
+    """The reason of a run stopped by Ctrl-C at sample ``k`` (dt in s)."""
+    return f"interrupted at t = {k * dt:.6g} s"
+
+
 def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
     """Simulate a URDF run with the compiled step; returns a [`FastRun`][afstik.fast.pack.FastRun].
 
@@ -888,11 +899,9 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
                     if code != NEED_CLAMP:
                         last = k + 1
                         break
-                    q2, qd2 = limits.clamp(qv, qdv, k + 1)
-                    qv[:] = q2
-                    qdv[:] = qd2
+                    clamp_in_place(limits, qv, qdv, k + 1)
                     code = OK
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
-        reason = f"interrupted at t = {k * dt:.6g} s"
+        reason = interrupted_at(k, dt)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound)

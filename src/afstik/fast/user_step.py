@@ -83,6 +83,15 @@ def user_step(recs, q, qd, x_d, xd_d, xdd_d, dt, x):
     return control_law(0, rob, ctl, run)
 
 
+def _recorded_row(row: int, doc: str) -> property:
+    """A read-only property: row ``row`` (x, e, e_dot, kp, kd) of the last step's record."""
+
+    def get(self) -> np.ndarray:
+        return self._XE[row, 0].copy()
+
+    return property(get, doc=doc)
+
+
 class FastStep:
     """A controller's step, compiled: ``qdd = FastStep(ctrl).step(q, qd, x_d, xd_d, xdd_d, dt)``.
 
@@ -147,30 +156,11 @@ class FastStep:
         self._call(self._recs, q, qd, x_d, xd_d, xdd_d, float(dt), x)
         return self._qdd.copy()
 
-    @property
-    def x(self) -> np.ndarray:
-        """Task coordinates the last step used (m, rad)."""
-        return self._XE[0, 0].copy()
-
-    @property
-    def e(self) -> np.ndarray:
-        """Task error of the last step (eq. 7; m, rad)."""
-        return self._XE[1, 0].copy()
-
-    @property
-    def e_dot(self) -> np.ndarray:
-        """Task error rate of the last step (eq. 8; per s)."""
-        return self._XE[2, 0].copy()
-
-    @property
-    def kp(self) -> np.ndarray:
-        """Proportional gains of the last step (1/s^2)."""
-        return self._XE[3, 0].copy()
-
-    @property
-    def kd(self) -> np.ndarray:
-        """Derivative gains of the last step (1/s)."""
-        return self._XE[4, 0].copy()
+    x = _recorded_row(0, "Task coordinates the last step used (m, rad).")
+    e = _recorded_row(1, "Task error of the last step (eq. 7; m, rad).")
+    e_dot = _recorded_row(2, "Task error rate of the last step (eq. 8; per s).")
+    kp = _recorded_row(3, "Proportional gains of the last step (1/s^2).")
+    kd = _recorded_row(4, "Derivative gains of the last step (1/s).")
 
     @property
     def damping(self) -> float:

@@ -60,8 +60,8 @@ from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
 from afstik.controllers.nullspace import JointLimitAvoidance
-from afstik.errors import InputError, check_choice, check_positive, check_vector
-from afstik.fast import BACKENDS, choose_backend
+from afstik.errors import InputError, check_positive, check_vector
+from afstik.fast import choose_backend
 from afstik.kinematics.base import Kinematics
 from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
@@ -289,18 +289,12 @@ def _pick_backend(
     is empty (the MuJoCo plant under a URDF robot), otherwise on the readable loop.
     """
     if not isinstance(dynamics, KinematicPlant):
-        check_choice("backend", backend, BACKENDS)
-        if backend == "python":
-            return backend
         from afstik.fast import mujoco_loop  # the kernels' import cost: only for dynamic plants
 
         plant_limits = actuators is not None or delay.steps > 0
-        why = mujoco_loop.unsupported_reason(controller, plant, dynamics, limits, plant_limits)
-        if why and backend == "fast":
-            raise InputError(
-                "backend", backend, f"auto or python with the {dynamics.name} plant here: {why}"
-            )
-        return "python" if why else "fast"
+        return mujoco_loop.choose_backend(
+            backend, controller, plant, dynamics, limits, plant_limits
+        )
     return choose_backend(
         backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
     )

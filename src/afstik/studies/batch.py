@@ -94,7 +94,7 @@ def _loop_of(b: BuiltRun, backend: str) -> str:
     The batch kernel takes the planar arms on the kinematic plant without
     joint limits; every other run goes through
     [`afstik.simulate`][afstik.sim.simulator.simulate] with the loop it resolves to
-    (the compiled URDF step when there is one). ``backend="fast"`` on a run
+    (the compiled URDF step or MuJoCo loop when there is one). ``backend="fast"`` on a run
     that has no compiled form raises the same error as ``afstik run``.
     """
     from afstik.fast import AVAILABLE, choose_backend, unsupported_reason
@@ -108,10 +108,12 @@ def _loop_of(b: BuiltRun, backend: str) -> str:
         and _traj_code(b.trajectory) is not None
     ):
         return "kernel"
-    if b.dynamics is not None:  # the MuJoCo plant: the readable loop only
-        if backend == "fast":
-            raise InputError("backend", backend, f"auto or python with the {b.dynamics.name} plant")
-        return "python"
+    if b.dynamics is not None:  # the MuJoCo plant: its compiled loop where it has one
+        from afstik.fast import mujoco_loop
+
+        return mujoco_loop.choose_backend(
+            backend, b.controller, b.plant, b.dynamics, b.limits, b.plant_limited
+        )
     return choose_backend(backend, b.controller, b.plant, b.limits, plant_limits=b.plant_limited)
 
 

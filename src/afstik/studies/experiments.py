@@ -242,7 +242,7 @@ def planned_runs(duration: float | None = None, crossing: bool = True) -> int:
     or reaches the end of `CROSSING_WINDOW`.
 
     >>> planned_runs(), planned_runs(2.0)
-    (32, 14)
+    (35, 14)
     """
     n = len(EXPERIMENTS) * len(VARIANTS)
     if crossing and (duration is None or duration >= CROSSING_WINDOW[1]):

@@ -436,7 +436,7 @@ def run_study(
     ``actuators`` (keys ``qd_max``, ``qdd_max``, ``delay_steps``; rad/s,
     rad/s^2, samples) replaces those settings of every scenario where a value
     is given (not None, not 0). ``inverses`` (names of
-    [`afstik.controllers.inverse.INVERSES`][afstik.controllers.inverse.INVERSES], e.g. ``["qp"]``)
+    `afstik.controllers.inverse.INVERSES`, e.g. ``["qp"]``)
     replaces every scenario's own inverses (DLS, and the exact inverse on
     singular paths); ``"qp"`` runs go through the readable loop. A run that
     diverges, is refused or fails does not stop the others. Ctrl-C ends the
