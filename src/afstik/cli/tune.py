@@ -6,6 +6,7 @@
     afstik tune --method all --workers 2 --out runs/tune     (needs afstik[distributed])
     afstik tune --method all --seeds 0-9 --aggregate cvar:0.2 --out study/planar2
     afstik tune --supervisor my.toml [--method rrbsi-afstik] --out runs/mine
+    afstik tune --robot panda --plant mujoco --method cik,rrbsi-afstik --out runs/panda
 
 Rerunning into the same folder with the same settings resumes from the last
 finished generation (after Ctrl-C or kill -9). See [`afstik.tuning`][afstik.tuning].
@@ -48,7 +49,21 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help=f"comma-separated, among {', '.join(TUNABLE_METHODS)}, or all (required "
         "without --supervisor)",
     )
-    t.add_argument("--robot", default="planar2", help="planar2 (default) or planar3")
+    t.add_argument(
+        "--robot",
+        default="planar2",
+        help="planar2 (default), planar3, panda, ur5 or PATH.urdf (docs/tuning.md, 'Your own "
+        "arm')",
+    )
+    t.add_argument(
+        "--task", help="a URDF robot's task: position (default) or pose (orientation kept fixed)"
+    )
+    t.add_argument(
+        "--plant",
+        default="kinematic",
+        help="kinematic (default) or mujoco (URDF robots: payload, friction, torque noise, "
+        "torque limits and delay classes)",
+    )
     t.add_argument(
         "--budget",
         help=f"objective evaluations per method (default {DEFAULT_BUDGET}; "
@@ -196,10 +211,11 @@ def cmd(a) -> int:
     from afstik.progress import Progress
     from afstik.tuning.objective import OBJECTIVES, check_aggregate
     from afstik.tuning.optimizer import run_seeds, run_tuning
+    from afstik.tuning.scenarios import check_target
     from afstik.tuning.spaces import SPACES
 
     methods = None if a.method is None else parse_methods(a.method)
-    robot = check_choice("--robot", a.robot, ("planar2", "planar3"))
+    robot, task, plant = check_target(a.robot, a.task, a.plant)
     objective = check_choice("--objective", a.objective, OBJECTIVES)
     budget = None if a.budget is None else _int("--budget", a.budget, 1)
     seed = _int("--seed", a.seed, 0)
@@ -222,7 +238,7 @@ def cmd(a) -> int:
     command = "afstik " + " ".join(shlex.quote(x) for x in sys.argv[1:]) if sys.argv[1:] else ""
     bar = Progress(desc="tune", quiet=a.quiet, unit="eval")
     kw = {"objective": objective, "aggregate": aggregate, "space": space, "frozen": a.frozen,
-          "command": command, "inverse": inverse}  # fmt: skip
+          "command": command, "inverse": inverse, "task": task, "plant": plant}  # fmt: skip
     if supervisor is not None:
         kw["supervisor"] = supervisor
     with opt.cluster_engine(a) as eng, bar:
@@ -235,5 +251,6 @@ def cmd(a) -> int:
             res = run_tuning(methods, robot=robot, budget=budget, seed=seed, quick=a.quick,
                              out=out, client=eng.client, log=log, bar=bar, **kw)  # fmt: skip
             where = str(out)
-    print(f"tuned {', '.join(res.best)} on {robot}; results in {where} (heldout.md)")
+    on = robot if plant == "kinematic" else f"{robot} ({plant})"
+    print(f"tuned {', '.join(res.best)} on {on}; results in {where} (heldout.md)")
     return write_if_asked(a, out)

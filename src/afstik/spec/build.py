@@ -484,6 +484,8 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
         if getattr(spec, f) is not None:
             raise InputError(f, getattr(spec, f), "only with the planar robots (planar2, planar3)")
     for f, v in (spec.uncertainty or {}).items():
+        if f == "seed" and spec.plant == "mujoco":  # the seed of the MuJoCo torque noise
+            continue
         if v not in (None, 0, 0.0, ()):
             raise InputError(f, v, "only with the planar robots (planar2, planar3)")
     if spec.trajectory_params:

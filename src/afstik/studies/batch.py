@@ -89,7 +89,8 @@ def _build(s: Scenario) -> BuiltRun:
 
 
 def _loop_of(b: BuiltRun, backend: str) -> str:
-    """Where run ``b`` goes: ``"kernel"`` (the compiled batch kernel), ``"fast"`` or ``"python"``.
+    """Where run ``b`` goes: ``"kernel"`` (the compiled batch kernel), ``"fast"``, ``"python"``
+    or ``"mujoco"`` (the MuJoCo plant: simulate's compiled MuJoCo loop where it has one).
 
     The batch kernel takes the planar arms on the kinematic plant without
     joint limits; every other run goes through
@@ -108,10 +109,8 @@ def _loop_of(b: BuiltRun, backend: str) -> str:
         and _traj_code(b.trajectory) is not None
     ):
         return "kernel"
-    if b.dynamics is not None:  # the MuJoCo plant: the readable loop only
-        if backend == "fast":
-            raise InputError("backend", backend, f"auto or python with the {b.dynamics.name} plant")
-        return "python"
+    if b.dynamics is not None:  # the MuJoCo plant: simulate picks its compiled loop if it can
+        return "python" if backend == "python" else "mujoco"
     return choose_backend(backend, b.controller, b.plant, b.limits, plant_limits=b.plant_limited)
 
 

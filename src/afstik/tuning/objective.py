@@ -2,7 +2,7 @@
 
 For a candidate ``p`` (Scenario fields from `Space.decode`) and training
 scenarios ``s = 1..S``, with ``J_s(p)`` the chosen metric summed over the
-position axes x, y (SI units):
+position axes x, y (x, y, z for a URDF robot; orientation rows are not scored; SI units):
 
     r_s(p) = min(J_s(p) / J_s(ref), PENALTY),    f(p) = A(r_1(p), ..., r_S(p))
 
@@ -64,6 +64,7 @@ __all__ = [
     "evaluate_payload",
     "evaluate_runs",
     "nominal_twin",
+    "position_axes",
     "aggregate",
     "check_aggregate",
     "AGGREGATES",
@@ -76,6 +77,8 @@ PENALTY = 1000.0
 #: Transient (s) before the RMS of training runs starts.
 TRAIN_TRANSIENT = 1.0
 POSITION_AXES = ("x", "y")
+#: The position axes of a URDF robot's task (orientation rows, if any, are not scored).
+SPATIAL_AXES = ("x", "y", "z")
 #: ``--aggregate`` forms (``cvar`` takes ``:ALPHA``).
 AGGREGATES = ("mean", "max", "cvar:ALPHA")
 
@@ -124,16 +127,22 @@ class Evaluation:
     scores: tuple
 
 
+def position_axes(doc: dict) -> tuple:
+    """The position axes of a run document: x, y (planar arms) or x, y, z (URDF robots)."""
+    iae = doc.get("metrics", {}).get("IAE", {})
+    return SPATIAL_AXES if "z" in iae else POSITION_AXES
+
+
 def run_metrics(doc: dict) -> dict:
-    """IAE, ISE, ITAE summed over x, y and the position RMS, of one batch run document."""
+    """IAE, ISE, ITAE summed over the position axes (x, y; x, y, z for a URDF robot) and the
+    position RMS, of one batch run document."""
     met = doc["metrics"]
+    axes = position_axes(doc)
     out = {}
     for name in ("IAE", "ISE", "ITAE"):
-        out[name] = float(sum(met.get(name, {}).get(a, math.nan) for a in POSITION_AXES))
+        out[name] = float(sum(met.get(name, {}).get(a, math.nan) for a in axes))
     rms = met.get("rms_after_transient", {})
-    out["rms_after_transient"] = float(
-        math.sqrt(sum(rms.get(a, math.nan) ** 2 for a in POSITION_AXES))
-    )
+    out["rms_after_transient"] = float(math.sqrt(sum(rms.get(a, math.nan) ** 2 for a in axes)))
     return out
 
 
@@ -172,10 +181,16 @@ def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = T
 
 
 def nominal_twin(s):
-    """``s`` without model errors, noise, actuator limits or delay (same path and start)."""
+    """``s`` without model errors, noise, actuator limits or delay (same path and start).
+
+    On the MuJoCo plant also without payload, extra friction, torque noise and
+    lowered torque limits (the plant's defaults: the URDF's friction and limits).
+    """
     names = {f.name for f in fields(s)}
-    plant = {k: v for k, v in (("qd_max", None), ("qdd_max", None), ("delay_steps", 0))
-             if k in names}  # fmt: skip
+    nominal = (("qd_max", None), ("qdd_max", None), ("delay_steps", 0), ("payload", None),
+               ("payload_com", None), ("friction_scale", None), ("torque_noise", None),
+               ("torque_limits", None))  # fmt: skip
+    plant = {k: v for k, v in nominal if k in names}
     return replace(s, uncertainty=None, **plant)
 
 

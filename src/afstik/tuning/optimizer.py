@@ -187,11 +187,12 @@ def tune_method(
 # -- the whole tune: every method, held-out report, files ------------------------
 
 
-def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", frozen=False) -> dict:
+def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", frozen=False,
+              task=None, plant="kinematic") -> dict:  # fmt: skip
     from afstik.tuning.objective import OBJECTIVES, PENALTY, TRAIN_TRANSIENT
-    from afstik.tuning.scenarios import available_classes
+    from afstik.tuning.scenarios import classes_of
 
-    return {
+    out = {
         "robot": robot,
         "budget": budget,
         "seed": seed,
@@ -204,14 +205,17 @@ def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", fro
         "sigma0": SIGMA0,
         "penalty": PENALTY,
         "train_transient_s": TRAIN_TRANSIENT,
-        "classes": list(available_classes()),
+        "classes": list(classes_of(robot, plant)),
         "methods": [a.label for a in arms],
         "frozen": bool(frozen),
     }
+    if task is not None or plant != "kinematic":  # only then: older states still resume
+        out.update(task=task, plant=plant)
+    return out
 
 
 _RESUME_KEYS = ("robot", "budget", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
-                "classes", "supervisor")  # fmt: skip
+                "classes", "supervisor", "task", "plant")  # fmt: skip
 
 
 def _check_resume(state_dir: Path, settings: dict) -> None:
@@ -304,6 +308,8 @@ def run_tuning(
     bar=None,
     inverse: str = "dls",
     supervisor=None,
+    task: str | None = None,
+    plant: str = "kinematic",
 ):
     """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
 
@@ -317,27 +323,29 @@ def run_tuning(
     evaluations (budget x arms) as generations finish. ``supervisor``: a user's
     [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec] to tune instead, for the one fuzzy
     method of ``methods`` ([`arms_for`][afstik.tuning.optimizer.arms_for]); its held-out
-    ``tuned = no`` rows are that spec as given.
+    ``tuned = no`` rows are that spec as given. ``task``, ``plant``: a URDF robot's task
+    and plant ([`check_target`][afstik.tuning.scenarios.check_target]).
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
     from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
     from afstik.tuning.report import heldout_rows
     from afstik.tuning.result import TuningResult
-    from afstik.tuning.scenarios import scenario_set
+    from afstik.tuning.scenarios import check_target, paper_keys, scenario_set
 
     check_choice("objective", objective, OBJECTIVES)
-    check_choice("robot", robot, ("planar2", "planar3"))
+    robot, task, plant = check_target(robot, task, plant)
     aggregate = check_aggregate(aggregate)
     arms = arms_for(methods, space, supervisor)
     budget = _check_budget(budget, quick)
     out = Path(out)
-    settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen)
+    settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen, task,
+                         plant)  # fmt: skip
     settings["command"] = command
     if inverse != "dls":  # only then: states saved before --inverse existed still resume
         settings["inverse"] = inverse
     settings["supervisor"] = None if supervisor is None else supervisor.to_dict()
     state_dir = _prepare(out, settings)
-    train = scenario_set("train", robot, seed, quick)
+    train = scenario_set("train", robot, seed, quick, task, plant)
     obj = Objective(train, objective, client, aggregate, inverse)
     runs: dict = {}
     if bar is not None:
@@ -367,8 +375,9 @@ def run_tuning(
     best = {m: runs[m].best()["params"] for m in labels}
     defaults = {a.label: a.default_params() for a in arms}
     rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen, inverse=inverse,
-                        defaults=defaults)  # fmt: skip
-    res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows)
+                        defaults=defaults, task=task, plant=plant)  # fmt: skip
+    res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
+                       paper_keys(robot, seed, quick, task, plant))  # fmt: skip
     res.save(out)
     return res
 
@@ -389,7 +398,8 @@ def tune_task(inp: dict) -> dict:
     from afstik.tuning.spaces import Space, space_for
     from afstik.tuning.supervisor_space import supervisor_space
 
-    train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"])
+    train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"], inp.get("task"),
+                         inp.get("plant", "kinematic"))  # fmt: skip
     obj = Objective(train, inp["objective"], None, inp["aggregate"], inp.get("inverse", "dls"))
     arm: Space
     if inp.get("supervisor") is not None:
@@ -425,7 +435,8 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
         inputs = []
         for s in seeds:
             st = _settings(robot, arms, budget, s, kw.get("objective", "iae"), quick, agg,
-                           kw.get("frozen", False))  # fmt: skip
+                           kw.get("frozen", False), kw.get("task"),
+                           kw.get("plant", "kinematic"))  # fmt: skip
             st["command"] = kw.get("command", "")
             if kw.get("inverse", "dls") != "dls":
                 st["inverse"] = kw["inverse"]
@@ -434,7 +445,8 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
             inputs += [{"robot": robot, "method": a.method, "space": a.space, "budget": budget,
                         "seed": s, "objective": st["objective"], "aggregate": agg,
                         "quick": bool(quick), "state_dir": str(state_dir), "supervisor": sup_doc,
-                        "inverse": kw.get("inverse", "dls")}
+                        "inverse": kw.get("inverse", "dls"), "task": kw.get("task"),
+                        "plant": kw.get("plant", "kinematic")}
                        for a in arms]  # fmt: skip
         keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
         run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,

@@ -8,7 +8,8 @@ CIK at the tuned supervisor's time-averaged gains on each scenario
 ([`afstik.tuning.ablation`][afstik.tuning.ablation]). All runs go
 through one [`afstik.studies.batch.run_batch`][afstik.studies.batch.run_batch] call with the default
 transient of 2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
-summed over the position axes x, y and the position RMS after the transient
+summed over the position axes (x, y; x, y, z for a URDF robot) and the position RMS after
+the transient
 (the root of the sum of the squared per-axis RMS), in SI units.
 
 Example
@@ -56,8 +57,8 @@ HELDOUT_SETS = ("test", "ood", "paper")
 
 
 def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
-                 frozen: bool = False, inverse: str = "dls",
-                 defaults: dict | None = None) -> list:  # fmt: skip
+                 frozen: bool = False, inverse: str = "dls", defaults: dict | None = None,
+                 task: str | None = None, plant: str = "kinematic") -> list:  # fmt: skip
     """Rows for every arm of ``best`` (label -> tuned settings with ``method``), every run
     with ``inverse``.
 
@@ -65,11 +66,13 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
     frozen-gains ablation of each fuzzy arm (``frozen``). ``defaults`` (label ->
     settings, [`Space.default_params`][afstik.tuning.spaces.Space.default_params]) gives an
     arm's untuned settings, e.g. a user's spec as given; otherwise they are the
-    method's paper defaults.
+    method's paper defaults. ``task``, ``plant``: a URDF robot's
+    ([`scenario_set`][afstik.tuning.scenarios.scenario_set]).
     """
     from afstik.tuning.ablation import frozen_runs
 
-    sets = [(n, s) for n in HELDOUT_SETS for s in scenario_set(n, robot, seed, quick)]
+    sets = [(n, s) for n in HELDOUT_SETS
+            for s in scenario_set(n, robot, seed, quick, task, plant)]  # fmt: skip
     plan, runs = [], []
     for label, params in best.items():
         default = (defaults or {}).get(label, {"method": params["method"]})
@@ -230,13 +233,15 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
     s = summarize(rows, metric)
     classes = list(dict.fromkeys(group_of(r) for r in rows))
     methods = list(dict.fromkeys(r["method"] for r in rows))
+    spatial = meta.get("robot") not in ("planar2", "planar3", None)
+    axes = "x, y and z" if spatial else "x and y"
     unit = {"IAE": "m s", "ISE": "m^2 s", "ITAE": "m s^2", "rms_after_transient": "m"}[metric]
     lines = [
         f"# Held-out results of `afstik tune` ({meta.get('robot')})",
         "",
         f"Command: `{meta.get('command', '')}`",
         "",
-        f"Metric: {metric} summed over x and y ({unit}), on the `test` set (held out: "
+        f"Metric: {metric} summed over {axes} ({unit}), on the `test` set (held out: "
         "never seen in tuning; rows named by class), the `ood` set (outside the training "
         "distribution; rows `ood <class>`) and the `paper` experiment. Mean and worst case "
         "over the scenarios of each row; a diverged run counts as infinite. Methods within "

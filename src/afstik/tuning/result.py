@@ -63,14 +63,19 @@ def _toml_value(v) -> str:
     return repr(float(v))
 
 
-def best_toml(robot: str, params: dict, header: str = "", supervisor: str = "") -> str:
+def best_toml(robot: str, params: dict, header: str = "", supervisor: str = "",
+              base: dict | None = None) -> str:  # fmt: skip
     """The experiment file of tuned ``params`` (settings from `Space.decode`).
 
     Settings that make a supervisor spec (``levels`` or ``supervisor`` among them) are
     written as ``supervisor = "<supervisor>"``, the name of the spec file beside it.
+    ``base``: experiment-file keys of the paper run besides robot and method (a URDF
+    robot's ``task``, ``plant``, ``duration``), written after ``robot``.
     """
     lines = [header] if header else []
-    lines += [f"robot = {_toml_value(robot)}", f"method = {_toml_value(params['method'])}"]
+    lines.append(f"robot = {_toml_value(robot)}")
+    lines += [f"{k} = {_toml_value(v)}" for k, v in (base or {}).items()]
+    lines.append(f"method = {_toml_value(params['method'])}")
     if has_supervisor(params):
         return "\n".join([*lines, f"supervisor = {_toml_value(supervisor)}"]) + "\n"
     for k, v in params.items():
@@ -89,6 +94,8 @@ class TuningResult:
     best: dict
     evaluations: dict
     rows: list = field(default_factory=list)
+    #: Experiment-file keys of the paper run besides robot and method (see `best_toml`).
+    base: dict = field(default_factory=dict)
 
     def plot(self):
         """The convergence figure (a matplotlib Figure)."""
@@ -118,8 +125,7 @@ class TuningResult:
                 f"# afstik tune: best {m} for {self.robot} (objective "
                 f"{self.settings.get('objective')}, budget {self.settings.get('budget')}, "
                 f"seed {self.settings.get('seed')}); {cmd}\n"
-                f"# reproduce the paper row: afstik run --config best_{m}.toml "
-                f"--robot {self.robot} --out R"
+                f"# reproduce the paper row: afstik run --config best_{m}.toml --out R"
             )
             sup = ""
             if has_supervisor(p):
@@ -128,7 +134,7 @@ class TuningResult:
                 sup = f"best_{m}.supervisor.toml"
                 spec = scenario_fields(p)["supervisor"]
                 write_text(out / sup, header.split("\n")[0] + "\n" + dumps(spec, "toml"))
-            write_text(out / f"best_{m}.toml", best_toml(self.robot, p, header, sup))
+            write_text(out / f"best_{m}.toml", best_toml(self.robot, p, header, sup, self.base))
         write_json(out / "tuning.json", self.tuning_doc())
         if self.rows:
             write_text(out / "heldout.csv", heldout_csv(self.rows))

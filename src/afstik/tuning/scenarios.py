@@ -47,10 +47,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from pathlib import Path
 
 import numpy as np
 
-from afstik.errors import check_choice
+from afstik.errors import InputError, check_choice
 from afstik.kinematics import ROBOTS, PlanarArm
 from afstik.paths.planar import TRAJECTORIES, WithOrientation
 from afstik.studies.batch import Scenario
@@ -58,7 +59,7 @@ from afstik.studies.scenarios import planar_ik
 
 __all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES",
            "IN_RANGE", "OOD", "path_distance", "start_distance", "MIN_PATH_DISTANCE",
-           "MIN_START_DISTANCE"]  # fmt: skip
+           "MIN_START_DISTANCE", "check_target", "classes_of", "paper_keys"]  # fmt: skip
 
 #: Scenario classes of ``train``, ``test`` and ``ood``.
 CLASSES = ("nominal", "uncertainty", "noise", "saturation", "delay")
@@ -143,6 +144,25 @@ def available_classes() -> tuple:
     return tuple(out)
 
 
+def classes_of(robot: str, plant: str = "kinematic") -> tuple:
+    """The classes of the sets of ``robot`` on ``plant``."""
+    if robot in ("planar2", "planar3"):
+        return available_classes()
+    from afstik.tuning.spatial_scenarios import classes_for
+
+    return classes_for(plant)
+
+
+def paper_keys(robot: str, seed: int = 0, quick: bool = False, task: str | None = None,
+               plant: str = "kinematic") -> dict:  # fmt: skip
+    """Experiment-file keys of the ``paper`` run that differ from a default spec, besides
+    robot and method (what ``best_<method>.toml`` must carry to repeat it)."""
+    (paper,) = scenario_set("paper", robot, seed, quick, task, plant)
+    default = Scenario(robot=robot).to_config()
+    return {k: v for k, v in paper.scenario.to_config().items()
+            if k not in ("robot", "method") and default.get(k) != v}  # fmt: skip
+
+
 def path_distance(a: Scenario, b: Scenario) -> float:
     """Distance of two scenarios' paths: inf for other families, else a scaled norm.
 
@@ -175,10 +195,41 @@ def _apart(s: Scenario, train: list) -> bool:
                and start_distance(s, t) >= MIN_START_DISTANCE for t in train)  # fmt: skip
 
 
-def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False) -> list:
-    """The scenarios of set ``name`` for ``robot`` (``planar2`` or ``planar3``)."""
+def check_target(robot: str, task: str | None = None, plant: str = "kinematic") -> tuple:
+    """``(robot, task, plant)`` checked for tuning (one-line errors naming the flag).
+
+    ``robot``: planar2, planar3, panda, ur5 or a ``.urdf`` file; ``task``
+    (``position`` or ``pose``) only for a URDF robot; ``plant = "mujoco"``
+    only for a URDF robot (the planar sets' model errors need the kinematic plant).
+    """
+    from afstik.spec.config import PLANTS
+
+    plant = check_choice("--plant", plant, PLANTS)
+    if robot in ("planar2", "planar3"):
+        if task is not None:
+            raise InputError("--task", task, "only with a URDF robot (panda, ur5, PATH.urdf)")
+        if plant != "kinematic":
+            raise InputError("--plant", plant, f"kinematic with {robot} (mujoco: panda, ur5, "
+                             "PATH.urdf)")  # fmt: skip
+        return robot, None, plant
+    if task is not None:
+        task = check_choice("--task", task, ("position", "pose"))
+    if robot not in ("panda", "ur5") and not (str(robot).endswith(".urdf")
+                                               and Path(robot).is_file()):  # fmt: skip
+        raise InputError("--robot", robot, "planar2, planar3, panda, ur5 or an existing .urdf file")
+    return robot, task, plant
+
+
+def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False,
+                 task: str | None = None, plant: str = "kinematic") -> list:  # fmt: skip
+    """The scenarios of set ``name`` for ``robot`` (planar2, planar3, or a URDF robot:
+    [`spatial_set`][afstik.tuning.spatial_scenarios.spatial_set] with ``task`` and ``plant``)."""
     check_choice("set", name, SETS)
-    check_choice("robot", robot, ("planar2", "planar3"))
+    robot, task, plant = check_target(robot, task, plant)
+    if robot not in ("planar2", "planar3"):
+        from afstik.tuning.spatial_scenarios import spatial_set
+
+        return spatial_set(name, robot, seed, quick, task, plant)
     if name == "paper":
         return [TunedScenario(_PAPER[robot], "paper", Scenario(robot=robot, method="cik"))]
     per_class, duration = SIZES[(name, bool(quick))]
