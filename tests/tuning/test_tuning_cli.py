@@ -64,7 +64,7 @@ def test_best_config_reproduces_the_paper_row(tuned, method, tmp_path):
         (["--method", "tik"], "--method"),
         (["--method", "cik", "--objective", "mse"], "--objective"),
         (["--method", "cik", "--budget", "0"], "--budget"),
-        (["--method", "cik", "--robot", "panda"], "--robot"),
+        (["--method", "cik", "--robot", "nosuch"], "--robot"),
         (["--method", "cik", "--seed", "-1"], "--seed"),
         (["--method", "cik", "--seeds", "3-1"], "--seeds"),
         (["--method", "cik", "--seeds", "0,x"], "--seeds"),
