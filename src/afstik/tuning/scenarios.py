@@ -199,7 +199,7 @@ def check_target(robot: str, task: str | None = None, plant: str = "kinematic") 
     """``(robot, task, plant)`` checked for tuning (one-line errors naming the flag).
 
     ``robot``: planar2, planar3, panda, ur5 or a ``.urdf`` file; ``task``
-    (``position`` or ``pose``) only for a URDF robot; ``plant = "mujoco"``
+    (``position``, the default, or ``pose``) only for a URDF robot; ``plant = "mujoco"``
     only for a URDF robot (the planar sets' model errors need the kinematic plant).
     """
     from afstik.spec.config import PLANTS
@@ -212,8 +212,7 @@ def check_target(robot: str, task: str | None = None, plant: str = "kinematic") 
             raise InputError("--plant", plant, f"kinematic with {robot} (mujoco: panda, ur5, "
                              "PATH.urdf)")  # fmt: skip
         return robot, None, plant
-    if task is not None:
-        task = check_choice("--task", task, ("position", "pose"))
+    task = check_choice("--task", task or "position", ("position", "pose"))
     if robot not in ("panda", "ur5") and not (str(robot).endswith(".urdf")
                                                and Path(robot).is_file()):  # fmt: skip
         raise InputError("--robot", robot, "planar2, planar3, panda, ur5 or an existing .urdf file")
