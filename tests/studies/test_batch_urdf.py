@@ -78,10 +78,17 @@ def test_mujoco_batch_equals_single_runs():
         ),  # fmt: skip
     ]
     res = run_batch(specs, timeseries=True)
-    assert [d["backend"] for d in res.runs] == ["python", "python"]
+    assert [d["backend"] for d in res.runs] == ["fast", "fast"]  # the compiled MuJoCo loop
     for s, r in zip(specs, res.results, strict=True):
         _same(r, _alone(s))
     assert not np.allclose(res.results[0].q, res.results[1].q)  # the payload matters
+    slow = run_batch(specs, backend="python")
+    assert [d["backend"] for d in slow.runs] == ["python", "python"]
+    for a, b in zip(res.runs, slow.runs, strict=True):
+        for name in ("IAE", "ITAE"):
+            np.testing.assert_allclose(list(a["metrics"][name].values()),
+                                       list(b["metrics"][name].values()), rtol=1e-9, atol=1e-12)
+        assert a["torque"]["torque_clips"] == b["torque"]["torque_clips"]
 
 
 def test_qp_batch_equals_single_runs():

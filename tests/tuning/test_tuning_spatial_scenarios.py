@@ -97,3 +97,22 @@ def test_cli_bad_targets_one_line_exit_2(args, field, tmp_path, capsys):
     assert main(["tune", "--method", "cik", *args, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and field in err and "Traceback" not in err
+
+
+def test_iae_clips_adds_the_clipped_share():
+    from afstik.studies.batch import Scenario
+    from afstik.tuning.objective import CLIP_WEIGHT, clip_share, evaluate_runs
+
+    low = Scenario(robot="panda", method="cik", plant="mujoco", duration=0.3,
+                   torque_limits=(30.0,) * 7, q0=(0.1, -0.7, 0.0, -2.3, 0.0, 1.6, 0.8))  # fmt: skip
+    free = Scenario(robot="panda", method="cik", plant="mujoco", duration=0.3)
+    res = run_batch([low, free], transient=1.0)
+    share = clip_share(res.runs[0])
+    assert 0.0 <= clip_share(res.runs[1]) < share <= 1.0
+    ref = np.ones(2)
+    plain = evaluate_runs([low, free], "IAE", ref)
+    clipped = evaluate_runs([low, free], "IAE", ref, clips=True)
+    assert clipped.scores[0] == pytest.approx(plain.scores[0] + CLIP_WEIGHT * share, rel=1e-12)
+    assert clipped.scores[1] == pytest.approx(
+        plain.scores[1] + CLIP_WEIGHT * clip_share(res.runs[1]), rel=1e-12
+    )

@@ -76,7 +76,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "seed and method is its own task (replaces --seed)",
     )
     t.add_argument(
-        "--objective", default="iae", help=f"one of {', '.join(OBJECTIVES)} (default iae)"
+        "--objective",
+        default="iae",
+        help=f"one of {', '.join(OBJECTIVES)} (default iae, on either plant; iae+clips adds "
+        "10 x the share of torques the MuJoCo plant clipped)",
     )
     t.add_argument(
         "--aggregate",

@@ -487,6 +487,8 @@ def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     doc = _doc(
         i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
     )
+    if res.torque:  # the MuJoCo plant's torque report: clips and peak |tau| per joint
+        doc["torque"] = res.torque
     return doc, res
 
 

@@ -25,7 +25,15 @@ crash; the evaluation's status is ``diverged`` if any run diverged.
 Metrics (``--objective``): ``iae`` (IAE, m s), ``itae`` (ITAE, m s^2) and
 ``rms`` (RMS of the position error after the transient, m: the root of the
 sum over the axes of the squared per-axis RMS). Training runs use a transient
-of `TRAIN_TRANSIENT` s.
+of `TRAIN_TRANSIENT` s. ``iae+clips`` (for the MuJoCo plant) adds a torque penalty
+to each scenario's score,
+
+    r_s(p) = min(IAE_s(p) / IAE_s(ref) + CLIP_WEIGHT c_s(p), PENALTY),
+
+with ``c_s`` the share of (step, joint) torques that the plant clipped at its torque
+limits (0 to 1; ``CLIP_WEIGHT = 10``: clipping every torque of the run weighs as
+ten times the untuned error); on the kinematic plant ``c_s = 0``. The default
+objective stays ``iae`` on either plant.
 
 [`Objective`][afstik.tuning.objective.Objective] evaluates a generation's candidates one after
 another in this process or, given a Dask ``client`` (``afstik tune --workers N`` or
@@ -68,10 +76,17 @@ __all__ = [
     "aggregate",
     "check_aggregate",
     "AGGREGATES",
+    "CLIP_OBJECTIVES",
+    "CLIP_WEIGHT",
+    "clip_share",
 ]
 
 #: ``--objective`` name -> batch metric.
-OBJECTIVES = {"iae": "IAE", "rms": "rms_after_transient", "itae": "ITAE"}
+OBJECTIVES = {"iae": "IAE", "rms": "rms_after_transient", "itae": "ITAE", "iae+clips": "IAE"}
+#: Objectives that add the MuJoCo plant's torque clips (module docstring).
+CLIP_OBJECTIVES = ("iae+clips",)
+#: Weight of the clipped share of (step, joint) torques in ``iae+clips``.
+CLIP_WEIGHT = 10.0
 #: Score of one diverged (or non-finite) training run, relative to untuned CIK.
 PENALTY = 1000.0
 #: Transient (s) before the RMS of training runs starts.
@@ -146,6 +161,16 @@ def run_metrics(doc: dict) -> dict:
     return out
 
 
+def clip_share(doc: dict) -> float:
+    """The share (0 to 1) of (step, joint) torques the MuJoCo plant clipped in a run
+    document (0 without a torque report: the kinematic plant)."""
+    tq = doc.get("torque") or {}
+    n = len(tq.get("torque_clips_per_joint", ()))
+    if not n or not doc.get("samples"):
+        return 0.0
+    return float(tq["torque_clips"]) / (doc["samples"] * n)
+
+
 def _score(doc: dict, metric: str) -> float:
     if doc["status"] != "ok":
         return math.inf
@@ -154,19 +179,20 @@ def _score(doc: dict, metric: str) -> float:
 
 
 def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarray,
-                       transient: float = TRAIN_TRANSIENT,
-                       how: str = "mean") -> Evaluation:  # fmt: skip
+                       transient: float = TRAIN_TRANSIENT, how: str = "mean",
+                       clips: bool = False) -> Evaluation:  # fmt: skip
     """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call."""
     from afstik.tuning.spaces import scenario_fields
 
     fields_ = scenario_fields(params)
     runs = [replace(s.scenario, **fields_) for s in scenarios]
-    return evaluate_runs(runs, metric, ref, transient, how)
+    return evaluate_runs(runs, metric, ref, transient, how, clips)
 
 
 def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = TRAIN_TRANSIENT,
-                  how: str = "mean") -> Evaluation:  # fmt: skip
-    """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call."""
+                  how: str = "mean", clips: bool = False) -> Evaluation:  # fmt: skip
+    """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call;
+    ``clips`` adds ``CLIP_WEIGHT`` times each run's `clip_share`."""
     res = run_batch(runs, transient=transient)
     scores = []
     status = "ok"
@@ -176,7 +202,7 @@ def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = T
             status = "diverged"
             scores.append(PENALTY)
         else:
-            scores.append(min(j / r, PENALTY))
+            scores.append(min(j / r + (CLIP_WEIGHT * clip_share(d) if clips else 0.0), PENALTY))
     return Evaluation(aggregate(scores, how), status, tuple(scores))
 
 
@@ -207,7 +233,8 @@ def evaluate_payload(inp: dict) -> dict:
     out = []
     for params in inp["params"]:
         ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref,
-                                how=inp.get("aggregate", "mean"))  # fmt: skip
+                                how=inp.get("aggregate", "mean"),
+                                clips=inp.get("clips", False))  # fmt: skip
         out.append({"value": ev.value, "status": ev.status, "scores": list(ev.scores)})
     return {"evaluations": out}
 
@@ -225,6 +252,7 @@ class Objective:
         self.name = check_choice("objective", objective, OBJECTIVES)
         self.aggregate = check_aggregate(aggregate)
         self.metric = OBJECTIVES[objective]
+        self.clips = objective in CLIP_OBJECTIVES
         self.scenarios = list(scenarios)
         if inverse is not None:  # every run, the references' too ("qp": the readable loop)
             inverse = check_choice("inverse", inverse, INVERSES)
@@ -243,7 +271,7 @@ class Objective:
     def evaluate(self, params: dict) -> Evaluation:
         """One evaluation: one [`run_batch`][afstik.studies.batch.run_batch] call."""
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref,
-                                  how=self.aggregate)  # fmt: skip
+                                  how=self.aggregate, clips=self.clips)  # fmt: skip
 
     def evaluate_many(self, candidates: list) -> list:
         """Evaluations of ``candidates`` (in order): here, or on Dask.
@@ -262,7 +290,7 @@ class Objective:
         tasks = min(len(candidates), max(1, sum(self.client.nthreads().values())))
         size = -(-len(candidates) // tasks)
         inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
-                   "ref": self.ref.tolist(), "aggregate": self.aggregate}
+                   "ref": self.ref.tolist(), "aggregate": self.aggregate, "clips": self.clips}
                   for a, b in split(len(candidates), size)]  # fmt: skip
         store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
         res = run_chunks(evaluate_payload, inputs, store=store, client=self.client,

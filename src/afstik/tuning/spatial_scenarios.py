@@ -15,7 +15,8 @@ A drawn scenario is kept only when it is reachable, cheaply: the batch's own che
 ([`check_reachable`][afstik.paths.planar.check_reachable], on the built run) and
 [`follow_path`][afstik.paths.spatial.follow_path] from ``q_p`` at 20 ms (no
 joint within 2 % of a position limit or over 80 % of a speed limit, no
-tracking loss); otherwise it is redrawn.
+tracking loss; both on the position task and the kinematic plant); otherwise it is
+redrawn.
 
 Classes (`CLASSES`), the kinematic plant:
 
@@ -293,9 +294,13 @@ def _centre(arm, q_p, family: str, rpy, size: float, period: float) -> np.ndarra
 
 
 def _reachable(sc: RunSpec, q_p) -> bool:
-    """The batch's reachability check and a 20 ms `follow_path` from ``q_p`` both pass
-    (on the kinematic plant: the path and the arm are the same on either)."""
-    kin = replace(sc, plant="kinematic", uncertainty=None, **dict.fromkeys(MUJOCO_FIELDS))
+    """The batch's reachability check and a 20 ms `follow_path` from ``q_p`` both pass.
+
+    On the kinematic plant and the position task: the path and the arm are the same
+    on either plant, and a pose task holds the start orientation (of ``q0``, not ``q_p``).
+    """
+    kin = replace(sc, plant="kinematic", task="position", uncertainty=None,
+                  **dict.fromkeys(MUJOCO_FIELDS))  # fmt: skip
     try:
         b = build_run(kin)
         t = np.arange(b.n_samples) * sc.dt
