@@ -86,8 +86,12 @@ def test_mujoco_batch_equals_single_runs():
     assert [d["backend"] for d in slow.runs] == ["python", "python"]
     for a, b in zip(res.runs, slow.runs, strict=True):
         for name in ("IAE", "ITAE"):
-            np.testing.assert_allclose(list(a["metrics"][name].values()),
-                                       list(b["metrics"][name].values()), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(
+                list(a["metrics"][name].values()),
+                list(b["metrics"][name].values()),
+                rtol=1e-9,
+                atol=1e-12,
+            )
         assert a["torque"]["torque_clips"] == b["torque"]["torque_clips"]
 
 

@@ -52,8 +52,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     t.add_argument(
         "--robot",
         default="planar2",
-        help="planar2 (default), planar3, panda, ur5 or PATH.urdf (docs/tuning.md, 'Your own "
-        "arm')",
+        help="planar2 (default), planar3, panda, ur5 or PATH.urdf (docs/tuning.md, 'Your own arm')",
     )
     t.add_argument(
         "--task", help="a URDF robot's task: position (default) or pose (orientation kept fixed)"

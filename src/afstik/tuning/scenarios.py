@@ -54,8 +54,10 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.kinematics import ROBOTS, PlanarArm
 from afstik.paths.planar import TRAJECTORIES, WithOrientation
+from afstik.spec.config import PLANTS
 from afstik.studies.batch import Scenario
 from afstik.studies.scenarios import planar_ik
+from afstik.tuning.spatial_scenarios import classes_for, spatial_set
 
 __all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES",
            "IN_RANGE", "OOD", "path_distance", "start_distance", "MIN_PATH_DISTANCE",
@@ -148,8 +150,6 @@ def classes_of(robot: str, plant: str = "kinematic") -> tuple:
     """The classes of the sets of ``robot`` on ``plant``."""
     if robot in ("planar2", "planar3"):
         return available_classes()
-    from afstik.tuning.spatial_scenarios import classes_for
-
     return classes_for(plant)
 
 
@@ -202,8 +202,6 @@ def check_target(robot: str, task: str | None = None, plant: str = "kinematic") 
     (``position``, the default, or ``pose``) only for a URDF robot; ``plant = "mujoco"``
     only for a URDF robot (the planar sets' model errors need the kinematic plant).
     """
-    from afstik.spec.config import PLANTS
-
     plant = check_choice("--plant", plant, PLANTS)
     if robot in ("planar2", "planar3"):
         if task is not None:
@@ -226,9 +224,7 @@ def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False,
     check_choice("set", name, SETS)
     robot, task, plant = check_target(robot, task, plant)
     if robot not in ("planar2", "planar3"):
-        from afstik.tuning.spatial_scenarios import spatial_set
-
-        return spatial_set(name, robot, seed, quick, task, plant)
+        return [TunedScenario(*t) for t in spatial_set(name, robot, seed, quick, task, plant)]
     if name == "paper":
         return [TunedScenario(_PAPER[robot], "paper", Scenario(robot=robot, method="cik"))]
     per_class, duration = SIZES[(name, bool(quick))]

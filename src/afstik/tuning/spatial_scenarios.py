@@ -4,8 +4,8 @@ The sets ``train``, ``test`` and ``ood`` hold placed circles, figure-eights and
 butterflies (in turn through the set) in a plane tilted by a random roll and pitch of up to
 `IN_RANGE` ``tilt`` rad from the default vertical plane, of random size (a factor on the
 default size of the path, `BASE_SIZE`; an arm afstik does not name scales it by its
-reach over 1.2 m) and random period (times `PERIOD_FACTOR`). Each path starts where the task frame is
-at a *path posture* ``q_p``: the reference posture (``q_ref``; the
+reach over 1.2 m) and random period (times `PERIOD_FACTOR`). Each path starts where the
+task frame is at a *path posture* ``q_p``: the reference posture (``q_ref``; the
 [`working_posture`][afstik.kinematics.urdf.working_posture] of an unnamed arm)
 plus a random joint offset of up to ``posture`` rad, so the paths lie at
 different places in the workspace. The run starts at rest at ``q0 = q_p +``
@@ -60,6 +60,7 @@ import math
 import zlib
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -198,20 +199,19 @@ def _effort(robot: str) -> tuple:
 
 def spatial_set(name: str, robot: str, seed: int = 0, quick: bool = False,
                 task: str | None = None, plant: str = "kinematic") -> list:  # fmt: skip
-    """The scenarios (TunedScenario) of set ``name`` for a URDF ``robot`` (module docstring)."""
-    from afstik.tuning.scenarios import TunedScenario
-
+    """``(name, class, RunSpec)`` of every scenario of set ``name`` for a URDF ``robot``
+    (module docstring; [`scenario_set`][afstik.tuning.scenarios.scenario_set] wraps them)."""
     task = task or "position"
     classes = classes_for(plant)
     if name == "paper":
         sc = RunSpec(robot=robot, method="cik", task=task, plant=plant,
                      duration=2.0 if quick else None)  # fmt: skip
         short = robot if robot in ("panda", "ur5") else Path(robot).stem
-        return [TunedScenario(f"paper-{short}-{plant}", "paper", sc)]
+        return [(f"paper-{short}-{plant}", "paper", sc)]
     per_class, duration = SIZES[(name, bool(quick))]
     train = []
     if name != "train":
-        train = [t.scenario for t in spatial_set("train", robot, seed, quick, task, plant)]
+        train = [t[2] for t in spatial_set("train", robot, seed, quick, task, plant)]
     ranges = OOD if name == "ood" else IN_RANGE
     ss = np.random.SeedSequence([int(seed), _SET_ID[name], _robot_id(robot, task, plant)])
     rng = np.random.default_rng(ss)
@@ -226,7 +226,7 @@ def spatial_set(name: str, robot: str, seed: int = 0, quick: bool = False,
                     break
             else:  # pragma: no cover
                 raise RuntimeError(f"no {name} scenario apart from train in 100 draws")
-            out.append(TunedScenario(f"{name}-{cls}-{j:02d}", cls, sc))
+            out.append((f"{name}-{cls}-{j:02d}", cls, sc))
             i += 1
     return out
 
@@ -290,7 +290,7 @@ def _centre(arm, q_p, family: str, rpy, size: float, period: float) -> np.ndarra
 
     p0, _ = arm.placement(q_p)
     path = make_path3d(family, p0, rpy=rpy, size=size, period=period)
-    return np.asarray(path.origin, dtype=float)
+    return np.asarray(path.origin, dtype=float)  # type: ignore[attr-defined]  # a PlacedPath
 
 
 def _reachable(sc: RunSpec, q_p) -> bool:
@@ -299,8 +299,8 @@ def _reachable(sc: RunSpec, q_p) -> bool:
     On the kinematic plant and the position task: the path and the arm are the same
     on either plant, and a pose task holds the start orientation (of ``q0``, not ``q_p``).
     """
-    kin = replace(sc, plant="kinematic", task="position", uncertainty=None,
-                  **dict.fromkeys(MUJOCO_FIELDS))  # fmt: skip
+    bare: dict[str, Any] = dict.fromkeys(MUJOCO_FIELDS)
+    kin = replace(sc, plant="kinematic", task="position", uncertainty=None, **bare)
     try:
         b = build_run(kin)
         t = np.arange(b.n_samples) * sc.dt
