@@ -225,13 +225,15 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
     if not p.is_file():
         return
     old = json.loads(p.read_text(encoding="utf-8"))
+    absent = {"aggregate": "mean", "plant": "kinematic"}  # keys older states may lack
     for k in _RESUME_KEYS:
-        if old.get(k, "mean" if k == "aggregate" else None) != settings[k]:
+        was, now = old.get(k, absent.get(k)), settings.get(k, absent.get(k))
+        if was != now:
             raise InputError(
                 "--out",
                 str(state_dir.parent),
-                f"an empty folder, or one tuned with the same settings ({k} was {old.get(k)!r} "
-                f"there, now {settings[k]!r})",
+                f"an empty folder, or one tuned with the same settings ({k} was {was!r} "
+                f"there, now {now!r})",
             )
 
 
