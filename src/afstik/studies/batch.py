@@ -89,7 +89,8 @@ def _build(s: Scenario) -> BuiltRun:
 
 
 def _loop_of(b: BuiltRun, backend: str) -> str:
-    """Where run ``b`` goes: ``"kernel"`` (the compiled batch kernel), ``"fast"`` or ``"python"``.
+    """Where run ``b`` goes: ``"kernel"`` (the compiled batch kernel), ``"fast"`` (a compiled
+    URDF step or MuJoCo loop, through simulate) or ``"python"``.
 
     The batch kernel takes the planar arms on the kinematic plant without
     joint limits; every other run goes through
@@ -490,6 +491,8 @@ def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     doc = _doc(
         i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
     )
+    if res.torque:  # the MuJoCo plant's torque report: clips and peak |tau| per joint
+        doc["torque"] = res.torque
     return doc, res
 
 

@@ -2,7 +2,7 @@
 
 For a candidate ``p`` (Scenario fields from `Space.decode`) and training
 scenarios ``s = 1..S``, with ``J_s(p)`` the chosen metric summed over the
-position axes x, y (SI units):
+position axes x, y (x, y, z for a URDF robot; orientation rows are not scored; SI units):
 
     r_s(p) = min(J_s(p) / J_s(ref), PENALTY),    f(p) = A(r_1(p), ..., r_S(p))
 
@@ -25,7 +25,15 @@ crash; the evaluation's status is ``diverged`` if any run diverged.
 Metrics (``--objective``): ``iae`` (IAE, m s), ``itae`` (ITAE, m s^2) and
 ``rms`` (RMS of the position error after the transient, m: the root of the
 sum over the axes of the squared per-axis RMS). Training runs use a transient
-of `TRAIN_TRANSIENT` s.
+of `TRAIN_TRANSIENT` s. ``iae+clips`` (for the MuJoCo plant) adds a torque penalty
+to each scenario's score,
+
+    r_s(p) = min(IAE_s(p) / IAE_s(ref) + CLIP_WEIGHT c_s(p), PENALTY),
+
+with ``c_s`` the share of (step, joint) torques that the plant clipped at its torque
+limits (0 to 1; ``CLIP_WEIGHT = 10``: clipping every torque of the run weighs as
+ten times the untuned error); on the kinematic plant ``c_s = 0``. The default
+objective stays ``iae`` on either plant.
 
 [`Objective`][afstik.tuning.objective.Objective] evaluates a generation's candidates one after
 another in this process or, given a Dask ``client`` (``afstik tune --workers N`` or
@@ -64,18 +72,28 @@ __all__ = [
     "evaluate_payload",
     "evaluate_runs",
     "nominal_twin",
+    "position_axes",
     "aggregate",
     "check_aggregate",
     "AGGREGATES",
+    "CLIP_OBJECTIVES",
+    "CLIP_WEIGHT",
+    "clip_share",
 ]
 
 #: ``--objective`` name -> batch metric.
-OBJECTIVES = {"iae": "IAE", "rms": "rms_after_transient", "itae": "ITAE"}
+OBJECTIVES = {"iae": "IAE", "rms": "rms_after_transient", "itae": "ITAE", "iae+clips": "IAE"}
+#: Objectives that add the MuJoCo plant's torque clips (module docstring).
+CLIP_OBJECTIVES = ("iae+clips",)
+#: Weight of the clipped share of (step, joint) torques in ``iae+clips``.
+CLIP_WEIGHT = 10.0
 #: Score of one diverged (or non-finite) training run, relative to untuned CIK.
 PENALTY = 1000.0
 #: Transient (s) before the RMS of training runs starts.
 TRAIN_TRANSIENT = 1.0
 POSITION_AXES = ("x", "y")
+#: The position axes of a URDF robot's task (orientation rows, if any, are not scored).
+SPATIAL_AXES = ("x", "y", "z")
 #: ``--aggregate`` forms (``cvar`` takes ``:ALPHA``).
 AGGREGATES = ("mean", "max", "cvar:ALPHA")
 
@@ -124,17 +142,33 @@ class Evaluation:
     scores: tuple
 
 
+def position_axes(doc: dict) -> tuple:
+    """The position axes of a run document: x, y (planar arms) or x, y, z (URDF robots)."""
+    iae = doc.get("metrics", {}).get("IAE", {})
+    return SPATIAL_AXES if "z" in iae else POSITION_AXES
+
+
 def run_metrics(doc: dict) -> dict:
-    """IAE, ISE, ITAE summed over x, y and the position RMS, of one batch run document."""
+    """IAE, ISE, ITAE summed over the position axes (x, y; x, y, z for a URDF robot) and the
+    position RMS, of one batch run document."""
     met = doc["metrics"]
+    axes = position_axes(doc)
     out = {}
     for name in ("IAE", "ISE", "ITAE"):
-        out[name] = float(sum(met.get(name, {}).get(a, math.nan) for a in POSITION_AXES))
+        out[name] = float(sum(met.get(name, {}).get(a, math.nan) for a in axes))
     rms = met.get("rms_after_transient", {})
-    out["rms_after_transient"] = float(
-        math.sqrt(sum(rms.get(a, math.nan) ** 2 for a in POSITION_AXES))
-    )
+    out["rms_after_transient"] = float(math.sqrt(sum(rms.get(a, math.nan) ** 2 for a in axes)))
     return out
+
+
+def clip_share(doc: dict) -> float:
+    """The share (0 to 1) of (step, joint) torques the MuJoCo plant clipped in a run
+    document (0 without a torque report: the kinematic plant)."""
+    tq = doc.get("torque") or {}
+    n = len(tq.get("torque_clips_per_joint", ()))
+    if not n or not doc.get("samples"):
+        return 0.0
+    return float(tq["torque_clips"]) / (doc["samples"] * n)
 
 
 def _score(doc: dict, metric: str) -> float:
@@ -145,19 +179,20 @@ def _score(doc: dict, metric: str) -> float:
 
 
 def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarray,
-                       transient: float = TRAIN_TRANSIENT,
-                       how: str = "mean") -> Evaluation:  # fmt: skip
+                       transient: float = TRAIN_TRANSIENT, how: str = "mean",
+                       clips: bool = False) -> Evaluation:  # fmt: skip
     """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call."""
     from afstik.tuning.spaces import scenario_fields
 
     fields_ = scenario_fields(params)
     runs = [replace(s.scenario, **fields_) for s in scenarios]
-    return evaluate_runs(runs, metric, ref, transient, how)
+    return evaluate_runs(runs, metric, ref, transient, how, clips)
 
 
 def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = TRAIN_TRANSIENT,
-                  how: str = "mean") -> Evaluation:  # fmt: skip
-    """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call."""
+                  how: str = "mean", clips: bool = False) -> Evaluation:  # fmt: skip
+    """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call;
+    ``clips`` adds ``CLIP_WEIGHT`` times each run's `clip_share`."""
     res = run_batch(runs, transient=transient)
     scores = []
     status = "ok"
@@ -167,15 +202,21 @@ def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = T
             status = "diverged"
             scores.append(PENALTY)
         else:
-            scores.append(min(j / r, PENALTY))
+            scores.append(min(j / r + (CLIP_WEIGHT * clip_share(d) if clips else 0.0), PENALTY))
     return Evaluation(aggregate(scores, how), status, tuple(scores))
 
 
 def nominal_twin(s):
-    """``s`` without model errors, noise, actuator limits or delay (same path and start)."""
+    """``s`` without model errors, noise, actuator limits or delay (same path and start).
+
+    On the MuJoCo plant also without payload, extra friction, torque noise and
+    lowered torque limits (the plant's defaults: the URDF's friction and limits).
+    """
     names = {f.name for f in fields(s)}
-    plant = {k: v for k, v in (("qd_max", None), ("qdd_max", None), ("delay_steps", 0))
-             if k in names}  # fmt: skip
+    nominal = (("qd_max", None), ("qdd_max", None), ("delay_steps", 0), ("payload", None),
+               ("payload_com", None), ("friction_scale", None), ("torque_noise", None),
+               ("torque_limits", None))  # fmt: skip
+    plant = {k: v for k, v in nominal if k in names}
     return replace(s, uncertainty=None, **plant)
 
 
@@ -192,7 +233,8 @@ def evaluate_payload(inp: dict) -> dict:
     out = []
     for params in inp["params"]:
         ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref,
-                                how=inp.get("aggregate", "mean"))  # fmt: skip
+                                how=inp.get("aggregate", "mean"),
+                                clips=inp.get("clips", False))  # fmt: skip
         out.append({"value": ev.value, "status": ev.status, "scores": list(ev.scores)})
     return {"evaluations": out}
 
@@ -210,6 +252,7 @@ class Objective:
         self.name = check_choice("objective", objective, OBJECTIVES)
         self.aggregate = check_aggregate(aggregate)
         self.metric = OBJECTIVES[objective]
+        self.clips = objective in CLIP_OBJECTIVES
         self.scenarios = list(scenarios)
         if inverse is not None:  # every run, the references' too ("qp": the readable loop)
             inverse = check_choice("inverse", inverse, INVERSES)
@@ -228,7 +271,7 @@ class Objective:
     def evaluate(self, params: dict) -> Evaluation:
         """One evaluation: one [`run_batch`][afstik.studies.batch.run_batch] call."""
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref,
-                                  how=self.aggregate)  # fmt: skip
+                                  how=self.aggregate, clips=self.clips)  # fmt: skip
 
     def evaluate_many(self, candidates: list) -> list:
         """Evaluations of ``candidates`` (in order): here, or on Dask.
@@ -247,7 +290,7 @@ class Objective:
         tasks = min(len(candidates), max(1, sum(self.client.nthreads().values())))
         size = -(-len(candidates) // tasks)
         inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
-                   "ref": self.ref.tolist(), "aggregate": self.aggregate}
+                   "ref": self.ref.tolist(), "aggregate": self.aggregate, "clips": self.clips}
                   for a, b in split(len(candidates), size)]  # fmt: skip
         store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
         res = run_chunks(evaluate_payload, inputs, store=store, client=self.client,
