@@ -881,6 +881,8 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     cr = prepare_run(controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits)
     pin, N = cr.pin, x_d.shape[0]
     robot, model, data, pdata, pmodel = cr.robot, cr.robot.model, cr.data, cr.pdata, cr.pmodel
+    cont = bool(robot.continuous.any())
+    pcont = pdata is not None and bool(plant.continuous.any())
     rob, ctl, run, A = cr.rob, cr.ctl, cr.run, cr.state
     jjtv = pin.computeJointJacobiansTimeVariation
     fk: Any = pin.forwardKinematics
@@ -891,9 +893,10 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
-                jjtv(model, data, robot.configuration(qv), qdv)  # q_pin of continuous joints
+                # Pinocchio's configuration differs from the angles with continuous joints only
+                jjtv(model, data, robot.configuration(qv) if cont else qv, qdv)
                 if pdata is not None:
-                    fk(pmodel, pdata, plant.configuration(qv))
+                    fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
                 code = step(k, rob, ctl, run)
                 if code:
                     if code != NEED_CLAMP:
