@@ -75,7 +75,7 @@ def test_batch_inverse_qp(tmp_path):
     runs = _batch(tmp_path, "--inverse", "qp", "--set", "duration=0.3",
                   "--grid", "method=cik;rrbsi-afstik", "--set", "qdd_max=20")  # fmt: skip
     assert [d["scenario"]["inverse"] for d in runs] == ["qp", "qp"]
-    assert {d["backend"] for d in runs} == {"fast"}
+    assert {d["backend"] for d in runs} == {"python"}  # one QP per sample: the readable loop
     _each_run_alone(runs)
 
 
