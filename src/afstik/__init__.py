@@ -25,6 +25,7 @@ from afstik.paths.planar import (
     ButterflyPrinted,
     Circle,
     FigureEight,
+    Rose,
     WithOrientation,
     make_trajectory,
 )
@@ -59,6 +60,7 @@ __all__ = [
     "ButterflyPrinted",
     "Circle",
     "FigureEight",
+    "Rose",
     "WithOrientation",
     "make_trajectory",
     "ActuatorLimits",

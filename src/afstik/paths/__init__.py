@@ -1,7 +1,7 @@
 """Desired task-space paths: what the end effector should follow, and when.
 
 * [`afstik.paths.planar`][afstik.paths.planar]: the paper's planar curves (figure-eight,
-  butterfly, circle) with analytic velocity and acceleration, and the
+  butterfly, circle) and a rose curve, with analytic velocity and acceleration, and the
   ``Trajectory`` base every path derives from;
 * [`afstik.paths.spatial`][afstik.paths.spatial]: 3-D paths for spatial robots (placed planar
   curves, lines, waypoint splines);
@@ -14,6 +14,7 @@ from afstik.paths.planar import (
     ButterflyPrinted,
     Circle,
     FigureEight,
+    Rose,
     Trajectory,
     WithOrientation,
     make_trajectory,
@@ -25,6 +26,7 @@ __all__ = [
     "ButterflyPrinted",
     "Circle",
     "FigureEight",
+    "Rose",
     "Trajectory",
     "WithOrientation",
     "make_trajectory",

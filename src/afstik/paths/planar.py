@@ -28,6 +28,7 @@ __all__ = [
     "Butterfly",
     "ButterflyPrinted",
     "Circle",
+    "Rose",
     "WithOrientation",
     "TRAJECTORIES",
     "make_trajectory",
@@ -216,6 +217,74 @@ class Circle(Trajectory):
 
 
 @dataclass(frozen=True)
+class Rose(Trajectory):
+    """Rose curve (rhodonea) ``c + radius cos(k th) [cos th, sin th]``, ``th = w t + p0``.
+
+    With ``c = (cx, cy)`` (m), the petals' length ``radius`` (m), ``k = petals``
+    (a positive integer), ``w = omega`` (rad/s) and ``p0 = phase`` (rad):
+
+        x_d = cx + r cos(k th) cos th          y_d = cy + r cos(k th) sin th
+        dx/dth   = -r (k sin(k th) cos th + cos(k th) sin th)
+        dy/dth   =  r (cos(k th) cos th - k sin(k th) sin th)
+        d2x/dth2 = -r ((k^2 + 1) cos(k th) cos th - 2 k sin(k th) sin th)
+        d2y/dth2 = -r ((k^2 + 1) cos(k th) sin th + 2 k sin(k th) cos th)
+
+    and ``xd_d = w dx/dth``, ``xdd_d = w^2 d2x/dth2``: smooth (C-infinity) in
+    t. The curve has ``2 k`` petals for an even ``k`` (closed after ``th = 2
+    pi``) and ``k`` for an odd one (closed after ``pi``); it passes through the
+    centre between petals, where it turns fastest. Defaults: centre ``(1.0,
+    0.5)`` m, petals 0.4 m long, ``k = 2`` (four petals), one figure in 20 s.
+
+    Example: at ``t = 0`` the path is at the tip of a petal, ``c + (r, 0)``,
+    moving along ``+y`` at ``r w``:
+
+    >>> import numpy as np
+    >>> x, xd, xdd = Rose(omega=1.0).evaluate(np.array([0.0]))
+    >>> [(np.round(a, 6) + 0.0).tolist() for a in (x, xd, xdd)]
+    [[[1.4, 0.5]], [[0.0, 0.4]], [[-2.0, 0.0]]]
+    """
+
+    cx: float = 1.0
+    cy: float = 0.5
+    radius: float = 0.4
+    petals: int = 2
+    omega: float = 2 * np.pi / 20.0
+    phase: float = 0.0
+    name: str = "rose"
+
+    def __post_init__(self):
+        check_positive("radius", self.radius)
+        check_positive("omega", self.omega)
+        check_finite("phase", self.phase)
+        k = self.petals
+        if isinstance(k, bool) or not float(k).is_integer() or k < 1:
+            raise InputError("petals", k, "a positive integer (k of r = radius cos(k th))")
+
+    @property
+    def period(self) -> float:
+        # th runs over 2 pi for an even k, pi for an odd one, to close the curve
+        return float((np.pi if int(self.petals) % 2 else 2 * np.pi) / self.omega)
+
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float).reshape(-1)
+        k, r, w = float(self.petals), self.radius, self.omega
+        th = w * t + self.phase
+        c, s = np.cos(th), np.sin(th)
+        ck, sk = np.cos(k * th), np.sin(k * th)
+        x = np.stack([self.cx + r * ck * c, self.cy + r * ck * s], axis=1)
+        v = np.stack([-r * w * (k * sk * c + ck * s), r * w * (ck * c - k * sk * s)], axis=1)
+        k2 = k * k + 1.0
+        a = np.stack(
+            [
+                -r * w * w * (k2 * ck * c - 2 * k * sk * s),
+                -r * w * w * (k2 * ck * s + 2 * k * sk * c),
+            ],
+            axis=1,
+        )
+        return x, v, a
+
+
+@dataclass(frozen=True)
 class WithOrientation(Trajectory):
     """Append a constant task angle ``phi_d`` (rad) to a planar path.
 
@@ -256,6 +325,7 @@ TRAJECTORIES = {
     "butterfly": Butterfly,
     "butterfly-printed": ButterflyPrinted,
     "circle": Circle,
+    "rose": Rose,
 }
 
 
