@@ -16,6 +16,7 @@ from afstik.fast.pack import pack_controller
 from afstik.fuzzy.spec import example_spec, paper_spec
 from afstik.fuzzy.supervisor import RULE_BASES, FuzzySupervisor
 from afstik.kinematics import PlanarArm
+from afstik.sim.metrics import tracking_metrics
 from afstik.sim.uncertainty import Uncertainty
 from afstik.studies.experiments import EXPERIMENTS
 
@@ -45,6 +46,9 @@ def assert_same(fast, slow, tol=TOL, rate_tol=RATE_TOL_CSOSM):
         scale = max(1.0, float(np.nanmax(np.abs(b)))) if f in ("kp", "kd") else 1.0
         atol = rate_tol if csosm and f in ("qd", "e_dot") else tol * scale
         np.testing.assert_allclose(a, b, rtol=0, atol=atol, err_msg=f)
+    assert (fast.e_true is None) == (slow.e_true is None)
+    if slow.e_true is not None:
+        np.testing.assert_allclose(fast.e_true, slow.e_true, rtol=0, atol=tol, err_msg="e_true")
 
 
 def both(ctrl, traj, q0, **kw):
@@ -244,8 +248,10 @@ def test_sigma_min_matches_svd(m, vals, shrink):
         afstik.Circle(cx=0.9, cy=0.3, radius=0.25, omega=0.7, phase=0.4),
         afstik.Butterfly(),
         afstik.WithOrientation(afstik.Butterfly(), phi=0.3),
+        afstik.Rose(cx=0.9, cy=0.3, radius=0.25, petals=3, omega=0.7, phase=0.4),
+        afstik.WithOrientation(afstik.Rose(), phi=-0.2),
     ],
-    ids=["figure-eight", "circle", "butterfly", "butterfly+phi"],
+    ids=["figure-eight", "circle", "butterfly", "butterfly+phi", "rose", "rose+phi"],
 )
 def test_in_loop_paths_match_the_trajectory_classes(traj):
     """kernels.traj_eval re-states trajectories.py for batch runs: same numbers, same codes."""
@@ -258,6 +264,7 @@ def test_in_loop_paths_match_the_trajectory_classes(traj):
             "figure-eight": kernels.FIGURE_EIGHT,
             "circle": kernels.CIRCLE,
             "butterfly": kernels.BUTTERFLY,
+            "rose": kernels.ROSE,
         }[traj.name]
     )
     t = np.linspace(0.0, 40.0, 101)
@@ -318,3 +325,49 @@ def test_both_inverses_share_one_compiled_single_run():
         if inverse == "dls":
             after_dls = len(kernels.run.signatures)
     assert len(kernels.run.signatures) == after_dls
+
+
+# -- metrics on the true error under measurement noise ---------------------------------------
+@pytest.mark.parametrize("method", ["cik", "rrbsi-afstik"])
+@pytest.mark.parametrize("robot", ["planar2", "planar3"])
+@pytest.mark.parametrize("delay", [0, 3])
+def test_noise_metrics_are_on_the_true_error(method, robot, delay):
+    """Under noise both loops give e_true = x_d - k_plant(q seen); the metrics score it."""
+    exp = EXPERIMENTS[robot]
+    nominal = exp.kinematics()
+    u = Uncertainty(link_errors=tuple([0.02, 0.0, 0.0][: nominal.n_joints]), noise_std=2e-3,
+                    seed=5)  # fmt: skip
+    model, plant = u.model(nominal), u.plant(nominal)
+    noise = u.noise(501, nominal.n_axes)
+    ctrl = make_controller(method, model)
+    traj = afstik.make_trajectory("rose", nominal.n_axes)
+    kw = {"dt": 1e-3, "duration": 0.5, "plant": plant, "noise": noise, "delay_steps": delay}
+    from afstik.studies.scenarios import planar_ik
+
+    q0 = planar_ik(nominal, traj.evaluate([0.0])[0][0], 1) + 0.02  # near the path
+    fast, slow = both(ctrl, traj, q0, **kw)
+    assert slow.status == "ok"
+    assert_same(fast, slow)
+    # the true error is the plant's x_e (of the state the controller saw) against x_d
+    seen = np.vstack([np.repeat(slow.q[:1], delay, axis=0), slow.q[: len(slow.q) - delay]])
+    x_true = np.array([plant.fk(q) for q in seen])
+    np.testing.assert_allclose(slow.e_true, slow.x_d - x_true, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(slow.e - slow.e_true, -noise, rtol=0, atol=1e-12)
+    for res in (fast, slow):
+        true, meas = res.metrics(), res.measured_metrics()
+        np.testing.assert_equal(true, tracking_metrics(res.t, res.e_true, res.axes))
+        np.testing.assert_equal(meas, tracking_metrics(res.t, res.e, res.axes))
+        assert true["max_abs_error"] != meas["max_abs_error"]
+        doc = res.summary()
+        assert doc["IAE"] == true["IAE"]
+        np.testing.assert_equal(doc["measured"], meas)
+
+
+def test_without_noise_true_and_measured_are_the_same():
+    exp = EXPERIMENTS["planar2"]
+    ctrl = make_controller("rrbsi-afstik", exp.kinematics())
+    fast, slow = both(ctrl, exp.path(), exp.q0, duration=0.3)
+    for res in (fast, slow):
+        assert res.e_true is None
+        np.testing.assert_equal(res.metrics(), res.measured_metrics())
+        assert "measured" not in res.summary()

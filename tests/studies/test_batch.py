@@ -250,3 +250,67 @@ def test_chunked_batch_gives_the_same_run_documents(tmp_path):
     again = run_batch(scen, chunk_size=2, checkpoint=tmp_path)
     assert again.chunks["reused"] == 3
     assert json.dumps(again.runs) == json.dumps(plain.runs)
+
+
+def _near_path(robot, traj, offset=0.02):
+    from afstik.studies.scenarios import planar_ik
+
+    nominal = EXPERIMENTS[robot].kinematics()
+    x0 = traj.evaluate([0.0])[0][0]
+    return tuple(float(v) for v in planar_ik(nominal, x0, 1) + offset)
+
+
+def _noisy_batch():
+    rose = {"cx": 0.9, "cy": 0.6, "radius": 0.3, "petals": 3, "omega": 1.5, "phase": 0.3}
+    unc = {"link_errors": [0.02, 0.0], "noise_std": 2e-3, "seed": 4}
+    p2 = _near_path("planar2", afstik.Rose(**rose))
+    p3 = _near_path("planar3", afstik.WithOrientation(afstik.Rose(**rose), phi=0.1))
+    return [
+        Scenario(method="cik", trajectory="rose", trajectory_params=rose, q0=p2, duration=2.5,
+                 uncertainty=unc),
+        Scenario(method="rrbsi-afstik", trajectory="rose", trajectory_params=rose, q0=p2,
+                 duration=2.5, uncertainty=unc, delay_steps=2),
+        Scenario(robot="planar3", method="afstik", trajectory="rose", trajectory_params=rose,
+                 q0=p3, phi=0.1, duration=2.5,
+                 uncertainty={"noise_std": 1e-3, "seed": 5}),
+        Scenario(method="cik", trajectory="rose", trajectory_params=rose, q0=p2, duration=2.5),
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize("budget", [None, 0])
+def test_noisy_batch_scores_the_true_error_like_single_runs(monkeypatch, tmp_path, budget):
+    """The kernel's metrics are those of the true error, its measured ones beside them, both
+    as the readable loop gives them (rose paths, sampled or evaluated in the loop)."""
+    from afstik.fast import batch_kernel
+    from afstik.studies.batch import write_batch
+
+    if budget is not None:
+        monkeypatch.setattr(batch_kernel, "PATH_BUDGET_BYTES", budget)
+    scen = _noisy_batch()
+    fast = run_batch(scen)
+    slow = run_batch(scen, backend="python", timeseries=True)
+    assert [r["backend"] for r in fast.runs] == ["fast"] * 4
+    for a, b, res in zip(fast.runs, slow.runs, slow.results, strict=True):
+        assert a["status"] == b["status"] == "ok"
+        assert ("measured_metrics" in a) == ("measured_metrics" in b) == (res.e_true is not None)
+        for key in ("metrics", "measured_metrics"):
+            for name, per_axis in b.get(key, {}).items():
+                for ax, v in per_axis.items():
+                    got = a[key][name][ax]
+                    assert got == pytest.approx(v, rel=1e-9, abs=1e-12, nan_ok=True), (key, name)
+        if res.e_true is not None:  # the noise is not counted as tracking error
+            assert b["metrics"]["max_abs_error"] == res.metrics()["max_abs_error"]
+            assert b["metrics"]["ISE"] != b["measured_metrics"]["ISE"]
+    write_batch(fast, tmp_path)
+    header = (tmp_path / "runs.csv").read_text().splitlines()[0].split(",")
+    assert "measured_ISE_x" in header and "ISE_x" in header
+
+
+def test_batch_without_noise_keeps_its_documents():
+    """Without noise true and measured errors are the same: no measured_metrics key."""
+    scen = [
+        Scenario(duration=0.5),
+        Scenario(duration=0.5, uncertainty={"link_errors": [0.02, 0.0]}),
+    ]
+    for res in (run_batch(scen), run_batch(scen, backend="python")):
+        assert all("measured_metrics" not in r for r in res.runs)

@@ -39,3 +39,18 @@ def test_evaluate_many_keeps_order():
     obj = _obj()
     c = [{"method": "cik", "kp": k, "kd": 100.0} for k in (100.0, 1000.0)]
     assert [e.value for e in obj.evaluate_many(c)] == [obj.evaluate(x).value for x in c]
+
+
+def test_noise_scenarios_are_scored_on_the_true_error():
+    from afstik.studies.batch import run_batch
+    from afstik.tuning.objective import run_metrics
+
+    (noisy,) = [s for s in scenario_set("train", "planar2", seed=0, quick=True)
+                if s.cls == "noise"]  # fmt: skip
+    obj = Objective([noisy], "iae")
+    params = {"method": "cik", "kp": 900.0, "kd": 60.0}
+    (doc,) = run_batch([replace(noisy.scenario, **params)]).runs
+    true = run_metrics(doc)["IAE"]
+    measured = run_metrics({**doc, "metrics": doc["measured_metrics"]})["IAE"]
+    assert measured > true  # the noise adds to the measured error, not to the true one
+    assert obj.evaluate(params).value == true / obj.ref[0]

@@ -1,14 +1,18 @@
 """Scenario sets: seeded, reachable, and nothing shared between train and test."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from afstik.studies.batch import run_batch
 from afstik.tuning.objective import nominal_twin
 from afstik.tuning.scenarios import (
+    FAMILIES,
     IN_RANGE,
     MIN_PATH_DISTANCE,
     MIN_START_DISTANCE,
+    OOD_FAMILIES,
     SIZES,
     available_classes,
     path_distance,
@@ -89,6 +93,8 @@ def test_ood_lies_outside_the_training_ranges(robot):
         p = s.trajectory_params
         if s.trajectory == "circle":  # at least as fast as the fastest training circle
             assert p["omega"] >= 2 * np.pi / IN_RANGE["period"][0]
+        elif s.trajectory == "rose":  # a family training never uses
+            assert p["petals"] in (2, 3) and 0.15 <= p["radius"] <= 0.3
         else:  # larger than the largest training butterfly
             assert p["sx"] >= IN_RANGE["sx"][1] and p["sy"] >= IN_RANGE["sy"][1]
         if t.cls == "delay":
@@ -100,3 +106,37 @@ def test_ood_lies_outside_the_training_ranges(robot):
         if t.cls == "uncertainty":
             assert min(abs(v) for v in s.uncertainty["link_errors"]) >= IN_RANGE["link_error"][1]
             assert s.uncertainty["jacobian_error"] >= IN_RANGE["jacobian_error"][1]
+
+
+@pytest.mark.parametrize("robot", ["planar2", "planar3"])
+def test_ood_draws_roses_and_train_never_does(robot):
+    for seed in (0, 1):
+        for quick in (True, False):
+            train = scenario_set("train", robot, seed=seed, quick=quick)
+            test = scenario_set("test", robot, seed=seed, quick=quick)
+            fams = {t.scenario.trajectory for t in train + test}
+            assert fams <= set(FAMILIES) and "rose" not in fams
+            assert quick or fams == set(FAMILIES)
+    ood = scenario_set("ood", robot, seed=0)
+    per_class = {c: [t.scenario.trajectory for t in ood if t.cls == c] for c in available_classes()}
+    for fams in per_class.values():  # a third of every class: 10 of 30
+        assert {f: fams.count(f) for f in OOD_FAMILIES} == dict.fromkeys(OOD_FAMILIES, 10)
+    quick = scenario_set("ood", robot, seed=0, quick=True)
+    assert "rose" in {t.scenario.trajectory for t in quick}
+
+
+def test_path_distance_counts_another_family_as_far():
+    (circle,) = [t.scenario for t in scenario_set("train", "planar2", seed=0)][:1]
+    roses = [t.scenario for t in scenario_set("ood", "planar2", seed=0, quick=True)
+             if t.scenario.trajectory == "rose"]  # fmt: skip
+    assert circle.trajectory == "circle" and roses
+    assert path_distance(roses[0], circle) == np.inf == path_distance(circle, roses[0])
+    assert path_distance(roses[0], roses[0]) == 0.0
+    other = replace(
+        roses[0],
+        trajectory_params={
+            **roses[0].trajectory_params,
+            "petals": 5 - roses[0].trajectory_params["petals"],
+        },
+    )
+    assert path_distance(roses[0], other) == pytest.approx(2.0)  # one petal count: scale 0.5

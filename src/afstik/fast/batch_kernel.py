@@ -3,7 +3,8 @@
 All runs of a group share the joints ``n``, task axes ``m`` and the inverse
 (one compiled kernel); everything else varies per run, the fuzzy supervisor
 included (one controller record per run). Measurement noise is passed as one flat buffer; groups
-whose noise would exceed `NOISE_BUDGET_BYTES` are split into chunks.
+whose noise would exceed `NOISE_BUDGET_BYTES` are split into chunks. A noisy run's metrics are
+those of the true error, its measured error's beside them (`GroupRun.measured`).
 """
 
 from __future__ import annotations
@@ -48,11 +49,14 @@ class GroupRun(NamedTuple):
     reason: str
     #: Samples computed.
     samples: int
-    #: The tracking metrics, as [`tracking_metrics`][afstik.sim.metrics.tracking_metrics] reports
+    #: The tracking metrics of the true error (x_d against the plant's x_e, without the
+    #: measurement noise), as [`tracking_metrics`][afstik.sim.metrics.tracking_metrics] reports
     #: them.
     metrics: dict
     #: (2, n) velocity- and acceleration-limit saturation counts per joint.
     saturations: np.ndarray
+    #: Under measurement noise, the same metrics of the measured error; else None.
+    measured: dict | None = None
 
 
 def run_group(built, key, transient, settle_tol) -> list[GroupRun]:
@@ -114,7 +118,8 @@ def _run_chunk(built, key, transient, settle_tol) -> list[GroupRun]:
         noise_start,
     )
     samples, path_id = _shared_paths(built, traj_code, m)
-    summary = Summary(np.zeros((R, kernels.N_METRIC_ROWS, m)), float(transient),
+    # rows M_MEASURED..: the measured error's metrics of the noisy runs
+    summary = Summary(np.zeros((R, 2 * kernels.N_METRIC_ROWS, m)), float(transient),
                       float(settle_tol), np.zeros((R, 4, max(n, m))), np.zeros((R, m)))  # fmt: skip
     out = Outcome(*(np.zeros(R, dtype=np.int64) for _ in range(3)))
     kernels.run_batch(
@@ -130,22 +135,24 @@ def _run_chunk(built, key, transient, settle_tol) -> list[GroupRun]:
     axes = built[0].controller.model.axes
     return [
         _outcome(int(out.last[r]), int(out.code[r]), int(out.axis[r]), setup.dt[r],
-                 setup.bound[r], axes, summary.metrics[r], lim.counts[r])
+                 setup.bound[r], axes, summary.metrics[r], lim.counts[r], noise_start[r] >= 0)
         for r in range(R)
     ]  # fmt: skip
 
 
-def _outcome(last, code, axis, dt, bound, axes, M, counts) -> GroupRun:
-    """One run's [`GroupRun`][afstik.fast.batch_kernel.GroupRun] from the kernel's outputs."""
+def _outcome(last, code, axis, dt, bound, axes, M, counts, noisy) -> GroupRun:
+    """One run's [`GroupRun`][afstik.fast.batch_kernel.GroupRun] from the kernel's outputs
+    (``noisy``: the run had measurement noise, its measured metrics are in ``M``)."""
     met = _metrics(M, last, dt, axes)
+    measured = _metrics(M[records.M_MEASURED :], last, dt, axes) if noisy else None
     if code == kernels.OK:
-        return GroupRun("ok", "", last, met, counts)
+        return GroupRun("ok", "", last, met, counts, measured)
     t_k = (np.arange(last) * dt)[-1]
     if code == kernels.BIG_E:
         why = f"|e_{axes[axis]}| exceeds the error bound {bound:g}"
     else:
         why = _REASON[code]
-    return GroupRun("diverged", f"t = {t_k:.6g} s: {why}", last, met, counts)
+    return GroupRun("diverged", f"t = {t_k:.6g} s: {why}", last, met, counts, measured)
 
 
 def _shared_paths(built, traj_code, m):

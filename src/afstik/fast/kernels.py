@@ -32,10 +32,13 @@ from afstik.fast.records import (  # noqa: F401  (re-exported: the codes and rec
     FIGURE_EIGHT,
     INLINE,
     JIT,
+    M_MEASURED,
     N_METRIC_ROWS,
     OK,
+    ROSE,
     SAT_QD,
     SAT_QDD,
+    T_E,
     T_ROWS,
     TRAJ_ARRAYS,
     Dims,
@@ -155,7 +158,8 @@ def traj_eval(code, P, t, m, xd, vd, ad):
     """Desired ``x_d, xd_d, xdd_d`` at time ``t`` (s) for a path code and parameters ``P``.
 
     ``P``: figure-eight ``(ax, ay, wx, wy)``; circle ``(cx, cy, radius, omega,
-    phase)``; butterfly ``(sx, sy, cx, cy)``; ``P[7]`` is phi_d for pose tasks.
+    phase)``; butterfly ``(sx, sy, cx, cy)``; rose ``(cx, cy, radius, omega, phase,
+    petals)`` (`afstik.paths.planar.Rose`); ``P[7]`` is phi_d for pose tasks.
     """
     if code == FIGURE_EIGHT:
         ax, ay, wx, wy = P[0], P[1], P[2], P[3]
@@ -171,6 +175,16 @@ def traj_eval(code, P, t, m, xd, vd, ad):
         xd[0], xd[1] = P[0] + r * c, P[1] + r * s
         vd[0], vd[1] = -r * w * s, r * w * c
         ad[0], ad[1] = -r * w * w * c, -r * w * w * s
+    elif code == ROSE:
+        r, w, kp = P[2], P[3], P[5]
+        th = w * t + P[4]
+        c, s = math.cos(th), math.sin(th)
+        ck, sk = math.cos(kp * th), math.sin(kp * th)
+        k2 = kp * kp + 1.0
+        xd[0], xd[1] = P[0] + r * ck * c, P[1] + r * ck * s
+        vd[0], vd[1] = -r * w * (kp * sk * c + ck * s), r * w * (ck * c - kp * sk * s)
+        ad[0] = -r * w * w * (k2 * ck * c - 2 * kp * sk * s)
+        ad[1] = -r * w * w * (k2 * ck * s + 2 * kp * sk * c)
     else:
         c, s = math.cos(t), math.sin(t)
         u = t / 12.0
@@ -198,7 +212,9 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     before the integration and delays the state the controller sees by
     ``delay`` samples; saturation counts go to its ``counts``), ``rec``
     (`Recording`: the time series when ``rec.record``), ``summary``
-    (`Summary`: the metrics always accumulate, rows ``M_*``; on
+    (`Summary`: the metrics always accumulate, rows ``M_*``, on the true
+    error under noise, and those of the measured one at ``M_MEASURED + M_*``
+    when the buffer has the rows; on
     divergence ``fail`` holds q, qd, qdd, e of the last step; ``w_out`` the
     final CSOSM integrator) and ``dims`` (`Dims`).
     """
@@ -233,11 +249,22 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     saturate = limits_active(qd_max, qdd_max, n)
     counts[:] = 0
     reset_metrics(M, m)
+    has_noise = noise.shape[0] > 0
+    # Under noise the metrics score the true error, te[T_E] = x_d - x (the plant's
+    # x_e before the noise; te[T_PREV] its previous |e|), and the measured one goes
+    # to the rows M_MEASURED.. when the buffer has them (the batch's). Without
+    # noise te is tk: the loop is the one it was.
+    te = tk = np.zeros((T_ROWS, m))
+    if has_noise:
+        te = np.zeros((T_ROWS, m))
+    Mx = M[M_MEASURED:]
+    keep_measured = has_noise and Mx.shape[0] >= N_METRIC_ROWS
+    if keep_measured:
+        reset_metrics(Mx, m)
     x, xm, b, y, w_int = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
     J, Jd, G, W = np.zeros((m, n)), np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))
-    d3, tk, cs, qdd = np.zeros((3, m)), np.zeros((T_ROWS, m)), np.zeros((3, n)), np.zeros(n)
+    d3, cs, qdd = np.zeros((3, m)), np.zeros((3, n)), np.zeros(n)
     xd, vd, ad = d3[0], d3[1], d3[2]
-    has_noise = noise.shape[0] > 0
     prev_t = 0.0
     last, code, axis = N, OK, -1
     for k in range(N):
@@ -259,6 +286,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
             planar_fk(a_p, off_p, q, m == 3, x, n)
             if has_noise:
                 for i in range(m):
+                    te[T_E, i] = xd[i] - x[i]
                     x[i] = x[i] + noise[k, i]
         else:
             for i in range(m):
@@ -270,7 +298,9 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
         back_substitute(inv, J, G, b, y, qdd, m, n)
         if record:
             record_row(QQ, XE, LAM, k, qt, qdt, tk, lam2)
-        accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m)
+        accumulate_metrics(M, transient, settle_tol, te, k, t, prev_t, m)
+        if keep_measured:
+            accumulate_metrics(Mx, transient, settle_tol, tk, k, t, prev_t, m)
         prev_t = t
         if divergence(qt, qdt, qdd, tk, bound, fail, n, m):
             code = first_failure(fail, bound, n, m)

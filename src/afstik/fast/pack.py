@@ -22,7 +22,7 @@ from afstik.fast.records import GainLaw, PlanarRobot, PlantLimits, Recording
 from afstik.fuzzy.spec import INPUT_KINDS, MAX_SETS, PAPER_SPECS, SupervisorSpec
 from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics.planar import PlanarArm
-from afstik.paths.planar import Butterfly, Circle, FigureEight, WithOrientation
+from afstik.paths.planar import Butterfly, Circle, FigureEight, Rose, WithOrientation
 from afstik.sim.uncertainty import PerturbedJacobian
 
 __all__ = [
@@ -229,7 +229,8 @@ def path_code(traj) -> tuple[int, np.ndarray] | None:
 
     Codes: 0 figure-eight (``ax, ay, wx, wy`` in m, rad/s), 1 circle (``cx, cy,
     radius`` in m, ``omega`` in rad/s, ``phase`` in rad), 2 butterfly (``sx, sy,
-    cx, cy`` in m); ``P[7]`` holds the desired phi (rad) of a pose task.
+    cx, cy`` in m), 3 rose (``cx, cy, radius`` in m, ``omega`` in rad/s, ``phase`` in rad,
+    ``petals``); ``P[7]`` holds the desired phi (rad) of a pose task.
 
     >>> from afstik.paths.planar import FigureEight
     >>> path_code(FigureEight())[0]
@@ -248,6 +249,9 @@ def path_code(traj) -> tuple[int, np.ndarray] | None:
     if type(traj) is Butterfly:
         P[:4] = traj.sx, traj.sy, traj.cx, traj.cy
         return 2, P
+    if type(traj) is Rose:
+        P[:6] = traj.cx, traj.cy, traj.radius, traj.omega, traj.phase, traj.petals
+        return 3, P
     return None
 
 

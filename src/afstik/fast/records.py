@@ -16,7 +16,7 @@ Units as everywhere in afstik: rad, m, s. Codes:
   ``IN_E_DOT``, ``IN_ABS_E``, ``IN_ABS_E_DOT``, ``IN_D``;
 * inverse: ``EXACT = 0``, ``DLS = 1``;
 * path (batch only; single runs take sampled arrays): ``TRAJ_ARRAYS = -1``,
-  ``FIGURE_EIGHT = 0``, ``CIRCLE = 1``, ``BUTTERFLY = 2``;
+  ``FIGURE_EIGHT = 0``, ``CIRCLE = 1``, ``BUTTERFLY = 2``, ``ROSE = 3``;
 * divergence: ``OK = 0``, ``BAD_Q = 1``, ``BAD_QD = 2``, ``BAD_QDD = 3``,
   ``BAD_E = 4`` (not finite), ``BIG_E = 5`` (``|e| > error_bound``);
 * null-space task: ``NS_NONE``, ``NS_CENTRING``, ``NS_LIMITS``.
@@ -33,11 +33,16 @@ CIK, CSOSM, FUZZY = 0, 1, 2
 IN_E, IN_E_DOT, IN_ABS_E, IN_ABS_E_DOT, IN_D = 0, 1, 2, 3, 4
 EXACT, DLS = 0, 1
 TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
+ROSE = 3
 OK, BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E = 0, 1, 2, 3, 4, 5
 NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
 #: Rows of the metrics buffer, per task axis.
 M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
 N_METRIC_ROWS = 7
+#: A metrics buffer of ``2 * N_METRIC_ROWS`` rows (the batch's) keeps, under
+#: measurement noise, those of the measured error at rows ``M_MEASURED + M_*``;
+#: rows ``M_*`` are always those of the true error (x_d against the plant's x_e).
+M_MEASURED = N_METRIC_ROWS
 #: Rows of `PlantLimits` ``counts``.
 SAT_QD, SAT_QDD = 0, 1
 #: Rows of the per-step task array ``tk`` (T_ROWS, m) of `afstik.fast.step`.
@@ -94,7 +99,8 @@ Setup = namedtuple("Setup", ["q0", "qd0", "dt", "n_samples", "bound", "noise"])
 Recording = namedtuple("Recording", ["record", "QQ", "XE", "LAM"])
 
 #: What every run returns besides the time series: the on-the-fly ``metrics``
-#: (N_METRIC_ROWS, m) with their ``transient`` (s) and ``settle_tol``, the last
+#: (N_METRIC_ROWS, m; or 2 N_METRIC_ROWS: `M_MEASURED`) of the true error, with
+#: their ``transient`` (s) and ``settle_tol``, the last
 #: state on divergence ``fail`` (4, max(n, m): q, qd, qdd, e) and the final
 #: CSOSM integrator ``w_out`` (m,).
 Summary = namedtuple("Summary", ["metrics", "transient", "settle_tol", "fail", "w_out"])

@@ -58,7 +58,8 @@ class SimulationResult:
     t : (N,) s
     q, qd : (N, n) joint positions (rad) and velocities (rad/s)
     x_d, x : (N, m) desired and measured task coordinates (m, rad)
-    e, e_dot : (N, m) task error (m, rad) and error rate (per s)
+    e, e_dot : (N, m) task error (m, rad) and error rate (per s) the controller saw:
+        of the measured ``x`` (with the measurement noise, if any)
     kp, kd : (N, m) gains applied at each sample (1/s^2, 1/s)
     damping : (N,) DLS damping lambda^2 used at each sample (0 if undamped)
     axes : task axis names
@@ -78,6 +79,11 @@ class SimulationResult:
         solver failures, solve time;
         [`ConstrainedStep.report`][afstik.constraints.step.ConstrainedStep.report]); empty for the
         other inverses
+    e_true : (N, m) the true tracking error (m, rad) under measurement noise: ``x_d``
+        against the plant's ``x_e`` without the noise (of the state the controller saw,
+        so with a delay the delayed one), or None without noise (then it equals ``e``).
+        [`metrics`][afstik.sim.result.SimulationResult.metrics] score it;
+        [`measured_metrics`][afstik.sim.result.SimulationResult.measured_metrics] score ``e``
     actuators : the plant's actuator limits and measurement delay
         ([`afstik.sim.actuators`][afstik.sim.actuators]): ``delay_steps``, ``delay_s``, ``qd_max``,
         ``qdd_max`` (null = none) and the counts ``qd_saturations``,
@@ -105,6 +111,7 @@ class SimulationResult:
     tau_clips: np.ndarray | None = None
     actuators: dict = field(default_factory=dict)
     constraints: dict = field(default_factory=dict)
+    e_true: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -115,11 +122,25 @@ class SimulationResult:
         return self.meta.get("method", "?")
 
     def metrics(self, transient: float = 2.0, settle_tol: float = 1e-3) -> dict:
-        """IAE, ISE, ITAE, max |e|, RMS after ``transient`` s, settling time; per axis."""
+        """IAE, ISE, ITAE, max |e|, RMS after ``transient`` s, settling time; per axis.
+
+        Of the true tracking error: ``e_true`` under measurement noise, else ``e``
+        (the same then). A controller that follows the noise is not rewarded.
+        """
+        e = self.e if self.e_true is None else self.e_true
+        return tracking_metrics(self.t, e, self.axes, transient, settle_tol)
+
+    def measured_metrics(self, transient: float = 2.0, settle_tol: float = 1e-3) -> dict:
+        """The same metrics of the measured error ``e`` (what the controller saw)."""
         return tracking_metrics(self.t, self.e, self.axes, transient, settle_tol)
 
     def summary(self, **kw) -> dict:
-        """The ``metrics.json`` document: run description plus metrics."""
+        """The ``metrics.json`` document: run description plus metrics.
+
+        The metrics are those of the true error
+        ([`metrics`][afstik.sim.result.SimulationResult.metrics]); under measurement
+        noise ``measured`` holds those of the measured one.
+        """
         doc = {
             "robot": self.meta.get("robot"),
             "trajectory": self.meta.get("trajectory"),
@@ -129,6 +150,8 @@ class SimulationResult:
             "axes": list(self.axes),
         }
         doc.update(self.metrics(**kw))
+        if self.e_true is not None:  # under measurement noise: the measured error's beside them
+            doc["measured"] = self.measured_metrics(**kw)
         doc["status"] = self.status
         doc["reason"] = self.reason
         doc["samples"] = self.n_samples
@@ -164,6 +187,9 @@ class SimulationResult:
         if self.tau is not None:
             header += [f"tau{i + 1}" for i in range(n)]
             cols.append(self.tau)
+        if self.e_true is not None:
+            header += [f"etrue_{a}" for a in self.axes]
+            cols.append(self.e_true)
         return header, np.hstack(cols)
 
     def to_csv(self, path: str | Path) -> Path:

@@ -27,6 +27,13 @@ neither. The recorded ``q, qd`` are the true states; ``x, e, e_dot`` are what
 the controller saw. The result's ``actuators`` reports the limits, the delay
 and the saturation counts per joint.
 
+With measurement ``noise`` the controller sees ``x_e + noise``, and its
+``e`` is that of the measurement; the result's ``e_true`` is the true
+tracking error, ``x_d`` against the plant's ``x_e`` (of the state the
+controller saw), and the metrics are on it, the measured error's beside them
+([`SimulationResult.measured_metrics`][afstik.sim.result.SimulationResult.measured_metrics]).
+Without noise the two are the same.
+
 A run that finishes but is held at its joint limits on most samples, or whose
 error after the transient exceeds a stated bound, ends with
 ``status = "degraded"`` and the reason
@@ -72,7 +79,7 @@ from afstik.sim.result import SimulationResult, degradation
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
 
-__all__ = ["simulate", "sample_times", "SimulationInterrupted"]
+__all__ = ["simulate", "sample_times", "SimulationInterrupted", "true_error"]
 
 
 def sample_times(dt: float, duration: float) -> np.ndarray:
@@ -123,7 +130,8 @@ class LoopOutput(NamedTuple):
     ``arrays`` maps ``Q, QD`` (shape ``(N, n)``), ``X, E, ED, KP, KD``
     (``(N, m)``) and ``LAM`` (``(N,)``) to their buffers; rows
     ``0 .. last - 1`` are valid. ``status`` is ``"ok"``, ``"diverged"`` or
-    ``"interrupted"`` and ``reason`` says why (``""`` when ok).
+    ``"interrupted"`` and ``reason`` says why (``""`` when ok). With measurement
+    noise, ``ET`` (``(N, m)``) holds the true error (`true_error`).
     """
 
     arrays: dict[str, np.ndarray]
@@ -175,7 +183,8 @@ def simulate(
         Refuse a path that leaves the plant's workspace (default True).
     noise : ndarray, shape (N, m), optional
         Added to the measured ``x_e`` at each sample (see
-        [`Uncertainty.noise`][afstik.sim.uncertainty.Uncertainty.noise]).
+        [`Uncertainty.noise`][afstik.sim.uncertainty.Uncertainty.noise]); the
+        result's ``e_true`` and metrics are then on the true error.
     limits : JointLimits, optional
         Joint position and velocity limits, enforced by clamping when their
         handling is ``"enforce"``, otherwise only reported.
@@ -230,6 +239,10 @@ def simulate(
     info.update(meta or {})
     inverse = controller.inverse
     constraints = inverse.report() if hasattr(inverse, "report") else {}
+    if noise is not None and "ET" not in loop.arrays:  # a compiled loop: from its measured x
+        s = slice(0, loop.last)
+        loop.arrays["ET"] = np.zeros((N, m))
+        loop.arrays["ET"][s] = true_error(model, ref.x_d[s], loop.arrays["X"][s], noise[s])
     result = _result(t, ref, loop, model.axes, info, limits, plant_report, dynamics, constraints)
     if result.status == "ok":
         _judge(result, inverse)
@@ -357,6 +370,7 @@ def _result(
         clamps=clamps,
         actuators=plant_report,
         constraints=constraints,
+        e_true=out["ET"][s] if "ET" in out else None,
         **dynamics.finish(loop.last),
     )
 
@@ -433,6 +447,7 @@ def _python_loop(
     Q, QD = np.empty((N, n)), np.empty((N, n))
     X, E, ED = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
     KP, KD, LAM = np.empty((N, m)), np.empty((N, m)), np.empty(N)
+    ET = np.empty((N, m)) if noise is not None else None
     measure = plant is not model or noise is not None
     clamp = limits.clamp if limits is not None and limits.enforce else None
     status, reason, last = "ok", "", N
@@ -445,7 +460,8 @@ def _python_loop(
                 qs, qds = (q, qd) if delay is None else delay.measure(q, qd)
                 x = None
                 if measure:
-                    x = plant.fk(qs) if noise is None else plant.fk(qs) + noise[k]
+                    x_true = plant.fk(qs)
+                    x = x_true if noise is None else x_true + noise[k]
                 try:
                     qdd = controller.step(qs, qds, x_d[k], xd_d[k], xdd_d[k], dt, x=x)
                 except np.linalg.LinAlgError as exc:
@@ -455,6 +471,8 @@ def _python_loop(
                 Q[k], QD[k] = q, qd
                 E[k], ED[k] = controller.e, controller.e_dot
                 X[k] = controller.x
+                if ET is not None:  # the true error: x_d against the plant's x_e
+                    ET[k] = model.task_error(x_d[k], x_true)
                 KP[k], KD[k], LAM[k] = controller.kp, controller.kd, inverse.damping
                 bad = _divergence(q, qd, qdd, controller.e, error_bound, model.axes)
                 if bad:
@@ -468,7 +486,27 @@ def _python_loop(
         status, last = "interrupted", k
         reason = f"interrupted at t = {t[k]:.6g} s"
     out = {"Q": Q, "QD": QD, "X": X, "E": E, "ED": ED, "KP": KP, "KD": KD, "LAM": LAM}
+    if ET is not None:
+        out["ET"] = ET
     return LoopOutput(out, status, reason, last)
+
+
+def true_error(model: Kinematics, x_d: np.ndarray, x: np.ndarray, noise: np.ndarray) -> np.ndarray:
+    """The true tracking error ``e_true = x_d - (x - noise)`` (m, rad), shape ``(N, m)``.
+
+    ``x`` (N, m) is the measured ``x_e`` (the plant's plus ``noise``); the
+    error is ``model.task_error`` (a rotation error on a full-orientation
+    task). For the compiled loops, which record the measured ``x`` only.
+
+    >>> import numpy as np
+    >>> from afstik.kinematics import planar2
+    >>> true_error(planar2(), np.ones((1, 2)), np.array([[0.9, 1.2]]), np.array([[-0.1, 0.1]]))
+    array([[ 0. , -0.1]])
+    """
+    x_true = x - noise
+    if type(model).task_error is Kinematics.task_error:  # the plain difference: all rows at once
+        return x_d - x_true
+    return np.array([model.task_error(a, b) for a, b in zip(x_d, x_true, strict=True)])
 
 
 def _advance(side: PlantSide, q, qd, qdd, dt) -> tuple[np.ndarray, np.ndarray]:

@@ -34,6 +34,12 @@ plant ([`afstik.sim.actuators`][afstik.sim.actuators]); each run's document then
 ``actuators`` with its saturation counts per joint, and ``runs.csv`` the
 columns ``qd_saturations_<joint>`` and ``qdd_saturations_<joint>``.
 
+Under measurement noise (``uncertainty.noise_std``) a run's ``metrics`` are
+those of the true tracking error, ``x_d`` against the plant's ``x_e`` without the
+noise; its document carries the measured error's as ``measured_metrics`` (and
+``runs.csv`` the columns ``measured_<metric>_<axis>``). Without noise the two are
+the same.
+
 Example
 -------
 >>> from afstik.studies.batch import Scenario, run_batch
@@ -155,8 +161,12 @@ class BatchResult:
 
 
 def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=None,
-         transient=2.0) -> dict:  # fmt: skip
-    """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint."""
+         transient=2.0, measured=None) -> dict:  # fmt: skip
+    """One run's document; ``saturations`` (2, n): velocity, acceleration counts per joint.
+
+    ``metrics`` are those of the true error; ``measured`` (under measurement noise)
+    those of the measured error, kept as ``measured_metrics``.
+    """
     if status == "ok" and metrics:  # off the path after the transient: degraded, as simulate says
         reason = off_path(metrics, (samples - 1) * b.scenario.dt - transient)
         status = "degraded" if reason else status
@@ -169,6 +179,8 @@ def _doc(i, b: BuiltRun, status, reason, samples, metrics, backend, saturations=
         "scenario": b.scenario.to_dict(),
         "metrics": metrics,
     }
+    if measured is not None:
+        doc["measured_metrics"] = measured
     if b.plant_limited and status != "unreachable":  # unreachable runs are not simulated
         names = [f"q{j + 1}" for j in range(b.q0.size)]
         if b.actuators is not None:  # a URDF robot's joint names, as afstik run reports them
@@ -350,8 +362,9 @@ def _run_kernel_groups(built, kernel_runs, docs, transient, settle_tol, bar) -> 
         for start in range(0, len(group), size):
             idx = group[start : start + size]
             outcomes = run_group([built[i] for i in idx], key, transient, settle_tol)
-            for i, (status, reason, samples, met, sat) in zip(idx, outcomes, strict=True):
-                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat, transient)
+            for i, (status, reason, samples, met, sat, meas) in zip(idx, outcomes, strict=True):
+                docs[i] = _doc(i, built[i], status, reason, samples, met, "fast", sat, transient,
+                               meas)  # fmt: skip
             if bar is not None:
                 bar.advance(len(idx))
 
@@ -484,13 +497,15 @@ def _run_one(i, b: BuiltRun, backend, transient, settle_tol):
     kw = b.simulate_kwargs()
     kw.update(backend=backend, check_reach=False)
     res = simulate(b.controller, b.trajectory, b.q0, **kw)
-    met = res.metrics(transient=transient, settle_tol=settle_tol)
+    met = res.metrics(transient=transient, settle_tol=settle_tol)  # of the true error
+    measured = None
+    if res.e_true is not None:  # measurement noise: the measured error's beside them
+        measured = res.measured_metrics(transient=transient, settle_tol=settle_tol)
     sat = None
     if b.actuators is not None:
         sat = np.stack([b.actuators.qd_saturations, b.actuators.qdd_saturations])
-    doc = _doc(
-        i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat, transient
-    )
+    doc = _doc(i, b, res.status, res.reason, res.n_samples, met, res.meta["backend"], sat,
+               transient, measured)  # fmt: skip
     if res.torque:  # the MuJoCo plant's torque report: clips and peak |tau| per joint
         doc["torque"] = res.torque
     return doc, res
@@ -574,6 +589,9 @@ def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> 
     varying = _varying_fields(result.runs)
     header = ["index", "status", "samples"] + varying
     header += [f"{m}_{a}" for m in METRIC_NAMES for a in axes_all]
+    noisy = any("measured_metrics" in r for r in result.runs)
+    if noisy:  # the measured error's metrics of the runs with measurement noise
+        header += [f"measured_{m}_{a}" for m in METRIC_NAMES for a in axes_all]
     sat = [r.get("actuators", {}).get("qd_saturations", {}) for r in result.runs]
     joints = list(dict.fromkeys(j for counts in sat for j in counts))
     sat_cols = [(kind, j) for kind in ("qd_saturations", "qdd_saturations") for j in joints]
@@ -585,6 +603,9 @@ def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> 
         met = r["metrics"]
         nan = float("nan")
         cells += [f"{met.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]
+        if noisy:
+            mm = r.get("measured_metrics", met)  # without noise: the same error
+            cells += [f"{mm.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]
         act = r.get("actuators", {}) if r["status"] != "unreachable" else {}
         cells += [str(act.get(kind, {}).get(j, "")) for kind, j in sat_cols]
         lines.append(",".join(cells))

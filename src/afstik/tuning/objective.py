@@ -22,6 +22,10 @@ diverges (``|e|`` beyond the error bound, or a non-finite state) or whose
 metric is not finite scores `PENALTY` for that scenario instead of a
 crash; the evaluation's status is ``diverged`` if any run diverged.
 
+The metrics are those of the true tracking error: under measurement noise, ``x_d``
+against the plant's ``x_e`` without the noise (a run document's ``metrics``; its
+``measured_metrics`` are not scored), so gains that follow the noise gain nothing.
+
 Metrics (``--objective``): ``iae`` (IAE, m s), ``itae`` (ITAE, m s^2) and
 ``rms`` (RMS of the position error after the transient, m: the root of the
 sum over the axes of the squared per-axis RMS). Training runs use a transient
@@ -150,7 +154,7 @@ def position_axes(doc: dict) -> tuple:
 
 def run_metrics(doc: dict) -> dict:
     """IAE, ISE, ITAE summed over the position axes (x, y; x, y, z for a URDF robot) and the
-    position RMS, of one batch run document."""
+    position RMS, of one batch run document (of its true error: ``metrics``)."""
     met = doc["metrics"]
     axes = position_axes(doc)
     out = {}

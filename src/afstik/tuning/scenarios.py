@@ -10,7 +10,8 @@ joint offset, at rest), in the classes of `CLASSES`, drawn from
 * ``uncertainty``: link-length errors up to 5 cm, joint offsets up to 0.03 rad,
   a Jacobian error up to 15 %;
 * ``noise``: Gaussian noise of std 0.2 to 2 mm (rad for phi) on the measured x_e
-  (the metrics are on the measured error, as the batch kernel reports them);
+  (the metrics are on the true error, x_d against the plant's x_e without the
+  noise; the batch reports the measured error's beside them);
 * ``saturation``: joint limits |qd| <= 1 to 3 rad/s and |qdd| <= 2 to 10 rad/s^2;
 * ``delay``: a measurement delay of 1 to 8 samples (untuned CIK diverges from 3 on).
 
@@ -19,9 +20,11 @@ distribution: 3 to 10 times the training duration, circles up to twice as
 fast as the fastest training circle, butterflies larger than the largest,
 start offsets up to 3 times larger, and each class's perturbation beyond its
 training range (link errors 5 to 10 cm, noise 2 to 6 mm, |qd| <= 0.5 to 1
-rad/s, delays of 9 to 16 samples). Its path families are the training ones
-with out-of-range parameters: a new family needs a path code in the compiled
-batch kernel.
+rad/s, delays of 9 to 16 samples). A third of its paths (every third
+scenario, `OOD_FAMILIES`) come from a family training never uses: rose curves
+([`Rose`][afstik.paths.planar.Rose], 2 or 3 for ``k``: four or three petals 0.15 to
+0.3 m long, one figure in 6 to 12 s); the others are circles and butterflies with
+out-of-range parameters.
 
 The sets draw from separate random streams (``SeedSequence([seed, set, robot])``),
 every scenario carries its own noise / Jacobian seed from disjoint ranges
@@ -61,7 +64,8 @@ from afstik.tuning.spatial_scenarios import classes_for, spatial_set
 
 __all__ = ["TunedScenario", "scenario_set", "CLASSES", "SETS", "available_classes", "SIZES",
            "IN_RANGE", "OOD", "path_distance", "start_distance", "MIN_PATH_DISTANCE",
-           "MIN_START_DISTANCE", "check_target", "classes_of", "paper_keys"]  # fmt: skip
+           "MIN_START_DISTANCE", "check_target", "classes_of", "paper_keys", "FAMILIES",
+           "OOD_FAMILIES"]  # fmt: skip
 
 #: Scenario classes of ``train``, ``test`` and ``ood``.
 CLASSES = ("nominal", "uncertainty", "noise", "saturation", "delay")
@@ -110,11 +114,19 @@ OOD = {
     "qd_max": (0.5, 1.0),
     "qdd_max": (1.0, 2.0),
     "delay_steps": (9, 16),
+    # the rose curves, which only ood draws: petal length (m), k, one figure (s)
+    "rose_radius": (0.15, 0.3),
+    "rose_petals": (2, 3),
+    "rose_period": (6.0, 12.0),
 }
+#: The path families of ``train`` and ``test`` (alternating) and of ``ood`` (in turn,
+#: by scenario index): the rose curve is ``ood``'s alone.
+FAMILIES = ("circle", "butterfly")
+OOD_FAMILIES = ("circle", "butterfly", "rose")
 #: Scale of each path parameter in [`path_distance`][afstik.tuning.scenarios.path_distance] (m,
 #: rad/s, rad).
 PATH_SCALES = {"cx": 1.0, "cy": 1.0, "radius": 0.25, "omega": 1.5, "phase": 2 * np.pi,
-               "sx": 0.03, "sy": 0.04, "phi": 1.0}  # fmt: skip
+               "sx": 0.03, "sy": 0.04, "phi": 1.0, "petals": 0.5}  # fmt: skip
 #: Least [`path_distance`][afstik.tuning.scenarios.path_distance] between a held-out scenario and
 #: every training one.
 MIN_PATH_DISTANCE = 0.05
@@ -167,7 +179,9 @@ def path_distance(a: Scenario, b: Scenario) -> float:
     """Distance of two scenarios' paths: inf for other families, else a scaled norm.
 
     ``sqrt(sum_p ((p_a - p_b) / scale_p)^2)`` over the path's parameters and
-    ``phi`` (`PATH_SCALES`; the phase difference wrapped to [-pi, pi]).
+    ``phi`` (`PATH_SCALES`; the phase difference wrapped to [-pi, pi]). Two
+    families (a circle and a rose, say) are infinitely far apart: ``ood``'s roses
+    are apart from every training path, which are circles and butterflies.
     """
     if a.trajectory != b.trajectory:
         return math.inf
@@ -238,8 +252,10 @@ def scenario_set(name: str, robot: str, seed: int = 0, quick: bool = False,
     i = 0
     for cls in available_classes():
         for j in range(per_class):
+            # train and test alternate circles and butterflies; ood takes a rose in turn
+            family = OOD_FAMILIES[i % 3] if name == "ood" else FAMILIES[j % 2]
             for _ in range(100):
-                sc = _draw(rng, robot, cls, duration, _SEED_BASE[name] + i, j, ranges)
+                sc = _draw(rng, robot, cls, duration, _SEED_BASE[name] + i, family, ranges)
                 if _apart(sc, train):
                     break
             else:  # pragma: no cover
@@ -271,14 +287,14 @@ def _class_draw(rng, cls: str, n: int, noise_seed: int, r: dict) -> tuple:
     return None, {}
 
 
-def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, j: int,
+def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, traj_name: str,
           r: dict) -> Scenario:  # fmt: skip
-    """One random reachable scenario of class ``cls`` (redrawn until reachable)."""
+    """One random reachable scenario of class ``cls`` on a path of family ``traj_name``
+    (redrawn until reachable)."""
     nominal = ROBOTS[robot]()
     pose = nominal.task == "pose"
     n = nominal.n_joints
     for _ in range(1000):
-        traj_name = "circle" if j % 2 == 0 else "butterfly"
         params = _path_params(rng, traj_name, pose, r)
         phi = float(rng.uniform(-0.5, 0.5)) if pose else 0.0
         unc, extra = _class_draw(rng, cls, n, noise_seed, r)
@@ -312,7 +328,7 @@ def _draw(rng, robot: str, cls: str, duration: float, noise_seed: int, j: int,
 
 
 def _path_params(rng, name: str, pose: bool, r: dict) -> dict:
-    """Random centre, size, speed and phase of a circle or butterfly (m, rad/s)."""
+    """Random centre, size, speed and phase of a circle, butterfly or rose (m, rad/s)."""
     ang = rng.uniform(-np.pi, np.pi)
     dist = rng.uniform(0.6, 1.6) if pose else rng.uniform(0.6, 1.4)
     cx, cy = float(dist * np.cos(ang)), float(dist * np.sin(ang))
@@ -322,6 +338,16 @@ def _path_params(rng, name: str, pose: bool, r: dict) -> dict:
             "cy": cy,
             "radius": float(rng.uniform(*r["radius"])),
             "omega": float(2 * np.pi / rng.uniform(*r["period"])),
+            "phase": float(rng.uniform(-np.pi, np.pi)),
+        }
+    if name == "rose":
+        lo, hi = r["rose_petals"]
+        return {
+            "cx": cx,
+            "cy": cy,
+            "radius": float(rng.uniform(*r["rose_radius"])),
+            "petals": int(rng.integers(lo, hi + 1)),
+            "omega": float(2 * np.pi / rng.uniform(*r["rose_period"])),
             "phase": float(rng.uniform(-np.pi, np.pi)),
         }
     return {"sx": float(rng.uniform(*r["sx"])), "sy": float(rng.uniform(*r["sy"])),
