@@ -182,6 +182,14 @@ class ButterflyPrinted(Trajectory):
         return x, v, a
 
 
+def _check_turning(radius, omega, phase) -> None:
+    """A circle's or a rose's size ``radius`` (m) and rate ``omega`` (rad/s) positive, phase
+    (rad) finite."""
+    check_positive("radius", radius)
+    check_positive("omega", omega)
+    check_finite("phase", phase)
+
+
 @dataclass(frozen=True)
 class Circle(Trajectory):
     """Circle ``c + r [cos(w t + p0), sin(w t + p0)]``; lengths in m, ``w`` in rad/s.
@@ -197,9 +205,7 @@ class Circle(Trajectory):
     name: str = "circle"
 
     def __post_init__(self):
-        check_positive("radius", self.radius)
-        check_positive("omega", self.omega)
-        check_finite("phase", self.phase)
+        _check_turning(self.radius, self.omega, self.phase)
 
     @property
     def period(self) -> float:
@@ -253,9 +259,7 @@ class Rose(Trajectory):
     name: str = "rose"
 
     def __post_init__(self):
-        check_positive("radius", self.radius)
-        check_positive("omega", self.omega)
-        check_finite("phase", self.phase)
+        _check_turning(self.radius, self.omega, self.phase)
         k = self.petals
         if isinstance(k, bool) or not float(k).is_integer() or k < 1:
             raise InputError("petals", k, "a positive integer (k of r = radius cos(k th))")
