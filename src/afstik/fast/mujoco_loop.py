@@ -6,8 +6,8 @@ Each control period ``k`` makes only the calls that must be made, all into
 memory allocated once per run:
 
 1. Pinocchio, ``computeJointJacobiansTimeVariation(model, data, q, qd)`` on the
-   controller's nominal model (plus ``forwardKinematics`` on a measured robot
-   that differs from it);
+   controller's nominal model (at ``q - delta`` when the model has joint
+   offsets; plus ``forwardKinematics`` on a measured robot that differs from it);
 2. the compiled [`urdf_command`][afstik.fast.urdf_step.urdf_command]: the URDF
    step of [`afstik.fast.urdf_step`][afstik.fast.urdf_step] up to the command
    ``qdd`` (the same control law, recording and divergence detection);
@@ -48,10 +48,12 @@ from afstik.fast.records import JIT, OK
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
+    _urdf_of,
     clamp_in_place,
     finish_run,
     interrupted_at,
     left_limits,
+    model_angles,
     prepare_run,
     urdf_command,
 )
@@ -227,7 +229,8 @@ def config_reason(model) -> str:
     The compiled MuJoCo loop and `afstik.fast.user_step.FastStep` hand ``q``
     to Pinocchio as is, which needs ``nq == nv`` (no continuous joints).
     """
-    pmodel = getattr(getattr(model, "base", model), "model", None)
+    robot, _ = _urdf_of(model)
+    pmodel = getattr(robot if robot is not None else model, "model", None)
     if pmodel is not None and pmodel.nq != pmodel.nv:
         return "joints whose Pinocchio configuration is not the angle (continuous joints)"
     return ""
@@ -273,6 +276,7 @@ def run_arrays(
     rdata = rmodel.createData()
     tau_id = rdata.tau  # a live view: rnea writes it in place
     qv, qdv, qdd = A["q"], A["qd"], A["qdd"]
+    off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
     dynamics.set_period(dt)
     ts = _torque_side(dynamics, N, n)
     m_mj, d_mj, mj_step, substeps = dynamics.model, dynamics.data, mujoco.mj_step, dynamics.substeps
@@ -288,7 +292,7 @@ def run_arrays(
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
-                jjtv(model, data, qv, qdv)
+                jjtv(model, data, model_angles(off, qv, qm), qdv)
                 if pdata is not None:
                     fk(pmodel, pdata, qv)
                 code = command(k, rob, ctl, run)

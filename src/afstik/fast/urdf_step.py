@@ -4,7 +4,8 @@
 (Panda, UR5, any URDF) through this module when
 [`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason] is empty. Each sample ``k`` costs
 
-1. one Pinocchio call, ``computeJointJacobiansTimeVariation(model, data, q, qd)``,
+1. one Pinocchio call, ``computeJointJacobiansTimeVariation(model, data, q, qd)``
+   (at the model's angles ``q - delta`` when it has joint offsets),
    which fills the joint placements ``oMi``, the world-frame joint Jacobian
    ``data.J`` and its time variation ``data.dJ`` in preallocated memory (plus
    ``forwardKinematics`` on the plant when the plant is another robot);
@@ -99,6 +100,8 @@ __all__ = [
     "prepare_run",
     "finish_run",
     "CompiledRun",
+    "model_angles",
+    "joint_offsets_of",
     "NEED_CLAMP",
     "NS_NONE",
     "NS_CENTRING",
@@ -582,14 +585,36 @@ _DIVERGED = (BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E)
 
 # -- dispatch and packing -----------------------------------------------------------------
 def _urdf_of(kin):
-    """``(robot, S)`` for a URDFRobot or a PerturbedJacobian of one, else ``(None, None)``."""
+    """``(robot, S)`` for a URDFRobot, or a PerturbedJacobian and/or JointOffsetModel of one,
+    else ``(None, None)``."""
     from afstik.kinematics.urdf import URDFRobot
 
-    return model_of(kin, URDFRobot)
+    offset = _offset_model(kin)
+    if offset is None:
+        return model_of(kin, URDFRobot)
+    robot, S = model_of(offset.base, URDFRobot)
+    if robot is not None and offset is not kin:
+        S = np.asarray(kin.scale, dtype=float) * S
+    return robot, S
+
+
+def _offset_model(kin):
+    """The JointOffsetModel of ``kin`` (itself, or under a PerturbedJacobian), or None."""
+    from afstik.sim.uncertainty import JointOffsetModel, PerturbedJacobian
+
+    inner = kin.base if type(kin) is PerturbedJacobian else kin
+    return inner if type(inner) is JointOffsetModel else None
+
+
+def joint_offsets_of(kin) -> np.ndarray | None:
+    """The joint offsets ``delta`` (rad) of a model that Pinocchio evaluates at ``q - delta``
+    ([`JointOffsetModel`][afstik.sim.uncertainty.JointOffsetModel]), or None."""
+    offset = _offset_model(kin)
+    return None if offset is None else np.ascontiguousarray(offset.offsets, dtype=float)
 
 
 def is_urdf_model(kin) -> bool:
-    """Whether ``kin`` is a URDF robot (or a perturbed-Jacobian model of one)."""
+    """Whether ``kin`` is a URDF robot (or a perturbed-Jacobian / joint-offset model of one)."""
     return _urdf_of(kin)[0] is not None
 
 
@@ -622,9 +647,11 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     t-norms, Kd modes and output modes), the exact and DLS inverses with ``m <= n``,
     position and subset tasks, pose tasks with either orientation error
     (``"exact"`` SO(3) rates or ``"approx"``), null-space centring and joint-limit
-    avoidance, joint limits enforced / avoided / off, measurement noise and a
+    avoidance, joint limits enforced / avoided / off, measurement noise, a
     plant that is another URDF robot with the same joints and task axes (a
-    tool offset).
+    tool offset), and a model with a Jacobian error and joint offsets
+    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]:
+    Pinocchio is called at the model's angles ``q - delta``, the plant's at ``q``).
     """
     from afstik.controllers.fuzzy import FuzzySelfTuningCIK
     from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
@@ -802,7 +829,9 @@ class CompiledRun(NamedTuple):
 
     ``data`` (and the plant's ``pdata``, or None) are the run's own Pinocchio
     data, whose memory ``rob`` views; ``state`` maps ``q, qd, w_int, QQ, XE,
-    LAM, fail, qdd`` to the arrays the compiled step updates in place.
+    LAM, fail, qdd`` to the arrays the compiled step updates in place;
+    ``offsets`` (rad, or None): the model's joint offsets, so that a loop hands
+    Pinocchio the model's angles ``q - offsets`` ([`model_angles`][afstik.fast.urdf_step.model_angles]).
     """
 
     pin: Any
@@ -815,6 +844,13 @@ class CompiledRun(NamedTuple):
     run: Any
     state: dict
     rec: Any
+    offsets: np.ndarray | None = None
+
+
+def model_angles(offsets, q, out):
+    """The angles the controller's model is evaluated at: ``q - offsets`` into ``out`` (rad),
+    or ``q`` itself when ``offsets`` is None."""
+    return q if offsets is None else np.subtract(q, offsets, out=out)
 
 
 def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) -> CompiledRun:
@@ -829,7 +865,9 @@ def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) 
     robot, _ = _urdf_of(controller.model)
     n, m = robot.n_joints, robot.n_axes
     data = robot.model.createData()  # the fast path's own, so the readable one stays untouched
-    pin.computeJointJacobiansTimeVariation(robot.model, data, robot.configuration(q), qd)
+    offsets = joint_offsets_of(controller.model)
+    qm = model_angles(offsets, np.asarray(q, dtype=float), np.empty(n))
+    pin.computeJointJacobiansTimeVariation(robot.model, data, robot.configuration(qm), qd)
     pdata = None
     if plant is not None and plant is not controller.model:
         pdata = plant.model.createData()
@@ -838,7 +876,7 @@ def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) 
     ctl = _control_record(controller, limits, n)
     run, A, rec = _run_record(q, qd, path, noise, dt, error_bound, n, m)
     pmodel = plant.model if pdata is not None else None
-    return CompiledRun(pin, robot, data, pmodel, pdata, rob, ctl, run, A, rec)
+    return CompiledRun(pin, robot, data, pmodel, pdata, rob, ctl, run, A, rec, offsets)
 
 
 def finish_run(controller, cr: CompiledRun, code: int, last: int, status: str, reason: str,
@@ -887,6 +925,7 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     jjtv = pin.computeJointJacobiansTimeVariation
     fk: Any = pin.forwardKinematics
     qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
+    off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
     step = _entry_point(urdf_step, (0, rob, ctl, run))
     status, reason, last, code = "ok", "", N, OK
     k = 0
@@ -894,7 +933,8 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
                 # Pinocchio's configuration differs from the angles with continuous joints only
-                jjtv(model, data, robot.configuration(qv) if cont else qv, qdv)
+                qs = model_angles(off, qv, qm)
+                jjtv(model, data, robot.configuration(qs) if cont else qs, qdv)
                 if pdata is not None:
                     fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
                 code = step(k, rob, ctl, run)

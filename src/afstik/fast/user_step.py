@@ -48,6 +48,7 @@ from afstik.fast.urdf_step import (
     _measured_x,
     _model_kinematics,
     control_law,
+    model_angles,
     prepare_run,
     unsupported_reason,
 )
@@ -123,6 +124,7 @@ class FastStep:
         self._pin = cr.pin
         self._jjtv = cr.pin.computeJointJacobiansTimeVariation
         self._pmodel, self._data = cr.robot.model, cr.data
+        self._off, self._qm = cr.offsets, np.empty(n)  # a model with joint offsets: q - delta
         self._recs = (cr.rob, cr.ctl, cr.run)
         self._qdd, self._w = cr.state["qdd"], cr.state["w_int"]
         self._XE, self._LAM = cr.rec.XE, cr.rec.LAM
@@ -152,7 +154,7 @@ class FastStep:
             raise InputError("q, qd", (q.shape, qd.shape), f"arrays of shape ({n},)")
         if x_d.shape != (m,) or xd_d.shape != (m,) or xdd_d.shape != (m,) or x.size not in (0, m):
             raise InputError("x_d, xd_d, xdd_d, x", x_d.shape, f"arrays of shape ({m},)")
-        self._jjtv(self._pmodel, self._data, q, qd)
+        self._jjtv(self._pmodel, self._data, model_angles(self._off, q, self._qm), qd)
         self._call(self._recs, q, qd, x_d, xd_d, xdd_d, float(dt), x)
         return self._qdd.copy()
 

@@ -13,6 +13,16 @@ the measurements differ from the nominal model the controller uses:
   matrix ``S = 1 + N(0, jacobian_error^2)`` drawn once from ``seed``;
 * ``noise_std``: white Gaussian noise (m or rad) on the measured ``x_e``, seeded.
 
+URDF robots (Panda, UR5, a URDF file) take the model errors that make sense
+for them, ``joint_offsets`` and ``jacobian_error``, on the controller's side
+([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]):
+the plant stays the true robot (its joint limits, its MuJoCo model), and the
+controller's model is a [`JointOffsetModel`][afstik.sim.uncertainty.JointOffsetModel]
+that evaluates the robot at ``q - delta`` (so the true arm at ``q`` stands
+where the model puts ``q + delta``, the planar meaning), its Jacobian then
+scaled by the same ``S``. Their unknown tool is ``tool_offset`` of the run
+spec.
+
 Example
 -------
 >>> from afstik.kinematics import planar2
@@ -31,7 +41,10 @@ from afstik.errors import InputError, check_finite
 from afstik.kinematics.base import Kinematics
 from afstik.kinematics.planar import PlanarArm
 
-__all__ = ["Uncertainty", "PerturbedJacobian"]
+__all__ = ["Uncertainty", "PerturbedJacobian", "JointOffsetModel", "URDF_ERRORS"]
+
+#: The fields a URDF robot takes (besides ``seed``): model errors on the controller's side.
+URDF_ERRORS = ("joint_offsets", "jacobian_error")
 
 
 @dataclass(frozen=True)
@@ -148,6 +161,29 @@ class Uncertainty:
             return nominal
         return PerturbedJacobian(nominal, self.jacobian_scale(nominal.n_axes, nominal.n_joints))
 
+    def miscalibrated(self, nominal: Kinematics) -> Kinematics:
+        """The controller's model of a robot that is itself the plant (a URDF robot).
+
+        ``joint_offsets`` ``delta`` (rad, one per joint): the model evaluates
+        ``nominal`` at ``q - delta`` ([`JointOffsetModel`][afstik.sim.uncertainty.JointOffsetModel]);
+        ``jacobian_error``: its ``J`` and ``Jdot`` scaled by
+        [`jacobian_scale`][afstik.sim.uncertainty.Uncertainty.jacobian_scale]
+        ([`PerturbedJacobian`][afstik.sim.uncertainty.PerturbedJacobian]); the
+        forward kinematics the run measures stay the true robot's. ``nominal``
+        itself when neither is set.
+        """
+        model = nominal
+        if self.joint_offsets is not None:
+            n = nominal.n_joints
+            off = np.asarray(self.joint_offsets, dtype=float)
+            if off.shape != (n,) or not np.all(np.isfinite(off)):
+                raise InputError(
+                    "joint_offsets", self.joint_offsets, f"{n} finite numbers (rad), one per joint"
+                )
+            if np.any(off):
+                model = JointOffsetModel(nominal, off)
+        return self.model(model)
+
     def noise(self, n_samples: int, m: int) -> np.ndarray | None:
         """Measurement noise for every sample, shape ``(n_samples, m)``, or None."""
         if self.noise_std == 0:
@@ -178,6 +214,61 @@ class PerturbedJacobian(Kinematics):
     def evaluate(self, q, qd):
         x, J, Jd = self.base.evaluate(q, qd)
         return x, self.scale * J, self.scale * Jd
+
+    def task_error(self, x_d, x):
+        return self.base.task_error(x_d, x)
+
+    def error_terms(self, x_d, xd_d, xdd_d, x, J, qd):
+        return self.base.error_terms(x_d, xd_d, xdd_d, x, J, qd)
+
+    def reachable(self, x_d):
+        return self.base.reachable(x_d)
+
+
+class JointOffsetModel(Kinematics):
+    """A model that evaluates ``base`` at ``q - offsets``: joint zeros off by ``offsets`` (rad).
+
+    The controller's belief about a robot whose joint zeros it has wrong (a
+    calibration error): with ``delta = offsets``, the true arm at joint angles
+    ``q`` stands where this model puts ``q + delta``, the meaning of the planar
+    arms' ``joint_offsets`` (true minus nominal joint zeros). Positions,
+    Jacobian and its rate are ``base``'s at ``q - delta``; the task error is
+    ``base``'s.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from afstik.kinematics import planar2
+    >>> arm = planar2()
+    >>> model = JointOffsetModel(arm, [0.1, 0.0])
+    >>> bool(np.allclose(model.fk(np.array([0.3, 0.5])), arm.fk(np.array([0.2, 0.5]))))
+    True
+    """
+
+    def __init__(self, base: Kinematics, offsets):
+        self.base = base
+        self.offsets = np.array(offsets, dtype=float)
+        if self.offsets.shape != (base.n_joints,) or not np.all(np.isfinite(self.offsets)):
+            raise InputError(
+                "joint_offsets",
+                list(np.ravel(offsets)),
+                f"{base.n_joints} finite numbers (rad), one per joint",
+            )
+        self.name = base.name
+        self.n_joints = base.n_joints
+        self.axes = base.axes
+
+    def fk(self, q):
+        return self.base.fk(np.asarray(q, dtype=float) - self.offsets)
+
+    def jacobian(self, q):
+        return self.base.jacobian(np.asarray(q, dtype=float) - self.offsets)
+
+    def jacobian_dot(self, q, qd):
+        return self.base.jacobian_dot(np.asarray(q, dtype=float) - self.offsets, qd)
+
+    def evaluate(self, q, qd):
+        return self.base.evaluate(np.asarray(q, dtype=float) - self.offsets, qd)
 
     def task_error(self, x_d, x):
         return self.base.task_error(x_d, x)

@@ -42,7 +42,7 @@ from afstik.kinematics import ROBOTS, PlanarArm
 from afstik.paths.planar import TRAJECTORIES, Trajectory, WithOrientation
 from afstik.sim.actuators import ActuatorLimits, check_delay_steps
 from afstik.sim.simulator import sample_times
-from afstik.sim.uncertainty import Uncertainty
+from afstik.sim.uncertainty import URDF_ERRORS, Uncertainty
 from afstik.spec.config import PLANTS, check_lengths
 from afstik.spec.defaults import DEFAULTS, FUZZY_DEFAULTS, KD_MODES, OUTPUT_MODES, TNORMS
 from afstik.spec.run import UNCERTAINTY_KEYS, RunSpec
@@ -83,9 +83,10 @@ _KEY_OF_FIELD = {v: k for k, v in UNCERTAINTY_KEYS.items()}
 class BuiltRun:
     """A checked spec and the objects the simulator needs for it.
 
-    ``kinematics`` is the controller's nominal model; ``plant`` the true
+    ``kinematics`` is the nominal model (the controller's ``model`` adds the
+    Jacobian error and, on a URDF robot, the joint offsets); ``plant`` the true
     robot's kinematics (the nominal arm itself when exact; None for a URDF
-    robot without a tool offset); ``dynamics`` the MuJoCo plant or None;
+    robot without a tool offset or joint offsets); ``dynamics`` the MuJoCo plant or None;
     ``limits`` the URDF joint limits (None for the planar arms); ``meta``
     what ``metrics.json`` records about the run besides the spec's values.
     """
@@ -473,8 +474,30 @@ def _bag_path(spec: RunSpec, robot):
     return bag_path(robot, spec.bag, spec.topic)
 
 
+def _urdf_uncertainty(spec: RunSpec) -> Uncertainty:
+    """The model errors of a URDF run: joint offsets and Jacobian error (and the seed).
+
+    The planar arms' link errors, tool extension and measurement noise are
+    refused; a URDF robot's unknown tool is ``tool_offset``.
+    """
+    unc = dict(spec.uncertainty or {})
+    for f, v in unc.items():
+        if f in (*URDF_ERRORS, "seed") or v in (None, 0, 0.0, ()):
+            continue
+        allowed = "only with the planar robots (planar2, planar3)"
+        if f == "tool_extension":
+            allowed += "; a URDF robot's unknown tool is --tool-offset"
+        raise InputError(f, v, allowed)
+    return Uncertainty(**{k: v for k, v in unc.items() if k in (*URDF_ERRORS, "seed")})
+
+
 def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
-    """A URDF robot (panda, ur5, PATH.urdf): joint limits, null space, tool offset."""
+    """A URDF robot (panda, ur5, PATH.urdf): joint limits, null space, model errors.
+
+    The model errors: ``tool_offset`` on the plant, ``joint_offsets`` and
+    ``jacobian_error`` on the controller's model
+    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]).
+    """
     from afstik.controllers.nullspace import make_secondary
     from afstik.kinematics.urdf import BUNDLED, load_robot, with_tool_offset, working_posture
     from afstik.paths.spatial import DEFAULT_PLANE_RPY, FITTED, fit_default_path, path_for_robot
@@ -483,11 +506,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     for f in ("link_lengths",):
         if getattr(spec, f) is not None:
             raise InputError(f, getattr(spec, f), "only with the planar robots (planar2, planar3)")
-    for f, v in (spec.uncertainty or {}).items():
-        if f == "seed" and spec.plant == "mujoco":  # the seed of the MuJoCo torque noise
-            continue
-        if v not in (None, 0, 0.0, ()):
-            raise InputError(f, v, "only with the planar robots (planar2, planar3)")
+    unc = _urdf_uncertainty(spec)
     if spec.trajectory_params:
         raise InputError("trajectory_params", spec.trajectory_params, "only with the planar robots")
     o = _urdf_options(spec)
@@ -513,6 +532,9 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     }
     offset = _vector3("tool_offset", spec.tool_offset)
     plant = None if offset is None else with_tool_offset(robot, offset)
+    model = unc.miscalibrated(robot)
+    if plant is None and unc.joint_offsets is not None and np.any(unc.joint_offsets):
+        plant = robot  # measured on the true robot, which the model no longer is
     # The path starts where the real tool is (the plant's frame, if any).
     if o["trajectory"] == "bag":
         traj = _bag_path(spec, plant or robot)
@@ -530,7 +552,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     dynamics = _dynamics(spec, robot, plant)
     duration, n_samples = _timing(spec, traj.period)
     kw = controller_kwargs(spec)
-    ctrl = make_controller(model=robot, **kw)
+    ctrl = make_controller(model=model, **kw)
     ctrl.secondary = make_secondary(o["secondary"], robot, **_nullspace(spec, o["secondary"]))
     check_positive("error_bound", spec.error_bound)
     actuators, delay = _actuators(spec, n, qd0, robot.joint_names)
@@ -549,8 +571,10 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
         # so that plots can draw the tool frames.
         "R_ref": robot.R_ref.tolist(),
     }
+    if model is not robot:
+        meta["uncertainty"] = unc.to_dict()
     return BuiltRun(
         spec, robot, ctrl, traj, o["trajectory"], plant, q0, qd0, duration, n_samples,
         actuators=actuators, delay_steps=delay, dynamics=dynamics,
-        limits=JointLimits.from_robot(robot, o["handling"]), meta=meta,
+        limits=JointLimits.from_robot(robot, o["handling"]), uncertainty=unc, meta=meta,
     )  # fmt: skip
