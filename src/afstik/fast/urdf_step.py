@@ -831,7 +831,8 @@ class CompiledRun(NamedTuple):
     data, whose memory ``rob`` views; ``state`` maps ``q, qd, w_int, QQ, XE,
     LAM, fail, qdd`` to the arrays the compiled step updates in place;
     ``offsets`` (rad, or None): the model's joint offsets, so that a loop hands
-    Pinocchio the model's angles ``q - offsets`` ([`model_angles`][afstik.fast.urdf_step.model_angles]).
+    Pinocchio the model's angles ``q - offsets``
+    ([`model_angles`][afstik.fast.urdf_step.model_angles]).
     """
 
     pin: Any

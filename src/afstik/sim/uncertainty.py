@@ -165,7 +165,8 @@ class Uncertainty:
         """The controller's model of a robot that is itself the plant (a URDF robot).
 
         ``joint_offsets`` ``delta`` (rad, one per joint): the model evaluates
-        ``nominal`` at ``q - delta`` ([`JointOffsetModel`][afstik.sim.uncertainty.JointOffsetModel]);
+        ``nominal`` at ``q - delta``
+        ([`JointOffsetModel`][afstik.sim.uncertainty.JointOffsetModel]);
         ``jacobian_error``: its ``J`` and ``Jdot`` scaled by
         [`jacobian_scale`][afstik.sim.uncertainty.Uncertainty.jacobian_scale]
         ([`PerturbedJacobian`][afstik.sim.uncertainty.PerturbedJacobian]); the
