@@ -132,6 +132,9 @@ def test_degraded_runs_count_like_divergences():
         ({"robot": "ur5", "plant": "mujoco", "payload": -1.0}, "run 1: payload"),
         ({"inverse": "qpp"}, "run 1: inverse"),
         ({"robot": "ur5", "q0": (0.0, 1.0)}, "run 1: q0"),
+        ({"robot": "ur5", "uncertainty": {"joint_offsets": (0.01,) * 7}}, "run 1: joint_offsets"),
+        ({"robot": "ur5", "uncertainty": {"jacobian_error": -1.0}}, "run 1: jacobian_error"),
+        ({"robot": "ur5", "uncertainty": {"noise_std": 0.01}}, "run 1: noise_std"),
     ],
 )
 def test_bad_values_name_the_run_and_field(spec, field):
@@ -145,3 +148,60 @@ def test_fast_backend_refused_where_there_is_none():
     pytest.importorskip("pinocchio")
     with pytest.raises(InputError, match="run 0: backend"):
         run_batch([Scenario(robot="ur5", qd_max=1.0, duration=0.1)], backend="fast")
+
+
+UR5_OFF = [0.02, -0.015, 0.01, 0.025, -0.02, 0.015]
+
+
+def test_model_errors_are_batch_fields():
+    """Joint offsets and the Jacobian error sweep as ``uncertainty`` fields, on either plant."""
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("mujoco")
+    from afstik.studies.batch import expand
+
+    config = {
+        "base": {"robot": "ur5", "method": "rrbsi-afstik", "duration": 0.2},
+        "grid": {
+            "plant": ["kinematic", "mujoco"],
+            "uncertainty": [
+                {"joint_offsets": UR5_OFF},
+                {"jacobian_error": 0.1, "seed": 2},
+                {"joint_offsets": UR5_OFF, "jacobian_error": 0.1, "seed": 2},
+            ],
+        },
+    }
+    specs = expand(config)
+    res = run_batch(specs, timeseries=True)
+    assert res.counts == {"ok": 6}
+    assert [d["backend"] for d in res.runs] == ["fast"] * 6
+    for s, r in zip(specs, res.results, strict=True):
+        _same(r, _alone(s))
+    slow = run_batch(specs, backend="python", timeseries=True)
+    for a, b in zip(res.results, slow.results, strict=True):
+        for name in ("q", "qd", "x", "e"):
+            np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-9)
+    # every error changes the run
+    nominal = run_batch([Scenario(robot="ur5", method="rrbsi-afstik", duration=0.2)],
+                        timeseries=True).results[0]  # fmt: skip
+    for r in res.results[:3]:
+        assert np.abs(r.e - nominal.e).max() > 1e-6
+
+
+def test_cli_batch_takes_model_errors(tmp_path, capsys):
+    pytest.importorskip("pinocchio")
+    import json
+
+    from afstik.cli import main
+
+    grid = ";".join(json.dumps(u) for u in ({"joint_offsets": UR5_OFF},
+                                            {"jacobian_error": 0.1, "seed": 2}))  # fmt: skip
+    out = tmp_path / "b"
+    argv = ["batch", "--robot", "ur5", "--set", "duration=0.05", "--grid", f"uncertainty={grid}",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    assert "2 runs (2 ok)" in capsys.readouterr().out
+    bad = ["batch", "--robot", "ur5", "--set", "duration=0.05", "--set",
+           'uncertainty={"joint_offsets": [0.1, 0.2]}', "--out", str(tmp_path / "c")]  # fmt: skip
+    assert main(bad) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "run 0: joint_offsets" in err and "6 numbers" in err
