@@ -207,7 +207,8 @@ def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = T
 
 
 def nominal_twin(s):
-    """``s`` without model errors, noise, actuator limits or delay (same path and start).
+    """``s`` without model errors (and a URDF robot's tool offset), noise, actuator limits or
+    delay (same path and start).
 
     On the MuJoCo plant also without payload, extra friction, torque noise and
     lowered torque limits (the plant's defaults: the URDF's friction and limits).
@@ -215,7 +216,7 @@ def nominal_twin(s):
     names = {f.name for f in fields(s)}
     nominal = (("qd_max", None), ("qdd_max", None), ("delay_steps", 0), ("payload", None),
                ("payload_com", None), ("friction_scale", None), ("torque_noise", None),
-               ("torque_limits", None))  # fmt: skip
+               ("torque_limits", None), ("tool_offset", None))  # fmt: skip
     plant = {k: v for k, v in nominal if k in names}
     return replace(s, uncertainty=None, **plant)
 

@@ -24,7 +24,12 @@ Classes (`CLASSES`), the kinematic plant:
 * ``start``: the start error of ``start_offset_large`` rad;
 * ``speed``: the path at the ``fast_period`` periods;
 * ``saturation``: ``|qd| <= qd_max`` rad/s and ``|qdd| <= qdd_max`` rad/s^2 on every joint;
-* ``delay``: a measurement delay of ``delay_steps`` samples.
+* ``delay``: a measurement delay of ``delay_steps`` samples;
+* ``model-error`` (either plant): the controller's model is wrong, as in the planar
+  sets' ``uncertainty`` class: joint offsets of ``joint_offset`` rad on every joint
+  (random signs), a Jacobian error of ``jacobian_error`` (its own seed) and an unknown
+  tool of ``tool_offset`` m in a random direction
+  ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]).
 
 The MuJoCo plant (the URDF's torque limits in every class, the plant's default):
 
@@ -34,17 +39,18 @@ The MuJoCo plant (the URDF's torque limits in every class, the plant's default):
 * ``friction``: the URDF's damping and friction times ``friction_scale``;
 * ``torque-noise``: Gaussian torque noise of std ``torque_noise`` N m on every joint;
 * ``torque-limits``: the URDF's effort limits times ``torque_scale``;
-* ``delay``: a measurement delay of ``delay_steps`` samples.
+* ``delay``: a measurement delay of ``delay_steps`` samples;
+* ``model-error``: as on the kinematic plant.
 
-Measurement noise and model errors (link lengths, joint offsets, Jacobian error)
-exist for the planar arms only (``build_run`` refuses them for URDF robots).
+Measurement noise and link-length errors exist for the planar arms only
+(``build_run`` refuses them for URDF robots).
 ``ood`` draws from `OOD`: longer runs, faster paths, larger start errors,
 heavier payloads further off the flange, more friction and noise, lower torque
 limits, longer delays.
 
 The sets are seeded as the planar ones (``SeedSequence([seed, set, robot])``,
 the robot's id a CRC of its name, task and plant), every scenario carries its
-own torque-noise seed (``train`` 10_000 + i, ``test`` 20_000 + i, ``ood``
+own torque-noise / Jacobian-error seed (``train`` 10_000 + i, ``test`` 20_000 + i, ``ood``
 30_000 + i), and a held-out scenario is redrawn until it is apart from every
 training one: [`path_distance`][afstik.tuning.spatial_scenarios.path_distance]
 at least `MIN_PATH_DISTANCE` and start postures at least
@@ -75,9 +81,10 @@ __all__ = ["CLASSES", "IN_RANGE", "OOD", "SIZES", "BASE_SIZE", "PATH_SCALES", "M
 
 #: Classes per plant.
 CLASSES = {
-    "kinematic": ("nominal", "start", "speed", "saturation", "delay"),
-    "mujoco": ("nominal", "payload", "friction", "torque-noise", "torque-limits", "delay"),
-}
+    "kinematic": ("nominal", "start", "speed", "saturation", "delay", "model-error"),
+    "mujoco": ("nominal", "payload", "friction", "torque-noise", "torque-limits", "delay",
+               "model-error"),
+}  # fmt: skip
 #: (scenarios per class, duration in s) per (set, quick); ``ood`` durations are
 #: multiplied by a draw of ``duration_factor``.
 SIZES = {
@@ -114,6 +121,9 @@ IN_RANGE = {
     "friction_scale": (1.5, 4.0),
     "torque_noise": (0.05, 0.5),
     "torque_scale": (0.3, 1.0),
+    "joint_offset": (0.0, 0.03),
+    "jacobian_error": (0.0, 0.15),
+    "tool_offset": (0.0, 0.03),
 }
 #: The draws of ``ood``: beyond the end of each training range.
 OOD = {
@@ -133,6 +143,9 @@ OOD = {
     "friction_scale": (4.0, 8.0),
     "torque_noise": (0.5, 2.0),
     "torque_scale": (0.15, 0.3),
+    "joint_offset": (0.03, 0.06),
+    "jacobian_error": (0.15, 0.3),
+    "tool_offset": (0.03, 0.06),
 }
 #: Scale of each path field in `path_distance` (m, rad, s).
 PATH_SCALES = {"plane_origin": 0.05, "plane_rpy": 0.3, "size": 0.05, "period": 2.0}
@@ -250,6 +263,13 @@ def _class_fields(rng, robot: str, cls: str, n: int, noise_seed: int, r: dict) -
     if cls == "torque-limits":
         s = u("torque_scale")
         return {"torque_limits": tuple(s * v for v in _effort(robot))}
+    if cls == "model-error":
+        off = rng.uniform(*r["joint_offset"], n) * rng.choice([-1.0, 1.0], n)
+        d = rng.normal(size=3)
+        tool = d / np.linalg.norm(d) * u("tool_offset")
+        unc = {"joint_offsets": tuple(float(v) for v in off),
+               "jacobian_error": u("jacobian_error"), "seed": noise_seed}  # fmt: skip
+        return {"tool_offset": tuple(float(v) for v in tool), "uncertainty": unc}
     return {}
 
 
