@@ -87,7 +87,10 @@ class RunSpec:
     ``plane_origin`` (m), ``plane_rpy`` (rad), ``size`` (m), ``period`` (s),
     ``orientation``, ``orientation_error``, ``limits``, ``nullspace``,
     ``nullspace_gains`` (1/s^2, 1/s), ``limit_margin`` and ``tool_offset``
-    (m), as the flags of ``afstik run``. ``plant = "mujoco"`` takes
+    (m), as the flags of ``afstik run``; their ``uncertainty`` takes
+    ``joint_offsets`` (rad), ``jacobian_error`` and ``seed``, errors of the
+    controller's model
+    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]). ``plant = "mujoco"`` takes
     ``payload`` (kg), ``payload_com`` (m), ``friction_scale``,
     ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``qd_max``
     (rad/s), ``qdd_max`` (rad/s^2) and ``delay_steps`` (samples) limit the
