@@ -193,15 +193,32 @@ class Uncertainty:
         return self.noise_std * rng.standard_normal((n_samples, m))
 
 
-class PerturbedJacobian(Kinematics):
-    """A model whose Jacobian (and its rate) are scaled element-wise by ``S``."""
+class _ModelOn(Kinematics):
+    """A controller's model built on ``base``: its task error, error terms and workspace
+    are ``base``'s."""
 
-    def __init__(self, base: Kinematics, scale: np.ndarray):
+    def __init__(self, base: Kinematics):
         self.base = base
-        self.scale = np.asarray(scale, dtype=float)
         self.name = base.name
         self.n_joints = base.n_joints
         self.axes = base.axes
+
+    def task_error(self, x_d, x):
+        return self.base.task_error(x_d, x)
+
+    def error_terms(self, x_d, xd_d, xdd_d, x, J, qd):
+        return self.base.error_terms(x_d, xd_d, xdd_d, x, J, qd)
+
+    def reachable(self, x_d):
+        return self.base.reachable(x_d)
+
+
+class PerturbedJacobian(_ModelOn):
+    """A model whose Jacobian (and its rate) are scaled element-wise by ``S``."""
+
+    def __init__(self, base: Kinematics, scale: np.ndarray):
+        super().__init__(base)
+        self.scale = np.asarray(scale, dtype=float)
 
     def fk(self, q):
         return self.base.fk(q)
@@ -216,17 +233,8 @@ class PerturbedJacobian(Kinematics):
         x, J, Jd = self.base.evaluate(q, qd)
         return x, self.scale * J, self.scale * Jd
 
-    def task_error(self, x_d, x):
-        return self.base.task_error(x_d, x)
 
-    def error_terms(self, x_d, xd_d, xdd_d, x, J, qd):
-        return self.base.error_terms(x_d, xd_d, xdd_d, x, J, qd)
-
-    def reachable(self, x_d):
-        return self.base.reachable(x_d)
-
-
-class JointOffsetModel(Kinematics):
+class JointOffsetModel(_ModelOn):
     """A model that evaluates ``base`` at ``q - offsets``: joint zeros off by ``offsets`` (rad).
 
     The controller's belief about a robot whose joint zeros it has wrong (a
@@ -247,7 +255,7 @@ class JointOffsetModel(Kinematics):
     """
 
     def __init__(self, base: Kinematics, offsets):
-        self.base = base
+        super().__init__(base)
         self.offsets = np.array(offsets, dtype=float)
         if self.offsets.shape != (base.n_joints,) or not np.all(np.isfinite(self.offsets)):
             raise InputError(
@@ -255,9 +263,6 @@ class JointOffsetModel(Kinematics):
                 list(np.ravel(offsets)),
                 f"{base.n_joints} finite numbers (rad), one per joint",
             )
-        self.name = base.name
-        self.n_joints = base.n_joints
-        self.axes = base.axes
 
     def fk(self, q):
         return self.base.fk(np.asarray(q, dtype=float) - self.offsets)
@@ -270,12 +275,3 @@ class JointOffsetModel(Kinematics):
 
     def evaluate(self, q, qd):
         return self.base.evaluate(np.asarray(q, dtype=float) - self.offsets, qd)
-
-    def task_error(self, x_d, x):
-        return self.base.task_error(x_d, x)
-
-    def error_terms(self, x_d, xd_d, xdd_d, x, J, qd):
-        return self.base.error_terms(x_d, xd_d, xdd_d, x, J, qd)
-
-    def reachable(self, x_d):
-        return self.base.reachable(x_d)

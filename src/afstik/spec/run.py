@@ -90,7 +90,8 @@ class RunSpec:
     (m), as the flags of ``afstik run``; their ``uncertainty`` takes
     ``joint_offsets`` (rad), ``jacobian_error`` and ``seed``, errors of the
     controller's model
-    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]). ``plant = "mujoco"`` takes
+    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]).
+    ``plant = "mujoco"`` takes
     ``payload`` (kg), ``payload_com`` (m), ``friction_scale``,
     ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``qd_max``
     (rad/s), ``qdd_max`` (rad/s^2) and ``delay_steps`` (samples) limit the
