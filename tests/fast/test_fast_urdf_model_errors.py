@@ -134,3 +134,20 @@ def test_models_the_compiled_step_recognises():
     np.testing.assert_allclose(
         PerturbedJacobian(off, S).jacobian(q), S * robot.jacobian(q - np.array(UR5_OFF)), atol=0
     )
+
+
+def test_a_user_urdf_with_continuous_joints():
+    """A URDF file (Kinova, two continuous joints): compiled equals readable; on MuJoCo the
+    wrapped model is still seen to need the (cos, sin) configuration, so auto falls back."""
+    from afstik.fast.mujoco_loop import config_reason
+    from afstik.kinematics.urdf import example_robot_data_root
+
+    urdf = str(example_robot_data_root() / "kinova_description/robots/kinova.urdf")
+    unc = {"joint_offsets": UR5_OFF, "jacobian_error": 0.1, "seed": 1}
+    spec = RunSpec(robot=urdf, method="rrbsi-afstik", duration=0.3, uncertainty=unc)
+    b = build_run(spec)
+    assert b.kinematics.continuous.any() and type(b.controller.model) is PerturbedJacobian
+    fast, slow = _both(spec)
+    _assert_same(fast, slow)
+    assert "continuous" in config_reason(b.controller.model)
+    assert not isinstance(make_controller("cik", b.controller.model, backend="auto"), FastStep)
