@@ -103,10 +103,11 @@ def make_controller(
         return ctrl
     # the compiled step imports numba and Pinocchio: only its users pay for that
     from afstik.fast.mujoco_loop import config_reason
-    from afstik.fast.urdf_step import unsupported_reason
+    from afstik.fast.urdf_step import constrained, unsupported_reason
     from afstik.fast.user_step import FastStep
 
-    if backend == "auto" and (unsupported_reason(ctrl) or config_reason(ctrl.model)):
+    why = unsupported_reason(ctrl) or config_reason(ctrl.model) or constrained(ctrl)
+    if backend == "auto" and why:
         return ctrl
     return FastStep(ctrl)
 

@@ -49,6 +49,7 @@ from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
     clamp_in_place,
+    constrained,
     finish_run,
     interrupted_at,
     left_limits,
@@ -279,6 +280,12 @@ def run_arrays(
     warn = d_mj.warning[mujoco.mjtWarning.mjWARN_BADQACC]  # live: its count grows in place
     jjtv, fk, rnea = pin.computeJointJacobiansTimeVariation, pin.forwardKinematics, pin.rnea
     command = _entry_point(urdf_command, (0, rob, ctl, run))
+    qrun = None
+    if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_command
+        from afstik.fast.qp_step import QPRun
+
+        qrun = QPRun(controller.inverse, cr, N, integrate=False)
+        command = qrun.command(cr)
     apply = _entry_point(apply_torque, (0, tau_id, qv, qdv, ts))
     read = _entry_point(read_state, (qv, qdv, ts, False, ctl))
     keep: Any = _entry_point(keep_qacc, (ts,))
@@ -309,6 +316,8 @@ def run_arrays(
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
         reason = interrupted_at(k, dt)
+    if qrun is not None:
+        qrun.finish()
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound)

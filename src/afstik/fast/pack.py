@@ -163,9 +163,14 @@ def pack_supervisor(sup) -> dict:
     return _fuzzy_arrays(sup.spec)
 
 
+def unconstrained_inverse(ctrl):
+    """The controller's inverse, or the unconstrained one of a constrained step (``"qp"``)."""
+    return getattr(ctrl.inverse, "unconstrained", ctrl.inverse)
+
+
 def inverse_kind(ctrl) -> int:
-    """Kernel code of the controller's inverse: ``EXACT = 0``, ``DLS = 1``."""
-    return 1 if type(ctrl.inverse) is DampedLeastSquares else 0
+    """Kernel code of the controller's (unconstrained) inverse: ``EXACT = 0``, ``DLS = 1``."""
+    return 1 if type(unconstrained_inverse(ctrl)) is DampedLeastSquares else 0
 
 
 def pack_controller(ctrl) -> GainLaw:
@@ -181,7 +186,7 @@ def pack_controller(ctrl) -> GainLaw:
         fz = _fuzzy_arrays(PAPER_SPECS["rrbsi-afstik"])  # unused
     else:
         fz = pack_supervisor(ctrl.supervisor)
-    inv = ctrl.inverse
+    inv = unconstrained_inverse(ctrl)
     dls = inverse_kind(ctrl) == 1
     return GainLaw(
         method=int(method),

@@ -588,6 +588,13 @@ def _urdf_of(kin):
     return model_of(kin, URDFRobot)
 
 
+def constrained(controller) -> bool:
+    """Whether the controller's inverse is the constrained (QP) step."""
+    from afstik.constraints.step import ConstrainedStep
+
+    return type(controller.inverse) is ConstrainedStep
+
+
 def is_urdf_model(kin) -> bool:
     """Whether ``kin`` is a URDF robot (or a perturbed-Jacobian model of one)."""
     return _urdf_of(kin)[0] is not None
@@ -634,7 +641,13 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
 
     if type(controller) not in _METHOD:
         return f"controller {type(controller).__name__} has no compiled form"
-    if type(controller.inverse) not in (ExactInverse, DampedLeastSquares):
+    if constrained(controller):
+        from afstik.fast.qp_step import unsupported_reason as qp_reason
+
+        why = qp_reason(controller)
+        if why:
+            return why
+    elif type(controller.inverse) not in (ExactInverse, DampedLeastSquares):
         return f"inverse {type(controller.inverse).__name__} has no compiled form"
     if isinstance(controller, FuzzySelfTuningCIK) and type(controller.supervisor) is not (
         FuzzySupervisor
@@ -888,6 +901,12 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     fk: Any = pin.forwardKinematics
     qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
     step = _entry_point(urdf_step, (0, rob, ctl, run))
+    qrun = None
+    if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_step
+        from afstik.fast.qp_step import QPRun
+
+        qrun = QPRun(controller.inverse, cr, N, integrate=True)
+        step = qrun.command(cr)
     status, reason, last, code = "ok", "", N, OK
     k = 0
     try:
@@ -907,4 +926,6 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     except KeyboardInterrupt:
         status, last, code = "interrupted", k, OK
         reason = interrupted_at(k, dt)
+    if qrun is not None:
+        qrun.finish()
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound)

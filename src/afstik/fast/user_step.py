@@ -47,6 +47,7 @@ from afstik.fast.urdf_step import (
     _entry_point,
     _measured_x,
     _model_kinematics,
+    constrained,
     control_law,
     prepare_run,
     unsupported_reason,
@@ -109,6 +110,8 @@ class FastStep:
 
     def __init__(self, controller):
         why = unsupported_reason(controller) or config_reason(controller.model)
+        if constrained(controller):
+            why = "the constrained step (qp) takes its limits from a run: simulate runs it compiled"
         if why:
             raise InputError("backend", "fast", f"auto or python for this controller: {why}")
         self.controller = controller
