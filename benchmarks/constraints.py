@@ -14,6 +14,11 @@ Writes ``benchmarks/results/constraints.md`` and ``constraints.json``. Needs
    * afstik's constrained step: the same with ``inverse="qp"`` and the run's
      limits (position with braking distance, velocity, torque on the nominal
      model), DAQP included;
+   * afstik's compiled constrained step (``afstik.fast.qp_step``, what ``simulate``
+     runs with ``backend="auto"``): the median over the samples of a compiled run on
+     the same plant of its ``solve_time_s`` per sample (Pinocchio's ``crba`` and
+     ``nonLinearEffects``, the control law, the rows, DAQP; not the kinematics, RNEA
+     or ``mj_step``), best of the rounds;
    * pink's step: ``configuration.update(q)`` and ``solve_ik`` (``FrameTask`` on the
      same frame, position cost 1, orientation 0, ``PostureTask`` cost 1e-3; pink's
      configuration, velocity and acceleration limits; solver daqp).
@@ -94,6 +99,7 @@ def step_cost(steps: int, repeat: int) -> dict:
         return go
 
     variants = {"afstik unconstrained (DLS)": run(free), "afstik qp": run(qp)}
+    compiled = float("inf")
     pink = _pink_cost(robot, Q, x_d)
     if pink is not None:
         variants["pink (config., velocity, acceleration limits)"] = pink
@@ -101,9 +107,24 @@ def step_cost(steps: int, repeat: int) -> dict:
     for _ in range(repeat):  # interleaved: load from other processes hits every variant
         for k, fn in variants.items():
             best[k] = min(best[k], _timed(fn))
+        compiled = min(compiled, _compiled_step(robot, traj, limits, steps))
     per = {k: v / len(Q) for k, v in best.items()}
+    per["afstik qp, compiled (median per sample of a fast run)"] = compiled
     held = res.constraints["held_steps"]
     return {"states": len(Q), "held_states": held, "seconds_per_step": per}
+
+
+def _compiled_step(robot, traj, limits, steps):
+    """Median seconds per sample of the compiled constrained step over one fast MuJoCo run."""
+    from afstik.plants.mujoco import MujocoPlant
+
+    ctrl = make_controller("cik", robot, inverse="qp")
+    res = simulate(
+        ctrl, traj, robot.q_ref, dt=DT, duration=steps * DT, plant=MujocoPlant(robot),
+        limits=limits, backend="fast",
+    )  # fmt: skip
+    assert res.meta["backend"] == "fast"
+    return float(np.median(ctrl.inverse._times))
 
 
 def _pink_cost(robot, Q, x_d):

@@ -20,6 +20,12 @@ from other processes does not favour one variant:
   alone, which is all the compiled step asks of Pinocchio.
 * **afstik readable** / **afstik fast**: ``afstik.simulate(..., backend="python"
   | "fast")`` divided by its number of samples (set-up and result included).
+* **afstik ..., qp readable** / **qp fast**: the same runs with ``inverse="qp"``, the
+  constrained step (on the kinematic plant: the URDF position limits with their
+  braking-distance rows and the velocity limits, DAQP included); Panda only. The
+  requirement is at most ``QP_GOAL`` (40 us) per step for the fast one, solver
+  included; the last lines give it against that goal and over the unconstrained
+  fast step.
 * **pink**: one step of pink's differential IK on the same path and robot: a
   ``FrameTask`` on the same frame (position cost 1, orientation cost 1 for a
   pose task, else 0) with its target moved to ``x_d(t_k)``, a ``PostureTask``
@@ -43,6 +49,8 @@ from afstik.sim.limits import JointLimits
 from afstik.sim.simulator import simulate
 
 N_EVAL = 2000  # kinematics calls per timing
+#: The constrained (qp) fast step's budget, seconds per step, solver included.
+QP_GOAL = 40e-6
 PINK_SOLVER = "daqp"
 
 
@@ -150,11 +158,12 @@ def measure(steps: int = 3000, repeat: int = 7, methods=("cik", "rrbsi-afstik"))
         timers.append((len(rows) - 1, kin, N_EVAL))
         rows.append([label, "Pinocchio: the fast step's one call", float("inf")])
         timers.append((len(rows) - 1, one_call, N_EVAL))
-        for method in methods:
+        inverses = ("dls", "qp") if label.startswith("panda") else ("dls",)
+        for method, inverse in ((m, i) for m in methods for i in inverses):
             for backend in ("python", "fast"):
-                ctrl = make_controller(method, robot)
 
-                def run(ctrl=ctrl, robot=robot, traj=traj, backend=backend):
+                def run(method=method, inverse=inverse, robot=robot, traj=traj, backend=backend):
+                    ctrl = make_controller(method, robot, inverse=inverse)
                     limits = JointLimits.from_robot(robot)
                     res = simulate(
                         ctrl, traj, robot.q_ref, dt=dt, duration=duration, limits=limits,
@@ -165,7 +174,8 @@ def measure(steps: int = 3000, repeat: int = 7, methods=("cik", "rrbsi-afstik"))
 
                 run()  # warm-up: compile, or load the compiled step from the cache
                 name = "readable" if backend == "python" else "fast"
-                rows.append([label, f"afstik {method}, {name}", float("inf")])
+                qp = " qp" if inverse == "qp" else ""
+                rows.append([label, f"afstik {method},{qp} {name}", float("inf")])
                 timers.append((len(rows) - 1, run, steps + 1))
         if has_pink:
             prun, err = _pink_runner(robot, traj, steps, dt)
@@ -215,6 +225,24 @@ def speedups(rows) -> dict:
     return out
 
 
+def qp_lines(rows) -> list[str]:
+    """The constrained fast step against `QP_GOAL` and over the unconstrained fast step."""
+    t = {(label, variant): sec for label, variant, sec, _ in rows}
+    out = []
+    for (label, variant), sec in t.items():
+        if variant.endswith(", qp fast"):
+            free = t.get((label, variant.replace(", qp fast", ", fast")))
+            pin = t.get((label, "Pinocchio kinematics: x, J, Jdot (4 calls)"))
+            met = "met" if sec <= QP_GOAL else "NOT met"
+            out.append(
+                f"{label} {variant[len('afstik ') : -len(', qp fast')]}: constrained fast step "
+                f"{sec * 1e6:.1f} us (goal {QP_GOAL * 1e6:.0f} us: {met}), "
+                f"{sec / free:.2f}x the unconstrained fast step, {sec / pin:.2f}x Pinocchio's "
+                "kinematics"
+            )
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=3000)
@@ -239,6 +267,8 @@ def main(argv=None) -> int:
     print()
     for (label, method), s in speedups(rows).items():
         print(f"{label} {method}: fast path {s:.1f}x the readable path")
+    for line in qp_lines(rows):
+        print(line)
     return 0
 
 

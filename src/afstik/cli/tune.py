@@ -107,8 +107,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "--inverse",
         default="dls",
         help="inverse of every training, reference and held-out run: dls (default), exact or "
-        "qp (the constrained step; readable loop, much slower); a degraded run scores as a "
-        "divergence",
+        "qp (the constrained step; compiled on URDF robots, readable loop on planar arms); a "
+        "degraded run scores as a divergence",
     )
     _add_supervisor_flag(t)
     opt.add_out(t)

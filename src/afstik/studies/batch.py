@@ -6,10 +6,10 @@ JSON file holds), for any robot ``afstik run`` takes (planar2, planar3, panda, u
 file) and either plant. [`run_batch`][afstik.studies.batch.run_batch] validates every scenario,
 groups the planar runs that share a compiled kernel (same joints, task axes, rule base and
 input range) and runs each group in parallel over the CPU cores (numba ``prange``), returning
-per-run metrics and status. Every other run (URDF robots: the compiled URDF step; the MuJoCo
-plant, ``inverse="qp"``, URDF actuator limits: the readable loop) is the same
-[`afstik.simulate`][afstik.sim.simulator.simulate] call as ``afstik run`` makes for its spec, one
-run after another (their loops hold the GIL: threads do not help); ``client=`` or
+per-run metrics and status. Every other run (URDF robots: the compiled URDF step or MuJoCo
+loop, ``inverse="qp"`` included; planar ``qp`` runs, URDF actuator limits: the readable loop)
+is the same [`afstik.simulate`][afstik.sim.simulator.simulate] call as ``afstik run`` makes
+for its spec, one run after another (their loops hold the GIL: threads do not help); ``client=`` or
 ``afstik batch --workers N`` spreads them over processes in chunks. A diverged or
 unreachable run does not stop the others; `BatchResult.counts` counts each status. With
 ``timeseries=True`` every run is simulated one by one with
