@@ -129,16 +129,18 @@ def _box(kd, p, sc, q, qd, dt, j):
 @njit(**INLINE)
 def _stack(qp, q, qd, dt, n):
     """``lo, up`` (n simple bounds, then the torque rows into ``A``) and their limits."""
+    # the record's fields as locals: each field read in a loop costs a reference count
     lo, up, klo, khi, A, Mv, hv = qp.lo, qp.up, qp.klo, qp.khi, qp.A, qp.Mv, qp.hv
+    kind, par, sc = qp.kind, qp.par, qp.sc
     for j in range(n):
         lo[j] = -np.inf
         up[j] = np.inf
         klo[j] = -1
         khi[j] = -1
     row = n
-    for i in range(qp.kind.size):
-        kd = qp.kind[i]
-        p = qp.par[i]
+    for i in range(kind.size):
+        kd = kind[i]
+        p = par[i]
         if kd == TORQUE:
             for j in range(n):
                 for c in range(n):
@@ -149,8 +151,9 @@ def _stack(qp, q, qd, dt, n):
                 khi[row + j] = i
             row += n
             continue
+        s = sc[i]
         for j in range(n):
-            lj, uj = _box(kd, p, qp.sc[i], q, qd, dt, j)
+            lj, uj = _box(kd, p, s, q, qd, dt, j)
             if klo[j] < 0 or lj > lo[j]:  # the first tightest, as argmax over the limits
                 lo[j] = lj
                 klo[j] = i
@@ -163,7 +166,8 @@ def _stack(qp, q, qd, dt, n):
 def _shift(qp, J, qdd, lam2, n, m):
     """Bounds on ``delta = qdd - qdd_u`` (tightened), ``H``, and the warm start's senses."""
     lo, up, gx, A, xu, H = qp.lo, qp.up, qp.gx, qp.A, qp.xu, qp.H
-    tol, rho = qp.scal[0], max(lam2, qp.scal[1])
+    bu, bl, sense, lam0 = qp.bu, qp.bl, qp.sense, qp.lam0
+    tol, rho, warm = qp.scal[0], max(lam2, qp.scal[1]), qp.warm[0]
     for j in range(n):
         xu[j] = qdd[j]
         gx[j] = qdd[j]
@@ -175,15 +179,15 @@ def _shift(qp, J, qdd, lam2, n, m):
     for i in range(lo.size):
         side = up[i] if np.isfinite(up[i]) else (lo[i] if np.isfinite(lo[i]) else 0.0)
         slack = tol * max(1.0, abs(side))
-        qp.bu[i] = min(up[i] - slack - gx[i], _INF)
-        qp.bl[i] = max(lo[i] + slack - gx[i], -_INF)
+        bu[i] = min(up[i] - slack - gx[i], _INF)
+        bl[i] = max(lo[i] + slack - gx[i], -_INF)
         s = 0
-        if qp.warm[0]:  # daqp_dual_init_active on a fresh sense array
-            if qp.lam0[i] > 1e-12:
+        if warm:  # daqp_dual_init_active on a fresh sense array
+            if lam0[i] > 1e-12:
                 s = 1
-            elif qp.lam0[i] < -1e-12:
+            elif lam0[i] < -1e-12:
                 s = 3
-        qp.sense[i] = s
+        sense[i] = s
     for a in range(n):
         for b in range(n):
             acc = 0.0
@@ -211,7 +215,8 @@ def qp_finish(k, code, ctl, run, qp, integrate):
     Returns ``code``, or `NEED_CLAMP` when the held state left the joint limits.
     """
     n = run.q.size
-    x, lam, qdd = qp.x, qp.lam, run.qdd
+    x, lam, qdd, xu, lam0, act = qp.x, qp.lam, run.qdd, qp.xu, qp.lam0, qp.ACT
+    klo, khi = qp.klo, qp.khi
     flag = qp.res_i[_EXITFLAG]
     ok = flag >= 1
     for j in range(n):
@@ -221,12 +226,12 @@ def qp_finish(k, code, ctl, run, qp, integrate):
     c = 0
     if ok:
         for i in range(lam.size):
-            qp.lam0[i] = lam[i]
+            lam0[i] = lam[i]
             if lam[i] != 0.0:
-                qp.ACT[k, c] = qp.khi[i] if lam[i] > 0.0 else qp.klo[i]
+                act[k, c] = khi[i] if lam[i] > 0.0 else klo[i]
                 c += 1
         for j in range(n):
-            qdd[j] = qp.xu[j] + x[j]
+            qdd[j] = xu[j] + x[j]
     qp.warm[0] = 1 if ok else 0
     qp.NACT[k] = c if ok else -1  # -1: the solver failed, qdd_u stands
     qp.count[0] = k + 1
