@@ -21,7 +21,7 @@ sample ``k`` costs
    called through ctypes on memory allocated once per run (the Python ``daqp.solve``
    costs 8-13 us per call here, the C call about 1 us plus the solve);
 4. the compiled `qp_finish`: ``qdd = qdd_u + delta``, or ``qdd_u`` when DAQP reports
-   no optimum (the documented [`FALLBACK`][afstik.constraints.step.FALLBACK]), the
+   no optimum (``FALLBACK`` of `afstik.constraints.step`), the
    active rows' limits recorded; on the kinematic plant the zero-order hold.
 
 At the end the step holds the same records as after a readable run, so its
