@@ -72,6 +72,7 @@ nav:
       - api/paths.md
       - api/studies.md
       - api/tuning.md
+      - api/peers.md
       - api/distributed.md
       - api/report.md
       - api/ros2.md

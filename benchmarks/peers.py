@@ -1,6 +1,7 @@
 """Peer IK libraries (pink, mink) beside afstik's methods, on the same MuJoCo plant.
 
     python benchmarks/peers.py [--duration 10] [--payloads 0,1,3]
+    python benchmarks/peers.py --tune 20        # tune every method and peer first (below)
 
 Every row drives the same plant (:class:`afstik.plants.mujoco.MujocoPlant`:
 the Panda's URDF in MuJoCo, an unmodelled payload of 0, 1 or 3 kg at the
@@ -11,17 +12,23 @@ layer (Pinocchio's RNEA on the nominal model, ``MujocoPlant.step``), in one
 loop (:func:`run`), so that the CPU times are comparable.
 
 * afstik's five methods with the paper's defaults, and CIK with kp = 1e4,
-  kd = 200 (``afstik tune`` tunes planar arms only): the controller's ``step``
-  gives ``qdd``.
-* pink (Pinocchio) and mink (MuJoCo) solve a velocity-level IK each period
-  (a FrameTask on the task frame's position and a PostureTask towards the
-  reference posture, QP solver daqp). Their joint velocity ``v_k`` is
-  integrated into a reference ``q_ref`` and a joint-space computed-torque
-  layer tracks it (:class:`VelocityIKDriver`):
+  kd = 200: the controller's ``step`` gives ``qdd``.
+* pink (Pinocchio) and mink (MuJoCo), :mod:`afstik.peers`: a velocity-level IK
+  each period (a FrameTask on the task frame's position and a PostureTask towards
+  the start posture, QP solver daqp), integrated into a reference ``q_ref`` that a
+  joint-space computed-torque layer tracks (:class:`afstik.peers.VelocityIK`):
 
       qdd = qdd_ref + Kd (qd_ref - qd) + Kp (q_ref - q),
       qd_ref = v_k,  qdd_ref = (v_k - v_{k-1}) / dt,
-      Kp = 1e4 s^-2, Kd = 200 s^-1   (critically damped, omega = 100 rad/s)
+      task gain 1, Kp = 1e4 s^-2, Kd = 200 s^-1   (untuned: critically damped, 100 rad/s)
+
+* with ``--tune BUDGET`` (or ``--tuned DIR``): a tuned row ``<arm> tuned`` for
+  every method and peer. ``--tune`` first runs ``afstik tune --robot panda
+  --plant mujoco --method all,pink,mink --quick --budget BUDGET`` into
+  ``benchmarks/results/peers_tune`` (resumable; a finished folder is reused), the
+  same CMA-ES, budget, training scenarios and objective (IAE) for every arm, and
+  adds its held-out table (test, ood, paper) and the CPU time of one training
+  evaluation per arm to ``peers.md``.
 
 Reported per run: max and RMS position error after the first 2 s (mm), peak
 |tau| and its fraction of the joint's limit, torque clips, and the CPU time
@@ -29,7 +36,7 @@ per control step (process time), for the controller's step alone and for
 the whole step (controller + torque layer + MuJoCo + clamp), each also as a
 ratio to RRBSI-AFSTIK's in the same process. Writes
 ``benchmarks/results/peers.md`` and ``peers.json``. Needs
-``pip install ".[robots,mujoco,bench]"``.
+``pip install ".[robots,mujoco,tune,bench]"``.
 """
 
 from __future__ import annotations
@@ -49,9 +56,14 @@ sys.path.insert(0, str(HERE.parent / "src"))
 from afstik.controllers import make_controller  # noqa: E402
 from afstik.kinematics.urdf import load_robot  # noqa: E402
 from afstik.paths.spatial import path_for_robot  # noqa: E402
-from afstik.plants.mjcf import compile_model, require_mujoco, urdf_for_mujoco  # noqa: E402
+from afstik.peers import DEFAULT_GAINS, PEERS, make_peer  # noqa: E402
+from afstik.peers.base import ORIENTATION_COST, POSITION_COST, POSTURE_COST, SOLVER  # noqa: E402
 from afstik.plants.mujoco import MujocoPlant  # noqa: E402
 from afstik.sim.limits import JointLimits  # noqa: E402
+from afstik.spec.build import build_run  # noqa: E402
+from afstik.spec.run import RunSpec  # noqa: E402
+from afstik.tuning.peer_runs import gains_of  # noqa: E402
+from afstik.tuning.spaces import PEER_METHODS, TUNABLE_METHODS, scenario_fields  # noqa: E402
 
 #: (label, method, gains) of the afstik rows: the paper's defaults, and CIK's high-gain row.
 AFSTIK = (
@@ -62,24 +74,21 @@ AFSTIK = (
     ("rrb-afstik", "rrb-afstik", {}),
     ("rrbsi-afstik", "rrbsi-afstik", {}),
 )
-PEERS = ("pink", "mink")
 TRANSIENT = 2.0  # s
 DT = 1e-3  # s
-#: Gains of the joint-space tracking layer under pink and mink (s^-2, s^-1).
-KP_JOINT, KD_JOINT = 1e4, 200.0
-#: Task weights of both peers: position only (afstik's Panda task is x, y, z), pink's
-#: README value for the posture; every other setting is the library's default.
-POSITION_COST, ORIENTATION_COST, POSTURE_COST = 1.0, 0.0, 1e-3
-SOLVER = "daqp"
+#: Where ``--tune`` tunes (resumable) and ``--tuned`` reads by default.
+TUNE_DIR = HERE / "results" / "peers_tune"
 REFERENCE = "rrbsi-afstik"  # the row the CPU-time ratios divide by
 
 
-class AfstikDriver:
-    """An afstik controller: ``qdd_k = controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], dt)``."""
+class Driver:
+    """A controller on the sampled path: ``qdd_k = controller.step(q, qd, x_d[k], xd_d[k],
+    xdd_d[k], dt)`` (afstik's methods and the peers alike, :mod:`afstik.peers`)."""
 
     def __init__(self, controller, x_d, xd_d, xdd_d, dt: float):
         self.controller, self.dt = controller, dt
         self.x_d, self.xd_d, self.xdd_d = x_d, xd_d, xdd_d
+        controller.reset()
 
     def step(self, q: np.ndarray, qd: np.ndarray, k: int) -> np.ndarray:
         """Joint acceleration (rad/s^2) at sample ``k`` from the state (rad, rad/s)."""
@@ -87,135 +96,30 @@ class AfstikDriver:
         return self.controller.step(q, qd, x_d[k], xd_d[k], xdd_d[k], self.dt)
 
 
-class VelocityIKDriver:
-    """A velocity-level IK integrated into a reference that joint-space computed torque tracks.
-
-    Each period ``k`` the IK, at its own reference configuration ``q_ref_k``
-    (not the measured ``q``), returns the joint velocity ``v_k`` (rad/s) that
-    moves the task frame to the path's next sample ``x_d(t_{k+1})``; then
-
-        qdd_k = (v_k - v_{k-1}) / dt + Kd (v_k - qd_k) + Kp (q_ref_k - q_k)   (rad/s^2)
-        q_ref_{k+1} = q_ref_k + dt v_k
-
-    with ``v_{-1} = 0``, ``Kp`` in s^-2 and ``Kd`` in s^-1. Subclasses give
-    :meth:`velocity`.
-    """
-
-    def __init__(self, q0: np.ndarray, x_d: np.ndarray, dt: float, kp=KP_JOINT, kd=KD_JOINT):
-        self.q_ref = np.array(q0, dtype=float)
-        self.v_prev = np.zeros_like(self.q_ref)
-        self.x_d, self.dt, self.kp, self.kd = x_d, dt, kp, kd
-
-    def velocity(self, k: int) -> np.ndarray:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def step(self, q: np.ndarray, qd: np.ndarray, k: int) -> np.ndarray:
-        """Joint acceleration (rad/s^2) at sample ``k`` from the state (rad, rad/s)."""
-        v = self.velocity(k)
-        qdd = (v - self.v_prev) / self.dt + self.kd * (v - qd) + self.kp * (self.q_ref - q)
-        self.q_ref = self.q_ref + self.dt * v
-        self.v_prev = v
-        return qdd
+def tuned_controller(params: dict, robot):
+    """The controller of tuned settings (``afstik tune``'s ``best``: a method's or a peer's)."""
+    if params["method"] in PEERS:
+        return make_peer(params["method"], robot, **gains_of(params))
+    spec = RunSpec(robot="panda", plant="mujoco", **scenario_fields(params))
+    return build_run(spec).controller
 
 
-class PinkDriver(VelocityIKDriver):
-    """pink on the controller's Pinocchio model: FrameTask + PostureTask, QP solver daqp.
-
-    Limits are pink's defaults (the model's configuration and velocity limits).
-    """
-
-    def __init__(self, robot, q0, x_d, dt, **gains):
-        import pink
-        import pinocchio as pin
-
-        super().__init__(q0, x_d, dt, **gains)
-        self._pink, self._pin = pink, pin
-        model = robot.model
-        self.config = pink.Configuration(model, model.createData(), self.q_ref.copy())
-        self.frame = pink.tasks.FrameTask(
-            robot.frame, position_cost=POSITION_COST, orientation_cost=ORIENTATION_COST
-        )
-        self.posture = pink.tasks.PostureTask(cost=POSTURE_COST)
-        self.posture.set_target(np.array(q0, dtype=float))
-        self.target = self.config.get_transform_frame_to_world(robot.frame).copy()
-        self.tasks = [self.frame, self.posture]
-
-    def velocity(self, k):
-        self.target.translation = self.x_d[k + 1]
-        self.frame.set_target(self.target)
-        v = self._pink.solve_ik(self.config, self.tasks, self.dt, solver=SOLVER)
-        self.config.integrate_inplace(v, self.dt)
-        return v
+def make_driver(label: str, robot, x_d, xd_d, xdd_d, dt: float = DT, tuned=None):
+    """The driver of one row: an afstik label of :data:`AFSTIK`, ``pink`` / ``mink`` (their
+    defaults) or ``<arm> tuned`` (settings ``tuned[arm]``)."""
+    if label.endswith(" tuned"):
+        ctrl = tuned_controller(tuned[label[: -len(" tuned")]], robot)
+    elif label in PEERS:
+        ctrl = make_peer(label, robot)
+    else:
+        method, gains = next((m, g) for lab, m, g in AFSTIK if lab == label)
+        ctrl = make_controller(method, robot, **gains)
+    return Driver(ctrl, x_d, xd_d, xdd_d, dt)
 
 
-def mujoco_model_with_task_site(robot, name: str = "task_frame"):
-    """The plant's nominal MuJoCo model of ``robot`` plus a site at its task frame.
-
-    MuJoCo fuses the URDF's fixed links (the Panda's hand and TCP) into the
-    last moving body; the site puts the task frame back, at the pose
-    Pinocchio gives it relative to that body at ``robot.q_ref``.
-    """
-    mujoco = require_mujoco()
-    model = compile_model(urdf_for_mujoco(robot), robot.name)
-    data = mujoco.MjData(model)
-    data.qpos[:] = robot.q_ref
-    mujoco.mj_forward(model, data)
-    body = int(model.jnt_bodyid[model.njnt - 1])
-    pin = robot._pin
-    pdata = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, pdata, robot.q_ref)
-    tcp = pdata.oMf[robot.frame_id]
-    rb = data.xmat[body].reshape(3, 3)
-    pos = rb.T @ (tcp.translation - data.xpos[body])
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, (rb.T @ tcp.rotation).ravel())
-    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(robot))
-    spec.body(model.body(body).name).add_site(name=name, pos=pos, quat=quat)
-    return spec.compile()
-
-
-class MinkDriver(VelocityIKDriver):
-    """mink on the plant's MuJoCo model: FrameTask + PostureTask, QP solver daqp.
-
-    Limits are mink's defaults (the model's configuration limits).
-    """
-
-    def __init__(self, robot, q0, x_d, dt, **gains):
-        import mink
-
-        super().__init__(q0, x_d, dt, **gains)
-        self._mink = mink
-        model = mujoco_model_with_task_site(robot)
-        self.config = mink.Configuration(model, self.q_ref.copy())
-        self.frame = mink.FrameTask(
-            "task_frame", "site", position_cost=POSITION_COST, orientation_cost=ORIENTATION_COST
-        )
-        self.posture = mink.PostureTask(model, cost=POSTURE_COST)
-        self.posture.set_target(np.array(q0, dtype=float))
-        self.rotation = self.config.get_transform_frame_to_world("task_frame", "site").rotation()
-        self.tasks = [self.frame, self.posture]
-
-    def velocity(self, k):
-        mink = self._mink
-        self.frame.set_target(
-            mink.SE3.from_rotation_and_translation(self.rotation, self.x_d[k + 1])
-        )
-        v = mink.solve_ik(self.config, self.tasks, self.dt, solver=SOLVER)
-        self.config.integrate_inplace(v, self.dt)
-        return v
-
-
-def make_driver(label: str, robot, x_d, xd_d, xdd_d, dt: float = DT):
-    """The driver of one row (an afstik label of :data:`AFSTIK`, or ``pink`` / ``mink``)."""
-    if label == "pink":
-        return PinkDriver(robot, robot.q_ref, x_d, dt)
-    if label == "mink":
-        return MinkDriver(robot, robot.q_ref, x_d, dt)
-    method, gains = next((m, g) for lab, m, g in AFSTIK if lab == label)
-    return AfstikDriver(make_controller(method, robot, **gains), x_d, xd_d, xdd_d, dt)
-
-
-def run(label: str, payload: float, duration: float, robot=None, dt: float = DT) -> dict:
+def run(
+    label: str, payload: float, duration: float, robot=None, dt: float = DT, tuned=None
+) -> dict:
     """One run of ``label`` on the Panda figure-eight with ``payload`` kg; returns the row.
 
     Also returns, under ``q`` and ``err_m``, the joint trajectory (rad) and the
@@ -224,8 +128,8 @@ def run(label: str, payload: float, duration: float, robot=None, dt: float = DT)
     robot = robot or load_robot("panda")
     n_steps = int(round(duration / dt))
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
-    x_d, xd_d, xdd_d = traj.evaluate(np.arange(n_steps + 1) * dt)  # one more for the peers
-    driver = make_driver(label, robot, x_d, xd_d, xdd_d, dt)
+    x_d, xd_d, xdd_d = traj.evaluate(np.arange(n_steps) * dt)
+    driver = make_driver(label, robot, x_d, xd_d, xdd_d, dt, tuned)
     plant = MujocoPlant(robot, payload=payload)
     limits = JointLimits.from_robot(robot, "enforce")
     plant.reset()
@@ -304,17 +208,107 @@ def markdown(rows, duration: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def tune(budget: int, out: Path = TUNE_DIR):
+    """``afstik tune`` of every method and peer on the Panda MuJoCo plant (quick sets), into
+    ``out``; a finished folder (its held-out rows written) with the same settings is reused."""
+    from afstik.tuning.optimizer import run_tuning
+
+    methods = [*TUNABLE_METHODS, *PEER_METHODS]
+    done = (out / "heldout.csv").is_file() and (out / "tuning.json").is_file()
+    if done:
+        settings = json.loads((out / "tuning.json").read_text())["settings"]
+        done = settings["budget"] == budget and settings["methods"] == methods
+    if not done:
+        cmd = f"python benchmarks/peers.py --tune {budget}"
+        run_tuning(methods, robot="panda", plant="mujoco", task="position", quick=True,
+                   budget=budget, out=out, command=cmd, log=print)  # fmt: skip
+    return out
+
+
+def read_tuned(folder: Path) -> tuple:
+    """``(best, settings, held-out rows)`` of a finished ``afstik tune`` folder."""
+    import csv
+
+    doc = json.loads((folder / "tuning.json").read_text())
+    with open(folder / "heldout.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return doc["best"], doc["settings"], rows
+
+
+def eval_cost(arms, settings: dict) -> dict:
+    """CPU time (s, process time) of one training-set evaluation of each arm at its defaults."""
+    from afstik.tuning.objective import Objective
+    from afstik.tuning.scenarios import scenario_set
+    from afstik.tuning.spaces import space_for
+
+    train = scenario_set("train", "panda", settings["seed"], settings["quick"], "position",
+                         "mujoco")  # fmt: skip
+    obj = Objective(train, settings["objective"])
+    out = {}
+    for arm in arms:
+        params = {"method": arm, **space_for(arm).decode(space_for(arm).default_u())}
+        obj.evaluate(params)  # compiled kernels and imports warm
+        t0 = time.process_time()
+        obj.evaluate(params)
+        out[arm] = time.process_time() - t0
+    return out
+
+
+def heldout_table(rows: list, settings: dict, cost: dict) -> str:
+    """Mean IAE (m s) per held-out set, default and tuned, of every arm."""
+    sets = ("test", "ood", "paper")
+    n_steps = {st: 0 for st in sets}
+    lines = [
+        f"#### Tuned alike: held-out IAE on the Panda MuJoCo plant (budget {settings['budget']} "
+        f"evaluations per arm, quick sets; objective {settings['objective']})",
+        "",
+        "| arm | tuned | "
+        + " | ".join(f"{st} mean IAE (m s)" for st in sets)
+        + " | diverged | one training evaluation (CPU s) |",
+        "|---|---|" + "---|" * len(sets) + "---|---|",
+    ]
+    arms = list(dict.fromkeys(r["method"] for r in rows))
+    for arm in arms:
+        for tuned in ("no", "yes"):
+            mine = [r for r in rows if r["method"] == arm and r["tuned"] == tuned]
+            cells = []
+            for st in sets:
+                v = [float(r["IAE"]) if r["status"] == "ok" else float("inf")
+                     for r in mine if r["set"] == st]  # fmt: skip
+                n_steps[st] = len(v)
+                cells.append(f"{np.mean(v):.4g}" if np.all(np.isfinite(v)) else "diverged")
+            bad = sum(r["status"] != "ok" for r in mine)
+            c = f"{cost[arm]:.2f}" if tuned == "no" and arm in cost else ""
+            lines.append(f"| {arm} | {tuned} | " + " | ".join(cells) + f" | {bad}/{len(mine)} "
+                         f"| {c} |")  # fmt: skip
+    lines += ["", "Scenarios per set: " + ", ".join(f"{st} {n}" for st, n in n_steps.items())
+              + "; IAE summed over x, y, z; a run that is not ok counts as diverged."]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=10.0, help="simulated seconds (default 10)")
     p.add_argument("--payloads", default="0,1,3", help="payloads in kg (default 0,1,3)")
+    p.add_argument("--tune", type=int, metavar="BUDGET",
+                   help="tune every method and peer first (afstik tune, quick sets) with BUDGET "
+                   "evaluations per arm, into benchmarks/results/peers_tune")  # fmt: skip
+    p.add_argument(
+        "--tuned",
+        type=Path,
+        metavar="DIR",
+        help="add tuned rows from a finished afstik tune folder (best_*.toml)",
+    )
     a = p.parse_args()
     payloads = [float(v) for v in a.payloads.split(",")]
+    folder = tune(a.tune) if a.tune is not None else a.tuned
+    best, settings, held = read_tuned(folder) if folder is not None else ({}, {}, [])
     robot = load_robot("panda")
+    labels = [lab for lab, _, _ in AFSTIK] + list(PEERS) + [f"{m} tuned" for m in best]
     rows = []
     for payload in payloads:
-        for label in [lab for lab, _, _ in AFSTIK] + list(PEERS):
-            r = run(label, payload, a.duration, robot)
+        for label in labels:
+            r = run(label, payload, a.duration, robot, tuned=best)
             del r["q"], r["err_m"]
             rows.append(r)
             print(
@@ -325,6 +319,11 @@ def main() -> None:
             )
     add_ratios(rows)
     md = markdown(rows, a.duration)
+    if folder is not None:
+        cost = eval_cost(list(best), settings)
+        md += "\n" + heldout_table(held, settings, cost)
+        md += "\nTuned settings (`best_<arm>.toml` in the tune folder):\n\n"
+        md += "".join(f"- {m}: {_shown(p)}\n" for m, p in best.items())
     print(md)
     from importlib.metadata import version
 
@@ -335,13 +334,15 @@ def main() -> None:
         "machine": platform.platform(),
         "python": platform.python_version(),
         "versions": {k: version(k) for k in ("mujoco", "pin", "pin-pink", "mink", "daqp")},
-        "joint_layer": {"kp": KP_JOINT, "kd": KD_JOINT},
+        "peer_defaults": DEFAULT_GAINS,
         "peer_tasks": {
             "position_cost": POSITION_COST,
             "orientation_cost": ORIENTATION_COST,
             "posture_cost": POSTURE_COST,
             "solver": SOLVER,
         },
+        "tuned": best,
+        "tune_settings": settings,
     }
     from afstik.io import write_text
 
@@ -350,6 +351,19 @@ def main() -> None:
     vers = ", ".join(f"{k} {v}" for k, v in meta["versions"].items())
     write_text(out / "peers.md", f"From `{meta['command']}` ({stamp}; {vers}).\n\n" + md)
     write_text(out / "peers.json", json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
+
+
+def _shown(params: dict) -> str:
+    """Tuned settings in one line (a fuzzy supervisor by its ranges and widths)."""
+    keep = ("task_gain", "kp", "kd", "ki", "k1", "e_range", "e_dot_range", "kp_range", "kd_range",
+            "kd_mode", "tnorm", "output")  # fmt: skip
+    cells = []
+    for k in keep:
+        if k in params:
+            v = params[k]
+            v = "(" + ", ".join(f"{x:.4g}" for x in v) + ")" if isinstance(v, list) else v
+            cells.append(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}")
+    return ", ".join(cells)
 
 
 if __name__ == "__main__":

@@ -26,10 +26,12 @@ def panda():
     return load_robot("panda")
 
 
-def test_mink_task_site_is_pinocchios_task_frame(peers, panda):
+def test_mink_task_site_is_pinocchios_task_frame(panda):
     import mujoco
 
-    model = peers.mujoco_model_with_task_site(panda)
+    from afstik.peers.mink_ik import model_with_task_site
+
+    model = model_with_task_site(panda)
     data = mujoco.MjData(model)
     rng = np.random.default_rng(3)
     for _ in range(5):
@@ -72,19 +74,51 @@ def test_pink_and_mink_track_the_path_and_agree(peers, panda):
     assert np.abs(pink["q"][-1] - panda.q_ref).max() > 1e-4  # they moved
 
 
-def test_velocity_ik_driver_is_the_stated_joint_layer(peers):
-    """qdd = (v_k - v_{k-1})/dt + Kd (v_k - qd) + Kp (q_ref - q); q_ref += dt v_k."""
+def test_velocity_ik_is_the_stated_joint_layer(panda):
+    """qdd = (v_k - v_{k-1})/dt + Kd (v_k - qd) + Kp (q_ref - q); q_ref += dt v_k; q_ref_0 = q_0."""
+    from afstik.peers import VelocityIK
 
-    class Fixed(peers.VelocityIKDriver):
-        def velocity(self, k):
-            return np.array([1.0, -2.0]) * (k + 1)
+    class Fixed(VelocityIK):
+        def start(self, q0):
+            self.k, self.q0 = 0, q0
 
-    d = Fixed(np.zeros(2), None, 0.01, kp=100.0, kd=20.0)
-    q, qd = np.array([0.1, 0.0]), np.array([0.5, 0.5])
-    qdd0 = d.step(q, qd, 0)
-    np.testing.assert_allclose(qdd0, [100 + 20 * 0.5 - 10, -200 + 20 * -2.5 + 0], rtol=1e-12)
-    qdd1 = d.step(q, qd, 1)
-    np.testing.assert_allclose(d.q_ref, [0.03, -0.06], rtol=1e-12)
+        def velocity(self, x_next, dt):
+            self.k += 1
+            return np.arange(1.0, 8.0) * self.k
+
+    d = Fixed(panda, task_gain=0.5, kp=100.0, kd=20.0)
+    d.reset()
+    q0, qd = panda.q_ref.copy(), np.full(7, 0.5)
+    x = np.zeros(3)
+    qdd0 = d.step(q0, qd, x, x, x, 0.01)
+    v1 = np.arange(1.0, 8.0)
+    np.testing.assert_allclose(qdd0, v1 / 0.01 + 20 * (v1 - 0.5), rtol=1e-12)
+    q = q0 + 0.1
+    qdd1 = d.step(q, qd, x, x, x, 0.01)
+    np.testing.assert_allclose(d.q_ref, q0 + 0.01 * 3 * v1, rtol=1e-12)
     np.testing.assert_allclose(
-        qdd1, [100 + 20 * 1.5 + 100 * (0.01 - 0.1), -200 + 20 * -4.5 + 100 * -0.02], rtol=1e-12
+        qdd1, v1 / 0.01 + 20 * (2 * v1 - 0.5) + 100 * (q0 + 0.01 * v1 - q), rtol=1e-12
     )
+    np.testing.assert_array_equal(d.q0, q0)  # the reference starts at the first measured q
+    d.reset()
+    d.step(q, qd, x, x, x, 0.01)
+    np.testing.assert_array_equal(d.q0, q)  # a reset starts it again
+
+
+def test_the_peer_is_a_controller_simulate_runs(peers, panda):
+    """afstik.simulate's readable loop on the MuJoCo plant gives the benchmark's peer row."""
+    from afstik.paths.spatial import path_for_robot
+    from afstik.peers import make_peer
+    from afstik.plants.mujoco import MujocoPlant
+    from afstik.sim.limits import JointLimits
+    from afstik.sim.simulator import simulate
+
+    traj = path_for_robot(panda, panda.q_ref, "figure-eight")
+    res = simulate(
+        make_peer("pink", panda), traj, panda.q_ref, dt=1e-3, duration=0.04, backend="python",
+        plant=MujocoPlant(panda), limits=JointLimits.from_robot(panda, "enforce"),
+    )  # fmt: skip
+    assert res.meta["inverse"] == "pink solve_ik (daqp)"
+    assert res.status == "ok" and np.abs(res.e).max() < 1e-3
+    row = peers.run("pink", 0.0, 0.04, panda)
+    assert np.abs(res.q[:40] - row["q"]).max() < 1e-12

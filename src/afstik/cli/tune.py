@@ -7,6 +7,7 @@
     afstik tune --method all --seeds 0-9 --aggregate cvar:0.2 --out study/planar2
     afstik tune --supervisor my.toml [--method rrbsi-afstik] --out runs/mine
     afstik tune --robot panda --plant mujoco --method cik,rrbsi-afstik --out runs/panda
+    afstik tune --robot panda --plant mujoco --method all,pink,mink --quick --out runs/peers
 
 Rerunning into the same folder with the same settings resumes from the last
 finished generation (after Ctrl-C or kill -9). See [`afstik.tuning`][afstik.tuning].
@@ -30,7 +31,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     """Add ``afstik tune`` to the subparsers ``sub``."""
     from afstik.tuning.objective import OBJECTIVES
     from afstik.tuning.optimizer import DEFAULT_BUDGET, QUICK_BUDGET
-    from afstik.tuning.spaces import TUNABLE_METHODS
+    from afstik.tuning.spaces import PEER_METHODS, TUNABLE_METHODS
 
     t = sub.add_parser(
         NAME,
@@ -47,7 +48,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     t.add_argument(
         "--method",
         help=f"comma-separated, among {', '.join(TUNABLE_METHODS)}, or all (required "
-        "without --supervisor)",
+        f"without --supervisor); also the peers {', '.join(PEER_METHODS)} on a URDF robot "
+        "(their task gain and joint-layer kp, kd; needs the peers extra)",
     )
     t.add_argument(
         "--robot",
@@ -166,18 +168,20 @@ def supervisor_arm(file: str, methods: list[str] | None, space: str = "full"):
 
 def parse_methods(text: str) -> list[str]:
     """``--method`` as a list: comma-separated names or ``all``; one-line error otherwise."""
-    from afstik.tuning.spaces import TUNABLE_METHODS
+    from afstik.tuning.spaces import PEER_METHODS, TUNABLE_METHODS
 
     names = [p.strip() for p in str(text).split(",")]
+    known = (*TUNABLE_METHODS, *PEER_METHODS)
     out: list[str] = []
     for n in names:
         if n == "all":
             out += [m for m in TUNABLE_METHODS if m not in out]
-        elif n in TUNABLE_METHODS:
+        elif n in known:
             if n not in out:
                 out.append(n)
         else:
-            raise InputError("--method", text, f"names among {', '.join(TUNABLE_METHODS)} or all")
+            raise InputError("--method", text, f"names among {', '.join(known)} (peers: URDF "
+                             "robots) or all (afstik's five)")  # fmt: skip
     return out
 
 
@@ -213,6 +217,7 @@ def cmd(a) -> int:
     from afstik.progress import Progress
     from afstik.tuning.objective import OBJECTIVES, check_aggregate
     from afstik.tuning.optimizer import run_seeds, run_tuning
+    from afstik.tuning.peer_runs import check_peer_target
     from afstik.tuning.scenarios import check_target
     from afstik.tuning.spaces import SPACES
 
@@ -234,6 +239,7 @@ def cmd(a) -> int:
         supervisor, methods = supervisor_arm(a.supervisor, methods, space)
     elif methods is None:
         raise InputError("--method", None, "method names (required without --supervisor)")
+    check_peer_target(methods, robot, task)
     if a.report:
         require_report_extra()
     out = opt.check_out_dir("--out", a.out)

@@ -60,6 +60,7 @@ import numpy as np
 from afstik.controllers.inverse import INVERSES
 from afstik.errors import InputError, check_choice
 from afstik.studies.batch import run_batch
+from afstik.tuning.peer_runs import is_peer, peer_docs
 
 __all__ = [
     "Objective",
@@ -71,6 +72,7 @@ __all__ = [
     "evaluate_candidate",
     "evaluate_payload",
     "evaluate_runs",
+    "score_docs",
     "nominal_twin",
     "position_axes",
     "aggregate",
@@ -184,6 +186,9 @@ def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarr
     """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call."""
     from afstik.tuning.spaces import scenario_fields
 
+    if is_peer(params):  # pink, mink: the same scenarios' runs with the peer as controller
+        docs = peer_docs([s.scenario for s in scenarios], params, transient)
+        return score_docs(docs, metric, ref, how, clips)
     fields_ = scenario_fields(params)
     runs = [replace(s.scenario, **fields_) for s in scenarios]
     return evaluate_runs(runs, metric, ref, transient, how, clips)
@@ -193,10 +198,16 @@ def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = T
                   how: str = "mean", clips: bool = False) -> Evaluation:  # fmt: skip
     """Score batch ``runs`` (one per scenario, each with its own settings) in one batch call;
     ``clips`` adds ``CLIP_WEIGHT`` times each run's `clip_share`."""
-    res = run_batch(runs, transient=transient)
+    return score_docs(run_batch(runs, transient=transient).runs, metric, ref, how, clips)
+
+
+def score_docs(docs: list, metric: str, ref: np.ndarray, how: str = "mean",
+               clips: bool = False) -> Evaluation:  # fmt: skip
+    """The [`Evaluation`][afstik.tuning.objective.Evaluation] of batch run documents ``docs``
+    (one per scenario, in the order of ``ref``): the module docstring's ``f``."""
     scores = []
     status = "ok"
-    for d, r in zip(res.runs, ref, strict=True):
+    for d, r in zip(docs, ref, strict=True):
         j = _score(d, metric)
         if not math.isfinite(j):
             status = "diverged"

@@ -330,6 +330,7 @@ def run_tuning(
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
     from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
+    from afstik.tuning.peer_runs import check_peer_target
     from afstik.tuning.report import heldout_rows
     from afstik.tuning.result import TuningResult
     from afstik.tuning.scenarios import check_target, paper_keys, scenario_set
@@ -338,6 +339,7 @@ def run_tuning(
     robot, task, plant = check_target(robot, task, plant)
     aggregate = check_aggregate(aggregate)
     arms = arms_for(methods, space, supervisor)
+    check_peer_target([a.method for a in arms], robot, task)
     budget = _check_budget(budget, quick)
     out = Path(out)
     settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen, task,

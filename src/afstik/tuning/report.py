@@ -10,7 +10,9 @@ through one [`afstik.studies.batch.run_batch`][afstik.studies.batch.run_batch] c
 transient of 2 s, as ``afstik run`` computes its metrics. A row holds IAE, ISE and ITAE
 summed over the position axes (x, y; x, y, z for a URDF robot) and the position RMS after
 the transient
-(the root of the sum of the squared per-axis RMS), in SI units.
+(the root of the sum of the squared per-axis RMS), in SI units. A peer arm's runs
+(pink, mink) are the same scenarios with the peer as the controller
+([`peer_docs`][afstik.tuning.peer_runs.peer_docs]), with the same transient.
 
 Example
 -------
@@ -29,6 +31,7 @@ import numpy as np
 
 from afstik.studies.batch import run_batch
 from afstik.tuning.objective import run_metrics
+from afstik.tuning.peer_runs import is_peer, peer_docs
 from afstik.tuning.scenarios import scenario_set
 from afstik.tuning.spaces import has_supervisor, scenario_fields
 
@@ -73,10 +76,16 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
 
     sets = [(n, s) for n in HELDOUT_SETS
             for s in scenario_set(n, robot, seed, quick, task, plant)]  # fmt: skip
-    plan, runs = [], []
+    plan: list = []
+    runs: list = []
+    peers: list = []
     for label, params in best.items():
         default = (defaults or {}).get(label, {"method": params["method"]})
         for tuned, p in (("no", default), ("yes", params)):
+            if is_peer(p):  # its runs: peer_docs, after the batch (same scenarios)
+                peers.append((len(plan), p))
+                plan += [(set_name, ts, label, tuned) for set_name, ts in sets]
+                continue
             for set_name, ts in sets:
                 plan.append((set_name, ts, label, tuned))
                 runs.append(replace(ts.scenario, inverse=inverse, **scenario_fields(p)))
@@ -85,14 +94,25 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
             runs += [
                 replace(r, inverse=inverse) for r in frozen_runs(params, [ts for _, ts in sets])
             ]
-    res = run_batch(runs)
+    docs = _merge(run_batch(runs).runs, peers, [ts.scenario for _, ts in sets])
     rows = []
-    for (set_name, ts, method, tuned), doc in zip(plan, res.runs, strict=True):
+    for (set_name, ts, method, tuned), doc in zip(plan, docs, strict=True):
         row = {"set": set_name, "cls": ts.cls, "scenario": ts.name, "method": method,
                "tuned": tuned, "status": doc["status"]}  # fmt: skip
         row.update(run_metrics(doc))
         rows.append(row)
     return rows
+
+
+def _merge(batch_docs: list, peers: list, scenarios: list) -> list:
+    """The documents in plan order: each peer arm's (``(start, params)`` of ``peers``, its
+    runs of ``scenarios`` at plan rows ``start ..``) between the batch's."""
+    docs: list = []
+    it = iter(batch_docs)
+    for start, params in peers:
+        docs += [next(it) for _ in range(start - len(docs))]
+        docs += peer_docs(scenarios, params)
+    return docs + list(it)
 
 
 def heldout_csv(rows: list) -> str:

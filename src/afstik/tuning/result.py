@@ -9,6 +9,9 @@ Files written by [`save`][afstik.tuning.result.TuningResult.save]:
 
 * ``best_<method>.toml``: an experiment file that ``afstik run --config`` takes
   as it is (the paper's path and start for the robot, the tuned settings);
+* ``best_<peer>.toml`` for pink and mink: the same keys (``task-gain``, ``kp``,
+  ``kd``), which [`load_best`][afstik.tuning.peer_runs.load_best] reads (``afstik run``
+  does not run the peers);
 * ``best_<method>.supervisor.toml``: a fuzzy arm's tuned supervisor spec, which
   ``best_<method>.toml`` names (loadable by ``afstik run --supervisor`` and
   ``afstik tune --supervisor``);
@@ -34,6 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from afstik.io import write_bytes, write_json, write_text
+from afstik.tuning.peer_runs import is_peer
 from afstik.tuning.report import convergence_figure, heldout_csv, heldout_markdown
 from afstik.tuning.spaces import has_supervisor, scenario_fields
 
@@ -50,6 +54,7 @@ TOML_KEYS = {
     "kd_range": "kd-range",
     "kd_mode": "kd-mode",
     "tnorm": "tnorm",
+    "task_gain": "task-gain",
 }
 
 
@@ -127,6 +132,11 @@ class TuningResult:
                 f"seed {self.settings.get('seed')}); {cmd}\n"
                 f"# reproduce the paper row: afstik run --config best_{m}.toml --out R"
             )
+            if is_peer(p):  # not an afstik run: a peer's settings (peer_runs.load_best reads it)
+                header = header.split("\n")[0] + (
+                    "\n# a peer's settings: afstik.tuning.peer_runs.load_best reads them; "
+                    "python benchmarks/peers.py --tuned DIR runs them"
+                )
             sup = ""
             if has_supervisor(p):
                 from afstik.fuzzy.formats import dumps

@@ -45,6 +45,12 @@ half-widths in m or rad):
   as above); the rest is fixed at the paper's values (ranges from 1, evenly
   spaced levels, paper kd mode, product t-norm, absolute output). Its arm is
   labelled ``<method>-reduced``.
+* peers (``pink``, ``mink``; `PEER_METHODS`, [`afstik.peers`][afstik.peers]) (3): the
+  FrameTask gain ``task_gain`` in [1e-3, 1] (`TASK_GAIN_BOX`; the libraries take
+  ``alpha`` in [0, 1]) and the joint-space computed-torque layer's ``kp``, ``kd`` in
+  the Kp and Kd boxes (the same meaning: the gains of ``e'' + Kd e' + Kp e = 0``, in
+  joint space); defaults 1, 1e4 and 200 (`afstik.peers.DEFAULT_GAINS`). Their
+  untuned arm is those defaults exactly.
 
 Example
 -------
@@ -64,6 +70,7 @@ from typing import Any
 import numpy as np
 
 from afstik.errors import InputError, check_choice
+from afstik.peers.base import DEFAULT_GAINS, PEERS
 
 __all__ = [
     "Param",
@@ -77,11 +84,15 @@ __all__ = [
     "KD_BOX",
     "WIDTH_BOX",
     "has_supervisor",
+    "PEER_METHODS",
+    "TASK_GAIN_BOX",
 ]
 
 #: The methods ``afstik tune`` can tune, in the order ``--method all`` runs them.
 TUNABLE_METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
 FUZZY_METHODS = ("afstik", "rrb-afstik", "rrbsi-afstik")
+#: The peer libraries ``afstik tune`` also tunes (named in ``--method``; not in ``all``).
+PEER_METHODS = PEERS
 #: Fuzzy search spaces: ``full`` (15 parameters) and ``reduced`` (4).
 SPACES = ("full", "reduced")
 #: The Kp box of every method, decimal exponents: Kp in [0.1, 1e5] 1/s^2.
@@ -92,6 +103,8 @@ KD_BOX = (-1.0, 4.0)
 WIDTH_BOX = (-6.0, 0.0)
 #: Smallest max/min of a fuzzy gain range, decimal exponent (max >= 1.12 min).
 MIN_SPREAD = 0.05
+#: The box of a peer's FrameTask gain, decimal exponents: [1e-3, 1] (dimensionless).
+TASK_GAIN_BOX = (-3.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -212,7 +225,10 @@ class Space:
         return out
 
     def default_params(self) -> dict:
-        """The settings of the untuned arm (``tuned = no``): the method's paper defaults."""
+        """The settings of the untuned arm (``tuned = no``): the method's paper defaults
+        (a peer's: `afstik.peers.DEFAULT_GAINS`, exactly)."""
+        if self.method in PEER_METHODS:
+            return {"method": self.method, **DEFAULT_GAINS}
         return {"method": self.method}
 
     def default_u(self) -> np.ndarray:
@@ -297,13 +313,18 @@ def has_supervisor(params: dict) -> bool:
 
 
 def space_for(method: str, space: str = "full") -> Space:
-    """The [`Space`][afstik.tuning.spaces.Space] of ``method`` (one of `TUNABLE_METHODS`).
+    """The [`Space`][afstik.tuning.spaces.Space] of ``method`` (one of `TUNABLE_METHODS` or
+    `PEER_METHODS`).
 
     ``space`` (`SPACES`) picks the fuzzy methods' full or reduced space;
-    CIK and CSOSM-AIK have one space, which ``space`` does not change.
+    CIK, CSOSM-AIK and the peers have one space, which ``space`` does not change.
     """
-    check_choice("method", method, TUNABLE_METHODS)
+    check_choice("method", method, (*TUNABLE_METHODS, *PEER_METHODS))
     check_choice("space", space, SPACES)
+    if method in PEER_METHODS:
+        d = DEFAULT_GAINS
+        gain = _gain("task_gain", *TASK_GAIN_BOX, d["task_gain"])
+        return Space(method, (gain, _gain("kp", *KP_BOX, d["kp"]), _gain("kd", *KD_BOX, d["kd"])))
     kp, kd = _gain("kp", *KP_BOX, 450.0), _gain("kd", *KD_BOX, 450.0)
     if method == "cik":
         return Space(method, (kp, kd))

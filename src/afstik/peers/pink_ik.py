@@ -1,0 +1,45 @@
+"""pink (differential IK on Pinocchio) as a [`VelocityIK`][afstik.peers.base.VelocityIK] peer.
+
+pink works on the controller's own Pinocchio model: a FrameTask on the task
+frame's position (gain ``task_gain``) and a PostureTask towards the start
+posture, solved by daqp; its limits are pink's defaults (the model's
+configuration and velocity limits).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from afstik.peers.base import ORIENTATION_COST, POSITION_COST, POSTURE_COST, SOLVER, VelocityIK
+
+__all__ = ["PinkIK"]
+
+
+class PinkIK(VelocityIK):
+    """pink's ``solve_ik`` on ``model.model`` (module docstring; gains as `VelocityIK`)."""
+
+    method = "pink"
+
+    def start(self, q0: np.ndarray) -> None:
+        import pink
+
+        robot: Any = self.model  # a URDFRobot (its Pinocchio model and task frame)
+        self._solve = pink.solve_ik
+        self.config = pink.Configuration(robot.model, robot.model.createData(),
+                                         robot.configuration(q0))  # fmt: skip
+        self.frame = pink.tasks.FrameTask(robot.frame, position_cost=POSITION_COST,
+                                          orientation_cost=ORIENTATION_COST,
+                                          gain=self.task_gain)  # fmt: skip
+        self.posture = pink.tasks.PostureTask(cost=POSTURE_COST)
+        self.posture.set_target(robot.configuration(q0))
+        self.target = self.config.get_transform_frame_to_world(robot.frame).copy()
+        self.tasks = [self.frame, self.posture]
+
+    def velocity(self, x_next: np.ndarray, dt: float) -> np.ndarray:
+        self.target.translation = x_next
+        self.frame.set_target(self.target)
+        v = self._solve(self.config, self.tasks, dt, solver=SOLVER)
+        self.config.integrate_inplace(v, dt)
+        return v
