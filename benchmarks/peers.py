@@ -264,7 +264,7 @@ def heldout_table(rows: list, settings: dict, cost: dict) -> str:
         "",
         "| arm | tuned | "
         + " | ".join(f"{st} mean IAE (m s)" for st in sets)
-        + " | diverged | one training evaluation (CPU s) |",
+        + " | runs not ok | one training evaluation (CPU s) |",
         "|---|---|" + "---|" * len(sets) + "---|---|",
     ]
     arms = list(dict.fromkeys(r["method"] for r in rows))
@@ -276,13 +276,14 @@ def heldout_table(rows: list, settings: dict, cost: dict) -> str:
                 v = [float(r["IAE"]) if r["status"] == "ok" else float("inf")
                      for r in mine if r["set"] == st]  # fmt: skip
                 n_steps[st] = len(v)
-                cells.append(f"{np.mean(v):.4g}" if np.all(np.isfinite(v)) else "diverged")
+                cells.append(f"{np.mean(v):.4g}" if np.all(np.isfinite(v)) else "not ok")
             bad = sum(r["status"] != "ok" for r in mine)
             c = f"{cost[arm]:.2f}" if tuned == "no" and arm in cost else ""
             lines.append(f"| {arm} | {tuned} | " + " | ".join(cells) + f" | {bad}/{len(mine)} "
                          f"| {c} |")  # fmt: skip
     lines += ["", "Scenarios per set: " + ", ".join(f"{st} {n}" for st, n in n_steps.items())
-              + "; IAE summed over x, y, z; a run that is not ok counts as diverged."]  # fmt: skip
+              + "; IAE summed over x, y, z; a mean over a run that is not ok (diverged, or "
+              "degraded: held at its joint limits or off the path) reads `not ok`."]  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
