@@ -6,8 +6,10 @@ and the same training scenarios:
 * CMA-ES starts at the paper's defaults (`Space.default_u`) with step
   size `SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling).
   The defaults are injected as the first candidate of the first generation,
-  so evaluation 0 is always the default and the best evaluated (the result)
-  is never worse than the default on the training objective;
+  so evaluation 0 is the default and the best evaluated (the result)
+  is never worse than it on the training objective (a default on the box's
+  edge, as the peers' task gain 1, is moved inside by ``cma``'s bound handling,
+  to u = 0.9875: there evaluation 0 is that point, not the default exactly);
   a population of `POPSIZE` for every method and seed ``seed`` (the
   same for every method). Its own stopping rules are ignored: it runs until
   the budget is spent. If the budget is not a multiple of the population, the
