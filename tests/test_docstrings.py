@@ -42,6 +42,8 @@ MODULES = [
     "afstik.tuning.result",
     "afstik.tuning.ablation",
     "afstik.tuning.supervisor_space",
+    "afstik.tuning.peer_runs",
+    "afstik.peers.base",
 ]
 
 
