@@ -94,6 +94,8 @@ class VelocityIK(Controller):
     kp, kd : float
         The joint layer's gains (1/s^2, 1/s), > 0.
 
+    Notes
+    -----
     Subclasses give [`start`][afstik.peers.base.VelocityIK.start] (set up the IK at
     ``q_0``) and [`velocity`][afstik.peers.base.VelocityIK.velocity].
     """

@@ -4,7 +4,7 @@ A peer arm's settings are ``{"method": "pink" | "mink", "task_gain", "kp", "kd"}
 ([`space_for`][afstik.tuning.spaces.space_for]). A peer run is the scenario's own
 [`build_run`][afstik.spec.build.build_run] (the same plant, payload, friction, torque
 noise and limits, delay, joint limits, path, start and duration as every method's run)
-with the controller replaced by the peer ([`make_peer`][afstik.peers.make_peer]), simulated
+with the controller replaced by the peer ([`make_peer`][afstik.peers.make.make_peer]), simulated
 by [`afstik.simulate`][afstik.sim.simulator.simulate]'s readable loop (the peers' QP is
 Python), and scored from the same run document as
 [`run_batch`][afstik.studies.batch.run_batch] writes: the objective, the held-out rows and
