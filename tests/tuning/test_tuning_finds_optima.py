@@ -71,3 +71,22 @@ def test_the_default_is_evaluated_first_and_tuned_is_never_worse(method, tmp_pat
     assert first["u"] == pytest.approx(space.default_u().tolist())
     assert first["objective"] == obj.evaluate(first["params"]).value
     assert run.best()["objective"] <= first["objective"]
+
+
+def test_a_default_on_the_box_edge_is_evaluated_as_it_is(tmp_path):
+    """pink's task gain 1 is its box's upper edge: cma would move it inside; evaluation 0 does not."""
+    from afstik.tuning.objective import Evaluation
+
+    space = space_for("pink")
+    assert space.default_u().max() == 1.0  # the default sits on the edge
+
+    class Quadratic:  # an objective whose optimum is inside the box
+        def evaluate_many(self, params):
+            return [Evaluation(sum((np.log10(v) + 1.0) ** 2 for k, v in p.items() if k != "method"),
+                               "ok", ()) for p in params]  # fmt: skip
+
+    run = tune_method(space, Quadratic(), budget=8, seed=0, state_dir=tmp_path)
+    first = run.evaluations[0]["params"]
+    assert first == {"method": "pink", **space.decode(space.default_u())}
+    assert first["task_gain"] == space.default_params()["task_gain"] == 1.0
+    assert run.best()["objective"] <= run.evaluations[0]["objective"]

@@ -7,9 +7,10 @@ and the same training scenarios:
   size `SIGMA0` on the unit box ``[0, 1]^d`` (``cma``'s bound handling).
   The defaults are injected as the first candidate of the first generation,
   so evaluation 0 is the default and the best evaluated (the result)
-  is never worse than it on the training objective (a default on the box's
-  edge, as the peers' task gain 1, is moved inside by ``cma``'s bound handling,
-  to u = 0.9875: there evaluation 0 is that point, not the default exactly);
+  is never worse than it on the training objective. A default on the box's
+  edge (the peers' task gain 1) is evaluated as it is: ``cma``'s bound
+  handling would move the injected point inside, so evaluation 0 takes the
+  default itself and CMA-ES is told its value;
   a population of `POPSIZE` for every method and seed ``seed`` (the
   same for every method). Its own stopping rules are ignored: it runs until
   the budget is spent. If the budget is not a multiple of the population, the
@@ -159,6 +160,8 @@ def tune_method(
             warnings.simplefilter("ignore")
             cands = [np.asarray(x, dtype=float) for x in run.es.ask()]
         take = cands[: min(left, len(cands))]
+        if not run.evaluations:  # evaluation 0: the default itself, even on the box's edge
+            take[0] = space.default_u()
         params = [{"method": space.method, **space.decode(x)} for x in take]
         evals = objective.evaluate_many(params)
         for x, p, ev in zip(take, params, evals, strict=True):
