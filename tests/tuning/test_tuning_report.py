@@ -46,3 +46,12 @@ def test_winners_and_ratio_text():
     assert winners({"a": 1.0, "b": 1.0 + 1e-9}) == ["a"]
     assert ratio_text(3.0, math.inf, ref_name="x") == "diverged (x)"
     assert ratio_text(math.nan, 1.0) == "diverged"
+
+
+def test_a_degraded_held_out_run_counts_as_not_ok_where_the_tables_say_diverged():
+    rows = _rows({("cik", "yes"): 1.0, ("cik", "no"): 2.0})
+    rows[0]["status"] = "degraded"  # held at its limits: scored as inf in the tables
+    md = heldout_markdown(rows, "IAE", {})
+    part = md[md.index("## Held-out runs not ok") :]
+    row = next(ln for ln in part.splitlines() if ln.startswith("| test |"))
+    assert row == "| test | 1/1 |"

@@ -233,13 +233,17 @@ def _against_table(s: dict, classes: list, methods: list, other: str) -> list:
 
 
 def divergence_table(rows: list, methods: list) -> list:
-    """Held-out divergences of the tuned arms: ``diverged / runs`` per set and arm."""
+    """Held-out runs of the tuned arms that did not end ok, per set and arm: ``not ok / runs``.
+
+    Not ok is diverged or degraded (held at the limits, or off the path): the
+    runs the other tables score as ``diverged``, so the counts and the tables agree.
+    """
     sets = list(dict.fromkeys(r["set"] for r in rows))
     counts = {(st, m): [0, 0] for st in sets for m in methods}
     for r in rows:
         if r["tuned"] == "yes":
             c = counts[(r["set"], r["method"])]
-            c[0] += r["status"] == "diverged"
+            c[0] += r["status"] != "ok"
             c[1] += 1
     lines = ["| set | " + " | ".join(methods) + " |", "|---|" + "---|" * len(methods)]
     for st in sets:
@@ -268,7 +272,7 @@ def heldout_markdown(rows: list, metric: str, meta: dict) -> str:
         "1e-12 (relative) of the lowest mean tie (`a = b`); a ratio to a diverged reference "
         "reads `diverged (...)`, never 0.",
         "",
-        "## Held-out divergences of the tuned settings",
+        "## Held-out runs not ok (diverged or degraded) of the tuned settings",
         "",
         *divergence_table(rows, methods),
         "",
