@@ -36,6 +36,7 @@ from afstik.fast.records import (  # noqa: F401  (re-exported: the codes and rec
     OK,
     SAT_QD,
     SAT_QDD,
+    STEP,
     T_ROWS,
     TRAJ_ARRAYS,
     Dims,
@@ -74,7 +75,7 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
 
 
 # -- planar kinematics ------------------------------------------------------
-@njit(**INLINE)
+@njit(**STEP)
 def planar_fk(a, off, q, pose, x, n):
     """Forward kinematics of a planar arm into ``x`` (m, m[, rad])."""
     th = 0.0
@@ -90,7 +91,7 @@ def planar_fk(a, off, q, pose, x, n):
         x[2] = th
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
     """``x``, ``J * S`` and ``Jdot * S`` of a planar arm; ``cs``: (3, n) scratch.
 
@@ -150,7 +151,7 @@ def arm_geometry(a, off, S, n, m):
 
 
 # -- desired paths evaluated in the loop (batch runs) ---------------------------------
-@njit(**INLINE)
+@njit(**STEP)
 def traj_eval(code, P, t, m, xd, vd, ad):
     """Desired ``x_d, xd_d, xdd_d`` at time ``t`` (s) for a path code and parameters ``P``.
 
@@ -314,7 +315,7 @@ def _source(f):
 # them: the call that made the single run faster made the batch slower (400
 # planar2 RRBSI-AFSTIK runs: 1.44x the CPU per step of the previous kernels
 # with the call, 1.2x inlined; benchmarks/batch_throughput.py --against).
-_feedback_inlined = njit(**INLINE)(
+_feedback_inlined = njit(**STEP)(
     _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=fuzzy_gains)
 )
 _run_batch_loop = njit(**JIT, fastmath={"contract"})(

@@ -52,9 +52,15 @@ TB_PEAKS, TB_INV, TB_CP, TB_CD = 0, 1, 2, 3
 # error_model="numpy": x / 0 gives inf or nan as in the readable (numpy) path,
 # instead of raising; it also lets LLVM optimise the loop (measured ~2x).
 JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-# Small helpers are inlined into the loop at the Numba IR level: a plain call
-# passing arrays costs ~0.4 us here (measured), more than the work itself.
+# Helpers that allocate (set-up before a loop) are inlined at the Numba IR level.
 INLINE = dict(JIT, inline="always")
+# The step helpers a loop calls on every sample: compiled without reference
+# counting (``_nrt=False``: they take arrays and scalars and allocate nothing)
+# and inlined by LLVM (``forceinline``). Inlined at the Numba IR level
+# instead, every helper's array arguments took a reference-count update on
+# entry and exit that numba could not prune (26 per planar step); a plain call
+# passing arrays costs ~0.4 us, more than the work (both measured).
+STEP = dict(JIT, _nrt=False, forceinline=True)
 
 #: The gain law of one run ([`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller]);
 #: named so as not to be confused with

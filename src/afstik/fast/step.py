@@ -50,6 +50,7 @@ from afstik.fast.records import (
     IN_E_DOT,
     INLINE,
     JIT,
+    STEP,
     M_IAE,
     M_ISE,
     M_ITAE,
@@ -175,7 +176,7 @@ def fuzzy_gains(meta, tab, e, ed):
 # could not prune. With the call the planar2 run went from 1.56x to 0.76x the
 # time of the previous kernels' (RRBSI-AFSTIK; CIK 1.09x to 0.82x), side by
 # side (benchmarks/step_floor.py --against).
-_fuzzy_gains_call = njit(**JIT)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
+_fuzzy_gains_call = njit(**STEP)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
 
 
 @njit(**INLINE)
@@ -386,7 +387,7 @@ def _no_damping_needed(G, m, eps, W):
 
 
 # -- the step -------------------------------------------------------------------------
-@njit(**INLINE)
+@njit(**STEP)
 def tracking_error(x, xd, vd, J, qd, tk, m, n):
     """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``tk`` (and ``x`` into its row T_X)."""
     for i in range(m):
@@ -398,7 +399,7 @@ def tracking_error(x, xd, vd, J, qd, tk, m, n):
         tk[T_ED, i] = vd[i] - acc
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def feedback(method, gains, meta, tab, tk, w_int, dt, m):
     """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (rows of ``tk``).
 
@@ -428,7 +429,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, m):
         tk[T_V, i] = v
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def task_accel(ad, Jd, qd, tk, b, m, n):
     """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b``."""
     for i in range(m):
@@ -438,7 +439,7 @@ def task_accel(ad, Jd, qd, tk, b, m, n):
         b[i] = ad[i] + tk[T_V, i] - acc
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def normal_equations(kind, eps, lmax, J, G, W, m, n):
     """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
 
@@ -464,7 +465,7 @@ def normal_equations(kind, eps, lmax, J, G, W, m, n):
     return lam2
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def back_substitute(kind, J, G, b, y, qdd, m, n):
     """``qdd`` from ``G`` of `normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
@@ -534,7 +535,7 @@ def nullspace_add(J, a0, a1, qdd, m, n):
         qdd[j] = qdd[j] + (a0[j] - acc)
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
     """Row ``k`` of a `Recording`: state, x, e, e_dot, gains, damping."""
     for j in range(q.size):
@@ -549,7 +550,7 @@ def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
     LAM[k] = lam2
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
     """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics ``M`` (rows ``M_*``).
 
@@ -586,7 +587,7 @@ def reset_metrics(M, m):
         M[M_LAST_ABOVE, i] = -1.0
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def divergence(q, qd, qdd, tk, bound, fail, n, m):
     """True when the step diverged; then q, qd, qdd, e go to ``fail``.
 
@@ -639,7 +640,7 @@ def big_axis(fail, bound, m):
 
 
 # -- integration: zero-order hold, actuator limits, measurement delay ------------------
-@njit(**INLINE)
+@njit(**STEP)
 def hold(q, qd, qdd, dt, n):
     """One exact zero-order-hold step of ``q, qd`` under a constant ``qdd`` (in place)."""
     h2 = 0.5 * dt * dt
@@ -648,7 +649,7 @@ def hold(q, qd, qdd, dt, n):
         qd[j] = qd[j] + dt * qdd[j]
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
@@ -698,7 +699,7 @@ def delay_ring(q0, qd0, delay, n):
     return hq, hqd
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def delayed_state(hq, hqd, qt, qdt, q, qd, k, n):
     """Store the true state of sample ``k``; ``q, qd`` <- the one ``delay`` samples ago."""
     rows = hq.shape[0]
