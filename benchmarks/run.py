@@ -472,13 +472,13 @@ def _micro() -> dict:
         return acc
 
     @njit
-    def dls_loop(N, J, b):
+    def dls_loop(N, J, b, dims):
         G, W, y, qdd = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.zeros(2)
         acc = 0.0
         for _ in range(N):
             J[0, 0] += 1e-9
-            acc += kernels.normal_equations(1, 0.05, 0.05, J, G, W, 2, 2)
-            kernels.back_substitute(1, J, G, b, y, qdd, 2, 2)
+            acc += kernels.normal_equations(1, 0.05, 0.05, J, G, W, dims)
+            kernels.back_substitute(1, J, G, b, y, qdd, dims)
             acc += qdd[0]
         return acc
 
@@ -489,7 +489,7 @@ def _micro() -> dict:
     J, b = np.array([[1.0, 0.3], [0.2, 1.0]]), np.ones(2)
     return {
         "fk_J_Jdot": median_time(lambda: eval_loop(N, geo, q, qd, dims), 5) / N * 1e9,
-        "dls_solve_2x2": median_time(lambda: dls_loop(N, J, b), 5) / N * 1e9,
+        "dls_solve_2x2": median_time(lambda: dls_loop(N, J, b, dims), 5) / N * 1e9,
     }
 
 

@@ -76,18 +76,18 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
 
 # -- planar kinematics ------------------------------------------------------
 @njit(**STEP)
-def planar_fk(a, off, q, pose, x, n):
+def planar_fk(a, off, q, x, dims):
     """Forward kinematics of a planar arm into ``x`` (m, m[, rad])."""
     th = 0.0
     px = 0.0
     py = 0.0
-    for i in range(n):
+    for i in range(len(dims.n)):
         th = th + (q[i] + off[i])
         px = px + a[i] * math.cos(th)
         py = py + a[i] * math.sin(th)
     x[0] = px
     x[1] = py
-    if pose:
+    if len(dims.m) == 3:
         x[2] = th
 
 
@@ -223,7 +223,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     code_p, P, XD, VD, AD = path
     q0, qd0, dt, N, bound, noise = setup
     qd_max, qdd_max, delay, counts = plant
-    record, QQ, XE, LAM = rec
+    record = rec.record
     M, transient, settle_tol, fail, w_out = summary
     # qt, qdt: the true state; q, qd: what the controller sees (the same arrays
     # without delay, else filled from the ring buffers of delay + 1 rows).
@@ -244,7 +244,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     for k in range(N):
         t = k * dt
         if delay > 0:
-            delayed_state(hq, hqd, qt, qdt, q, qd, k, n)
+            delayed_state(hq, hqd, qt, qdt, q, qd, k, dims)
         # (the path and the measurement are written out here, not in helpers: an
         # inlined helper with branches over array arguments costs reference-count
         # updates per step that numba cannot prune, measured 2x on this loop)
@@ -257,32 +257,32 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
             traj_eval(code_p, P, t, m, xd, vd, ad)
         planar_evaluate(geo, q, qd, xm, J, Jd, cs, dims)
         if measure:
-            planar_fk(a_p, off_p, q, m == 3, x, n)
+            planar_fk(a_p, off_p, q, x, dims)
             if has_noise:
                 for i in range(m):
                     x[i] = x[i] + noise[k, i]
         else:
             for i in range(m):
                 x[i] = xm[i]
-        tracking_error(x, xd, vd, J, qd, tk, m, n)
-        feedback(method, gains, meta, tab, tk, w_int, dt, m)
-        task_accel(ad, Jd, qd, tk, b, m, n)
-        lam2 = normal_equations(inv, eps, lmax, J, G, W, m, n)
-        back_substitute(inv, J, G, b, y, qdd, m, n)
+        tracking_error(x, xd, vd, J, qd, tk, dims)
+        feedback(method, gains, meta, tab, tk, w_int, dt, dims)
+        task_accel(ad, Jd, qd, tk, b, dims)
+        lam2 = normal_equations(inv, eps, lmax, J, G, W, dims)
+        back_substitute(inv, J, G, b, y, qdd, dims)
         if record:
-            record_row(QQ, XE, LAM, k, qt, qdt, tk, lam2)
-        accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m)
+            record_row(rec, k, qt, qdt, tk, lam2, dims)
+        accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, dims)
         prev_t = t
-        if divergence(qt, qdt, qdd, tk, bound, fail, n, m):
+        if divergence(qt, qdt, qdd, tk, bound, fail, dims):
             code = first_failure(fail, bound, n, m)
             last = k + 1
             if code == BIG_E:
                 axis = big_axis(fail, bound, m)
             break
         if saturate:
-            saturated_step(qd_max, qdd_max, counts, qt, qdt, qdd, dt, n)
+            saturated_step(qd_max, qdd_max, counts, qt, qdt, qdd, dt, dims)
         else:
-            hold(qt, qdt, qdd, dt, n)
+            hold(qt, qdt, qdd, dt, dims)
     w_out[:] = w_int
     return Outcome(last, code, axis)
 

@@ -50,7 +50,6 @@ from afstik.fast.records import (
     IN_E_DOT,
     INLINE,
     JIT,
-    STEP,
     M_IAE,
     M_ISE,
     M_ITAE,
@@ -64,6 +63,7 @@ from afstik.fast.records import (
     OK,
     SAT_QD,
     SAT_QDD,
+    STEP,
     T_E,
     T_ED,
     T_KD,
@@ -388,8 +388,10 @@ def _no_damping_needed(G, m, eps, W):
 
 # -- the step -------------------------------------------------------------------------
 @njit(**STEP)
-def tracking_error(x, xd, vd, J, qd, tk, m, n):
+def tracking_error(x, xd, vd, J, qd, tk, dims):
     """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``tk`` (and ``x`` into its row T_X)."""
+    n = len(dims.n)
+    m = len(dims.m)
     for i in range(m):
         tk[T_X, i] = x[i]
         tk[T_E, i] = xd[i] - x[i]
@@ -400,7 +402,7 @@ def tracking_error(x, xd, vd, J, qd, tk, m, n):
 
 
 @njit(**STEP)
-def feedback(method, gains, meta, tab, tk, w_int, dt, m):
+def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
     """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (rows of ``tk``).
 
     CIK and the fuzzy methods (``meta``, ``tab``: the supervisor): ``v = kd
@@ -409,7 +411,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, m):
     e`` (``controllers/csosm.py``), whose integrator ``w_int`` advances by ``dt``.
     ``gains`` (4, m): kp, kd, ki, k1.
     """
-    for i in range(m):
+    for i in range(len(dims.m)):
         e = tk[T_E, i]
         ed = tk[T_ED, i]
         if method == FUZZY:
@@ -430,8 +432,10 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, m):
 
 
 @njit(**STEP)
-def task_accel(ad, Jd, qd, tk, b, m, n):
+def task_accel(ad, Jd, qd, tk, b, dims):
     """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b``."""
+    n = len(dims.n)
+    m = len(dims.m)
     for i in range(m):
         acc = 0.0
         for j in range(n):
@@ -440,13 +444,15 @@ def task_accel(ad, Jd, qd, tk, b, m, n):
 
 
 @njit(**STEP)
-def normal_equations(kind, eps, lmax, J, G, W, m, n):
+def normal_equations(kind, eps, lmax, J, G, W, dims):
     """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
 
     ``EXACT``: ``J^-1 b`` (square) or ``J^T (J J^T)^-1 b`` (= ``J^+ b`` at full
     rank) follows from `back_substitute`; ``DLS``: ``J^T (J J^T +
     lambda^2 I)^-1 b`` with the variable damping of `dls_damping`.
     """
+    n = len(dims.n)
+    m = len(dims.m)
     square = kind == EXACT and m == n
     for i in range(m):
         for j in range(m):
@@ -466,11 +472,13 @@ def normal_equations(kind, eps, lmax, J, G, W, m, n):
 
 
 @njit(**STEP)
-def back_substitute(kind, J, G, b, y, qdd, m, n):
+def back_substitute(kind, J, G, b, y, qdd, dims):
     """``qdd`` from ``G`` of `normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
     (``qdd = y`` when ``J`` is square and the inverse exact.)
     """
+    n = len(dims.n)
+    m = len(dims.m)
     for i in range(m):
         y[i] = b[i]
     _solve_inplace(G, y, m)
@@ -485,7 +493,7 @@ def back_substitute(kind, J, G, b, y, qdd, m, n):
             qdd[j] = acc
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
     """``a0 = qdd_0`` of the secondary task (controllers/nullspace.py) and ``a1 = J qdd_0``.
 
@@ -516,7 +524,7 @@ def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
         a1[i] = acc
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def nullspace_solve(G, W, a1, m):
     """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before `back_substitute` factorises G)."""
     for i in range(m):
@@ -525,7 +533,7 @@ def nullspace_solve(G, W, a1, m):
     _solve_inplace(W, a1, m)
 
 
-@njit(**INLINE)
+@njit(**STEP)
 def nullspace_add(J, a0, a1, qdd, m, n):
     """``qdd += (I - J^T G^-1 J) qdd_0`` with ``a0 = qdd_0`` and ``a1 = G^-1 J qdd_0``."""
     for j in range(n):
@@ -536,12 +544,13 @@ def nullspace_add(J, a0, a1, qdd, m, n):
 
 
 @njit(**STEP)
-def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
-    """Row ``k`` of a `Recording`: state, x, e, e_dot, gains, damping."""
-    for j in range(q.size):
+def record_row(rec, k, q, qd, tk, lam2, dims):
+    """Row ``k`` of the `Recording` ``rec``: state, x, e, e_dot, gains, damping."""
+    QQ, XE, LAM = rec.QQ, rec.XE, rec.LAM
+    for j in range(len(dims.n)):
         QQ[0, k, j] = q[j]
         QQ[1, k, j] = qd[j]
-    for i in range(tk.shape[1]):
+    for i in range(len(dims.m)):
         XE[0, k, i] = tk[T_X, i]
         XE[1, k, i] = tk[T_E, i]
         XE[2, k, i] = tk[T_ED, i]
@@ -551,7 +560,7 @@ def record_row(QQ, XE, LAM, k, q, qd, tk, lam2):
 
 
 @njit(**STEP)
-def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
+def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, dims):
     """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics ``M`` (rows ``M_*``).
 
     Trapezoidal IAE, ISE, ITAE over ``t_0 .. t_k``, the largest ``|e|``, the
@@ -559,7 +568,7 @@ def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, m):
     band ``settle_tol`` (``afstik.sim.metrics.tracking_metrics``); ``tk``
     row T_PREV holds ``|e|`` of the previous sample (updated).
     """
-    for i in range(m):
+    for i in range(len(dims.m)):
         e = tk[T_E, i]
         ae = abs(e)
         pa = tk[T_PREV, i]
@@ -588,7 +597,7 @@ def reset_metrics(M, m):
 
 
 @njit(**STEP)
-def divergence(q, qd, qdd, tk, bound, fail, n, m):
+def divergence(q, qd, qdd, tk, bound, fail, dims):
     """True when the step diverged; then q, qd, qdd, e go to ``fail``.
 
     One cheap test per step (a sum is finite, the largest ``|e|`` within the
@@ -597,6 +606,8 @@ def divergence(q, qd, qdd, tk, bound, fail, n, m):
     inlined helper that calls out keeps its array arguments' reference counts
     in the loop, measured.)
     """
+    n = len(dims.n)
+    m = len(dims.m)
     tot = 0.0
     big = 0.0
     for j in range(n):
@@ -641,16 +652,16 @@ def big_axis(fail, bound, m):
 
 # -- integration: zero-order hold, actuator limits, measurement delay ------------------
 @njit(**STEP)
-def hold(q, qd, qdd, dt, n):
+def hold(q, qd, qdd, dt, dims):
     """One exact zero-order-hold step of ``q, qd`` under a constant ``qdd`` (in place)."""
     h2 = 0.5 * dt * dt
-    for j in range(n):
+    for j in range(len(dims.n)):
         q[j] = q[j] + dt * qd[j] + h2 * qdd[j]
         qd[j] = qd[j] + dt * qdd[j]
 
 
 @njit(**STEP)
-def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
+def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, dims):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
     As [`ActuatorLimits.step`][afstik.sim.actuators.ActuatorLimits.step]: clip ``qdd`` to
@@ -659,7 +670,7 @@ def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, n):
     ``counts`` (rows SAT_QD, SAT_QDD) counts the saturations per joint.
     """
     h2 = 0.5 * dt * dt
-    for j in range(n):
+    for j in range(len(dims.n)):
         a = qdd[j]
         a0 = a
         a = max(a, -qdd_max[j])
@@ -700,11 +711,12 @@ def delay_ring(q0, qd0, delay, n):
 
 
 @njit(**STEP)
-def delayed_state(hq, hqd, qt, qdt, q, qd, k, n):
+def delayed_state(hq, hqd, qt, qdt, q, qd, k, dims):
     """Store the true state of sample ``k``; ``q, qd`` <- the one ``delay`` samples ago."""
     rows = hq.shape[0]
     w_slot = k % rows
     r_slot = (k + 1) % rows
+    n = len(dims.n)
     for j in range(n):
         hq[w_slot, j] = qt[j]
         hqd[w_slot, j] = qdt[j]

@@ -73,7 +73,9 @@ from afstik.fast.records import (
     T_ED,
     T_ROWS,
     T_V,
+    Dims,
     NullSpace,
+    Recording,
 )
 from afstik.fast.step import (
     back_substitute,
@@ -511,29 +513,31 @@ def control_law(k, rob, ctl, run):
     XD, VD, AD = run.XD, run.VD, run.AD
     n = q.size
     m = rob.rows.size
+    # the step helpers' sizes: arrays, whose lengths are run-time values
+    dims = Dims(q, rob.rows, ())
     for i in range(m):
         d3[0, i] = XD[k, i]
         d3[1, i] = VD[k, i]
         d3[2, i] = AD[k, i]
-    tracking_error(run.x, d3[0], d3[1], J, qd, tk, m, n)
+    tracking_error(run.x, d3[0], d3[1], J, qd, tk, dims)
     if rob.rot_full:
         _orientation_error(rob, run, k, n)
-    feedback(ctl.method, ctl.gains, ctl.fz_meta, ctl.fz_tab, tk, run.w_int, dt, m)
-    task_accel(d3[2], Jd, qd, tk, b, m, n)
+    feedback(ctl.method, ctl.gains, ctl.fz_meta, ctl.fz_tab, tk, run.w_int, dt, dims)
+    task_accel(d3[2], Jd, qd, tk, b, dims)
     if rob.exact:
         _so3_accel(rob, run, n)
     inv = ctl.inv_kind
-    lam2 = normal_equations(inv, ctl.eps, ctl.lmax, J, G, W, m, n)
+    lam2 = normal_equations(inv, ctl.eps, ctl.lmax, J, G, W, dims)
     ns = ctl.ns_kind != NS_NONE and m < n
     if ns:
         nullspace_task(ctl.ns_kind, ctl.ns_gain, ctl.ns_vecs, q, qd, J, run.a0, run.a1)
         nullspace_solve(G, W, run.a1, m)
-    back_substitute(inv, J, G, b, y, qdd, m, n)
+    back_substitute(inv, J, G, b, y, qdd, dims)
     if ns:
         nullspace_add(J, run.a0, run.a1, qdd, m, n)
-    record_row(run.QQ, run.XE, run.LAM, k, q, qd, tk, lam2)
+    record_row(Recording(True, run.QQ, run.XE, run.LAM), k, q, qd, tk, lam2, dims)
     code = OK
-    if divergence(q, qd, qdd, tk, run.bound, run.fail, n, m):
+    if divergence(q, qd, qdd, tk, run.bound, run.fail, dims):
         code = first_failure(run.fail, run.bound, n, m)
     return code
 
@@ -571,7 +575,7 @@ def urdf_step(k, rob, ctl, run):
     _measured_x(rob, run, k, rob.rows.size)
     code = control_law(k, rob, ctl, run)
     if code == OK:
-        hold(q, qd, run.qdd, run.dt, n)
+        hold(q, qd, run.qdd, run.dt, Dims(q, rob.rows, ()))
         if left_limits(ctl, q, qd, n):
             code = NEED_CLAMP
     return code
