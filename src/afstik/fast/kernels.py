@@ -245,9 +245,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
         t = k * dt
         if delay > 0:
             delayed_state(hq, hqd, qt, qdt, q, qd, k, dims)
-        # (the path and the measurement are written out here, not in helpers: an
-        # inlined helper with branches over array arguments costs reference-count
-        # updates per step that numba cannot prune, measured 2x on this loop)
+        # (the path and the measurement are written out here: they are this loop's own)
         if code_p == TRAJ_ARRAYS:
             for i in range(m):
                 xd[i] = XD[k, i]
@@ -311,10 +309,12 @@ def _source(f):
     return getattr(f, "py_func", f)
 
 
-# In the batch's copy the feedback inlines the fuzzy gains instead of calling
-# them: the call that made the single run faster made the batch slower (400
-# planar2 RRBSI-AFSTIK runs: 1.44x the CPU per step of the previous kernels
-# with the call, 1.2x inlined; benchmarks/batch_throughput.py --against).
+# In the batch's copy the feedback is a copy too, whose fuzzy gains are
+# inlined at the Numba IR level instead of called (a choice measured when the
+# helpers still counted references: the call then cost the batch 1.44x against
+# 1.2x; not remeasured since). The FMA contraction of the batch's copy covers
+# the loop's own arithmetic; the step helpers are compiled once, without it,
+# for both loops.
 _feedback_inlined = njit(**STEP)(
     _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=fuzzy_gains)
 )

@@ -111,7 +111,9 @@ Outcome = namedtuple("Outcome", ["last", "code", "axis"])
 #: Compile-time sizes: tuples whose lengths are the joints ``n``, the task axes
 #: ``m`` and the inverse + 1. A tuple length is a constant to the compiler, so
 #: the small loops unroll (measured ~2x); ``inv`` may also be an int64 array,
-#: whose length is a run-time value (one compilation for both inverses).
+#: whose length is a run-time value (one compilation for both inverses). The
+#: step helpers take their sizes from a Dims too; the URDF step passes arrays
+#: of ``n`` and ``m`` entries (run-time lengths) and an empty ``inv``.
 Dims = namedtuple("Dims", ["n", "m", "inv"])
 
 #: The secondary (null-space) task: ``kind`` (NS_*), gains ``kp`` (1/s^2) and

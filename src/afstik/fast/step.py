@@ -7,10 +7,13 @@ task acceleration, the inverse (exact or DLS with variable damping) with the
 null-space term, row recording, on-the-fly metrics, the divergence test and
 the integration (exact zero-order hold, optionally under actuator limits and
 a measurement delay). They take arrays (the fields of the records of
-`afstik.fast.records`, which a kernel reads once, before its loop) and
-are inlined into the loops: a call passing arrays costs more than the work
-itself, and reading a record's field inside the loop costs a reference-count
-update per field and step (measured 7x on the fuzzy gains).
+`afstik.fast.records`, which a kernel reads once, before its loop) and the
+sizes as a `Dims` record (tuples: compile-time lengths, so the small loops
+unroll; arrays in the URDF step: run-time lengths). The per-step helpers are
+compiled without reference counting and inlined by LLVM (``STEP`` of
+`afstik.fast.records`): a call passing arrays costs more than the work
+itself, and inlining at the Numba IR level left reference-count updates on
+every step (measured).
 
 The per-axis task quantities of one step live in one array ``tk`` (T_ROWS, m):
 rows ``T_X`` (measured x), ``T_E``, ``T_ED``, ``T_KP``, ``T_KD``, ``T_V``
@@ -170,12 +173,8 @@ def fuzzy_gains(meta, tab, e, ed):
     return kp, kd
 
 
-# What the feedback calls: the same function, compiled as a call of its own,
-# not inlined. Inlined, its array arguments (passed down through the nested
-# helpers above) took reference-count updates per axis and step that numba
-# could not prune. With the call the planar2 run went from 1.56x to 0.76x the
-# time of the previous kernels' (RRBSI-AFSTIK; CIK 1.09x to 0.82x), side by
-# side (benchmarks/step_floor.py --against).
+# What the feedback calls: the same function as a step helper of its own
+# (no reference counting, inlined by LLVM).
 _fuzzy_gains_call = njit(**STEP)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
 
 
@@ -602,9 +601,7 @@ def divergence(q, qd, qdd, tk, bound, fail, dims):
 
     One cheap test per step (a sum is finite, the largest ``|e|`` within the
     bound); the caller takes the code from `first_failure` on failure
-    only (as the readable path's ``_divergence``). (No call in here: an
-    inlined helper that calls out keeps its array arguments' reference counts
-    in the loop, measured.)
+    only (as the readable path's ``_divergence``).
     """
     n = len(dims.n)
     m = len(dims.m)
