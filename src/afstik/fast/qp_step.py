@@ -45,7 +45,7 @@ import numpy as np
 from numba import njit
 from numba.experimental import structref
 
-from afstik.fast.records import INLINE, JIT, OK
+from afstik.fast.records import INLINE, JIT, OK, Dims
 from afstik.fast.step import hold
 from afstik.fast.urdf_step import NEED_CLAMP, _entry_point, _Record, left_limits, urdf_command
 
@@ -236,7 +236,7 @@ def qp_finish(k, code, ctl, run, qp, integrate):
     qp.NACT[k] = c if ok else -1  # -1: the solver failed, qdd_u stands
     qp.count[0] = k + 1
     if integrate and code == OK:
-        hold(run.q, run.qd, qdd, run.dt, n)
+        hold(run.q, run.qd, qdd, run.dt, Dims(run.q, run.q, ()))  # hold reads the joint count only
         if left_limits(ctl, run.q, run.qd, n):
             code = NEED_CLAMP
     return code
