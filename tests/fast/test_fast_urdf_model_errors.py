@@ -14,7 +14,8 @@ import pytest
 pytest.importorskip("pinocchio")
 
 from afstik.controllers import make_controller  # noqa: E402
-from afstik.fast.urdf_step import is_urdf_model, joint_offsets_of, unsupported_reason  # noqa: E402
+from afstik.fast.urdf_loop import unsupported_reason  # noqa: E402
+from afstik.fast.urdf_step import is_urdf_model, joint_offsets_of  # noqa: E402
 from afstik.fast.user_step import FastStep  # noqa: E402
 from afstik.kinematics.urdf import load_robot  # noqa: E402
 from afstik.paths.spatial import path_for_robot  # noqa: E402

@@ -74,7 +74,7 @@ def test_the_default_is_evaluated_first_and_tuned_is_never_worse(method, tmp_pat
 
 
 def test_a_default_on_the_box_edge_is_evaluated_as_it_is(tmp_path):
-    """pink's task gain 1 is its box's upper edge: cma would move it inside; evaluation 0 does not."""
+    """pink's task gain 1 is its box's upper edge: cma would move it inside; evaluation 0 not."""
     from afstik.tuning.objective import Evaluation
 
     space = space_for("pink")

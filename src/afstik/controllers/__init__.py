@@ -103,7 +103,8 @@ def make_controller(
         return ctrl
     # the compiled step imports numba and Pinocchio: only its users pay for that
     from afstik.fast.mujoco_loop import config_reason
-    from afstik.fast.urdf_step import constrained, unsupported_reason
+    from afstik.fast.urdf_loop import unsupported_reason
+    from afstik.fast.urdf_step import constrained
     from afstik.fast.user_step import FastStep
 
     why = unsupported_reason(ctrl) or config_reason(ctrl.model) or constrained(ctrl)

@@ -30,13 +30,13 @@ __all__ = ["AVAILABLE", "BACKENDS", "unsupported_reason", "choose_backend"]
 def unsupported_reason(controller, plant=None, limits=None, plant_limits: bool = False) -> str:
     """Why this run has no compiled form (``""`` if it has one).
 
-    URDF models go to [`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason], the
+    URDF models go to [`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason], the
     rest to [`unsupported_reason`][afstik.fast.pack.unsupported_reason] (planar arms, which
     have no compiled joint limits). ``plant_limits``: the run has actuator
     limits or a measurement delay (compiled for planar arms only).
     """
+    from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
     from afstik.fast.urdf_step import is_urdf_model
-    from afstik.fast.urdf_step import unsupported_reason as urdf_reason
 
     if is_urdf_model(controller.model):
         if plant_limits:

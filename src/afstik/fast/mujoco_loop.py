@@ -45,6 +45,7 @@ from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
 from afstik.fast.pack import FastRun
 from afstik.fast.records import JIT, OK
+from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
@@ -58,7 +59,6 @@ from afstik.fast.urdf_step import (
     prepare_run,
     urdf_command,
 )
-from afstik.fast.urdf_step import unsupported_reason as urdf_reason
 from afstik.plants.inverse_dynamics import PinocchioRNEA
 from afstik.plants.mujoco import MujocoPlant
 
@@ -201,7 +201,7 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
     [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant]; ``plant_limits``: the run
     has actuator limits or a measurement delay. Compiled: every controller,
     task and joint-limit handling that the URDF step compiles
-    ([`afstik.fast.urdf_step.unsupported_reason`][afstik.fast.urdf_step.unsupported_reason]),
+    ([`afstik.fast.urdf_loop.unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason]),
     with the Pinocchio RNEA torque layer, payload, friction, torque noise,
     torque limits and any number of sub-steps.
     """
@@ -261,7 +261,7 @@ def run_arrays(
 ) -> FastRun:
     """Simulate on the MuJoCo plant ``dynamics`` with the compiled loop.
 
-    The contract of [`afstik.fast.urdf_step.run_arrays`][afstik.fast.urdf_step.run_arrays]
+    The contract of [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays]
     (``path``: ``(x_d, xd_d, xdd_d)``, each (N, m)), with ``dynamics.step`` in
     place of the zero-order hold; ``dynamics`` must have been reset. Leaves the
     controller in its end state and the plant holding the run's torques and clips.

@@ -3,7 +3,7 @@
 ``simulate(..., backend="auto" | "fast")`` runs a URDF robot whose controller
 has ``inverse="qp"`` (a [`ConstrainedStep`][afstik.constraints.step.ConstrainedStep]) through
 this module when [`unsupported_reason`][afstik.fast.qp_step.unsupported_reason] is empty, on the
-kinematic plant ([`afstik.fast.urdf_step.run_arrays`][afstik.fast.urdf_step.run_arrays]) and on the
+kinematic plant ([`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays]) and on the
 MuJoCo plant ([`afstik.fast.mujoco_loop.run_arrays`][afstik.fast.mujoco_loop.run_arrays]). Each
 sample ``k`` costs
 

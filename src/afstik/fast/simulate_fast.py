@@ -36,7 +36,7 @@ def run_arrays(
     ``actuators`` ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional) and
     ``delay_steps`` act as in the readable loop; the saturation counts are
     written back into ``actuators``. URDF robots run through
-    [`afstik.fast.urdf_step.run_arrays`][afstik.fast.urdf_step.run_arrays] (which takes the joint
+    [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays] (which takes the joint
     ``limits`` and neither actuator limits nor delay:
     [`afstik.fast.choose_backend`][afstik.fast.choose_backend] keeps those runs on the readable
     path); planar arms through `kernels.run`.
@@ -44,12 +44,12 @@ def run_arrays(
     Leaves the controller in its end state (``e``, ``e_dot``, ``kp``, ``kd``,
     CSOSM ``w``, ``inverse.damping``) as the readable loop does.
     """
-    from afstik.fast import urdf_step
+    from afstik.fast import urdf_loop, urdf_step
 
     if urdf_step.is_urdf_model(controller.model):
         if actuators is not None or delay_steps:
             raise ValueError("the URDF step takes no actuator limits or delay")
-        return urdf_step.run_arrays(
+        return urdf_loop.run_arrays(
             controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits
         )
     model = controller.model

@@ -17,7 +17,7 @@ controller's attributes do (``controller.inverse.damping`` for the last).
 The CSOSM-AIK integrator persists between steps; `FastStep.reset` clears it.
 
 What compiles is what ``simulate(..., backend="fast")`` compiles for URDF
-robots ([`unsupported_reason`][afstik.fast.urdf_step.unsupported_reason]);
+robots ([`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason]);
 ``make_controller(..., backend="fast")`` refuses anything else with one line,
 ``backend="auto"`` then returns the readable controller.
 
@@ -43,6 +43,7 @@ from numba import njit
 from afstik.errors import InputError
 from afstik.fast.mujoco_loop import config_reason
 from afstik.fast.records import JIT
+from afstik.fast.urdf_loop import unsupported_reason
 from afstik.fast.urdf_step import (
     _entry_point,
     _measured_x,
@@ -51,7 +52,6 @@ from afstik.fast.urdf_step import (
     control_law,
     model_angles,
     prepare_run,
-    unsupported_reason,
 )
 
 __all__ = ["FastStep", "user_step"]

@@ -1,0 +1,139 @@
+"""The loop of a compiled URDF run on the kinematic plant, and when a run can take it.
+
+[`run_arrays`][afstik.fast.urdf_loop.run_arrays] calls Pinocchio and then the compiled step
+of [`afstik.fast.urdf_step`][afstik.fast.urdf_step] once per sample (or, with
+``inverse="qp"``, the constrained step of [`afstik.fast.qp_step`][afstik.fast.qp_step]);
+[`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason] says why a run cannot, or
+``""``. The step modules never import this one: it is the only place that
+knows both the unconstrained and the constrained step.
+
+Units: rad, m, s.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from afstik.fast.qp_step import QPRun
+from afstik.fast.qp_step import unsupported_reason as qp_reason
+from afstik.fast.records import OK
+from afstik.fast.urdf_step import (
+    NEED_CLAMP,
+    _entry_point,
+    _pinocchio_views_work,
+    _urdf_of,
+    clamp_in_place,
+    constrained,
+    finish_run,
+    interrupted_at,
+    model_angles,
+    prepare_run,
+    urdf_step,
+)
+
+__all__ = ["unsupported_reason", "run_arrays"]
+
+
+def unsupported_reason(controller, plant=None, limits=None) -> str:
+    """Why this URDF run cannot use the compiled step, or ``""`` if it can.
+
+    Everything not listed here runs compiled: the five methods (the fuzzy
+    supervisor of [`FuzzySupervisor`][afstik.fuzzy.supervisor.FuzzySupervisor] with any
+    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]: 1-2 inputs, up to 9 sets, both
+    t-norms, Kd modes and output modes), the exact and DLS inverses with ``m <= n``,
+    position and subset tasks, pose tasks with either orientation error
+    (``"exact"`` SO(3) rates or ``"approx"``), null-space centring and joint-limit
+    avoidance, joint limits enforced / avoided / off, measurement noise, a
+    plant that is another URDF robot with the same joints and task axes (a
+    tool offset), and a model with a Jacobian error and joint offsets
+    ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]:
+    Pinocchio is called at the model's angles ``q - delta``, the plant's at ``q``).
+    """
+    from afstik.controllers.fuzzy import FuzzySelfTuningCIK
+    from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
+    from afstik.controllers.nullspace import JointCentring, JointLimitAvoidance
+    from afstik.fast.pack import _METHOD
+    from afstik.fuzzy.supervisor import FuzzySupervisor
+
+    if type(controller) not in _METHOD:
+        return f"controller {type(controller).__name__} has no compiled form"
+    if constrained(controller):
+        why = qp_reason(controller)
+        if why:
+            return why
+    elif type(controller.inverse) not in (ExactInverse, DampedLeastSquares):
+        return f"inverse {type(controller.inverse).__name__} has no compiled form"
+    if isinstance(controller, FuzzySelfTuningCIK) and type(controller.supervisor) is not (
+        FuzzySupervisor
+    ):
+        return "FuzzySupervisor subclasses have no compiled form (any SupervisorSpec has)"
+    sec = getattr(controller, "secondary", None)
+    if sec is not None and type(sec) not in (JointCentring, JointLimitAvoidance):
+        return f"null-space task {type(sec).__name__} has no compiled form"
+    robot, _ = _urdf_of(controller.model)
+    if robot is None:
+        return f"model {controller.model.name!r} is not a URDF robot"
+    if robot.n_axes > robot.n_joints:
+        return "more task axes than joints (m > n) has no compiled form"
+    if plant is not None and plant is not controller.model:
+        from afstik.kinematics.urdf import URDFRobot
+
+        if type(plant) is not URDFRobot:
+            return f"plant {plant.name!r} is not a URDF robot"
+        if plant.n_joints != robot.n_joints or tuple(plant.axes) != tuple(robot.axes):
+            return "plant and model differ in joints or task axes"
+    if limits is not None and type(limits).__name__ != "JointLimits":
+        return f"joint limits {type(limits).__name__} have no compiled form"
+    if not _pinocchio_views_work():
+        return "this Pinocchio build does not expose data.J and oMi as numpy views"
+    return ""
+
+
+def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
+    """Simulate a URDF run with the compiled step; returns a [`FastRun`][afstik.fast.pack.FastRun].
+
+    The same contract as [`run_arrays`][afstik.fast.simulate_fast.run_arrays], plus
+    ``limits``: with ``"enforce"`` the state is clamped through
+    ``limits.clamp`` (which records every clamp) whenever the compiled step
+    reports that it left the limits.
+    """
+    cr = prepare_run(controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits)
+    pin, N = cr.pin, x_d.shape[0]
+    robot, model, data, pdata, pmodel = cr.robot, cr.robot.model, cr.data, cr.pdata, cr.pmodel
+    cont = bool(robot.continuous.any())
+    pcont = pdata is not None and bool(plant.continuous.any())
+    rob, ctl, run, A = cr.rob, cr.ctl, cr.run, cr.state
+    jjtv = pin.computeJointJacobiansTimeVariation
+    fk: Any = pin.forwardKinematics
+    qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
+    off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
+    step = _entry_point(urdf_step, (0, rob, ctl, run))
+    qrun = None
+    if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_step
+        qrun = QPRun(controller.inverse, cr, N, integrate=True)
+        step = qrun.command(cr)
+    status, reason, last, code = "ok", "", N, OK
+    k = 0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            for k in range(N):
+                # Pinocchio's configuration differs from the angles with continuous joints only
+                qs = model_angles(off, qv, qm)
+                jjtv(model, data, robot.configuration(qs) if cont else qs, qdv)
+                if pdata is not None:
+                    fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
+                code = step(k, rob, ctl, run)
+                if code:
+                    if code != NEED_CLAMP:
+                        last = k + 1
+                        break
+                    clamp_in_place(limits, qv, qdv, k + 1)
+                    code = OK
+    except KeyboardInterrupt:
+        status, last, code = "interrupted", k, OK
+        reason = interrupted_at(k, dt)
+    if qrun is not None:
+        qrun.finish()
+    return finish_run(controller, cr, code, last, status, reason, dt, error_bound)
