@@ -53,7 +53,7 @@ from afstik.fast.urdf_step import (
     clamp_in_place,
     constrained,
     finish_run,
-    interrupted_at,
+    interrupted,
     left_limits,
     model_angles,
     prepare_run,
@@ -318,10 +318,7 @@ def run_arrays(
                     clamp_in_place(limits, qv, qdv, k + 1)
                 seen = now
     except KeyboardInterrupt:
-        status, last, code = "interrupted", k, OK
-        reason = interrupted_at(k, dt)
-    if qrun is not None:
-        qrun.finish()
+        status, last, code, reason = interrupted(k, dt)
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
-    return finish_run(controller, cr, code, last, status, reason, dt, error_bound)
+    return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)

@@ -27,7 +27,7 @@ from afstik.fast.urdf_step import (
     clamp_in_place,
     constrained,
     finish_run,
-    interrupted_at,
+    interrupted,
     model_angles,
     prepare_run,
     urdf_step,
@@ -132,8 +132,5 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
                     clamp_in_place(limits, qv, qdv, k + 1)
                     code = OK
     except KeyboardInterrupt:
-        status, last, code = "interrupted", k, OK
-        reason = interrupted_at(k, dt)
-    if qrun is not None:
-        qrun.finish()
-    return finish_run(controller, cr, code, last, status, reason, dt, error_bound)
+        status, last, code, reason = interrupted(k, dt)
+    return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)

@@ -840,9 +840,13 @@ def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) 
 
 
 def finish_run(controller, cr: CompiledRun, code: int, last: int, status: str, reason: str,
-               dt: float, error_bound: float) -> FastRun:  # fmt: skip
+               dt: float, error_bound: float, qrun=None) -> FastRun:  # fmt: skip
     """The [`FastRun`][afstik.fast.pack.FastRun] of a compiled run that ended with ``code``
-    after ``last`` samples; leaves ``controller`` in its end state."""
+    after ``last`` samples; leaves ``controller`` in its end state (and, with ``qrun``,
+    the constrained step's records in its
+    [`ConstrainedStep`][afstik.constraints.step.ConstrainedStep])."""
+    if qrun is not None:
+        qrun.finish()
     robot, A = cr.robot, cr.state
     n, m = robot.n_joints, robot.n_axes
     out = recorded_arrays(cr.rec)
@@ -863,6 +867,6 @@ def clamp_in_place(limits, q, qd, k: int) -> None:
     qd[:] = qd2
 
 
-def interrupted_at(k: int, dt: float) -> str:
-    """The reason of a run stopped by Ctrl-C at sample ``k`` (dt in s)."""
-    return f"interrupted at t = {k * dt:.6g} s"
+def interrupted(k: int, dt: float) -> tuple:
+    """``(status, last, code, reason)`` of a run stopped by Ctrl-C at sample ``k`` (dt in s)."""
+    return "interrupted", k, OK, f"interrupted at t = {k * dt:.6g} s"
