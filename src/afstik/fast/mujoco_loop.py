@@ -44,6 +44,7 @@ from numba import njit
 from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
 from afstik.fast.pack import FastRun
+from afstik.fast.qp_step import QPRun
 from afstik.fast.records import JIT, OK
 from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
 from afstik.fast.urdf_step import (
@@ -286,8 +287,6 @@ def run_arrays(
     command = _entry_point(urdf_command, (0, rob, ctl, run))
     qrun = None
     if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_command
-        from afstik.fast.qp_step import QPRun
-
         qrun = QPRun(controller.inverse, cr, N, integrate=False)
         command = qrun.command(cr)
     apply = _entry_point(apply_torque, (0, tau_id, qv, qdv, ts))

@@ -4,8 +4,9 @@
 of [`afstik.fast.urdf_step`][afstik.fast.urdf_step] once per sample (or, with
 ``inverse="qp"``, the constrained step of [`afstik.fast.qp_step`][afstik.fast.qp_step]);
 [`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason] says why a run cannot, or
-``""``. The step modules never import this one: it is the only place that
-knows both the unconstrained and the constrained step.
+``""``. The step modules never import this one, so the constrained step can
+build on `afstik.fast.urdf_step` without an import cycle; the loops (this one and
+`afstik.fast.mujoco_loop`) choose between the two steps.
 
 Units: rad, m, s.
 """
