@@ -1,8 +1,9 @@
 """The tuning study's statistics, tables and figures, from committed result files.
 
     python tools/tuning_stats.py collect DIR [DIR ...] --out study/tuning/ROBOT
-    python tools/tuning_stats.py write study/tuning --doc docs/tuning.md --img docs/img
-    python tools/tuning_stats.py check study/tuning --doc docs/tuning.md
+    python tools/tuning_stats.py write study/tuning --doc docs/tuning.md --img docs/img \\
+        --readme README.md
+    python tools/tuning_stats.py check study/tuning --doc docs/tuning.md --readme README.md
 
 ``collect`` turns the ``--out`` folders of ``afstik tune`` (one per seed, the
 same settings otherwise, e.g. ``afstik tune --seeds 0-9 --out study/planar2``
@@ -13,15 +14,19 @@ evaluation, in order) and ``settings.json`` (the tune's settings without the
 seed, and the seeds).
 
 ``write`` regenerates every table of the study in the file ``--doc`` (between
-``<!-- tuning-stats:begin -->`` and ``<!-- tuning-stats:end -->``) and the
-tuning-curve figures ``--img/tuning_curves_ROBOT.png`` from those files
-alone; ``check`` exits 1 if the file's section differs from what ``write``
-would put there (``tests/tuning/test_tuning_stats_tool.py`` runs it on
-docs/tuning.md).
+``<!-- tuning-stats:begin -->`` and ``<!-- tuning-stats:end -->``), the
+summary in ``--readme`` (between the same markers) and the tuning-curve
+figures ``--img/tuning_curves_ROBOT.png`` from those files alone; ``check``
+exits 1 if a file's section differs from what ``write`` would put there
+(``tests/tuning/test_tuning_stats_tool.py`` runs it on docs/tuning.md and
+README.md).
 
-Statistics, per robot, held-out set (``test``, ``ood``) and class, for every
-tuned arm against tuned CIK, over the pairs (seed, scenario) (the same
-scenario in the same seed, so the comparison is paired):
+Statistics, per robot, held-out set (``test``, ``ood``, ``paper``) and class,
+for every tuned arm against tuned CIK, over the pairs (seed, scenario) (the
+same scenario in the same seed, so the comparison is paired; ``paper`` has one
+scenario per seed). The same statistics compare each arm's tuned settings with
+its defaults, and each tuned supervisor with its frozen gains, pooled over the
+classes of a set:
 
 * the median of the ratio ``J(arm) / J(tuned CIK)`` of the tune's metric (a
   diverged run counts as infinite: a ratio of inf when the arm diverged, 0
@@ -43,6 +48,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 import sys
@@ -56,7 +62,14 @@ import tuning_tables  # noqa: E402 (the sibling tool: its marker replacement)
 BEGIN, END = "<!-- tuning-stats:begin -->", "<!-- tuning-stats:end -->"
 #: Bootstrap resamples of the median ratio.
 BOOTSTRAP = 2000
-HELDOUT_SETS = ("test", "ood")
+#: The held-out sets, in the order of the tables (``paper``: one scenario per seed).
+SETS = ("test", "ood", "paper")
+#: Evaluations at which the tuning-curve table reads the best objective so far.
+CURVE_AT = (50, 100, 200, 300, 400)
+#: The budget counts as enough when, for every arm, the median best-so-far
+#: objective improved by less than this share over the last quarter of the
+#: evaluations (decided before the study's results were seen).
+ENOUGH = 0.01
 NO_RESULTS = (
     "No study results are committed yet (`study/tuning/` holds none): every table and "
     "figure of the study is generated here from them by `python tools/tuning_stats.py write "
@@ -103,25 +116,41 @@ def _tune_settings(folder: Path) -> dict:
 
 
 # -- statistics -------------------------------------------------------------------
-def _class(scenario: str) -> str:
+def _class(set_: str, scenario: str) -> str:
+    """The class of a held-out scenario: ``test-delay-03`` -> ``delay``; the paper's: ``paper``."""
+    if set_ == "paper":
+        return "paper"
     parts = scenario.split("-")
     return "-".join(parts[1:-1]) if len(parts) > 2 else scenario
 
 
 def load(robot_dir: Path) -> tuple:
-    """Settings and ``values[(set, class, arm)][(seed, scenario)] = J`` (inf: diverged)."""
+    """Settings and ``values[(set, class, arm, tuned)][(seed, scenario)] = J`` (inf: diverged).
+
+    ``tuned`` is ``yes`` (the tuned settings), ``no`` (the defaults) or ``frozen``
+    (the frozen-gains ablation of a tuned fuzzy arm), as in ``heldout.csv``.
+    """
     settings = json.loads((robot_dir / "settings.json").read_text())
     metric = settings["metric"]
     values: dict = {}
     with open(robot_dir / "heldout.csv", newline="") as fh:
         for r in csv.DictReader(fh):
-            if r["tuned"] != "yes" or r["set"] not in HELDOUT_SETS:
+            if r["set"] not in SETS:
                 continue
             v = float(r[metric]) if r["status"] == "ok" else math.inf
             v = v if math.isfinite(v) else math.inf
-            key = (r["set"], _class(r["scenario"]), r["method"])
+            key = (r["set"], _class(r["set"], r["scenario"]), r["method"], r["tuned"])
             values.setdefault(key, {})[(int(r["seed"]), r["scenario"])] = v
     return settings, values
+
+
+def pooled(values: dict, st: str, arm: str, tuned: str) -> dict:
+    """Every ``(seed, scenario) -> J`` of ``arm`` on set ``st``, over all its classes."""
+    out: dict = {}
+    for (s, _, m, t), d in values.items():
+        if (s, m, t) == (st, arm, tuned):
+            out.update(d)
+    return out
 
 
 def _ratio(a: float, c: float) -> float:
@@ -188,34 +217,88 @@ def _p(p: float) -> str:
 
 
 # -- tables and figures -----------------------------------------------------------
+def _diverged(d: dict) -> int:
+    return sum(math.isinf(v) for v in d.values())
+
+
 def divergence_table(values: dict, arms: list) -> list:
     """Held-out divergences of every tuned arm, per set: ``diverged / runs (seeds x scenarios)``."""
     lines = ["| set | " + " | ".join(arms) + " |", "|---|" + "---|" * len(arms)]
-    for st in HELDOUT_SETS:
+    for st in SETS:
         cells = []
         for a in arms:
-            vs = [v for (s, _, m), d in values.items() if s == st and m == a for v in d.values()]
-            cells.append(f"{sum(math.isinf(v) for v in vs)}/{len(vs)}")
+            d = pooled(values, st, a, "yes")
+            cells.append(f"{_diverged(d)}/{len(d)}")
         lines.append(f"| {st} | " + " | ".join(cells) + " |")
     return lines
 
 
+def _cells(x: dict) -> str:
+    return (f"{_g(x['median'])} [{_g(x['lo'])}, {_g(x['hi'])}] | {x['win']:.0%} | "
+            f"{_p(x['p'])} | {x['n']} | {verdict(x)}")  # fmt: skip
+
+
+STATS_HEAD = "median ratio [95 % interval] | win rate | Wilcoxon p | pairs | verdict |"
+
+
 def stats_table(values: dict, arms: list, st: str) -> list:
-    """One row per class of set ``st``: each arm against tuned CIK (module docstring)."""
-    others = [a for a in arms if a != "cik"]
-    lines = ["| class | " + " | ".join(others) + " |", "|---|" + "---|" * len(others)]
-    classes = list(dict.fromkeys(c for (s, c, _) in values if s == st))
+    """One row per class and arm of set ``st``: the arm against tuned CIK (module docstring)."""
+    lines = ["| class | arm | " + STATS_HEAD, "|---|---|---|---:|---:|---:|---|"]
+    classes = list(dict.fromkeys(c for (s, c, _, _) in values if s == st))
     for c in classes:
-        cells = []
-        for a in others:
-            if (st, c, a) not in values or (st, c, "cik") not in values:
-                cells.append("-")
+        ref = values.get((st, c, "cik", "yes"))
+        for a in arms:
+            if a == "cik" or ref is None or (st, c, a, "yes") not in values:
                 continue
-            x = paired_stats(values[(st, c, a)], values[(st, c, "cik")])
-            cells.append(f"{_g(x['median'])} [{_g(x['lo'])}, {_g(x['hi'])}], win "
-                         f"{x['win']:.0%}, p {_p(x['p'])}, n {x['n']}: {verdict(x)}")  # fmt: skip
-        lines.append(f"| {c} | " + " | ".join(cells) + " |")
+            x = paired_stats(values[(st, c, a, "yes")], ref)
+            lines.append(f"| {c} | {a} | {_cells(x)} |")
     return lines
+
+
+def against_table(values: dict, arms: list, other: str) -> list:
+    """Each arm's tuned settings over its ``other`` ones (``no``: defaults, ``frozen``), per set.
+
+    Pooled over the classes of each set; a ratio below 1 means tuning (``no``) or
+    adaptation (``frozen``) helped.
+    """
+    lines = ["| set | arm | " + STATS_HEAD, "|---|---|---|---:|---:|---:|---|"]
+    for st in SETS:
+        for a in arms:
+            base = pooled(values, st, a, other)
+            if base:
+                x = paired_stats(pooled(values, st, a, "yes"), base)
+                lines.append(f"| {st} | {a} | {_cells(x)} |")
+    return lines
+
+
+def budget_table(best_so_far: dict) -> list:
+    """The median best-so-far objective at :data:`CURVE_AT` and its change in the last quarter."""
+    n = min(a.shape[1] for a in best_so_far.values())
+    at = [k for k in CURVE_AT if k <= n]
+    lines = ["| arm | " + " | ".join(f"after {k}" for k in at)
+             + f" | change over evaluations {n - n // 4 + 1}-{n} |",
+             "|---|" + "---:|" * (len(at) + 1)]  # fmt: skip
+    for arm, a in best_so_far.items():
+        med = np.median(a, axis=0)
+        cells = [_g(med[k - 1]) for k in at] + [f"{change(med):+.1%}"]
+        lines.append(f"| {arm} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def change(median: np.ndarray) -> float:
+    """Relative change of a best-so-far curve over its last quarter (<= 0)."""
+    n = median.size
+    return float(median[-1] / median[n - n // 4 - 1] - 1.0)
+
+
+def budget_verdict(best_so_far: dict) -> str:
+    """Whether the budget is enough, by the :data:`ENOUGH` rule."""
+    slow = [a for a, x in best_so_far.items() if -change(np.median(x, axis=0)) >= ENOUGH]
+    rule = f"by {ENOUGH:.0%} or more over the last quarter of the budget"
+    if not slow:
+        return f"No arm's median best objective improved {rule}: the budget is enough."
+    which = "it" if len(slow) == 1 else "them"
+    return f"Still improving {rule}: {', '.join(slow)}. The budget is not enough for {which}."
 
 
 def curves(robot_dir: Path) -> dict:
@@ -258,8 +341,9 @@ def curves_figure(robot: str, best_so_far: dict):
 def robot_section(robot_dir: Path, img_rel: str) -> str:
     settings, values = load(robot_dir)
     robot = settings["robot"]
-    arms = list(dict.fromkeys(m for (_, _, m) in values))
+    arms = list(dict.fromkeys(m for (_, _, m, _) in values))
     seeds = settings["seeds"]
+    best = curves(robot_dir)
     out = [
         f"### {robot}",
         "",
@@ -272,10 +356,47 @@ def robot_section(robot_dir: Path, img_rel: str) -> str:
         "",
         *divergence_table(values, arms),
     ]
-    for st in HELDOUT_SETS:
+    for st in SETS:
         out += ["", f"#### `{st}`: each arm over tuned CIK", "", *stats_table(values, arms, st)]
-    out += ["", f"![tuning curves, {robot}]({img_rel}/tuning_curves_{robot}.png)"]
+    out += ["", "#### Tuned over default, per set (below 1: tuning helped)", "",
+            *against_table(values, arms, "no")]  # fmt: skip
+    if any(t == "frozen" for (_, _, _, t) in values):
+        out += ["", "#### Adaptation: tuned supervisor over its frozen gains (below 1: "
+                "adaptation helped)", "", *against_table(values, arms, "frozen")]  # fmt: skip
+    out += ["", "#### Tuning curves", "",
+            f"![tuning curves, {robot}]({img_rel}/tuning_curves_{robot}.png)", "",
+            "Median over the seeds of the best training objective so far:", "",
+            *budget_table(best), "", budget_verdict(best)]  # fmt: skip
     return "\n".join(out) + "\n"
+
+
+def robot_summary(robot_dir: Path) -> str:
+    """One README bullet: held-out divergences and every interval that excludes 1."""
+    settings, values = load(robot_dir)
+    arms = list(dict.fromkeys(m for (_, _, m, _) in values))
+    div = ", ".join(f"{a} " + "/".join(str(_diverged(pooled(values, st, a, "yes"))) for st in SETS)
+                    for a in arms)  # fmt: skip
+    found, cells = [], 0
+    for st in SETS:
+        for (s, c, a, t), d in values.items():
+            if s != st or t != "yes" or a == "cik" or (st, c, "cik", "yes") not in values:
+                continue
+            cells += 1
+            x = paired_stats(d, values[(st, c, "cik", "yes")])
+            if verdict(x) != "no difference found":
+                found.append(f"{a} on {st} {c} {_g(x['median'])} [{_g(x['lo'])}, "
+                             f"{_g(x['hi'])}] ({verdict(x)})")  # fmt: skip
+    gains = ", ".join(
+        f"{a} {_g(paired_stats(pooled(values, 'test', a, 'yes'), base)['median'])}"
+        for a in arms
+        if (base := pooled(values, "test", a, "no"))
+    )
+    diff = "; ".join(found) if found else "none"
+    return (f"- **{settings['robot']}** ({len(settings['seeds'])} seeds): held-out divergences "
+            f"of the tuned arms ({' / '.join(SETS)}): {div}. Against tuned CIK, the 95 % "
+            f"interval of the median ratio excludes 1 in {len(found)} of {cells} (set, class, "
+            f"arm) cells: {diff}; no difference found in the others. Tuned over default "
+            f"(median ratio on `test`): {gains}.")  # fmt: skip
 
 
 def robot_dirs(root: Path) -> list:
@@ -293,6 +414,18 @@ def section(root: Path, img_rel: str = "img") -> str:
     return "\n".join([head, *(robot_section(d, img_rel) for d in dirs)])
 
 
+def summary(root: Path) -> str:
+    """The README's summary of the study (without the markers)."""
+    dirs = robot_dirs(root)
+    if not dirs:
+        return NO_RESULTS.replace("here", "in docs/tuning.md") + "\n"
+    head = ("Generated by `python tools/tuning_stats.py write study/tuning --doc docs/tuning.md "
+            "--img docs/img --readme README.md` from the committed files under `study/tuning/`; "
+            "the whole tables, the ablations and the tuning curves are in "
+            "[docs/tuning.md](docs/tuning.md#the-study).\n")  # fmt: skip
+    return "\n".join([head, *(robot_summary(d) for d in dirs)]) + "\n"
+
+
 def replace_between(text: str, body: str) -> str:
     """``text`` with the lines between this tool's markers replaced by ``body``."""
     return tuning_tables.replace_between(text, body, BEGIN, END)
@@ -308,23 +441,34 @@ def main(argv: list | None = None) -> int:
         p = sub.add_parser(name)
         p.add_argument("root", type=Path)
         p.add_argument("--doc", type=Path, required=True)
+        p.add_argument("--readme", type=Path, help="also the summary between the same markers")
         if name == "write":
             p.add_argument("--img", type=Path, required=True)
     a = ap.parse_args(argv)
     if a.cmd == "collect":
         collect(a.dirs, a.out)
         return 0
-    text = a.doc.read_text()
-    new = replace_between(text, section(a.root))
+    pages = {a.doc: section(a.root)}
+    if a.readme is not None:
+        pages[a.readme] = summary(a.root)
+    texts = {f: f.read_text() for f in pages}
+    new = {f: replace_between(texts[f], body) for f, body in pages.items()}
     if a.cmd == "check":
-        if new != text:
-            print(f"tuning_stats: {a.doc} differs from the files under {a.root}", file=sys.stderr)
+        stale = [str(f) for f in pages if new[f] != texts[f]]
+        if stale:
+            print(f"tuning_stats: {', '.join(stale)} differ(s) from the files under {a.root}",
+                  file=sys.stderr)  # fmt: skip
             return 1
         return 0
+    from afstik.io import write_bytes, write_text
+
     for d in robot_dirs(a.root):
         robot = json.loads((d / "settings.json").read_text())["robot"]
-        curves_figure(robot, curves(d)).savefig(a.img / f"tuning_curves_{robot}.png", dpi=100)
-    a.doc.write_text(new)
+        buf = io.BytesIO()
+        curves_figure(robot, curves(d)).savefig(buf, format="png", dpi=100)
+        write_bytes(a.img / f"tuning_curves_{robot}.png", buf.getvalue())
+    for f, text in new.items():
+        write_text(f, text)
     return 0
 
 

@@ -5,6 +5,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,6 +37,12 @@ def _tune_folder(root: Path, seed: int, iae) -> Path:
                     status = "ok" if math.isfinite(v) else "diverged"
                     w.writerow([st, f"{st}-delay-{i:02d}", m, "yes", status, v, 0, 0, 0])
                     w.writerow([st, f"{st}-delay-{i:02d}", m, "no", "ok", 9.0, 0, 0, 0])
+                    if m != "cik":  # adaptation doubles the error: frozen is half as large
+                        f = v / 2 if math.isfinite(v) else 1.0
+                        w.writerow([st, f"{st}-delay-{i:02d}", m, "frozen", "ok", f, 0, 0, 0])
+        for m in ("cik", "rrbsi-afstik"):
+            w.writerow(["paper", "paper-planar2-figure-eight", m, "yes", "ok",
+                        1.0 + seed + (m == "cik"), 0, 0, 0])  # fmt: skip
     return d
 
 
@@ -49,9 +56,19 @@ def test_collect_then_write_gives_paired_statistics_and_divergences(tool, tmp_pa
     tool.collect(dirs, tmp_path / "study" / "planar2")
     text = tool.section(tmp_path / "study")
     assert "| test | 1/18 | 0/18 |" in text  # cik diverged once in test (seed 0, scenario 0)
-    row = next(ln for ln in text.splitlines() if ln.startswith("| delay |"))
-    assert row.startswith("| delay | 0.5 [0.5, 0.5], win 100%, p ")
-    assert row.endswith("n 18: better |")
+    assert "| paper | 0/3 | 0/3 |" in text
+    row = next(ln for ln in text.splitlines() if ln.startswith("| delay | rrbsi-afstik |"))
+    assert row.startswith("| delay | rrbsi-afstik | 0.5 [0.5, 0.5] | 100% | ")
+    assert row.endswith("| 18 | better |")
+    paper = next(ln for ln in text.splitlines() if ln.startswith("| paper | rrbsi-afstik | 0."))
+    assert paper.endswith("| 3 | better |")  # one scenario per seed: 3 pairs
+    # tuned over default (9.0), pooled over the classes of the set: every ratio below 1
+    default = next(ln for ln in text.splitlines() if ln.startswith("| test | cik | 0."))
+    # the diverged tuned cik run counts as a loss: 17 wins of 18 pairs
+    assert default.endswith("| 94% | 0.0019 | 18 | better |")
+    # the frozen gains do twice as well: adaptation hurt, tuned / frozen = 2
+    frozen = [ln for ln in text.splitlines() if ln.startswith("| test | rrbsi-afstik | 2 [2, 2]")]
+    assert len(frozen) == 1 and frozen[0].endswith("| 18 | worse |")
     settings = json.loads((tmp_path / "study" / "planar2" / "settings.json").read_text())
     assert settings["seeds"] == [0, 1, 2] and settings["aggregate"] == "cvar:0.2"
     c = tool.curves(tmp_path / "study" / "planar2")
@@ -68,9 +85,39 @@ def test_no_difference_where_the_interval_straddles_one(tool):
     assert fewer["n"] == 23 and tool.verdict(fewer) == "no difference found"
 
 
+def test_the_budget_rule_reads_the_last_quarter_of_the_median_curve(tool):
+    flat = np.array([[4.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]] * 3)
+    late = flat.copy()
+    late[:, -1] = 0.9  # a 10 % gain in the last quarter (evaluations 7-8)
+    assert tool.change(np.median(flat, axis=0)) == 0.0
+    assert tool.change(np.median(late, axis=0)) == pytest.approx(-0.1)
+    assert "the budget is enough" in tool.budget_verdict({"cik": flat})
+    verdict = tool.budget_verdict({"cik": flat, "afstik": late})
+    assert "not enough" in verdict and ": afstik." in verdict
+    table = tool.budget_table({"cik": flat, "afstik": late})
+    assert table[0].endswith("| change over evaluations 7-8 |")
+    assert table[2:] == ["| cik | +0.0% |", "| afstik | -10.0% |"]  # no CURVE_AT below 8
+
+
+def test_readme_summary_lists_every_interval_that_excludes_one(tool, tmp_path):
+    def iae(seed, i, m):
+        return 1.0 + i + seed + (0.0 if m == "cik" else 1e-3 * (-1) ** i)
+
+    dirs = [_tune_folder(tmp_path / "t", s, iae) for s in range(3)]
+    tool.collect(dirs, tmp_path / "study" / "planar2")
+    text = tool.summary(tmp_path / "study")
+    bullet = next(ln for ln in text.splitlines() if ln.startswith("- **planar2**"))
+    assert "cik 0/0/0, rrbsi-afstik 0/0/0" in bullet
+    # test and ood straddle 1; on the paper's path tuned cik is 1 worse in every seed
+    assert "excludes 1 in 1 of 3 (set, class, arm) cells: rrbsi-afstik on paper paper" in bullet
+    assert "(better); no difference found in the others" in bullet
+    assert "Tuned over default (median ratio on `test`): cik 0." in bullet
+
+
 def test_check_fails_when_a_number_in_the_doc_differs(tool, tmp_path):
+    # 18 pairs: scipy's Wilcoxon is asymptotic (up to 13 pairs with ties it enumerates, slowly)
     dirs = [_tune_folder(tmp_path / "t", s, lambda s, i, m: 1.0 + i + (m == "cik"))
-            for s in range(2)]  # fmt: skip
+            for s in range(3)]  # fmt: skip
     tool.collect(dirs, tmp_path / "study" / "planar2")
     doc = tmp_path / "doc.md"
     doc.write_text(f"head\n{tool.BEGIN}\n{tool.END}\ntail\n")
@@ -79,10 +126,19 @@ def test_check_fails_when_a_number_in_the_doc_differs(tool, tmp_path):
                       "--img", str(tmp_path / "img")]) == 0  # fmt: skip
     assert (tmp_path / "img" / "tuning_curves_planar2.png").stat().st_size > 0
     assert tool.main(["check", str(tmp_path / "study"), "--doc", str(doc)]) == 0
-    doc.write_text(doc.read_text().replace("0/12", "1/12", 1))
+    doc.write_text(doc.read_text().replace("0/18", "1/18", 1))
     assert tool.main(["check", str(tmp_path / "study"), "--doc", str(doc)]) == 1
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{tool.BEGIN}\n{tool.END}\n")
+    args = [str(tmp_path / "study"), "--doc", str(doc), "--readme", str(readme)]
+    assert tool.main(["write", *args, "--img", str(tmp_path / "img")]) == 0
+    assert "- **planar2** (3 seeds)" in readme.read_text()
+    assert tool.main(["check", *args]) == 0
+    readme.write_text(readme.read_text().replace("3 seeds", "2 seeds"))
+    assert tool.main(["check", *args]) == 1
 
 
 def test_the_docs_tables_equal_the_committed_result_files(tool):
-    args = ["check", str(ROOT / "study" / "tuning"), "--doc", str(ROOT / "docs" / "tuning.md")]
+    args = ["check", str(ROOT / "study" / "tuning"), "--doc", str(ROOT / "docs" / "tuning.md"),
+            "--readme", str(ROOT / "README.md")]  # fmt: skip
     assert tool.main(args) == 0
