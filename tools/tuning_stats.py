@@ -8,10 +8,11 @@
 ``collect`` turns the ``--out`` folders of ``afstik tune`` (one per seed, the
 same settings otherwise, e.g. ``afstik tune --seeds 0-9 --out study/planar2``
 makes ``study/planar2/seed0`` ... ``seed9``) into the compact files that are
-committed: ``heldout.csv`` (every held-out run of every seed, with a ``seed``
-column), ``curves.csv`` (``arm,seed,evaluation,objective``: every objective
-evaluation, in order) and ``settings.json`` (the tune's settings without the
-seed, and the seeds).
+committed: ``heldout.csv.gz`` (every held-out run of every seed, with a
+``seed`` column), ``curves.csv.gz`` (``arm,seed,evaluation,objective``: every
+objective evaluation, in order), both gzip-compressed CSV with metrics to
+:data:`DIGITS` significant digits, and ``settings.json`` (the tune's settings
+without the seed, and the seeds).
 
 ``write`` regenerates every table of the study in the file ``--doc`` (between
 ``<!-- tuning-stats:begin -->`` and ``<!-- tuning-stats:end -->``), the
@@ -48,6 +49,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gzip
 import io
 import json
 import math
@@ -60,6 +62,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import tuning_tables  # noqa: E402 (the sibling tool: its marker replacement)
 
 BEGIN, END = "<!-- tuning-stats:begin -->", "<!-- tuning-stats:end -->"
+#: The committed files of one robot (gzip: the held-out runs of ten seeds are ~8 MB as text).
+HELDOUT, CURVES = "heldout.csv.gz", "curves.csv.gz"
+#: Significant digits kept of every metric and objective (the tables show 3).
+DIGITS = 7
 #: Bootstrap resamples of the median ratio.
 BOOTSTRAP = 2000
 #: The held-out sets, in the order of the tables (``paper``: one scenario per seed).
@@ -79,7 +85,7 @@ NO_RESULTS = (
 
 # -- collect ----------------------------------------------------------------------
 def collect(folders: list, out: Path) -> None:
-    """Write ``out/heldout.csv``, ``out/curves.csv`` and ``out/settings.json`` from tune folders."""
+    """Write ``out/heldout.csv.gz``, ``out/curves.csv.gz`` and ``out/settings.json``."""
     settings, seeds, held, curves = None, [], [], []
     for f in sorted(folders, key=lambda f: _tune_settings(f)["seed"]):
         s = _tune_settings(f)
@@ -99,16 +105,38 @@ def collect(folders: list, out: Path) -> None:
         raise SystemExit("tuning_stats: no tune folder given")
     out.mkdir(parents=True, exist_ok=True)
     cols = ["seed"] + [c for c in (held[0] if held else {}) if c != "seed"]
-    with open(out / "heldout.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, cols)
-        w.writeheader()
-        w.writerows(held)
-    with open(out / "curves.csv", "w", newline="") as fh:
-        w2 = csv.writer(fh)
-        w2.writerow(["arm", "seed", "evaluation", "objective"])
-        w2.writerows((a, s, i, f"{v:.10g}") for a, s, i, v in curves)
+    rows = ([r[c] if c in LABELS else _short(r[c]) for c in cols] for r in held)
+    write_csv(out / HELDOUT, cols, rows)
+    write_csv(out / CURVES, ["arm", "seed", "evaluation", "objective"],
+              ((a, s, i, f"{v:.{DIGITS}g}") for a, s, i, v in curves))  # fmt: skip
     doc = {**settings, "seeds": seeds}
     (out / "settings.json").write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
+
+
+#: The columns of ``heldout.csv`` that are labels; every other one is a metric.
+LABELS = ("seed", "set", "scenario", "method", "tuned", "status")
+
+
+def _short(v: str) -> str:
+    """A metric to :data:`DIGITS` significant digits (``inf`` and ``nan`` as they are)."""
+    return f"{float(v):.{DIGITS}g}"
+
+
+def write_csv(path: Path, header: list, rows) -> None:
+    """A gzip-compressed CSV, byte for byte the same for the same rows (no time stamp)."""
+    from afstik.io import write_bytes
+
+    text = io.StringIO(newline="")
+    w = csv.writer(text, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    write_bytes(path, gzip.compress(text.getvalue().encode(), mtime=0))
+
+
+def read_csv(path: Path) -> list:
+    """The rows (dicts) of a CSV written by :func:`write_csv`."""
+    with gzip.open(path, "rt", newline="") as fh:
+        return list(csv.DictReader(fh))
 
 
 def _tune_settings(folder: Path) -> dict:
@@ -133,14 +161,13 @@ def load(robot_dir: Path) -> tuple:
     settings = json.loads((robot_dir / "settings.json").read_text())
     metric = settings["metric"]
     values: dict = {}
-    with open(robot_dir / "heldout.csv", newline="") as fh:
-        for r in csv.DictReader(fh):
-            if r["set"] not in SETS:
-                continue
-            v = float(r[metric]) if r["status"] == "ok" else math.inf
-            v = v if math.isfinite(v) else math.inf
-            key = (r["set"], _class(r["set"], r["scenario"]), r["method"], r["tuned"])
-            values.setdefault(key, {})[(int(r["seed"]), r["scenario"])] = v
+    for r in read_csv(robot_dir / HELDOUT):
+        if r["set"] not in SETS:
+            continue
+        v = float(r[metric]) if r["status"] == "ok" else math.inf
+        v = v if math.isfinite(v) else math.inf
+        key = (r["set"], _class(r["set"], r["scenario"]), r["method"], r["tuned"])
+        values.setdefault(key, {})[(int(r["seed"]), r["scenario"])] = v
     return settings, values
 
 
@@ -304,11 +331,10 @@ def budget_verdict(best_so_far: dict) -> str:
 def curves(robot_dir: Path) -> dict:
     """``{arm: array (seeds, evaluations)}`` of the best objective so far."""
     runs: dict = {}
-    with open(robot_dir / "curves.csv", newline="") as fh:
-        for r in csv.DictReader(fh):
-            runs.setdefault(r["arm"], {}).setdefault(int(r["seed"]), []).append(
-                (int(r["evaluation"]), float(r["objective"]))
-            )
+    for r in read_csv(robot_dir / CURVES):
+        runs.setdefault(r["arm"], {}).setdefault(int(r["seed"]), []).append(
+            (int(r["evaluation"]), float(r["objective"]))
+        )
     out = {}
     for arm, by_seed in runs.items():
         rows = [np.minimum.accumulate([v for _, v in sorted(ev)]) for ev in by_seed.values()]

@@ -71,6 +71,12 @@ def test_collect_then_write_gives_paired_statistics_and_divergences(tool, tmp_pa
     assert len(frozen) == 1 and frozen[0].endswith("| 18 | worse |")
     settings = json.loads((tmp_path / "study" / "planar2" / "settings.json").read_text())
     assert settings["seeds"] == [0, 1, 2] and settings["aggregate"] == "cvar:0.2"
+    rows = tool.read_csv(tmp_path / "study" / "planar2" / "heldout.csv.gz")
+    assert len(rows) == 3 * (2 * 6 * 5 + 2) and rows[0]["seed"] == "0"
+    again = tmp_path / "again"
+    tool.collect(dirs, again)
+    for name in ("heldout.csv.gz", "curves.csv.gz", "settings.json"):  # byte for byte
+        assert (again / name).read_bytes() == (tmp_path / "study" / "planar2" / name).read_bytes()
     c = tool.curves(tmp_path / "study" / "planar2")
     assert c["cik"].shape == (3, 3) and c["cik"][0].tolist() == [3.0, 2.0, 1.0]
 
