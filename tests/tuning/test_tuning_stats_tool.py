@@ -105,19 +105,21 @@ def test_the_budget_rule_reads_the_last_quarter_of_the_median_curve(tool):
     assert table[2:] == ["| cik | +0.0% |", "| afstik | -10.0% |"]  # no CURVE_AT below 8
 
 
-def test_readme_summary_lists_every_interval_that_excludes_one(tool, tmp_path):
+def test_readme_summary_gives_each_arms_divergences_and_verdicts(tool, tmp_path):
     def iae(seed, i, m):
-        return 1.0 + i + seed + (0.0 if m == "cik" else 1e-3 * (-1) ** i)
+        if m == "cik":
+            return math.inf if (seed, i) == (1, 2) else 1.0 + i + seed
+        return (1.0 + i + seed) * (1.0 + 1e-3 * (-1) ** i)  # no clear difference
 
     dirs = [_tune_folder(tmp_path / "t", s, iae) for s in range(3)]
     tool.collect(dirs, tmp_path / "study" / "planar2")
-    text = tool.summary(tmp_path / "study")
-    bullet = next(ln for ln in text.splitlines() if ln.startswith("- **planar2**"))
-    assert "cik 0/0/0, rrbsi-afstik 0/0/0" in bullet
+    lines = tool.summary(tmp_path / "study").splitlines()
+    assert lines[2].startswith("| planar2 (3 seeds) | held-out divergences (test · ood · paper)")
+    assert lines[4] == "| cik | 1/18 · 1/18 · 0/3 | reference | reference | reference | 0.556 |"
     # test and ood straddle 1; on the paper's path tuned cik is 1 worse in every seed
-    assert "excludes 1 in 1 of 3 (set, class, arm) cells: rrbsi-afstik on paper paper" in bullet
-    assert "(better); no difference found in the others" in bullet
-    assert "Tuned over default (median ratio on `test`): cik 0." in bullet
+    arm = lines[5].split(" | ")
+    assert arm[:3] == ["| rrbsi-afstik", "0/18 · 0/18 · 0/3", "no difference in 1 of 1 classes"]
+    assert arm[4] == "better"
 
 
 def test_check_fails_when_a_number_in_the_doc_differs(tool, tmp_path):
@@ -138,7 +140,7 @@ def test_check_fails_when_a_number_in_the_doc_differs(tool, tmp_path):
     readme.write_text(f"{tool.BEGIN}\n{tool.END}\n")
     args = [str(tmp_path / "study"), "--doc", str(doc), "--readme", str(readme)]
     assert tool.main(["write", *args, "--img", str(tmp_path / "img")]) == 0
-    assert "- **planar2** (3 seeds)" in readme.read_text()
+    assert "| planar2 (3 seeds) |" in readme.read_text()
     assert tool.main(["check", *args]) == 0
     readme.write_text(readme.read_text().replace("3 seeds", "2 seeds"))
     assert tool.main(["check", *args]) == 1
