@@ -153,7 +153,10 @@ def _class(set_: str, scenario: str) -> str:
 
 
 def load(robot_dir: Path) -> tuple:
-    """Settings and ``values[(set, class, arm, tuned)][(seed, scenario)] = J`` (inf: diverged).
+    """Settings and ``values[(set, class, arm, tuned)][(seed, scenario)] = J``.
+
+    ``J`` is inf for a run that is not ok (diverged, or degraded: held at the
+    limits or off the path), as the tune's own ``heldout.md`` scores it.
 
     ``tuned`` is ``yes`` (the tuned settings), ``no`` (the defaults) or ``frozen``
     (the frozen-gains ablation of a tuned fuzzy arm), as in ``heldout.csv``.
@@ -249,7 +252,7 @@ def _diverged(d: dict) -> int:
 
 
 def divergence_table(values: dict, arms: list) -> list:
-    """Held-out divergences of every tuned arm, per set: ``diverged / runs (seeds x scenarios)``."""
+    """Held-out runs not ok (diverged or degraded) of every tuned arm, per set: ``k / runs``."""
     lines = ["| set | " + " | ".join(arms) + " |", "|---|" + "---|" * len(arms)]
     for st in SETS:
         cells = []
@@ -378,7 +381,7 @@ def robot_section(robot_dir: Path, img_rel: str) -> str:
         f"budget {settings['budget']} per arm, objective {settings['objective']}, aggregate "
         f"{settings.get('aggregate', 'mean')}; metric {settings['metric']} summed over x and y).",
         "",
-        "#### Held-out divergences (tuned settings)",
+        "#### Held-out runs not ok, diverged or degraded (tuned settings)",
         "",
         *divergence_table(values, arms),
     ]
@@ -400,7 +403,7 @@ def robot_summary(robot_dir: Path) -> str:
     """The README's table of one robot: per arm, divergences and the verdicts per set."""
     settings, values = load(robot_dir)
     arms = list(dict.fromkeys(m for (_, _, m, _) in values))
-    head = (f"| {settings['robot']} ({len(settings['seeds'])} seeds) | held-out divergences "
+    head = (f"| {settings['robot']} ({len(settings['seeds'])} seeds) | held-out runs not ok "
             f"({' · '.join(SETS)}) | " + " | ".join(f"`{st}` against tuned CIK" for st in SETS)
             + " | tuned / default (`test`) |")  # fmt: skip
     lines = [head, "|---|---|" + "---|" * len(SETS) + "---|"]

@@ -114,7 +114,7 @@ def test_readme_summary_gives_each_arms_divergences_and_verdicts(tool, tmp_path)
     dirs = [_tune_folder(tmp_path / "t", s, iae) for s in range(3)]
     tool.collect(dirs, tmp_path / "study" / "planar2")
     lines = tool.summary(tmp_path / "study").splitlines()
-    assert lines[2].startswith("| planar2 (3 seeds) | held-out divergences (test · ood · paper)")
+    assert lines[2].startswith("| planar2 (3 seeds) | held-out runs not ok (test · ood · paper)")
     assert lines[4] == "| cik | 1/18 · 1/18 · 0/3 | reference | reference | reference | 0.556 |"
     # test and ood straddle 1; on the paper's path tuned cik is 1 worse in every seed
     arm = lines[5].split(" | ")
