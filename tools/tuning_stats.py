@@ -72,6 +72,8 @@ BOOTSTRAP = 2000
 SETS = ("test", "ood", "paper")
 #: Evaluations at which the tuning-curve table reads the best objective so far.
 CURVE_AT = (50, 100, 200, 300, 400)
+#: The tuning-curve figure's y range starts after this many evaluations.
+CURVE_ZOOM = 20
 #: The budget counts as enough when, for every arm, the median best-so-far
 #: objective improved by less than this share over the last quarter of the
 #: evaluations (decided before the study's results were seen).
@@ -252,14 +254,20 @@ def _diverged(d: dict) -> int:
 
 
 def divergence_table(values: dict, arms: list) -> list:
-    """Held-out runs not ok (diverged or degraded) of every tuned arm, per set: ``k / runs``."""
-    lines = ["| set | " + " | ".join(arms) + " |", "|---|" + "---|" * len(arms)]
+    """Held-out runs not ok (diverged or degraded) of every tuned arm: ``k / runs``.
+
+    One row per set and class, then the set's total.
+    """
+    lines = ["| set | class | " + " | ".join(arms) + " |", "|---|---|" + "---|" * len(arms)]
     for st in SETS:
-        cells = []
-        for a in arms:
-            d = pooled(values, st, a, "yes")
-            cells.append(f"{_diverged(d)}/{len(d)}")
-        lines.append(f"| {st} | " + " | ".join(cells) + " |")
+        classes = list(dict.fromkeys(c for (s, c, _, t) in values if s == st and t == "yes"))
+        for c in classes if len(classes) > 1 else []:
+            cells = [values.get((st, c, a, "yes"), {}) for a in arms]
+            lines.append(f"| {st} | {c} | " + " | ".join(f"{_diverged(d)}/{len(d)}" for d in cells)
+                         + " |")  # fmt: skip
+        cells = [pooled(values, st, a, "yes") for a in arms]
+        lines.append(f"| {st} | **all** | " + " | ".join(f"{_diverged(d)}/{len(d)}" for d in cells)
+                     + " |")  # fmt: skip
     return lines
 
 
@@ -310,7 +318,7 @@ def budget_table(best_so_far: dict) -> list:
              "|---|" + "---:|" * (len(at) + 1)]  # fmt: skip
     for arm, a in best_so_far.items():
         med = np.median(a, axis=0)
-        cells = [_g(med[k - 1]) for k in at] + [f"{change(med):+.1%}"]
+        cells = [_g(med[k - 1]) for k in at] + [f"{change(med):.1%}".replace("-0.0%", "0.0%")]
         lines.append(f"| {arm} | " + " | ".join(cells) + " |")
     return lines
 
@@ -347,19 +355,29 @@ def curves(robot_dir: Path) -> dict:
 
 
 def curves_figure(robot: str, best_so_far: dict):
-    """Best-so-far objective against evaluations: median and IQR over seeds, per arm."""
+    """Best-so-far objective against evaluations: median and IQR over seeds, per arm.
+
+    Both axes are logarithmic. The y axis shows the range after the first
+    :data:`CURVE_ZOOM` evaluations (the defaults the search starts from can
+    score up to the 1000 penalty); earlier points above it run off the top.
+    """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.4, 4.0))
+    fig = Figure(figsize=(6.4, 4.4))
     ax = fig.add_subplot(1, 1, 1)
+    lo, hi = math.inf, 0.0
     for arm, a in best_so_far.items():
         x = np.arange(1, a.shape[1] + 1)
         q1, med, q3 = np.percentile(a, [25, 50, 75], axis=0)
         (line,) = ax.plot(x, med, label=f"{arm} ({a.shape[0]} seeds)")
-        ax.fill_between(x, q1, q3, color=line.get_color(), alpha=0.2, linewidth=0)
-    ax.set_xlabel("objective evaluations")
-    ax.set_ylabel("best training objective so far")
+        ax.fill_between(x, q1, q3, color=line.get_color(), alpha=0.15, linewidth=0)
+        lo, hi = min(lo, float(q1.min())), max(hi, float(q3[min(CURVE_ZOOM, x.size) - 1]))
+    ax.set_xscale("log")
     ax.set_yscale("log")
+    if 0 < lo < hi:
+        ax.set_ylim(lo / 1.1, hi * 1.1)
+    ax.set_xlabel("objective evaluations (1 = the default)")
+    ax.set_ylabel("best training objective so far")
     ax.set_title(f"{robot}: median and interquartile range over seeds")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)

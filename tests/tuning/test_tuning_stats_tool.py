@@ -55,8 +55,8 @@ def test_collect_then_write_gives_paired_statistics_and_divergences(tool, tmp_pa
     dirs = [_tune_folder(tmp_path / "tunes", s, iae) for s in range(3)]
     tool.collect(dirs, tmp_path / "study" / "planar2")
     text = tool.section(tmp_path / "study")
-    assert "| test | 1/18 | 0/18 |" in text  # cik diverged once in test (seed 0, scenario 0)
-    assert "| paper | 0/3 | 0/3 |" in text
+    assert "| test | **all** | 1/18 | 0/18 |" in text  # cik diverged once (seed 0, scenario 0)
+    assert "| paper | **all** | 0/3 | 0/3 |" in text
     row = next(ln for ln in text.splitlines() if ln.startswith("| delay | rrbsi-afstik |"))
     assert row.startswith("| delay | rrbsi-afstik | 0.5 [0.5, 0.5] | 100% | ")
     assert row.endswith("| 18 | better |")
@@ -102,7 +102,7 @@ def test_the_budget_rule_reads_the_last_quarter_of_the_median_curve(tool):
     assert "not enough" in verdict and ": afstik." in verdict
     table = tool.budget_table({"cik": flat, "afstik": late})
     assert table[0].endswith("| change over evaluations 7-8 |")
-    assert table[2:] == ["| cik | +0.0% |", "| afstik | -10.0% |"]  # no CURVE_AT below 8
+    assert table[2:] == ["| cik | 0.0% |", "| afstik | -10.0% |"]  # no CURVE_AT below 8
 
 
 def test_readme_summary_gives_each_arms_divergences_and_verdicts(tool, tmp_path):
