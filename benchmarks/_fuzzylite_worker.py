@@ -2,7 +2,7 @@
 
 pyfuzzylite 8 requires numpy < 2, which would downgrade the main environment,
 so ``benchmarks/run.py`` calls this script with the interpreter of
-``AFSTIK_FUZZYLITE_PYTHON`` (default ``/work/venv-bench/bin/python``). It reads
+``AFSTIK_FUZZYLITE_PYTHON`` (default ``.venv-fuzzylite/bin/python`` in the repository). It reads
 one JSON document on stdin (``{"specs": [...], "a": [...], "b": [...],
 "repeat": k}``) and prints ``{rule_base: {"scalar_ns", "batched_ns", "u"}}``.
 Needs only pyfuzzylite and numpy; it does not import afstik.

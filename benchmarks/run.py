@@ -10,7 +10,7 @@ to ``benchmarks/results/results.md`` and ``results.json``:
    waypoint) and ikpy (on a subsample);
 3. robot steps per second, single run and batch;
 4. the paper's complexity claim: 7 vs 16 vs 49 rules inside the fast path;
-5. the targets of issue 3, met or missed, with a profile where missed.
+5. the performance targets, met or missed, with a profile where missed.
 
 Options: ``--quick`` (smaller batch and fewer repeats), ``--out DIR``.
 Libraries that are not installed are reported as such. pyfuzzylite needs
@@ -49,7 +49,9 @@ from afstik.studies.batch import Scenario, run_batch  # noqa: E402
 from afstik.studies.experiments import EXPERIMENTS  # noqa: E402
 
 RULES = {"rrbsi-afstik": 7, "rrb-afstik": 16, "afstik": 49}
-FUZZYLITE_PY = os.environ.get("AFSTIK_FUZZYLITE_PYTHON", "/work/venv-bench/bin/python")
+#: pyfuzzylite's own environment (it needs numpy < 2): benchmarks/README.md
+FUZZYLITE_VENV = Path(__file__).resolve().parents[1] / ".venv-fuzzylite"
+FUZZYLITE_PY = os.environ.get("AFSTIK_FUZZYLITE_PYTHON", str(FUZZYLITE_VENV / "bin" / "python"))
 
 
 def median_time(fn, repeat=5, warmup=1):
@@ -563,7 +565,7 @@ def bench_urdf(quick: bool):
     )
     return (
         panda_step.markdown(rows)
-        + "\n\nTarget (issue 10): one Panda step (x, y, z) of CIK or RRBSI-AFSTIK, Pinocchio "
+        + "\n\nTarget (the URDF step): one Panda step (x, y, z) of CIK or RRBSI-AFSTIK, Pinocchio "
         + f"included, <= 12 us: {target}."
     )
 
@@ -718,7 +720,7 @@ def main(argv=None) -> int:
         ),
         ("afstik reproduce <= 15 s with figures", rep <= 15, fmt(rep, " s")),
     ]
-    md += ["## 5. Targets (issue 3)", ""]
+    md += ["## 5. Targets", ""]
     md.append(
         table(
             ["target", "met", "measured"],

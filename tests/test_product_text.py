@@ -25,11 +25,28 @@ def test_the_readme_starts_with_the_two_commands():
     assert re.search(rf"^{re.escape(run)}$", ci, flags=re.M), run
 
 
+def _product_files() -> list:
+    """What users read: the pages, and the code and results of src/, tools/ and benchmarks/."""
+    return [
+        ROOT / "README.md",
+        ROOT / "CONTRIBUTING.md",
+        *sorted((ROOT / "docs").glob("*.md")),
+        *sorted((ROOT / "src" / "afstik").rglob("*.py")),
+        *sorted((ROOT / "tools").glob("*.py")),
+        *sorted(p for p in (ROOT / "benchmarks").rglob("*") if p.suffix in (".py", ".md", ".txt")),
+        *sorted((ROOT / "benchmarks" / "results").glob("*.json")),
+    ]
+
+
 def test_no_page_cites_a_tracker_issue():
-    pages = [ROOT / "README.md", ROOT / "CONTRIBUTING.md", *sorted((ROOT / "docs").glob("*.md"))]
     found = [
         f"{p.relative_to(ROOT)}: {m.group(0)}"
-        for p in pages
+        for p in _product_files()
         for m in re.finditer(r"\b[Ii]ssues? #?\d+", p.read_text())
     ]
+    assert found == []
+
+
+def test_no_file_names_a_folder_of_the_machine_it_was_made_on():
+    found = [str(p.relative_to(ROOT)) for p in _product_files() if "/work/" in p.read_text()]
     assert found == []

@@ -1,4 +1,4 @@
-"""Pose paths with a varying orientation on the UR5 and the Panda (issue 13).
+"""Pose paths with a varying orientation on the UR5 and the Panda.
 
     python tools/pose_paths.py [--out results/pose_paths] [--no-figures]
 
@@ -18,7 +18,7 @@ that error):
      the joint limits;
    * ``waypoints``: ``docs/data/{robot}_turn90.csv``, a 90-degree turn of the
      tool (:data:`TURNS`) in 5 s while it moves 0.1 m along y and 0.05 m up;
-2. the acceptance run of issue 13: UR5, CIK with kp = 1e4, kd = 200 on the
+2. the acceptance run: UR5, CIK with kp = 1e4, kd = 200 on the
    waypoint file;
 3. exact against approximate orientation error on a fast reorientation:
    ``docs/data/ur5_turn90_fast.csv`` (90 degrees in 1 s), the UR5 starting
