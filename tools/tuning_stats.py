@@ -112,7 +112,9 @@ def collect(folders: list, out: Path) -> None:
     write_csv(out / CURVES, ["arm", "seed", "evaluation", "objective"],
               ((a, s, i, f"{v:.{DIGITS}g}") for a, s, i, v in curves))  # fmt: skip
     doc = {**settings, "seeds": seeds}
-    (out / "settings.json").write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
+    from afstik.io import write_text
+
+    write_text(out / "settings.json", json.dumps(doc, indent=1, sort_keys=True) + "\n")
 
 
 #: The columns of ``heldout.csv`` that are labels; every other one is a metric.
@@ -253,6 +255,11 @@ def _diverged(d: dict) -> int:
     return sum(math.isinf(v) for v in d.values())
 
 
+def _not_ok(d: dict) -> str:
+    """``k/n``: the runs of ``d`` that are not ok, of all."""
+    return f"{_diverged(d)}/{len(d)}"
+
+
 def divergence_table(values: dict, arms: list) -> list:
     """Held-out runs not ok (diverged or degraded) of every tuned arm: ``k / runs``.
 
@@ -263,10 +270,10 @@ def divergence_table(values: dict, arms: list) -> list:
         classes = list(dict.fromkeys(c for (s, c, _, t) in values if s == st and t == "yes"))
         for c in classes if len(classes) > 1 else []:
             cells = [values.get((st, c, a, "yes"), {}) for a in arms]
-            lines.append(f"| {st} | {c} | " + " | ".join(f"{_diverged(d)}/{len(d)}" for d in cells)
+            lines.append(f"| {st} | {c} | " + " | ".join(map(_not_ok, cells))
                          + " |")  # fmt: skip
         cells = [pooled(values, st, a, "yes") for a in arms]
-        lines.append(f"| {st} | **all** | " + " | ".join(f"{_diverged(d)}/{len(d)}" for d in cells)
+        lines.append(f"| {st} | **all** | " + " | ".join(map(_not_ok, cells))
                      + " |")  # fmt: skip
     return lines
 
@@ -427,7 +434,7 @@ def robot_summary(robot_dir: Path) -> str:
     lines = [head, "|---|---|" + "---|" * len(SETS) + "---|"]
     for a in arms:
         runs = [pooled(values, st, a, "yes") for st in SETS]
-        div = " · ".join(f"{_diverged(d)}/{len(d)}" for d in runs)
+        div = " · ".join(map(_not_ok, runs))
         cells = [_verdict_counts(values, st, a) if a != "cik" else "reference" for st in SETS]
         base = pooled(values, "test", a, "no")
         gain = _g(paired_stats(pooled(values, "test", a, "yes"), base)["median"]) if base else "-"
