@@ -46,3 +46,36 @@ def test_interrupted_run_resumes_to_the_same_result(obj, tmp_path):
 def test_budget_must_be_positive(obj, tmp_path):
     with pytest.raises(InputError):
         tune_method(space_for("cik"), obj, budget=0, seed=0, state_dir=tmp_path)
+
+
+def test_a_larger_budget_continues_to_the_result_of_a_fresh_run(obj, tmp_path):
+    fresh = tune_method(space_for("cik"), obj, budget=3 * POPSIZE, seed=2, state_dir=tmp_path / "f")
+    tune_method(space_for("cik"), obj, budget=POPSIZE, seed=2, state_dir=tmp_path / "x")
+    more = tune_method(space_for("cik"), obj, budget=3 * POPSIZE, seed=2, state_dir=tmp_path / "x")
+    assert _u(more) == _u(fresh) and more.best() == fresh.best()
+    assert [e["generation"] for e in more.evaluations] == [e["generation"] for e in fresh.evaluations]
+
+
+def test_a_budget_that_cannot_be_continued_exactly_is_refused(obj, tmp_path):
+    tune_method(space_for("cik"), obj, budget=POPSIZE + 3, seed=0, state_dir=tmp_path)
+    with pytest.raises(InputError, match="ended inside a generation"):
+        tune_method(space_for("cik"), obj, budget=2 * POPSIZE, seed=0, state_dir=tmp_path)
+    with pytest.raises(InputError, match="already saved"):
+        tune_method(space_for("cik"), obj, budget=POPSIZE, seed=0, state_dir=tmp_path)
+
+
+def test_a_folder_resumes_with_its_budget_or_a_larger_whole_one(tmp_path):
+    from afstik.tuning.optimizer import _prepare
+
+    def settings(budget, seed=0):
+        return {"robot": "planar2", "budget": budget, "seed": seed, "objective": "iae"}
+
+    _prepare(tmp_path, settings(2 * POPSIZE))
+    _prepare(tmp_path, settings(4 * POPSIZE))  # raised: continued
+    with pytest.raises(InputError, match="--budget"):
+        _prepare(tmp_path, settings(2 * POPSIZE))  # lowered
+    with pytest.raises(InputError, match="seed was 0"):
+        _prepare(tmp_path, settings(4 * POPSIZE, seed=1))
+    _prepare(tmp_path / "odd", settings(POPSIZE + 3))
+    with pytest.raises(InputError, match="multiple of"):
+        _prepare(tmp_path / "odd", settings(2 * POPSIZE))

@@ -21,6 +21,12 @@ and the same training scenarios:
   stopped by Ctrl-C or SIGKILL resumes from the last finished generation when
   started again into the same folder with the same settings, and gives the
   same result as an uninterrupted run.
+* A finished run started again with a larger budget continues where it
+  stopped: the optimizer's state after the last generation is the same
+  whatever the budget, so the result equals a fresh run with the larger
+  budget. This needs whole generations, so the earlier budget must be a
+  multiple of `POPSIZE` (the last generation of any other budget was cut
+  short and never told to CMA-ES).
 
 Example
 -------
@@ -154,6 +160,8 @@ def tune_method(
     if run is None:
         run = MethodRun(space.label)
         run.es = _new_es(space, seed)
+    _check_extension(run, budget)
+    run.done = len(run.evaluations) >= budget
     while not run.done:
         left = budget - len(run.evaluations)
         with warnings.catch_warnings():
@@ -189,6 +197,16 @@ def tune_method(
     return run
 
 
+def _check_extension(run: MethodRun, budget: int) -> None:
+    """Refuse a budget that the saved ``run`` cannot be continued to exactly."""
+    n = len(run.evaluations)
+    if n > budget:
+        raise InputError("budget", budget, f"at least the {n} evaluations already saved")
+    if budget > n and n % POPSIZE:
+        raise InputError("budget", budget, f"{n} (the saved run ended inside a generation, so "
+                         f"only a budget that is a multiple of {POPSIZE} can be raised)")  # fmt: skip
+
+
 # -- the whole tune: every method, held-out report, files ------------------------
 
 
@@ -219,7 +237,7 @@ def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", fro
     return out
 
 
-_RESUME_KEYS = ("robot", "budget", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
+_RESUME_KEYS = ("robot", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
                 "classes", "supervisor", "task", "plant")  # fmt: skip
 
 
@@ -240,6 +258,10 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
                 f"an empty folder, or one tuned with the same settings ({k} was {was!r} "
                 f"there, now {now!r})",
             )
+    was, now = old["budget"], settings["budget"]
+    if now < was or (now > was and was % POPSIZE):
+        raise InputError("--budget", now, f"{was} as in {state_dir.parent}, or a larger budget "
+                         f"if {was} is a multiple of {POPSIZE} (a finished run is continued)")
 
 
 def arms_for(methods, space: str = "full", supervisor=None) -> list:
