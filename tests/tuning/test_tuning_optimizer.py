@@ -53,12 +53,13 @@ def test_a_larger_budget_continues_to_the_result_of_a_fresh_run(obj, tmp_path):
     tune_method(space_for("cik"), obj, budget=POPSIZE, seed=2, state_dir=tmp_path / "x")
     more = tune_method(space_for("cik"), obj, budget=3 * POPSIZE, seed=2, state_dir=tmp_path / "x")
     assert _u(more) == _u(fresh) and more.best() == fresh.best()
-    assert [e["generation"] for e in more.evaluations] == [e["generation"] for e in fresh.evaluations]
+    gens = [e["generation"] for e in fresh.evaluations]
+    assert [e["generation"] for e in more.evaluations] == gens
 
 
 def test_a_budget_that_cannot_be_continued_exactly_is_refused(obj, tmp_path):
     tune_method(space_for("cik"), obj, budget=POPSIZE + 3, seed=0, state_dir=tmp_path)
-    with pytest.raises(InputError, match="ended inside a generation"):
+    with pytest.raises(InputError, match="inside a generation"):
         tune_method(space_for("cik"), obj, budget=2 * POPSIZE, seed=0, state_dir=tmp_path)
     with pytest.raises(InputError, match="already saved"):
         tune_method(space_for("cik"), obj, budget=POPSIZE, seed=0, state_dir=tmp_path)

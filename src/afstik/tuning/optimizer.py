@@ -203,8 +203,8 @@ def _check_extension(run: MethodRun, budget: int) -> None:
     if n > budget:
         raise InputError("budget", budget, f"at least the {n} evaluations already saved")
     if budget > n and n % POPSIZE:
-        raise InputError("budget", budget, f"{n} (the saved run ended inside a generation, so "
-                         f"only a budget that is a multiple of {POPSIZE} can be raised)")  # fmt: skip
+        raise InputError("budget", budget, f"{n}: the saved run ended inside a generation, "
+                         f"and only a multiple of {POPSIZE} can be raised")  # fmt: skip
 
 
 # -- the whole tune: every method, held-out report, files ------------------------
@@ -260,8 +260,12 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
             )
     was, now = old["budget"], settings["budget"]
     if now < was or (now > was and was % POPSIZE):
-        raise InputError("--budget", now, f"{was} as in {state_dir.parent}, or a larger budget "
-                         f"if {was} is a multiple of {POPSIZE} (a finished run is continued)")
+        raise InputError(
+            "--budget",
+            now,
+            f"{was} as in {state_dir.parent}, or a larger budget "
+            f"if {was} is a multiple of {POPSIZE} (a finished run is continued)",
+        )
 
 
 def arms_for(methods, space: str = "full", supervisor=None) -> list:
