@@ -246,3 +246,14 @@ def test_a_worker_killed_mid_study_changes_nothing(cluster, scenarios, reference
     assert res.chunks["computed"] == 40 and res.counts == {"ok": 2000}
     write_batch(res, tmp_path)
     _same(tmp_path, reference)
+
+
+def test_a_local_cluster_runs_its_workers_without_the_dask_profiler():
+    import dask
+
+    def profiling():
+        return dask.config.get("distributed.worker.profile.enabled")
+
+    with open_engine(workers=1) as engine:
+        assert list(engine.client.run(profiling).values()) == [False]
+    assert dask.config.get("distributed.worker.profile.enabled")  # this process untouched

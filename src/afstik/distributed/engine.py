@@ -123,13 +123,20 @@ def open_engine(
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise InputError("workers", workers, "a positive integer")
         numba_threads = max(1, (os.cpu_count() or 1) // (workers * threads_per_worker))
-        cluster = distributed.LocalCluster(
-            n_workers=workers,
-            threads_per_worker=threads_per_worker,
-            processes=True,
-            silence_logs=40,  # logging.ERROR
-            env={"NUMBA_NUM_THREADS": str(numba_threads)},
-        )
+        import dask
+
+        # Dask's statistical profiler samples every task thread each 10 ms and
+        # merges the stacks on the worker's event loop: CPU taken from afstik's
+        # long tasks on a machine whose cores are all busy. The nannies hand
+        # this config to the workers they start.
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=threads_per_worker,
+                processes=True,
+                silence_logs=40,  # logging.ERROR
+                env={"NUMBA_NUM_THREADS": str(numba_threads)},
+            )
         client = distributed.Client(cluster)
         desc = f"LocalCluster of {workers} worker{'s' * (workers > 1)}"
     else:
