@@ -71,7 +71,11 @@ BOOTSTRAP = 2000
 #: The held-out sets, in the order of the tables (``paper``: one scenario per seed).
 SETS = ("test", "ood", "paper")
 #: Evaluations at which the tuning-curve table reads the best objective so far.
-CURVE_AT = (50, 100, 200, 300, 400)
+CURVE_AT = (50, 100, 200, 400, 600, 800)
+#: The budgets the study was run with, in order: 400 first, then 800 for every
+#: arm when the rule below said 400 was not enough. The rule is applied to each
+#: (a run's first 400 evaluations are the same at either budget).
+TRIED = (400, 800)
 #: The tuning-curve figure's y range starts after this many evaluations.
 CURVE_ZOOM = 20
 #: The budget counts as enough when, for every arm, the median best-so-far
@@ -316,16 +320,23 @@ def against_table(values: dict, arms: list, other: str) -> list:
     return lines
 
 
+def _budgets(n: int) -> list:
+    """The budgets of :data:`TRIED` within ``n`` evaluations, and ``n`` itself."""
+    return [b for b in TRIED if b < n] + [n]
+
+
 def budget_table(best_so_far: dict) -> list:
-    """The median best-so-far objective at :data:`CURVE_AT` and its change in the last quarter."""
+    """The median best-so-far objective at :data:`CURVE_AT`, and its change over the
+    last quarter of each budget tried."""
     n = min(a.shape[1] for a in best_so_far.values())
-    at = [k for k in CURVE_AT if k <= n]
-    lines = ["| arm | " + " | ".join(f"after {k}" for k in at)
-             + f" | change over evaluations {n - n // 4 + 1}-{n} |",
-             "|---|" + "---:|" * (len(at) + 1)]  # fmt: skip
+    at, budgets = [k for k in CURVE_AT if k <= n], _budgets(n)
+    lines = ["| arm | " + " | ".join(f"after {k}" for k in at) + " | "
+             + " | ".join(f"change over evaluations {b - b // 4 + 1}-{b}" for b in budgets)
+             + " |", "|---|" + "---:|" * (len(at) + len(budgets))]  # fmt: skip
     for arm, a in best_so_far.items():
         med = np.median(a, axis=0)
-        cells = [_g(med[k - 1]) for k in at] + [f"{change(med):.1%}".replace("-0.0%", "0.0%")]
+        cells = [_g(med[k - 1]) for k in at]
+        cells += [f"{change(med[:b]):.1%}".replace("-0.0%", "0.0%") for b in budgets]
         lines.append(f"| {arm} | " + " | ".join(cells) + " |")
     return lines
 
@@ -337,13 +348,20 @@ def change(median: np.ndarray) -> float:
 
 
 def budget_verdict(best_so_far: dict) -> str:
-    """Whether the budget is enough, by the :data:`ENOUGH` rule."""
-    slow = [a for a, x in best_so_far.items() if -change(np.median(x, axis=0)) >= ENOUGH]
+    """Whether each budget tried was enough, by the :data:`ENOUGH` rule."""
+    n = min(a.shape[1] for a in best_so_far.values())
     rule = f"by {ENOUGH:.0%} or more over the last quarter of the budget"
-    if not slow:
-        return f"No arm's median best objective improved {rule}: the budget is enough."
-    which = "it" if len(slow) == 1 else "them"
-    return f"Still improving {rule}: {', '.join(slow)}. The budget is not enough for {which}."
+    out = []
+    for b in _budgets(n):
+        slow = [a for a, x in best_so_far.items() if -change(np.median(x[:, :b], axis=0)) >= ENOUGH]
+        if not slow:
+            out.append(f"At {b} evaluations no arm's median best objective improved {rule}: "
+                       f"the budget is enough.")  # fmt: skip
+        else:
+            which = "it" if len(slow) == 1 else "them"
+            out.append(f"At {b} evaluations still improving {rule}: {', '.join(slow)}. "
+                       f"The budget is not enough for {which}.")  # fmt: skip
+    return " ".join(out)
 
 
 def curves(robot_dir: Path) -> dict:

@@ -105,6 +105,20 @@ def test_the_budget_rule_reads_the_last_quarter_of_the_median_curve(tool):
     assert table[2:] == ["| cik | 0.0% |", "| afstik | -10.0% |"]  # no CURVE_AT below 8
 
 
+def test_the_budget_rule_is_applied_to_each_budget_tried(tool, monkeypatch):
+    monkeypatch.setattr(tool, "TRIED", (8, 16))
+    curve = np.array([[4.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9] + [0.9] * 8] * 3)
+    table = tool.budget_table({"afstik": curve})
+    assert table[0].endswith("| change over evaluations 7-8 | change over evaluations 13-16 |")
+    assert table[2] == "| afstik | -10.0% | 0.0% |"
+    verdict = tool.budget_verdict({"afstik": curve})
+    assert verdict.startswith("At 8 evaluations still improving") and "not enough for it" in verdict
+    assert verdict.endswith(
+        "At 16 evaluations no arm's median best objective improved by 1% or "
+        "more over the last quarter of the budget: the budget is enough."
+    )
+
+
 def test_readme_summary_gives_each_arms_divergences_and_verdicts(tool, tmp_path):
     def iae(seed, i, m):
         if m == "cik":
