@@ -80,3 +80,15 @@ def test_a_folder_resumes_with_its_budget_or_a_larger_whole_one(tmp_path):
     _prepare(tmp_path / "odd", settings(POPSIZE + 3))
     with pytest.raises(InputError, match="multiple of"):
         _prepare(tmp_path / "odd", settings(2 * POPSIZE))
+
+
+def test_heldout_runs_need_every_arm_tuned(obj, tmp_path):
+    from afstik.errors import AfstikError
+    from afstik.tuning.optimizer import _prepare, heldout_task
+
+    settings = {"robot": "planar2", "budget": POPSIZE, "seed": 0, "quick": True, "frozen": False}
+    state_dir = _prepare(tmp_path, settings)
+    tune_method(space_for("cik"), obj, budget=POPSIZE, seed=0, state_dir=state_dir)
+    with pytest.raises(AfstikError, match="csosm-aik is not tuned yet"):
+        heldout_task({"methods": ["cik", "csosm-aik"], "space": "full",
+                      "state_dir": str(state_dir)})  # fmt: skip

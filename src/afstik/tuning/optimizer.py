@@ -55,7 +55,7 @@ from afstik.errors import AfstikError, InputError, check_choice
 from afstik.io import write_bytes
 
 __all__ = ["tune_method", "MethodRun", "SIGMA0", "POPSIZE", "DEFAULT_BUDGET", "QUICK_BUDGET",
-           "run_tuning", "run_seeds", "tune_task", "arms_for"]  # fmt: skip
+           "run_tuning", "run_seeds", "tune_task", "heldout_task", "arms_for"]  # fmt: skip
 
 #: CMA-ES initial step size on the unit box.
 SIGMA0 = 0.25
@@ -343,6 +343,7 @@ def run_tuning(
     supervisor=None,
     task: str | None = None,
     plant: str = "kinematic",
+    rows: list | None = None,
 ):
     """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
 
@@ -357,12 +358,13 @@ def run_tuning(
     [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec] to tune instead, for the one fuzzy
     method of ``methods`` ([`arms_for`][afstik.tuning.optimizer.arms_for]); its held-out
     ``tuned = no`` rows are that spec as given. ``task``, ``plant``: a URDF robot's task
-    and plant ([`check_target`][afstik.tuning.scenarios.check_target]).
+    and plant ([`check_target`][afstik.tuning.scenarios.check_target]). ``rows``: the
+    held-out rows when they are already computed from the finished states (a
+    [`heldout_task`][afstik.tuning.optimizer.heldout_task]); otherwise they are computed here.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
     from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
     from afstik.tuning.peer_runs import check_peer_target
-    from afstik.tuning.report import heldout_rows
     from afstik.tuning.result import TuningResult
     from afstik.tuning.scenarios import check_target, paper_keys, scenario_set
 
@@ -408,13 +410,49 @@ def run_tuning(
                 f"{len(run.evaluations)} evaluations")  # fmt: skip
     labels = [a.label for a in arms]
     best = {m: runs[m].best()["params"] for m in labels}
-    defaults = {a.label: a.default_params() for a in arms}
-    rows = heldout_rows(robot, best, seed=seed, quick=quick, frozen=frozen, inverse=inverse,
-                        defaults=defaults, task=task, plant=plant)  # fmt: skip
+    if rows is None:
+        rows = _heldout(arms, best, settings)
     res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
                        paper_keys(robot, seed, quick, task, plant))  # fmt: skip
     res.save(out)
     return res
+
+
+def _heldout(arms, best: dict, settings: dict) -> list:
+    """The held-out rows of the tuned ``best`` settings of ``arms`` (and their defaults)."""
+    from afstik.tuning.report import heldout_rows
+
+    defaults = {a.label: a.default_params() for a in arms}
+    return heldout_rows(settings["robot"], best, seed=settings["seed"], quick=settings["quick"],
+                        frozen=settings["frozen"], inverse=settings.get("inverse", "dls"),
+                        defaults=defaults, task=settings.get("task"),
+                        plant=settings.get("plant", "kinematic"))  # fmt: skip
+
+
+def heldout_task(inp: dict) -> dict:
+    """The held-out runs of one seed whose arms are all tuned (a Dask task of
+    [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
+
+    ``inp``: ``methods, space, state_dir``; the rest comes from the folder's
+    ``settings.json``. Returns ``{"rows": the held-out rows}`` (plain strings and
+    floats, which the chunk store's JSON gives back exactly).
+    """
+    import json
+
+    from afstik.fuzzy.spec import SupervisorSpec
+
+    state_dir = Path(inp["state_dir"])
+    settings = json.loads((state_dir / "settings.json").read_text(encoding="utf-8"))
+    sup = settings.get("supervisor")
+    arms = arms_for(inp["methods"], inp["space"], None if sup is None else
+                    SupervisorSpec.from_dict(sup))  # fmt: skip
+    best = {}
+    for a in arms:
+        run = load_state(state_dir, a.label)
+        if run is None or not run.done:
+            raise AfstikError(f"{state_dir}: {a.label} is not tuned yet (held-out runs need it)")
+        best[a.label] = run.best()["params"]
+    return {"rows": _heldout(arms, best, settings)}
 
 
 def tune_task(inp: dict) -> dict:
@@ -452,9 +490,10 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
     ``out/seed<S>``.
 
     With a Dask ``client``, every (seed, arm) is first tuned as its own task
-    ([`tune_task`][afstik.tuning.optimizer.tune_task], the arm's evaluations inside the task); each
-    seed's held-out rows are then computed here, from the saved states. Without one,
-    the seeds run one after another. The results are the same either way.
+    ([`tune_task`][afstik.tuning.optimizer.tune_task], the arm's evaluations inside the task), then
+    each seed's held-out runs are a task of their own
+    ([`heldout_task`][afstik.tuning.optimizer.heldout_task]), and the files are written here.
+    Without one, the seeds run one after another. The results are the same either way.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] of every seed.
     """
     out = Path(out)
@@ -486,5 +525,18 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
         keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
         run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,
                    name="afstik-tune-seed")  # fmt: skip
+        held = [{"methods": list(methods), "space": kw.get("space", "full"),
+                 "state_dir": str(out / f"seed{s}" / "state")} for s in seeds]  # fmt: skip
+        done = run_chunks(
+            heldout_task,
+            held,
+            client=client,
+            name="afstik-tune-heldout",
+            store=ChunkStore(None, "tune-heldout", [f"seed{s}" for s in seeds]),
+        )
+        rows = [r["rows"] for r in done.results]
+    else:
+        rows = [None] * len(seeds)
     return [run_tuning(methods, robot=robot, budget=budget, seed=s, quick=quick,
-                       out=out / f"seed{s}", log=log, **kw) for s in seeds]  # fmt: skip
+                       out=out / f"seed{s}", log=log, rows=r, **kw)
+            for s, r in zip(seeds, rows, strict=True)]  # fmt: skip
