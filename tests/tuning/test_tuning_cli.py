@@ -85,6 +85,21 @@ def test_other_settings_in_the_same_folder_are_refused(tuned, capsys):
     assert err.count("\n") == 1 and "budget" in err
 
 
+def test_a_larger_budget_continues_a_finished_folder(tmp_path, capsys):
+    args = ["tune", "--quick", "--method", "cik"]
+    assert main([*args, "--budget", "10", "--out", str(tmp_path / "x")]) == 0
+    assert main([*args, "--budget", "20", "--out", str(tmp_path / "x")]) == 0
+    assert main([*args, "--budget", "20", "--out", str(tmp_path / "fresh")]) == 0
+    a = json.loads((tmp_path / "x" / "tuning.json").read_text())
+    b = json.loads((tmp_path / "fresh" / "tuning.json").read_text())
+    assert a["methods"] == b["methods"] and a["methods"]["cik"]["count"] == 20
+    assert a["settings"]["budget"] == 20
+    capsys.readouterr()
+    assert main([*args, "--budget", "10", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--budget: got 10" in err and "20" in err
+
+
 def _cli(args):
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     return subprocess.Popen([sys.executable, "-m", "afstik.cli", *args], env=env,

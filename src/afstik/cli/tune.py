@@ -10,7 +10,9 @@
     afstik tune --robot panda --plant mujoco --method all,pink,mink --quick --out runs/peers
 
 Rerunning into the same folder with the same settings resumes from the last
-finished generation (after Ctrl-C or kill -9). See [`afstik.tuning`][afstik.tuning].
+finished generation (after Ctrl-C or kill -9); with a larger ``--budget`` it
+continues a finished run, as a fresh run with that budget would. See
+[`afstik.tuning`][afstik.tuning].
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     t.add_argument(
         "--budget",
         help=f"objective evaluations per method (default {DEFAULT_BUDGET}; "
-        f"{QUICK_BUDGET} with --quick)",
+        f"{QUICK_BUDGET} with --quick); a larger one continues a finished --out folder",
     )
     t.add_argument("--seed", default="0", help="seed of the scenario sets and CMA-ES (default 0)")
     t.add_argument(
