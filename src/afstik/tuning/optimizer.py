@@ -203,8 +203,8 @@ def _check_extension(run: MethodRun, budget: int) -> None:
     if n > budget:
         raise InputError("budget", budget, f"at least the {n} evaluations already saved")
     if budget > n and n % POPSIZE:
-        raise InputError("budget", budget, f"{n}: the saved run ended inside a generation, "
-                         f"and only a multiple of {POPSIZE} can be raised")  # fmt: skip
+        why = f"the saved run ended inside a generation; only a multiple of {POPSIZE} is raised"
+        raise InputError("budget", budget, f"{n} ({why})")
 
 
 # -- the whole tune: every method, held-out report, files ------------------------
