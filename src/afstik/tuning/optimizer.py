@@ -197,12 +197,18 @@ def tune_method(
     return run
 
 
+def _continuable(done: int, budget: int) -> bool:
+    """Whether a run saved after ``done`` evaluations can go on to ``budget`` exactly:
+    the same count, or more after whole generations only."""
+    return budget == done or (budget > done and done % POPSIZE == 0)
+
+
 def _check_extension(run: MethodRun, budget: int) -> None:
     """Refuse a budget that the saved ``run`` cannot be continued to exactly."""
     n = len(run.evaluations)
     if n > budget:
         raise InputError("budget", budget, f"at least the {n} evaluations already saved")
-    if budget > n and n % POPSIZE:
+    if not _continuable(n, budget):
         why = f"the saved run ended inside a generation; only a multiple of {POPSIZE} is raised"
         raise InputError("budget", budget, f"{n} ({why})")
 
@@ -259,7 +265,7 @@ def _check_resume(state_dir: Path, settings: dict) -> None:
                 f"there, now {now!r})",
             )
     was, now = old["budget"], settings["budget"]
-    if now < was or (now > was and was % POPSIZE):
+    if not _continuable(was, now):
         raise InputError(
             "--budget",
             now,
