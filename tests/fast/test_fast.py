@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -24,6 +30,7 @@ from afstik.studies.experiments import EXPERIMENTS
 CUSTOM = example_spec()
 FIELDS = ("t", "q", "qd", "x_d", "x", "e", "e_dot", "kp", "kd", "damping")
 TOL = 1e-9
+SRC = Path(__file__).resolve().parents[2] / "src"
 
 
 #: CSOSM-AIK's K1 |sigma|^(1/2) term is not Lipschitz at sigma = 0: while
@@ -371,3 +378,62 @@ def test_without_noise_true_and_measured_are_the_same():
         assert res.e_true is None
         np.testing.assert_equal(res.metrics(), res.measured_metrics())
         assert "measured" not in res.summary()
+
+
+#: A child process that signals itself while it is inside the compiled loop:
+#: SIGALRM, whose handler raises KeyboardInterrupt as Ctrl-C's does, armed for
+#: a tenth of the loop's measured time just before the kernel is called.
+_CTRL_C_IN_THE_LOOP = r"""
+import signal, time
+import afstik
+from afstik.controllers import make_controller
+from afstik.fast import kernels
+from afstik.studies.experiments import EXPERIMENTS
+
+exp = EXPERIMENTS["planar2"]
+real, timing = kernels.run, {"delay": 0.0, "took": 0.0}
+
+def armed(*records):
+    if timing["delay"]:
+        signal.setitimer(signal.ITIMER_REAL, timing["delay"])
+    t0 = time.perf_counter()
+    out = real(*records)
+    timing["took"] = time.perf_counter() - t0
+    return out
+
+def ctrl_c(signum, frame):
+    raise KeyboardInterrupt
+
+kernels.run = armed
+signal.signal(signal.SIGALRM, ctrl_c)
+
+def run(duration):
+    ctrl = make_controller("afstik", exp.kinematics())
+    afstik.simulate(ctrl, exp.path(), exp.q0, duration=duration, dt=1e-4, backend="fast")
+
+run(0.01)  # compiled or loaded from the cache here, outside the timed call
+run(50.0)
+timing["delay"] = timing["took"] / 10  # well inside the loop, however noisy the machine
+try:
+    run(50.0)
+except KeyboardInterrupt as exc:
+    frames = []
+    tb = exc.__traceback__
+    while tb is not None:
+        frames.append(tb.tb_frame.f_code.co_name)
+        tb = tb.tb_next
+    # the handler ran from `armed` itself: the compiled call had returned
+    print("interrupted in", " > ".join(frames[-2:]))
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX interval timers")
+def test_ctrl_c_inside_the_compiled_loop_is_an_interrupt_not_a_crash():
+    # A run returning a namedtuple segfaulted here: numba boxes one by
+    # unpickling its class, the pending interrupt raised in that Python code,
+    # and numba called the NULL it got back.
+    env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, "-c", _CTRL_C_IN_THE_LOOP], env=env,
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.stdout.strip() == "interrupted in armed > ctrl_c"

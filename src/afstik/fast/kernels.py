@@ -205,7 +205,7 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 # -- the closed loop ---------------------------------------------------------------
 @njit(**JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
-    """Simulate one run of a planar arm; returns an `Outcome` (samples, code, axis).
+    """Simulate one run of a planar arm; returns ``(last, code, axis)``: samples, code, axis.
 
     ``robot`` (`PlanarRobot`), ``law`` (`GainLaw`), ``path``
     (`Path`), ``setup`` (`Setup`: initial state, dt, samples,
@@ -312,7 +312,10 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
         else:
             hold(qt, qdt, qdd, dt, dims)
     w_out[:] = w_int
-    return Outcome(last, code, axis)
+    # A plain tuple, not an `Outcome`: numba boxes a namedtuple by unpickling
+    # its class, which is Python code. A Ctrl-C that arrived during the loop
+    # raises there, and numba then calls the NULL it got back: a segfault.
+    return last, code, axis
 
 
 # The batch's copy of the loop: the same source, compiled with FMA contraction
@@ -385,7 +388,7 @@ def _batch_run(r, batch, dims):
     px, pv, pa = empty, empty, empty
     if pid >= 0:
         px, pv, pa = paths.samples[pid, 0], paths.samples[pid, 1], paths.samples[pid, 2]
-    res = _run_batch_loop(
+    last, code, axis = _run_batch_loop(
         PlanarRobot(
             robot.a_m[r], robot.off_m[r], robot.S[r], robot.a_p[r], robot.off_p[r], robot.measure[r]
         ),
@@ -405,9 +408,9 @@ def _batch_run(r, batch, dims):
         ),
         dims,
     )
-    out.last[r] = res.last
-    out.code[r] = res.code
-    out.axis[r] = res.axis
+    out.last[r] = last
+    out.code[r] = code
+    out.axis[r] = axis
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
