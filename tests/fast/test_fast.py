@@ -427,6 +427,7 @@ except KeyboardInterrupt as exc:
 """
 
 
+@pytest.mark.compiler  # the boxing of a compiled call: nothing to see under NUMBA_DISABLE_JIT
 @pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX interval timers")
 def test_ctrl_c_inside_the_compiled_loop_is_an_interrupt_not_a_crash():
     # A run returning a namedtuple segfaulted here: numba boxes one by
