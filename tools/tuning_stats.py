@@ -71,11 +71,12 @@ BOOTSTRAP = 2000
 #: The held-out sets, in the order of the tables (``paper``: one scenario per seed).
 SETS = ("test", "ood", "paper")
 #: Evaluations at which the tuning-curve table reads the best objective so far.
-CURVE_AT = (50, 100, 200, 400, 600, 800)
-#: The budgets the study was run with, in order: 400 first, then 800 for every
-#: arm when the rule below said 400 was not enough. The rule is applied to each
-#: (a run's first 400 evaluations are the same at either budget).
-TRIED = (400, 800)
+CURVE_AT = (50, 100, 200, 400, 800, 1200, 1600)
+#: The budgets the study was run with, in order: 400 first, then twice the last
+#: one for every arm of a robot whenever the rule below said it was not enough.
+#: The rule is applied to each (a run's first 400 evaluations are the same at
+#: any larger budget).
+TRIED = (400, 800, 1600)
 #: The tuning-curve figure's y range starts after this many evaluations.
 CURVE_ZOOM = 20
 #: The budget counts as enough when, for every arm, the median best-so-far
