@@ -97,7 +97,7 @@ def test_simulate_gives_the_step_the_run_limits_and_no_clamp_fires():
     lim = JointLimits([-0.2, -3.0], [3.0, 3.0], [5.0, 5.0], handling="enforce")
     ctrl = make_controller("rrbsi-afstik", planar2(), inverse="qp")
     res = simulate(ctrl, FigureEight(), [0.0, 2.8], duration=2.0, limits=lim, qd0=[-1.0, 0.0])
-    assert res.meta["backend"] == "python"
+    assert res.meta["backend"] == "fast"  # afstik.fast.planar_qp
     assert [d["kind"] for d in res.constraints["limits"]] == ["position", "velocity"]
     assert res.constraints["active_steps"]["position"] > 0
     assert res.joint_limits["clamps"] == 0 and res.joint_limits["max_position_violation"] == 0.0

@@ -22,7 +22,7 @@ from afstik.fast.pack import pack_controller
 from afstik.fuzzy.spec import example_spec, paper_spec
 from afstik.fuzzy.supervisor import RULE_BASES, FuzzySupervisor
 from afstik.kinematics import PlanarArm
-from afstik.sim.metrics import tracking_metrics
+from afstik.sim.metrics import gain_metrics, tracking_metrics
 from afstik.sim.uncertainty import Uncertainty
 from afstik.studies.experiments import EXPERIMENTS
 
@@ -362,8 +362,9 @@ def test_noise_metrics_are_on_the_true_error(method, robot, delay):
     np.testing.assert_allclose(slow.e - slow.e_true, -noise, rtol=0, atol=1e-12)
     for res in (fast, slow):
         true, meas = res.metrics(), res.measured_metrics()
-        np.testing.assert_equal(true, tracking_metrics(res.t, res.e_true, res.axes))
-        np.testing.assert_equal(meas, tracking_metrics(res.t, res.e, res.axes))
+        gains = gain_metrics(res.t, res.kp, res.kd, res.axes)
+        np.testing.assert_equal(true, tracking_metrics(res.t, res.e_true, res.axes) | gains)
+        np.testing.assert_equal(meas, tracking_metrics(res.t, res.e, res.axes) | gains)
         assert true["max_abs_error"] != meas["max_abs_error"]
         doc = res.summary()
         assert doc["IAE"] == true["IAE"]
@@ -438,3 +439,47 @@ def test_ctrl_c_inside_the_compiled_loop_is_an_interrupt_not_a_crash():
                           capture_output=True, text=True, timeout=600)  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stdout.strip() == "interrupted in armed > ctrl_c"
+
+
+# -- the filtered supervisor (tau_in, tau_gain) ---------------------------------------
+FILTERS = [(0.01, 0.0), (0.0, 0.02), (0.005, 0.01)]
+
+
+@pytest.mark.parametrize("tau_in, tau_gain", FILTERS)
+@pytest.mark.parametrize("method", ["afstik", "rrb-afstik", "rrbsi-afstik"])
+def test_planar_filtered_equals_readable_under_noise(method, tau_in, tau_gain):
+    exp = EXPERIMENTS["planar2"]
+    nominal = exp.kinematics()
+    u = Uncertainty(noise_std=2e-4, seed=5)
+    spec = paper_spec(method, tau_in=tau_in, tau_gain=tau_gain)
+    ctrl = make_controller(method, nominal, supervisor=spec)
+    assert choose_backend("auto", ctrl) == "fast"
+    kw = {"duration": 0.4, "noise": u.noise(401, nominal.n_axes), "plant": u.plant(nominal)}
+    assert_same(*both(ctrl, exp.path(), exp.q0, **kw))
+
+
+def test_custom_two_input_spec_filtered_on_planar3():
+    exp = EXPERIMENTS["planar3"]
+    spec = example_spec().replace(tau_in=0.003, tau_gain=0.007)
+    ctrl = make_controller("afstik", exp.kinematics(), supervisor=spec)
+    assert_same(*both(ctrl, exp.path(), exp.q0, duration=0.4))
+
+
+def test_filter_changes_the_gains_and_off_is_the_paper_exactly():
+    exp = EXPERIMENTS["planar2"]
+    nominal = exp.kinematics()
+    u = Uncertainty(noise_std=2e-4, seed=5)
+    kw = {"duration": 0.4, "noise": u.noise(401, nominal.n_axes), "plant": u.plant(nominal)}
+    runs = {}
+    for name, spec in {
+        "paper": paper_spec("rrbsi-afstik"),
+        "zero": paper_spec("rrbsi-afstik", tau_in=0.0, tau_gain=0.0),
+        "on": paper_spec("rrbsi-afstik", tau_in=0.01, tau_gain=0.01),
+    }.items():
+        ctrl = make_controller("rrbsi-afstik", nominal, supervisor=spec)
+        runs[name] = afstik.simulate(ctrl, exp.path(), exp.q0, **kw)
+    np.testing.assert_array_equal(runs["paper"].kp, runs["zero"].kp)
+    np.testing.assert_array_equal(runs["paper"].q, runs["zero"].q)
+    late = runs["on"].t > 0.2
+    sd_on, sd_paper = runs["on"].kp[late].std(axis=0), runs["paper"].kp[late].std(axis=0)
+    assert sd_on.max() < 0.1 * sd_paper.max()

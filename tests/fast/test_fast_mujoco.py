@@ -31,13 +31,13 @@ def robots():
     return {task: load_robot("panda", task=task) for task in ("position", "pose")}
 
 
-def run(robot, method, backend, duration=0.4, plant_kw=None, **kw):
+def run(robot, method, backend, duration=0.4, plant_kw=None, ctrl_kw=None, **kw):
     plant = MujocoPlant(robot, **(plant_kw or {"payload": 1.0}))
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
     limits = JointLimits.from_robot(robot, "enforce")
     res = simulate(
-        make_controller(method, robot), traj, robot.q_ref, duration=duration, plant=plant,
-        limits=limits, backend=backend, **kw,
+        make_controller(method, robot, **(ctrl_kw or {})), traj, robot.q_ref, duration=duration,
+        plant=plant, limits=limits, backend=backend, **kw,
     )  # fmt: skip
     return res, plant
 
@@ -78,6 +78,17 @@ def test_compiled_loop_equals_readable(robots, task, method, plant_kw):
         assert slow.torque["torque_clips"] > 0  # the limits were exercised
     if "torque_limits" in plant_kw:
         assert slow.torque["torque_clips"] > 0
+
+
+def test_filtered_supervisor_under_torque_noise_equals_readable(robots):
+    """The filtered supervisor (tau_in, tau_gain) in the compiled MuJoCo loop."""
+    robot = robots["position"]
+    kw = {"plant_kw": {"torque_noise": 2.0, "seed": 7}, "ctrl_kw": {"tau_in": 0.01,
+          "tau_gain": 0.02}}  # fmt: skip
+    slow, ps = run(robot, "rrbsi-afstik", "python", **kw)
+    fast, pf = run(robot, "rrbsi-afstik", "auto", **kw)
+    assert_same(fast, slow, pf, ps)
+    assert np.ptp(slow.kp) > 0
 
 
 def test_divergence_is_the_readable_one(robots):

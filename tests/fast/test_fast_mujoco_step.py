@@ -82,6 +82,15 @@ def test_backends_of_make_controller(robots):
         fast.step(np.zeros(6), np.zeros(7), np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)
 
 
+def test_filtered_supervisor_stays_readable_in_a_user_loop(robots):
+    """The user step packs one dt; a filtered supervisor's factors depend on it."""
+    robot = robots["position"]
+    with pytest.raises(InputError, match="filtered fuzzy supervisor"):
+        make_controller("rrbsi-afstik", robot, tau_in=0.01, backend="fast")
+    auto = make_controller("rrbsi-afstik", robot, tau_gain=0.01, backend="auto")
+    assert isinstance(auto, Controller)
+
+
 def test_docstring_example():
     import doctest
 
@@ -89,3 +98,84 @@ def test_docstring_example():
 
     failures, attempted = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert failures == 0 and attempted > 0
+
+
+def test_out_receives_the_command_and_is_checked(robots):
+    robot = robots["position"]
+    fast = make_controller("rrbsi-afstik", robot, backend="fast")
+    q, qd, x_d, xd_d, xdd_d = next(states(robot, 1, seed=3))
+    new = fast.step(q, qd, x_d, xd_d, xdd_d, 1e-3)
+    fast.reset()
+    out = np.full(robot.n_joints, np.nan)
+    got = fast.step(q, qd, x_d, xd_d, xdd_d, 1e-3, out=out)
+    assert got is out
+    np.testing.assert_array_equal(out, new)
+    for bad in (np.zeros(6), np.zeros(7, dtype=np.float32), [0.0] * 7):
+        with pytest.raises(InputError, match="^out: "):
+            fast.step(q, qd, x_d, xd_d, xdd_d, 1e-3, out=bad)
+
+
+CHILD = """
+import numpy as np
+from numba.core.runtime import rtsys
+from afstik.controllers import make_controller
+from afstik.kinematics.urdf import load_robot
+
+from afstik.constraints import ConstrainedStep
+from afstik.constraints.binding import run_limits
+from afstik.sim.limits import JointLimits
+
+robot = load_robot("panda")
+out = np.zeros(7)
+limits = run_limits(7, joint_limits=JointLimits.from_robot(robot, "enforce"))
+for method in ("cik", "rrbsi-afstik", "qp"):
+    if method == "qp":
+        step = make_controller("cik", robot, ConstrainedStep(limits), backend="fast")
+    else:
+        step = make_controller(method, robot, backend="fast")
+    q, qd, x_d, z = robot.q_ref.copy(), np.zeros(7), robot.fk(robot.q_ref) + 0.01, np.zeros(3)
+    step.step(q, qd, x_d, z, z, 1e-3, out=out)
+    before = rtsys.get_allocation_stats()
+    for _ in range(200):
+        step.step(q, qd, x_d, z, z, 1e-3, out=out)
+        step.step(q, qd, x_d, z, z, 1e-3, x=None if method == "qp" else x_d, out=out)
+    after = rtsys.get_allocation_stats()
+    print(method, after.alloc - before.alloc, after.free - before.free)
+"""
+
+
+@pytest.mark.compiler
+def test_the_compiled_call_allocates_nothing():
+    """numba's runtime statistics (only on at start-up, hence a child) count no allocation."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_NRT_STATS="1")
+    done = subprocess.run(
+        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[:3] == ["cik 0 0", "rrbsi-afstik 0 0", "qp 0 0"], done.stdout
+
+
+def test_fast_step_with_the_constrained_step(robots):
+    from afstik.constraints import ConstrainedStep
+    from afstik.constraints.binding import run_limits
+    from afstik.sim.limits import JointLimits
+
+    robot = robots["position"]
+    limits = lambda: run_limits(7, joint_limits=JointLimits.from_robot(robot, "enforce"))  # noqa: E731
+    slow = make_controller("rrbsi-afstik", robot, inverse=ConstrainedStep(limits()))
+    fast = make_controller("rrbsi-afstik", robot, inverse=ConstrainedStep(limits()), backend="fast")
+    assert isinstance(fast, FastStep)
+    for q, qd, x_d, xd_d, xdd_d in states(robot, 40, seed=7):
+        a = fast.step(q, qd, x_d, xd_d, xdd_d, 1e-3)
+        b = slow.step(q, qd, x_d, xd_d, xdd_d, 1e-3)
+        np.testing.assert_allclose(a, b, rtol=0, atol=TOL * max(1.0, np.abs(b).max()))
+    # the limits bound: the comparison covers active rows, not only delta = 0
+    assert sum(slow.inverse.report()["active_rows"].values()) > 0
+    with pytest.raises(InputError, match="^x: "):
+        fast.step(q, qd, x_d, xd_d, xdd_d, 1e-3, x=x_d)
+    with pytest.raises(InputError, match="ConstrainedStep\\(limits\\)"):
+        make_controller("cik", robot, inverse="qp", backend="fast")

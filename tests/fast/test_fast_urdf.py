@@ -105,14 +105,20 @@ def test_same_as_readable(robots, key, method):
         # the rates as tests/fast/test_fast.py does for CSOSM-AIK (its sqrt|sigma| term
         # is not Lipschitz at 0).
         q0 = q0 + 1e-3
-        rate_tol = 1e-5 if robot.n_joints == robot.n_axes else 1e-4
-    tol = TOL
+        # Where sigma passes within a last bit of 0, the two paths can flip its
+        # sign one sample apart: from then on the rates differ by about
+        # k1 sqrt|sigma| dt through J^-1, and the positions by up to the rate
+        # difference x the time left. Measured on the UR5's pose task with the
+        # approximate orientation error (numba 0.68, pin 4.1): sigma_y within
+        # 1e-6 of 0 at 0.31 s, qd within 3.7e-5 after it, q within 3.8e-7; until
+        # then every field within 1e-13.
+        rate_tol = 1e-4
+    tol, duration = TOL, 0.4
     if method == "csosm-aik":
-        # measured: q to 2.3e-9 on the UR5's exact-SO(3) pose task after 0.3 s
-        tol = 1e-8 if robot.n_joints == robot.n_axes else 1e-6
+        tol = rate_tol * duration
     fast, slow = both(
         lambda: make_controller(method, robot), traj, q0,
-        limits=lambda: JointLimits.from_robot(robot, "enforce"), duration=0.4,
+        limits=lambda: JointLimits.from_robot(robot, "enforce"), duration=duration,
     )  # fmt: skip
     assert_same(fast, slow, tol=tol, rate_tol=rate_tol)
 
@@ -134,8 +140,16 @@ def test_inverses_and_critical_mode(robots, inverse):
         example_spec(),
         example_spec().replace(output="increment", k0=(100.0, 20.0), tnorm="product"),
         paper_spec("rrbsi-afstik", e_range=0.002, e_dot_range=0.03, output="increment"),
+        paper_spec("rrbsi-afstik", tau_in=0.004, tau_gain=0.01),
+        example_spec().replace(tau_in=0.01),
     ],
-    ids=["custom", "custom-increment-product", "rrbsi-increment"],
+    ids=[
+        "custom",
+        "custom-increment-product",
+        "rrbsi-increment",
+        "rrbsi-filtered",
+        "custom-input-filter",
+    ],
 )
 def test_custom_supervisors_run_compiled(robots, spec):
     """Any supervisor spec (here 2 inputs with their own set counts, separate Kp/Kd centres)."""

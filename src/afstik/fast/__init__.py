@@ -3,7 +3,9 @@
 ``simulate(..., backend="auto")`` uses it whenever
 [`unsupported_reason`][afstik.fast.unsupported_reason] is empty: planar arms (``PlanarArm``,
 optionally with a ``PerturbedJacobian`` model), the five controllers, the exact and DLS inverses,
-``m <= n``; and URDF robots ([`afstik.fast.urdf_step`][afstik.fast.urdf_step]: one Pinocchio call
+``m <= n``; the constrained step (``inverse="qp"``) on planar arms
+([`afstik.fast.planar_qp`][afstik.fast.planar_qp], with joint limits and null-space tasks);
+and URDF robots ([`afstik.fast.urdf_step`][afstik.fast.urdf_step]: one Pinocchio call
 and one compiled step per sample, with null-space tasks and joint limits). The
 readable Python path stays the oracle (``backend="python"``).
 
@@ -30,18 +32,24 @@ __all__ = ["AVAILABLE", "BACKENDS", "unsupported_reason", "choose_backend"]
 def unsupported_reason(controller, plant=None, limits=None, plant_limits: bool = False) -> str:
     """Why this run has no compiled form (``""`` if it has one).
 
-    URDF models go to [`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason], the
-    rest to [`unsupported_reason`][afstik.fast.pack.unsupported_reason] (planar arms, which
-    have no compiled joint limits). ``plant_limits``: the run has actuator
-    limits or a measurement delay (compiled for planar arms only).
+    URDF models go to [`unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason], planar
+    arms with the constrained step (``inverse="qp"``) to
+    [`unsupported_reason`][afstik.fast.planar_qp.unsupported_reason], the rest to
+    [`unsupported_reason`][afstik.fast.pack.unsupported_reason] (planar arms, which have no
+    compiled joint limits without ``qp``). ``plant_limits``: the run has actuator
+    limits or a measurement delay (compiled for planar arms without ``qp`` only).
     """
     from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
-    from afstik.fast.urdf_step import is_urdf_model
+    from afstik.fast.urdf_step import constrained, is_urdf_model
 
     if is_urdf_model(controller.model):
         if plant_limits:
             return "actuator limits and measurement delay on URDF robots have no compiled form"
         return urdf_reason(controller, plant, limits)
+    if constrained(controller):
+        from afstik.fast.planar_qp import unsupported_reason as planar_qp_reason
+
+        return planar_qp_reason(controller, plant, limits, plant_limits)
     if limits is not None:
         return "joint limits on a planar arm have no compiled form"
     return _planar_reason(controller, plant)

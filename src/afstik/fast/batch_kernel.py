@@ -23,6 +23,7 @@ from afstik.fast.pack import (
     stack_records,
 )
 from afstik.fast.records import Dims, Outcome, PlanarRobot, PlantLimits, Summary
+from afstik.fast.step import gain_stats
 
 __all__ = ["run_group", "GroupRun", "NOISE_BUDGET_BYTES", "PATH_BUDGET_BYTES"]
 
@@ -124,7 +125,7 @@ def _run_chunk(built, key, transient, settle_tol) -> list[GroupRun]:
     out = Outcome(*(np.zeros(R, dtype=np.int64) for _ in range(3)))
     kernels.run_batch(
         robot,
-        stack_controllers([pack_controller(b.controller) for b in built]),
+        stack_controllers([pack_controller(b.controller, b.scenario.dt) for b in built]),
         kernels.BatchPaths(traj_code, traj_p, samples, path_id),
         setup,
         lim,
@@ -145,6 +146,12 @@ def _outcome(last, code, axis, dt, bound, axes, M, counts, noisy) -> GroupRun:
     (``noisy``: the run had measurement noise, its measured metrics are in ``M``)."""
     met = _metrics(M, last, dt, axes)
     measured = _metrics(M[records.M_MEASURED :], last, dt, axes) if noisy else None
+    # the gains' statistics (accumulated once, in the first block) belong to both
+    for i, a in enumerate(axes):
+        for name, v in gain_stats(M, i).items():
+            met.setdefault(name, {})[a] = v
+            if measured is not None:
+                measured.setdefault(name, {})[a] = v
     if code == kernels.OK:
         return GroupRun("ok", "", last, met, counts, measured)
     t_k = (np.arange(last) * dt)[-1]

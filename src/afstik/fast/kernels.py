@@ -23,22 +23,20 @@ import math
 import types
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from afstik.fast.jit import INLINE, JIT, STEP, compiled
 from afstik.fast.records import (  # noqa: F401  (re-exported: the codes and records of the kernels)
     BIG_E,
     BUTTERFLY,
     CIRCLE,
     FIGURE_EIGHT,
-    INLINE,
-    JIT,
     M_MEASURED,
     N_METRIC_ROWS,
     OK,
     ROSE,
     SAT_QD,
     SAT_QDD,
-    STEP,
     T_E,
     T_ROWS,
     TRAJ_ARRAYS,
@@ -53,6 +51,7 @@ from afstik.fast.records import (  # noqa: F401  (re-exported: the codes and rec
     Summary,
 )
 from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests call them)
+    accumulate_gain_metrics,
     accumulate_metrics,
     back_substitute,
     big_axis,
@@ -78,7 +77,7 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
 
 
 # -- planar kinematics ------------------------------------------------------
-@njit(**STEP)
+@compiled(STEP)
 def planar_fk(a, off, q, x, dims):
     """Forward kinematics of a planar arm into ``x`` (m, m[, rad])."""
     th = 0.0
@@ -94,7 +93,7 @@ def planar_fk(a, off, q, x, dims):
         x[2] = th
 
 
-@njit(**STEP)
+@compiled(STEP)
 def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
     """``x``, ``J * S`` and ``Jdot * S`` of a planar arm; ``cs``: (3, n) scratch.
 
@@ -141,7 +140,7 @@ def planar_evaluate(geo, q, qd, x, J, Jd, cs, dims):
             Jd[2, j] = 0.0 * geo[4, j]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def arm_geometry(a, off, S, n, m):
     """The ``geo`` array of `planar_evaluate` (2 + m, n) from lengths, offsets and ``S``."""
     geo = np.empty((2 + m, n))
@@ -154,7 +153,7 @@ def arm_geometry(a, off, S, n, m):
 
 
 # -- desired paths evaluated in the loop (batch runs) ---------------------------------
-@njit(**STEP)
+@compiled(STEP)
 def traj_eval(code, P, t, m, xd, vd, ad):
     """Desired ``x_d, xd_d, xdd_d`` at time ``t`` (s) for a path code and parameters ``P``.
 
@@ -203,7 +202,7 @@ def traj_eval(code, P, t, m, xd, vd, ad):
 
 
 # -- the closed loop ---------------------------------------------------------------
-@njit(**JIT)
+@compiled(JIT)
 def run(robot, law, path, setup, plant, rec, summary, dims):
     """Simulate one run of a planar arm; returns ``(last, code, axis)``: samples, code, axis.
 
@@ -298,6 +297,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
         if record:
             record_row(rec, k, qt, qdt, tk, lam2, dims)
         accumulate_metrics(M, transient, settle_tol, te, k, t, prev_t, dims)
+        accumulate_gain_metrics(M, transient, tk, t, dims)
         if keep_measured:
             accumulate_metrics(Mx, transient, settle_tol, tk, k, t, prev_t, dims)
         prev_t = t
@@ -348,10 +348,10 @@ def _source(f):
 # 1.2x; not remeasured since). The FMA contraction of the batch's copy covers
 # the loop's own arithmetic; the step helpers are compiled once, without it,
 # for both loops.
-_feedback_inlined = njit(**STEP)(
+_feedback_inlined = compiled(STEP)(
     _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=fuzzy_gains)
 )
-_run_batch_loop = njit(**JIT, fastmath={"contract"})(
+_run_batch_loop = compiled(JIT, fastmath={"contract"})(
     _renamed(_source(run), "_run_batch_loop", feedback=_feedback_inlined)
 )
 
@@ -369,7 +369,7 @@ BatchSetup = collections.namedtuple(
 )
 
 
-@njit(**JIT)
+@compiled(JIT)
 def _batch_run(r, batch, dims):
     """Run ``r`` of `run_batch` (``batch``: its records) through the loop, into ``out[r]``.
 
@@ -413,7 +413,7 @@ def _batch_run(r, batch, dims):
     out.axis[r] = axis
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@compiled({"cache": True, "error_model": "numpy"}, parallel=True)
 def run_batch(robot, law, paths, setup, plant, summary, out, dims):
     """Many runs in parallel (``prange``), metrics only; every record has a leading run axis.
 

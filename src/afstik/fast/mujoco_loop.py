@@ -39,13 +39,13 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
 
 from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
+from afstik.fast.jit import JIT, compiled
 from afstik.fast.pack import FastRun
 from afstik.fast.qp_step import QPRun
-from afstik.fast.records import JIT, OK
+from afstik.fast.records import OK
 from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
@@ -100,7 +100,7 @@ class TorqueSide(NamedTuple):
     qacc_first: np.ndarray
 
 
-@njit(**JIT)
+@compiled(JIT)
 def apply_torque(k, tau_id, q, qd, ts):
     """Period ``k``'s torque: noise, limits, records, and the state handed to MuJoCo.
 
@@ -146,14 +146,14 @@ def apply_torque(k, tau_id, q, qd, ts):
     return ok
 
 
-@njit(**JIT)
+@compiled(JIT)
 def keep_qacc(ts):
     """Keep MuJoCo's ``qacc`` after the first of several sub-steps (rad/s^2)."""
     for j in range(ts.idx.size):
         ts.qacc_first[j] = ts.qacc[ts.idx[j]]
 
 
-@njit(**JIT)
+@compiled(JIT)
 def read_state(q, qd, ts, bad, ctl):
     """The state after MuJoCo's steps into ``q, qd`` (NaN if ``bad``).
 

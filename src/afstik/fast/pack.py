@@ -19,7 +19,7 @@ from afstik.controllers.csosm import CSOSMAIK
 from afstik.controllers.fuzzy import FuzzySelfTuningCIK
 from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
 from afstik.fast.records import GainLaw, PlanarRobot, PlantLimits, Recording
-from afstik.fuzzy.spec import INPUT_KINDS, MAX_SETS, PAPER_SPECS, SupervisorSpec
+from afstik.fuzzy.spec import INPUT_KINDS, MAX_SETS, PAPER_SPECS, SupervisorSpec, smoothing_factor
 from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics.planar import PlanarArm
 from afstik.paths.planar import Butterfly, Circle, FigureEight, Rose, WithOrientation
@@ -27,6 +27,7 @@ from afstik.sim.uncertainty import PerturbedJacobian
 
 __all__ = [
     "unsupported_reason",
+    "arm_reason",
     "pack_controller",
     "pack_robot",
     "pack_supervisor",
@@ -74,10 +75,17 @@ def unsupported_reason(controller, plant=None) -> str:
         FuzzySupervisor
     ):
         return "FuzzySupervisor subclasses have no compiled form (any SupervisorSpec has)"
-    model, _ = _planar_of(controller.model)
+    return arm_reason(controller.model, plant)
+
+
+def arm_reason(kin, plant=None) -> str:
+    """Why the model ``kin`` and ``plant`` are not a pair of planar arms the kernels take, or
+    ``""``: a `PlanarArm` (or a PerturbedJacobian of one) with ``m <= n``, measured on itself
+    or on another planar arm with the same joints and task."""
+    model, _ = _planar_of(kin)
     if model is None:
-        return f"model {controller.model.name!r} is not a planar arm"
-    if plant is not None and plant is not controller.model:
+        return f"model {kin.name!r} is not a planar arm"
+    if plant is not None and plant is not kin:
         arm, _ = _planar_of(plant)
         if arm is None:
             return f"plant {plant.name!r} is not a planar arm"
@@ -130,8 +138,12 @@ _INPUT_CODE = {k: i for i, k in enumerate(INPUT_KINDS)}
 
 
 @functools.lru_cache(maxsize=256)
-def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
-    """The fuzzy fields ``fz_meta``, ``fz_tab`` of the gain-law record of one spec (cached)."""
+def _fuzzy_arrays(spec: SupervisorSpec, dt: float | None = None) -> dict:
+    """The fuzzy fields ``fz_meta``, ``fz_tab`` of the gain-law record of one spec (cached).
+
+    ``dt`` (s): the period the filters' factors are computed for (needed only
+    when the spec has a filter on).
+    """
     from afstik.fast import records as R
 
     S = MAX_SETS
@@ -152,15 +164,20 @@ def _fuzzy_arrays(spec: SupervisorSpec) -> dict:
     meta[R.FZ_N] = len(spec.inputs)
     meta[R.FZ_MIN] = spec.tnorm == "min"
     meta[R.FZ_CRIT] = spec.kd_mode == "critical"
+    if spec.filtered:
+        if dt is None:
+            raise ValueError("a filtered supervisor needs the period dt to be packed")
+        for col, tau in ((R.FF_IN, spec.tau_in), (R.FF_GAIN, spec.tau_gain)):
+            tab[R.TB_PEAKS, R.TB_FILT, col] = smoothing_factor(dt, tau) if tau > 0 else 0.0
     return {"fz_meta": meta, "fz_tab": tab}
 
 
-def pack_supervisor(sup) -> dict:
-    """The fuzzy fields of `GainLaw` for a FuzzySupervisor.
+def pack_supervisor(sup, dt: float | None = None) -> dict:
+    """The fuzzy fields of `GainLaw` for a FuzzySupervisor (at period ``dt``, s).
 
-    Cached per spec: the arrays are shared, read-only by convention.
+    Cached per spec and ``dt``: the arrays are shared, read-only by convention.
     """
-    return _fuzzy_arrays(sup.spec)
+    return _fuzzy_arrays(sup.spec, None if dt is None else float(dt))
 
 
 def unconstrained_inverse(ctrl):
@@ -173,8 +190,9 @@ def inverse_kind(ctrl) -> int:
     return 1 if type(unconstrained_inverse(ctrl)) is DampedLeastSquares else 0
 
 
-def pack_controller(ctrl) -> GainLaw:
-    """The `GainLaw` record of a controller."""
+def pack_controller(ctrl, dt: float | None = None) -> GainLaw:
+    """The `GainLaw` record of a controller run at period ``dt`` (s; needed by a
+    filtered fuzzy supervisor)."""
     m = ctrl.model.n_axes
     method = _METHOD[type(ctrl)]
     gains = np.ones((4, m))
@@ -185,7 +203,7 @@ def pack_controller(ctrl) -> GainLaw:
         gains[0], gains[1], gains[2], gains[3] = ctrl.kp_fixed, ctrl.kd_fixed, ctrl.ki, ctrl.k1
         fz = _fuzzy_arrays(PAPER_SPECS["rrbsi-afstik"])  # unused
     else:
-        fz = pack_supervisor(ctrl.supervisor)
+        fz = pack_supervisor(ctrl.supervisor, dt)
     inv = unconstrained_inverse(ctrl)
     dls = inverse_kind(ctrl) == 1
     return GainLaw(

@@ -42,14 +42,14 @@ import time
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
 from numba.experimental import structref
 
-from afstik.fast.records import INLINE, JIT, OK, Dims
+from afstik.fast.jit import INLINE, JIT, compiled
+from afstik.fast.records import OK, Dims
 from afstik.fast.step import hold
 from afstik.fast.urdf_step import NEED_CLAMP, _entry_point, _Record, left_limits, urdf_command
 
-__all__ = ["unsupported_reason", "QPData", "qp_rows", "qp_finish", "QPRun", "daqp_c"]
+__all__ = ["unsupported_reason", "QPData", "qp_data", "qp_rows", "qp_finish", "QPRun", "daqp_c"]
 
 #: Limit codes of `QPData` ``kind``.
 ACC, VEL, POS, TORQUE = 0, 1, 2, 3
@@ -93,13 +93,13 @@ _QP_FIELDS = (
 structref.define_proxy(QPData, QPRecordType, _QP_FIELDS)
 
 
-@njit(cache=True)
+@compiled({"cache": True})
 def _new_qp_record(*fields):
     return QPData(*fields)
 
 
 # -- the rows ----------------------------------------------------------------------------
-@njit(**INLINE)
+@compiled(INLINE)
 def _towards(q, qd, limit, dt, a, c, beta):
     """Upper bound on ``qdd`` towards ``limit`` (> q): `PositionLimit`'s braking-distance rows."""
     k = c + beta
@@ -110,7 +110,7 @@ def _towards(q, qd, limit, dt, a, c, beta):
     return max(min(step, (v1 - qd) / dt), -_FULL * a)
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _box(kd, p, sc, q, qd, dt, j):
     """``(lower, upper)`` of one box limit (code ``kd``, vectors ``p``) on joint ``j``."""
     if kd == ACC:
@@ -126,7 +126,7 @@ def _box(kd, p, sc, q, qd, dt, j):
     return lo, hi
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _stack(qp, q, qd, dt, n):
     """``lo, up`` (n simple bounds, then the torque rows into ``A``) and their limits."""
     # the record's fields as locals: each field read in a loop costs a reference count
@@ -162,7 +162,7 @@ def _stack(qp, q, qd, dt, n):
                 khi[j] = i
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _shift(qp, J, qdd, lam2, n, m):
     """Bounds on ``delta = qdd - qdd_u`` (tightened), ``H``, and the warm start's senses."""
     lo, up, gx, A, xu, H = qp.lo, qp.up, qp.gx, qp.A, qp.xu, qp.H
@@ -196,18 +196,25 @@ def _shift(qp, J, qdd, lam2, n, m):
             H[a, b] = acc + (rho if a == b else 0.0)
 
 
-@njit(**JIT)
+@compiled(INLINE)
+def qp_data(k, rob, run, qp):
+    """The QP data of sample ``k`` in ``qp``, once ``run.qdd`` holds ``qdd_u`` and ``run.J`` the
+    model's Jacobian (whatever kinematics filled them: Pinocchio's or a planar arm's)."""
+    n = run.q.size
+    _stack(qp, run.q, run.qd, run.dt, n)
+    _shift(qp, run.J, run.qdd, run.LAM[k], n, rob.rows.size)
+
+
+@compiled(JIT)
 def qp_rows(k, rob, ctl, run, qp):
     """Sample ``k`` up to the QP: [`urdf_command`][afstik.fast.urdf_step.urdf_command], then the
     QP data in ``qp`` (``run.qdd`` holds ``qdd_u``). Returns urdf_command's code."""
     code = urdf_command(k, rob, ctl, run)
-    n = run.q.size
-    _stack(qp, run.q, run.qd, run.dt, n)
-    _shift(qp, run.J, run.qdd, run.LAM[k], n, rob.rows.size)
+    qp_data(k, rob, run, qp)
     return code
 
 
-@njit(**JIT)
+@compiled(JIT)
 def qp_finish(k, code, ctl, run, qp, integrate):
     """After DAQP: ``run.qdd = qdd_u + delta`` (or ``qdd_u`` on failure), the records of
     sample ``k``; with ``integrate`` the zero-order hold when ``code`` is ``OK``.
@@ -404,13 +411,20 @@ class QPRun:
             f(N, dtype=np.int64), f(N, dtype=np.int64), f(1, dtype=np.int64),
         )  # fmt: skip
         self.qp = _new_qp_record(*fields)
-        self.arrays = dict(zip(_QP_FIELDS, fields, strict=True))  # the same memory, from Python
+        self.arrays: dict[str, np.ndarray] = dict(
+            zip(_QP_FIELDS, fields, strict=True)
+        )  # the same memory, from Python
         self.times = np.zeros(N)
         self.solve = bool(step.limits)
 
-    def command(self, cr):
-        """The per-sample callable ``(k, rob, ctl, run) -> code`` of this run."""
-        rows = _entry_point(qp_rows, (0, cr.rob, cr.ctl, cr.run, self.qp))
+    def command(self, cr, rows_of=None):
+        """The per-sample callable ``(k, rob, ctl, run) -> code`` of this run.
+
+        ``rows_of``: the compiled ``(k, rob, ctl, run, qp) -> code`` that fills the QP data
+        (default `qp_rows`, the URDF robots' kinematics; planar arms pass their own,
+        [`planar_qp_rows`][afstik.fast.planar_qp.planar_qp_rows]).
+        """
+        rows = _entry_point(rows_of or qp_rows, (0, cr.rob, cr.ctl, cr.run, self.qp))
         finish = _entry_point(qp_finish, (0, 0, cr.ctl, cr.run, self.qp, True))
         c = daqp_c()
         if c is None:  # pragma: no cover - unsupported_reason sends such runs to the readable loop

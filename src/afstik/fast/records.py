@@ -25,7 +25,6 @@ Units as everywhere in afstik: rad, m, s. Codes:
 from __future__ import annotations
 
 from collections import namedtuple
-from typing import Any
 
 from afstik.spec.defaults import MAX_SETS  # noqa: F401  (re-exported: the records size their tables by it)
 
@@ -36,36 +35,36 @@ TRAJ_ARRAYS, FIGURE_EIGHT, CIRCLE, BUTTERFLY = -1, 0, 1, 2
 ROSE = 3
 OK, BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E = 0, 1, 2, 3, 4, 5
 NS_NONE, NS_CENTRING, NS_LIMITS = 0, 1, 2
-#: Rows of the metrics buffer, per task axis.
+#: Rows of the metrics buffer, per task axis: the error's, then the gains' after the
+#: transient (`afstik.fast.step.accumulate_gain_metrics`): samples, first and last t, and
+#: per gain (``G_KP``, ``G_KD`` offsets) the first value (the shift of the sums), the
+#: previous value, the sums of the shifted values and of their squares, the total variation.
 M_IAE, M_ISE, M_ITAE, M_MAX, M_LATE_SQ, M_LATE_N, M_LAST_ABOVE = range(7)
-N_METRIC_ROWS = 7
+M_GN, M_GT0, M_GT1 = 7, 8, 9
+G_KP, G_KD = 10, 15
+G_REF, G_LAST, G_S1, G_S2, G_TV = range(5)
+N_METRIC_ROWS = 20
 #: A metrics buffer of ``2 * N_METRIC_ROWS`` rows (the batch's) keeps, under
 #: measurement noise, those of the measured error at rows ``M_MEASURED + M_*``;
 #: rows ``M_*`` are always those of the true error (x_d against the plant's x_e).
 M_MEASURED = N_METRIC_ROWS
 #: Rows of `PlantLimits` ``counts``.
 SAT_QD, SAT_QDD = 0, 1
-#: Rows of the per-step task array ``tk`` (T_ROWS, m) of `afstik.fast.step`.
-T_X, T_E, T_ED, T_KP, T_KD, T_V, T_PREV = range(7)
-T_ROWS = 7
+#: Rows of the per-step task array ``tk`` (T_ROWS, m) of `afstik.fast.step`: x, e, e_dot,
+#: kp, kd, v, the previous ``|e|``; the supervisor's filter state (``T_FE``, ``T_FED``: the
+#: filtered e and e_dot; ``T_FON[0]``: 1 once the first sample initialised it, 0 in a fresh
+#: ``tk``); rows T_KP, T_KD double as the gain filter's state.
+T_X, T_E, T_ED, T_KP, T_KD, T_V, T_PREV, T_FE, T_FED, T_FON = range(10)
+T_ROWS = 10
 #: Entries of a supervisor's ``fz_meta`` (int64): inputs, kinds, set counts, t-norm, Kd mode.
 FZ_N, FZ_KIND, FZ_NP, FZ_MIN, FZ_CRIT = 0, 1, 3, 5, 6
 FZ_META_SIZE = 7
 #: Planes of a supervisor's ``fz_tab`` (4, MAX_SETS, MAX_SETS).
 TB_PEAKS, TB_INV, TB_CP, TB_CD = 0, 1, 2, 3
-
-# error_model="numpy": x / 0 gives inf or nan as in the readable (numpy) path,
-# instead of raising; it also lets LLVM optimise the loop (measured ~2x).
-JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-# Helpers that allocate (set-up before a loop) are inlined at the Numba IR level.
-INLINE = dict(JIT, inline="always")
-# The step helpers a loop calls on every sample: compiled without reference
-# counting (``_nrt=False``: they take arrays and scalars and allocate nothing)
-# and inlined by LLVM (``forceinline``). Inlined at the Numba IR level
-# instead, every helper's array arguments took a reference-count update on
-# entry and exit that numba could not prune (26 per planar step); a plain call
-# passing arrays costs ~0.4 us, more than the work (both measured).
-STEP = dict(JIT, _nrt=False, forceinline=True)
+#: Row of the ``TB_PEAKS`` plane (rows 0, 1 are the inputs') holding the supervisor's
+#: filters: ``alpha = 1 - exp(-dt / tau)`` of the inputs at column ``FF_IN`` and of the
+#: gains at ``FF_GAIN``; 0: that filter is off.
+TB_FILT, FF_IN, FF_GAIN = 2, 0, 1
 
 #: The gain law of one run ([`afstik.fast.pack.pack_controller`][afstik.fast.pack.pack_controller]);
 #: named so as not to be confused with
@@ -77,7 +76,8 @@ STEP = dict(JIT, _nrt=False, forceinline=True)
 #: (``IN_*``), set counts ``FZ_NP + r``, ``FZ_MIN`` (min t-norm), ``FZ_CRIT`` (kd = 2 sqrt(kp));
 #: ``fz_tab`` (4, MAX_SETS, MAX_SETS): peaks ``[TB_PEAKS, r, :]``, inverse cell widths
 #: ``[TB_INV, r, :]``, per-rule Kp and Kd centres in gain units ``[TB_CP]``, ``[TB_CD]`` (row 0 for
-#: one input, ``k0`` already added in increment mode).
+#: one input, ``k0`` already added in increment mode); the filters' factors at
+#: ``[TB_PEAKS, TB_FILT, FF_IN]`` and ``[TB_PEAKS, TB_FILT, FF_GAIN]`` (they depend on dt).
 GainLaw = namedtuple("GainLaw", ["method", "gains", "eps", "lmax", "fz_meta", "fz_tab"])
 
 #: Actuator limits and measurement delay: ``qd_max, qdd_max`` (n,) in rad/s and

@@ -39,7 +39,9 @@ def run_arrays(
     [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays] (which takes the joint
     ``limits`` and neither actuator limits nor delay:
     [`afstik.fast.choose_backend`][afstik.fast.choose_backend] keeps those runs on the readable
-    path); planar arms through `kernels.run`.
+    path); planar arms with the constrained step through
+    [`afstik.fast.planar_qp.run_arrays`][afstik.fast.planar_qp.run_arrays] (joint ``limits``,
+    no actuator limits or delay), the other planar runs through `kernels.run`.
 
     Leaves the controller in its end state (``e``, ``e_dot``, ``kp``, ``kd``,
     CSOSM ``w``, ``inverse.damping``) as the readable loop does.
@@ -51,6 +53,14 @@ def run_arrays(
             raise ValueError("the URDF step takes no actuator limits or delay")
         return urdf_loop.run_arrays(
             controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits
+        )
+    if urdf_step.constrained(controller):  # a planar arm with the constrained step
+        from afstik.fast import planar_qp
+
+        if actuators is not None or delay_steps:
+            raise ValueError("the planar constrained step takes no actuator limits or delay")
+        return planar_qp.run_arrays(
+            controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits
         )
     model = controller.model
     n, m = model.n_joints, model.n_axes
@@ -64,7 +74,7 @@ def run_arrays(
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     res = kernels.run(
         pack_robot(model, plant, measure),
-        pack_controller(controller),
+        pack_controller(controller, dt),
         Path(kernels.TRAJ_ARRAYS, np.zeros(8), c(x_d), c(xd_d), c(xdd_d)),
         Setup(c(q), c(qd), float(dt), N, float(error_bound), nz),
         lim,

@@ -17,7 +17,8 @@ every step (measured).
 
 The per-axis task quantities of one step live in one array ``tk`` (T_ROWS, m):
 rows ``T_X`` (measured x), ``T_E``, ``T_ED``, ``T_KP``, ``T_KD``, ``T_V``
-(feedback) and ``T_PREV`` (``|e|`` of the previous sample, for the metrics).
+(feedback), ``T_PREV`` (``|e|`` of the previous sample, for the metrics) and
+the filtered supervisor's state (``T_FE``, ``T_FED``, ``T_FON``).
 
 They repeat, step for step and in the same floating-point order where it
 matters, what the readable path does (``fuzzy/``, ``controllers/``,
@@ -30,8 +31,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from afstik.fast.jit import INLINE, JIT, STEP, compiled
 from afstik.fast.records import (
     BAD_E,
     BAD_Q,
@@ -41,18 +42,28 @@ from afstik.fast.records import (
     CSOSM,
     DLS,
     EXACT,
+    FF_GAIN,
+    FF_IN,
     FUZZY,
     FZ_CRIT,
     FZ_KIND,
     FZ_MIN,
     FZ_N,
     FZ_NP,
+    G_KD,
+    G_KP,
+    G_LAST,
+    G_REF,
+    G_S1,
+    G_S2,
+    G_TV,
     IN_ABS_E,
     IN_ABS_E_DOT,
     IN_E,
     IN_E_DOT,
-    INLINE,
-    JIT,
+    M_GN,
+    M_GT0,
+    M_GT1,
     M_IAE,
     M_ISE,
     M_ITAE,
@@ -66,9 +77,11 @@ from afstik.fast.records import (
     OK,
     SAT_QD,
     SAT_QDD,
-    STEP,
     T_E,
     T_ED,
+    T_FE,
+    T_FED,
+    T_FON,
     T_KD,
     T_KP,
     T_PREV,
@@ -76,6 +89,7 @@ from afstik.fast.records import (
     T_X,
     TB_CD,
     TB_CP,
+    TB_FILT,
     TB_INV,
     TB_PEAKS,
 )
@@ -87,7 +101,7 @@ from afstik.fast.records import (
 # ``tab`` (4, MAX_SETS, MAX_SETS): peaks ``tab[TB_PEAKS, r, k]``, inverse cell
 # widths ``tab[TB_INV, r, k]``, per-rule Kp and Kd centres ``tab[TB_CP]``,
 # ``tab[TB_CD]`` (row 0 for one input).
-@njit(**INLINE)
+@compiled(INLINE)
 def _fz_input(kind, tab, r, n, e, ed):
     """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
 
@@ -110,7 +124,7 @@ def _fz_input(kind, tab, r, n, e, ed):
     return min(max(x, lo), hi)
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _locate(tab, r, x, n):
     """Cell ``k`` with ``P[k] <= x < P[k+1]`` (last cell: ``<=``) of input ``r``, ``x`` clipped.
 
@@ -127,7 +141,7 @@ def _locate(tab, r, x, n):
     return k
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _memberships(tab, r, x, n):
     """For a clipped ``x``: ``(k, mu_k, mu_k+1)``, the two live triangles of input ``r``."""
     k = _locate(tab, r, x, n)
@@ -139,7 +153,7 @@ def _memberships(tab, r, x, n):
     return k, max(mu0, 0.0), max(mu1, 0.0)
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def fuzzy_gains(meta, tab, e, ed):
     """Gains ``(kp, kd)`` of one axis from a supervisor's ``meta`` and ``tab`` (above).
 
@@ -175,10 +189,10 @@ def fuzzy_gains(meta, tab, e, ed):
 
 # What the feedback calls: the same function as a step helper of its own
 # (no reference counting, inlined by LLVM).
-_fuzzy_gains_call = njit(**STEP)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
+_fuzzy_gains_call = compiled(STEP)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _dense_mu(tab, r, x, n, out):
     """Every triangle's membership of ``x`` in input ``r`` (the readable path's formula)."""
     for k in range(n):
@@ -188,7 +202,7 @@ def _dense_mu(tab, r, x, n, out):
         out[k] = max(min(1.0 + d * il, 1.0 - d * ir), 0.0)
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     """As `fuzzy_gains`, but evaluating every rule of the base (49, 16 or 7).
 
@@ -219,7 +233,7 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     return kp, kd
 
 
-@njit(**JIT)
+@compiled(JIT)
 def fuzzy_gains_many(law, e, ed, kp, kd):
     """`fuzzy_gains` of a `GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
@@ -228,7 +242,7 @@ def fuzzy_gains_many(law, e, ed, kp, kd):
         kp[k], kd[k] = fuzzy_gains(meta, tab, e[k], ed[k])
 
 
-@njit(**JIT)
+@compiled(JIT)
 def fuzzy_gains_dense_many(law, e, ed, kp, kd):
     """`fuzzy_gains_dense` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     meta = law.fz_meta
@@ -240,7 +254,7 @@ def fuzzy_gains_dense_many(law, e, ed, kp, kd):
 
 
 # -- linear algebra ------------------------------------------------------------------
-@njit(**INLINE)
+@compiled(INLINE)
 def _solve_inplace(A, b, m):
     """Solve ``A y = b`` (m x m) by Gaussian elimination with partial pivoting; ``b`` <- y."""
     for col in range(m):
@@ -270,7 +284,7 @@ def _solve_inplace(A, b, m):
         b[r] = acc / A[r, r]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def sym_eig_min(G, m, W):
     """Smallest eigenvalue of the symmetric m x m ``G`` by cyclic Jacobi (``W``: scratch).
 
@@ -284,7 +298,7 @@ def sym_eig_min(G, m, W):
     return lo
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _jacobi_min(G, m, W):
     """Smallest eigenvalue of a symmetric m x m matrix by cyclic Jacobi rotations."""
     for i in range(m):
@@ -332,7 +346,7 @@ def _jacobi_min(G, m, W):
     return lo
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def damping_for(sigma_min, eps, lmax):
     """Variable DLS damping ``lambda^2`` (as
     [`DampedLeastSquares.damping_for`][afstik.controllers.inverse.DampedLeastSquares.damping_for])."""
@@ -343,7 +357,7 @@ def damping_for(sigma_min, eps, lmax):
     return lam2
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def dls_damping(G, m, eps, lmax, W):
     """Variable DLS damping ``lambda^2`` of ``G = J J^T`` (m x m; ``W``: scratch).
 
@@ -358,7 +372,7 @@ def dls_damping(G, m, eps, lmax, W):
     return lam2
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _no_damping_needed(G, m, eps, W):
     """True if ``G - eps^2 I`` is positive definite (Cholesky succeeds): ``sigma_min > eps``."""
     e2 = eps * eps
@@ -386,7 +400,7 @@ def _no_damping_needed(G, m, eps, W):
 
 
 # -- the step -------------------------------------------------------------------------
-@njit(**STEP)
+@compiled(STEP)
 def tracking_error(x, xd, vd, J, qd, tk, dims):
     """``e = x_d - x`` and ``e_dot = xd_d - J qd`` into ``tk`` (and ``x`` into its row T_X)."""
     n = len(dims.n)
@@ -400,7 +414,7 @@ def tracking_error(x, xd, vd, J, qd, tk, dims):
         tk[T_ED, i] = vd[i] - acc
 
 
-@njit(**STEP)
+@compiled(STEP)
 def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
     """Gains ``kp, kd`` and the task-space feedback ``v`` of every axis (rows of ``tk``).
 
@@ -409,12 +423,32 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
     CSOSM-AIK: the super-twisting reconstruction on ``sigma = kd e_dot + kp
     e`` (``controllers/csosm.py``), whose integrator ``w_int`` advances by ``dt``.
     ``gains`` (4, m): kp, kd, ki, k1.
+
+    A filtered supervisor (``tab[TB_PEAKS, TB_FILT]``: the factors ``alpha``,
+    0 when off) low-passes its inputs into rows ``T_FE``, ``T_FED`` and its
+    gains in rows ``T_KP``, ``T_KD`` (the previous step's), ``y += alpha (u -
+    y)``; the first sample of a fresh ``tk`` (``T_FON`` 0) initialises both,
+    as ``controllers/fuzzy.py`` does. Off, the step is the unfiltered one.
     """
+    a_in = tab[TB_PEAKS, TB_FILT, FF_IN]
+    a_gain = tab[TB_PEAKS, TB_FILT, FF_GAIN]
+    first = tk[T_FON, 0] == 0.0
     for i in range(len(dims.m)):
         e = tk[T_E, i]
         ed = tk[T_ED, i]
         if method == FUZZY:
-            kp, kd = _fuzzy_gains_call(meta, tab, e, ed)
+            ue = e
+            ued = ed
+            if a_in > 0.0:
+                if not first:
+                    ue = tk[T_FE, i] + a_in * (e - tk[T_FE, i])
+                    ued = tk[T_FED, i] + a_in * (ed - tk[T_FED, i])
+                tk[T_FE, i] = ue
+                tk[T_FED, i] = ued
+            kp, kd = _fuzzy_gains_call(meta, tab, ue, ued)
+            if a_gain > 0.0 and not first:
+                kp = tk[T_KP, i] + a_gain * (kp - tk[T_KP, i])
+                kd = tk[T_KD, i] + a_gain * (kd - tk[T_KD, i])
         else:
             kp = gains[0, i]
             kd = gains[1, i]
@@ -428,9 +462,10 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
         tk[T_KP, i] = kp
         tk[T_KD, i] = kd
         tk[T_V, i] = v
+    tk[T_FON, 0] = 1.0
 
 
-@njit(**STEP)
+@compiled(STEP)
 def task_accel(ad, Jd, qd, tk, b, dims):
     """The right-hand side ``b = xdd_d + v - Jdot qd`` of ``J qdd = b``."""
     n = len(dims.n)
@@ -442,7 +477,7 @@ def task_accel(ad, Jd, qd, tk, b, dims):
         b[i] = ad[i] + tk[T_V, i] - acc
 
 
-@njit(**STEP)
+@compiled(STEP)
 def normal_equations(kind, eps, lmax, J, G, W, dims):
     """``G``: ``J`` (square, exact) or ``J J^T + lambda^2 I``; returns lambda^2 (DLS, else 0).
 
@@ -470,7 +505,7 @@ def normal_equations(kind, eps, lmax, J, G, W, dims):
     return lam2
 
 
-@njit(**STEP)
+@compiled(STEP)
 def back_substitute(kind, J, G, b, y, qdd, dims):
     """``qdd`` from ``G`` of `normal_equations`: ``y = G^-1 b`` (one LU), ``qdd = J^T y``.
 
@@ -492,7 +527,7 @@ def back_substitute(kind, J, G, b, y, qdd, dims):
             qdd[j] = acc
 
 
-@njit(**STEP)
+@compiled(STEP)
 def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
     """``a0 = qdd_0`` of the secondary task (controllers/nullspace.py) and ``a1 = J qdd_0``.
 
@@ -523,7 +558,7 @@ def nullspace_task(kind, gains, vecs, q, qd, J, a0, a1):
         a1[i] = acc
 
 
-@njit(**STEP)
+@compiled(STEP)
 def nullspace_solve(G, W, a1, m):
     """``a1 <- G^-1 a1`` on a copy ``W`` of ``G`` (before `back_substitute` factorises G)."""
     for i in range(m):
@@ -532,7 +567,7 @@ def nullspace_solve(G, W, a1, m):
     _solve_inplace(W, a1, m)
 
 
-@njit(**STEP)
+@compiled(STEP)
 def nullspace_add(J, a0, a1, qdd, m, n):
     """``qdd += (I - J^T G^-1 J) qdd_0`` with ``a0 = qdd_0`` and ``a1 = G^-1 J qdd_0``."""
     for j in range(n):
@@ -542,7 +577,7 @@ def nullspace_add(J, a0, a1, qdd, m, n):
         qdd[j] = qdd[j] + (a0[j] - acc)
 
 
-@njit(**STEP)
+@compiled(STEP)
 def record_row(rec, k, q, qd, tk, lam2, dims):
     """Row ``k`` of the `Recording` ``rec``: state, x, e, e_dot, gains, damping."""
     QQ, XE, LAM = rec.QQ, rec.XE, rec.LAM
@@ -558,7 +593,7 @@ def record_row(rec, k, q, qd, tk, lam2, dims):
     LAM[k] = lam2
 
 
-@njit(**STEP)
+@compiled(STEP)
 def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, dims):
     """Add sample ``k`` (time ``t``, s) to the on-the-fly metrics ``M`` (rows ``M_*``).
 
@@ -586,7 +621,52 @@ def accumulate_metrics(M, transient, settle_tol, tk, k, t, prev_t, dims):
         tk[T_PREV, i] = ae
 
 
-@njit(**INLINE)
+@compiled(STEP)
+def accumulate_gain_metrics(M, transient, tk, t, dims):
+    """Add the gains of a sample at time ``t`` (s) to rows ``M_GN..`` of ``M`` after ``transient``.
+
+    What [`gain_metrics`][afstik.sim.metrics.gain_metrics] computes from the
+    recorded gains: sums of ``K - K_first`` and of its square (shifted, so
+    that fixed gains give a standard deviation of exactly 0) and the total
+    variation ``sum |K_k - K_{k-1}|``, with the count and the first and last
+    sample time (`gain_stats` turns them into the metrics).
+    """
+    if t >= transient:
+        for i in range(len(dims.m)):
+            first = M[M_GN, i] == 0.0
+            if first:
+                M[M_GT0, i] = t
+            for g, row in ((G_KP, T_KP), (G_KD, T_KD)):
+                k = tk[row, i]
+                if first:
+                    M[g + G_REF, i] = k
+                else:
+                    M[g + G_TV, i] += abs(k - M[g + G_LAST, i])
+                d = k - M[g + G_REF, i]
+                M[g + G_S1, i] += d
+                M[g + G_S2, i] += d * d
+                M[g + G_LAST, i] = k
+            M[M_GT1, i] = t
+            M[M_GN, i] += 1.0
+
+
+def gain_stats(M, i: int) -> dict[str, float]:
+    """``kp_sd``, ``kp_tv_per_s``, ``kd_sd``, ``kd_tv_per_s`` of axis ``i`` from the sums of
+    `accumulate_gain_metrics` (plain Python: once per run)."""
+    n = float(M[M_GN, i])
+    span = float(M[M_GT1, i] - M[M_GT0, i])
+    out = {}
+    for key, g in (("kp", G_KP), ("kd", G_KD)):
+        if n > 0:
+            mean = M[g + G_S1, i] / n
+            out[f"{key}_sd"] = math.sqrt(max(M[g + G_S2, i] / n - mean * mean, 0.0))
+        else:
+            out[f"{key}_sd"] = math.nan
+        out[f"{key}_tv_per_s"] = float(M[g + G_TV, i]) / span if n > 1 and span > 0 else math.nan
+    return out
+
+
+@compiled(INLINE)
 def reset_metrics(M, m):
     """Zero the metrics buffer (no sample outside the settling band yet: -1)."""
     for i in range(m):
@@ -595,7 +675,7 @@ def reset_metrics(M, m):
         M[M_LAST_ABOVE, i] = -1.0
 
 
-@njit(**STEP)
+@compiled(STEP)
 def divergence(q, qd, qdd, tk, bound, fail, dims):
     """True when the step diverged; then q, qd, qdd, e go to ``fail``.
 
@@ -623,7 +703,7 @@ def divergence(q, qd, qdd, tk, bound, fail, dims):
     return bad
 
 
-@njit(**JIT)  # only called on failure: not inlined
+@compiled(JIT)  # only called on failure: not inlined
 def first_failure(fail, bound, n, m):
     """The divergence code (``BAD_*``, ``BIG_E``; ``OK``: none) of the rows q, qd, qdd, e."""
     code = OK
@@ -638,7 +718,7 @@ def first_failure(fail, bound, n, m):
     return code
 
 
-@njit(**JIT)  # only called on failure
+@compiled(JIT)  # only called on failure
 def big_axis(fail, bound, m):
     """The first axis with ``|e| > bound`` in the ``fail`` rows, else -1."""
     for i in range(m):
@@ -648,7 +728,7 @@ def big_axis(fail, bound, m):
 
 
 # -- integration: zero-order hold, actuator limits, measurement delay ------------------
-@njit(**STEP)
+@compiled(STEP)
 def hold(q, qd, qdd, dt, dims):
     """One exact zero-order-hold step of ``q, qd`` under a constant ``qdd`` (in place)."""
     h2 = 0.5 * dt * dt
@@ -657,7 +737,7 @@ def hold(q, qd, qdd, dt, dims):
         qd[j] = qd[j] + dt * qdd[j]
 
 
-@njit(**STEP)
+@compiled(STEP)
 def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, dims):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
@@ -685,7 +765,7 @@ def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, dims):
         qd[j] = min(v, qd_max[j])
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def limits_active(qd_max, qdd_max, n):
     """True when some joint has a finite velocity or acceleration limit."""
     on = False
@@ -695,7 +775,7 @@ def limits_active(qd_max, qdd_max, n):
     return on
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def delay_ring(q0, qd0, delay, n):
     """Ring buffers ``(hq, hqd)`` of ``delay + 1`` rows, filled with the initial state."""
     hq = np.empty((delay + 1, n))
@@ -707,7 +787,7 @@ def delay_ring(q0, qd0, delay, n):
     return hq, hqd
 
 
-@njit(**STEP)
+@compiled(STEP)
 def delayed_state(hq, hqd, qt, qdt, q, qd, k, dims):
     """Store the true state of sample ``k``; ``q, qd`` <- the one ``delay`` samples ago."""
     rows = hq.shape[0]

@@ -34,7 +34,7 @@ from afstik.fast.urdf_step import (
     urdf_step,
 )
 
-__all__ = ["unsupported_reason", "run_arrays"]
+__all__ = ["unsupported_reason", "controller_reason", "run_arrays", "drive"]
 
 
 def unsupported_reason(controller, plant=None, limits=None) -> str:
@@ -52,6 +52,33 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]:
     Pinocchio is called at the model's angles ``q - delta``, the plant's at ``q``).
     """
+    why = controller_reason(controller)
+    if why:
+        return why
+    robot, _ = _urdf_of(controller.model)
+    if robot is None:
+        return f"model {controller.model.name!r} is not a URDF robot"
+    if robot.n_axes > robot.n_joints:
+        return "more task axes than joints (m > n) has no compiled form"
+    if plant is not None and plant is not controller.model:
+        from afstik.kinematics.urdf import URDFRobot
+
+        if type(plant) is not URDFRobot:
+            return f"plant {plant.name!r} is not a URDF robot"
+        if plant.n_joints != robot.n_joints or tuple(plant.axes) != tuple(robot.axes):
+            return "plant and model differ in joints or task axes"
+    if limits is not None and type(limits).__name__ != "JointLimits":
+        return f"joint limits {type(limits).__name__} have no compiled form"
+    if not _pinocchio_views_work():
+        return "this Pinocchio build does not expose data.J and oMi as numpy views"
+    return ""
+
+
+def controller_reason(controller) -> str:
+    """Why the controller has no compiled form in the records' step (`afstik.fast.urdf_step`,
+    also the planar arms' constrained step), or ``""``: its method, inverse (the constrained
+    step: [`afstik.fast.qp_step.unsupported_reason`][afstik.fast.qp_step.unsupported_reason]),
+    fuzzy supervisor or null-space task."""
     from afstik.controllers.fuzzy import FuzzySelfTuningCIK
     from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
     from afstik.controllers.nullspace import JointCentring, JointLimitAvoidance
@@ -73,22 +100,6 @@ def unsupported_reason(controller, plant=None, limits=None) -> str:
     sec = getattr(controller, "secondary", None)
     if sec is not None and type(sec) not in (JointCentring, JointLimitAvoidance):
         return f"null-space task {type(sec).__name__} has no compiled form"
-    robot, _ = _urdf_of(controller.model)
-    if robot is None:
-        return f"model {controller.model.name!r} is not a URDF robot"
-    if robot.n_axes > robot.n_joints:
-        return "more task axes than joints (m > n) has no compiled form"
-    if plant is not None and plant is not controller.model:
-        from afstik.kinematics.urdf import URDFRobot
-
-        if type(plant) is not URDFRobot:
-            return f"plant {plant.name!r} is not a URDF robot"
-        if plant.n_joints != robot.n_joints or tuple(plant.axes) != tuple(robot.axes):
-            return "plant and model differ in joints or task axes"
-    if limits is not None and type(limits).__name__ != "JointLimits":
-        return f"joint limits {type(limits).__name__} have no compiled form"
-    if not _pinocchio_views_work():
-        return "this Pinocchio build does not expose data.J and oMi as numpy views"
     return ""
 
 
@@ -101,30 +112,48 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     reports that it left the limits.
     """
     cr = prepare_run(controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits)
-    pin, N = cr.pin, x_d.shape[0]
+    pin = cr.pin
     robot, model, data, pdata, pmodel = cr.robot, cr.robot.model, cr.data, cr.pdata, cr.pmodel
     cont = bool(robot.continuous.any())
     pcont = pdata is not None and bool(plant.continuous.any())
-    rob, ctl, run, A = cr.rob, cr.ctl, cr.run, cr.state
     jjtv = pin.computeJointJacobiansTimeVariation
     fk: Any = pin.forwardKinematics
-    qv, qdv = A["q"], A["qd"]  # the arrays the compiled step updates in place
+    qv, qdv = cr.state["q"], cr.state["qd"]  # the arrays the compiled step updates in place
     off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
-    step = _entry_point(urdf_step, (0, rob, ctl, run))
+
+    def kinematics():
+        # Pinocchio's configuration differs from the angles with continuous joints only
+        qs = model_angles(off, qv, qm)
+        jjtv(model, data, robot.configuration(qs) if cont else qs, qdv)
+        if pdata is not None:
+            fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
+
+    step = _entry_point(urdf_step, (0, cr.rob, cr.ctl, cr.run))
     qrun = None
     if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_step
-        qrun = QPRun(controller.inverse, cr, N, integrate=True)
+        qrun = QPRun(controller.inverse, cr, x_d.shape[0], integrate=True)
         step = qrun.command(cr)
+    status, reason, last, code = drive(cr, step, x_d.shape[0], dt, limits, kinematics)
+    return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)
+
+
+def drive(cr, step, N: int, dt: float, limits, kinematics=None) -> tuple[str, str, int, int]:
+    """The loop over the ``N`` samples of a compiled run on the kinematic plant.
+
+    Per sample: ``kinematics()`` (Pinocchio's calls; None when the compiled step
+    evaluates the kinematics itself, as for planar arms), then ``step(k, rob, ctl,
+    run)``; a `NEED_CLAMP` code clamps the state through ``limits``. Returns
+    ``(status, reason, last, code)`` for [`finish_run`][afstik.fast.urdf_step.finish_run].
+    """
+    rob, ctl, run = cr.rob, cr.ctl, cr.run
+    qv, qdv = cr.state["q"], cr.state["qd"]
     status, reason, last, code = "ok", "", N, OK
     k = 0
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
-                # Pinocchio's configuration differs from the angles with continuous joints only
-                qs = model_angles(off, qv, qm)
-                jjtv(model, data, robot.configuration(qs) if cont else qs, qdv)
-                if pdata is not None:
-                    fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
+                if kinematics is not None:
+                    kinematics()
                 code = step(k, rob, ctl, run)
                 if code:
                     if code != NEED_CLAMP:
@@ -134,4 +163,4 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
                     code = OK
     except KeyboardInterrupt:
         status, last, code, reason = interrupted(k, dt)
-    return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)
+    return status, reason, last, code

@@ -46,9 +46,10 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.experimental import structref
 
+from afstik.fast.jit import INLINE, JIT, compiled
 from afstik.fast.pack import (
     FastRun,
     divergence_reason,
@@ -65,8 +66,6 @@ from afstik.fast.records import (
     BAD_QD,
     BAD_QDD,
     BIG_E,
-    INLINE,
-    JIT,
     NS_CENTRING,
     NS_LIMITS,
     NS_NONE,
@@ -187,23 +186,23 @@ structref.define_proxy(RunRecord, RunRecordType, _RUN_FIELDS)
 
 # The proxies' own constructors are compiled anew in every process (seconds);
 # these cached factories build the same records from the numba cache.
-@njit(cache=True)
+@compiled({"cache": True})
 def _new_robot_record(*fields):
     return RobotRecord(*fields)
 
 
-@njit(cache=True)
+@compiled({"cache": True})
 def _new_control_record(*fields):
     return ControlRecord(*fields)
 
 
-@njit(cache=True)
+@compiled({"cache": True})
 def _new_run_record(*fields):
     return RunRecord(*fields)
 
 
 # -- SO(3) ------------------------------------------------------------------------------
-@njit(**INLINE)
+@compiled(INLINE)
 def exp3(r, R):
     """Rotation matrix ``R = exp([r]x)`` of a rotation vector ``r`` (rad), Rodrigues."""
     t2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
@@ -228,7 +227,7 @@ def exp3(r, R):
     R[2, 1] = b * y * z + a * x
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def log3(R, out, o):
     """Rotation vector ``out[o:o+3] = log(R)`` (rad), angle in [0, pi].
 
@@ -276,7 +275,7 @@ def log3(R, out, o):
         out[o + 2] = sg * th * n2
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _cross_into(a, b, out):
     """``out = a x b`` (3-vectors)."""
     x = a[1] * b[2] - a[2] * b[1]
@@ -287,7 +286,7 @@ def _cross_into(a, b, out):
     out[2] = z
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def so3_exact(E, e, w_d, dw_d, w, G, c, V):
     """Exact SO(3) error terms ([`afstik.kinematics.so3`][afstik.kinematics.so3], eqs. 2-5) for
     ``e = log(E)``.
@@ -356,7 +355,7 @@ def so3_exact(E, e, w_d, dw_d, w, G, c, V):
         c[i] = acc + G[i, 0] * t3[0] + G[i, 1] * t3[1] + G[i, 2] * t3[2]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _mul_abt(A, B, C):
     """``C = A B^T`` (3 x 3)."""
     for i in range(3):
@@ -364,7 +363,7 @@ def _mul_abt(A, B, C):
             C[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _frame_pose(Rj, pj, Rf, pf, R, p):
     """World placement of the frame: ``R = Rj Rf``, ``p = Rj pf + pj``."""
     for i in range(3):
@@ -373,7 +372,7 @@ def _frame_pose(Rj, pj, Rf, pf, R, p):
             R[i, j] = Rj[i, 0] * Rf[0, j] + Rj[i, 1] * Rf[1, j] + Rj[i, 2] * Rf[2, j]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _coords(R, p, R_ref, rows, rot_any, x, T1, v6):
     """Task coordinates: ``(p, log(R R_ref^T))`` at ``rows`` into ``x``."""
     for i in range(3):
@@ -385,7 +384,7 @@ def _coords(R, p, R_ref, rows, rot_any, x, T1, v6):
         x[i] = v6[rows[i]]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
     """LOCAL_WORLD_ALIGNED frame Jacobian and its time variation (module docstring)."""
     for j in range(n):
@@ -418,7 +417,7 @@ def _frame_jacobians(Jw, dJw, p, mask, qd, J6, dJ6, n):
 
 
 # -- the step ---------------------------------------------------------------------------
-@njit(**INLINE)
+@compiled(INLINE)
 def _model_kinematics(rob, run, n, m):
     """Frame pose, LOCAL_WORLD_ALIGNED ``J, Jd`` (scaled by ``S``) and task coordinates ``xm``."""
     R, p, J6, dJ6, J, Jd, S, rows = run.R, run.p, run.J6, run.dJ6, run.J, run.Jd, rob.S, rob.rows
@@ -432,7 +431,7 @@ def _model_kinematics(rob, run, n, m):
             Jd[i, j] = dJ6[r, j] * S[i, j]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _measured_x(rob, run, k, m):
     """``run.x``, what the controller sees: the model's, or the plant's, plus ``noise[k]``."""
     x, xm, noise = run.x, run.xm, run.noise
@@ -447,7 +446,7 @@ def _measured_x(rob, run, k, m):
             x[i] = x[i] + noise[k, i]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _orientation_error(rob, run, k, n):
     """Full pose task: ``e`` rows ``log(R_d R^T)``; exact SO(3) rates and ``G, c`` (so3.py).
 
@@ -478,7 +477,7 @@ def _orientation_error(rob, run, k, n):
             tk[T_ED, o + i] = so3v[2, i]
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _so3_accel(rob, run, n):
     """Exact SO(3) rows of ``b``: the angular acceleration ``G v + c`` minus ``Jdot qd``."""
     o = rob.rot0
@@ -491,7 +490,7 @@ def _so3_accel(rob, run, n):
         b[o + r] = (c3[r] + v) - acc
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def _left_limits(ctl, q, qd, n):
     """Whether ``q, qd`` left the enforced joint limits of ``ctl``."""
     out = False
@@ -502,7 +501,7 @@ def _left_limits(ctl, q, qd, n):
     return out
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def control_law(k, rob, ctl, run):
     """The step after the kinematics: ``run.x`` and the model's ``J, Jd`` are set.
 
@@ -544,13 +543,13 @@ def control_law(k, rob, ctl, run):
     return code
 
 
-@njit(**INLINE)
+@compiled(INLINE)
 def left_limits(ctl, q, qd, n):
     """Whether ``q, qd`` left the joint limits ``ctl`` enforces (False when none are)."""
     return ctl.lim_check and _left_limits(ctl, q, qd, n)
 
 
-@njit(**JIT)
+@compiled(JIT)
 def urdf_command(k, rob, ctl, run):
     """Sample ``k`` up to the command: `urdf_step` without the integration.
 
@@ -563,7 +562,7 @@ def urdf_command(k, rob, ctl, run):
     return control_law(k, rob, ctl, run)
 
 
-@njit(**JIT)
+@compiled(JIT)
 def urdf_step(k, rob, ctl, run):
     """Sample ``k`` of the closed loop, after Pinocchio has filled ``rob``'s views.
 
@@ -723,9 +722,9 @@ def null_space(sec, n: int) -> NullSpace:
                      c(sec.m))  # fmt: skip
 
 
-def _control_record(controller, limits, n: int):
-    """The `ControlRecord` of one run."""
-    law = pack_controller(controller)
+def _control_record(controller, limits, n: int, dt: float):
+    """The `ControlRecord` of one run at period ``dt`` (s)."""
+    law = pack_controller(controller, dt)
     ns = null_space(controller.secondary, n)
     z = np.zeros(n)
     lim = (limits.lower, limits.upper, limits.velocity) if limits is not None else (z, z, z)
@@ -765,6 +764,7 @@ def _run_record(q, qd, path, noise, dt, error_bound, n, m):
         *scratch,
     )
     state["qdd"] = scratch[0]  # the command, for loops whose plant integrates
+    state["x"] = scratch[2]  # the task coordinates a step uses (a user's loop may set them)
     return run, state, rec
 
 
@@ -788,7 +788,7 @@ class CompiledRun(NamedTuple):
 
     ``data`` (and the plant's ``pdata``, or None) are the run's own Pinocchio
     data, whose memory ``rob`` views; ``state`` maps ``q, qd, w_int, QQ, XE,
-    LAM, fail, qdd`` to the arrays the compiled step updates in place;
+    LAM, fail, qdd, x`` to the arrays the compiled step updates in place;
     ``offsets`` (rad, or None): the model's joint offsets, so that a loop hands
     Pinocchio the model's angles ``q - offsets``
     ([`model_angles`][afstik.fast.urdf_step.model_angles]).
@@ -833,7 +833,7 @@ def prepare_run(controller, plant, q, qd, path, noise, dt, error_bound, limits) 
         pdata = plant.model.createData()
         pin.forwardKinematics(plant.model, pdata, plant.configuration(q))
     rob = _robot_record(controller, plant, data, pdata, pdata is not None or noise is not None)
-    ctl = _control_record(controller, limits, n)
+    ctl = _control_record(controller, limits, n, dt)
     run, A, rec = _run_record(q, qd, path, noise, dt, error_bound, n, m)
     pmodel = plant.model if pdata is not None else None
     return CompiledRun(pin, robot, data, pmodel, pdata, rob, ctl, run, A, rec, offsets)
