@@ -14,6 +14,7 @@ import numpy as np
 __all__ = [
     "AfstikError",
     "InputError",
+    "FileError",
     "UnreachablePathError",
     "check_finite",
     "check_positive",
@@ -44,6 +45,15 @@ class InputError(AfstikError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"{field}: got {_short(value)}; allowed: {allowed}")
+
+
+class FileError(InputError):
+    """A file cannot be read or parsed: an [`InputError`][afstik.errors.InputError] whose
+    message is the one line given (naming the file, and the line where known)."""
+
+    def __init__(self, message: str):
+        self.field, self.value, self.allowed = message, None, ""
+        AfstikError.__init__(self, message)
 
 
 class UnreachablePathError(AfstikError, ValueError):

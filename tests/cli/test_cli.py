@@ -297,3 +297,21 @@ def test_run_supervisor_file_and_config(tmp_path, capsys):
     assert f"{bad}: tnorm: got 'max'; allowed: one of product, min" in err
     assert main(args + sup + ["--tnorm", "min", "--out", str(tmp_path / "e")]) == 2
     assert "--tnorm" in capsys.readouterr().err
+
+
+def test_filtered_run_writes_its_constants_and_the_gain_metrics(tmp_path, capsys):
+    out = tmp_path / "f"
+    argv = ["run", "--robot", "planar2", "--duration", "2.5", "--noise-std", "2e-4", "--seed",
+            "3", "--tau-in", "0.01", "--tau-gain", "0.02", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert (m["settings"]["tau_in"], m["settings"]["tau_gain"]) == (0.01, 0.02)
+    for key in ("kp_sd", "kp_tv_per_s", "kd_sd", "kd_tv_per_s"):
+        assert set(m[key]) == {"x", "y"} and all(np.isfinite(v) for v in m[key].values())
+        assert key in m["measured"]
+    toml = (out / "run.toml").read_text()
+    assert "tau-in = 0.01" in toml and "tau-gain = 0.02" in toml
+    assert main(["run", "--config", str(out / "run.toml"), "--out", str(tmp_path / "g")]) == 0
+    again = json.loads((tmp_path / "g" / "metrics.json").read_text())
+    assert again["kp_sd"] == m["kp_sd"] and again["IAE"] == m["IAE"]
+    capsys.readouterr()

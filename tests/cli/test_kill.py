@@ -11,45 +11,21 @@ import csv
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from cli_process import start, wait_for
 
 from afstik.distributed.store import decode
+from afstik.files.lock import LOCK_NAME
 from afstik.io import is_temp_file
 from afstik.spec.run import RunSpec
 
-SRC = Path(__file__).resolve().parents[2] / "src"
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
 
 
-def _start(args):
-    env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    return subprocess.Popen(
-        [sys.executable, "-m", "afstik.cli", *args],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # a CI shell may start us with SIGINT ignored; the child must see Ctrl-C
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-
-
-def _wait_for(proc, path: Path, guard_s: float = 300.0):
-    """Block until ``path`` exists (the guard only protects against a hang)."""
-    end = time.monotonic() + guard_s
-    while not path.exists():
-        if proc.poll() is not None:
-            out, err = proc.communicate()
-            pytest.fail(f"child ended early ({proc.returncode}) before {path}: {err[-2000:]}")
-        if time.monotonic() > end:
-            proc.kill()
-            pytest.fail(f"{path} never appeared")
-        time.sleep(0.02)
+_start, _wait_for = start, wait_for
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -107,6 +83,8 @@ def _check_every_file_parses(out: Path, study: bool = True) -> dict:
             data.decode("utf-8")
         elif p.name == "run.toml":  # afstik run's resolved spec, written before the run
             RunSpec.from_toml(data.decode(), str(p))
+        elif p.name == LOCK_NAME:  # the killed writer's lock record; the next command takes over
+            assert {"pid", "host", "command", "started"} <= set(json.loads(data)), p
         else:
             pytest.fail(f"unexpected file {p}")
     return {"temps": temps, "summary": summary}

@@ -150,6 +150,8 @@ def specs(draw):
         tnorm=draw(st.sampled_from(["product", "min"])),
         output=output,
         k0=(draw(st.floats(0.0, 1e3)), draw(st.floats(0.0, 1e3))),
+        tau_in=draw(st.sampled_from([0.0, 0.002, 0.05])),
+        tau_gain=draw(st.sampled_from([0.0, 0.01, 1.5])),
     )
 
 
@@ -168,3 +170,19 @@ def test_imported_spec_gives_the_same_gains(spec, e, ed):
             np.array(e), np.array(ed)
         )
         assert got == ref
+
+
+@pytest.mark.parametrize("field", ["tau_in", "tau_gain"])
+@pytest.mark.parametrize("bad", [-1e-3, float("inf"), float("nan"), "0.1", True])
+def test_filter_constants_are_finite_and_non_negative(field, bad):
+    with pytest.raises(InputError, match=field):
+        paper_spec("rrbsi-afstik", **{field: bad})
+
+
+def test_filters_round_trip_through_toml_and_stay_out_of_unfiltered_files():
+    spec = paper_spec("afstik", tau_in=0.004, tau_gain=0.02)
+    assert spec.filtered and not PAPER_SPECS["afstik"].filtered
+    assert spec_toml.loads(spec_toml.dumps(spec)) == spec
+    assert SupervisorSpec.from_dict(spec.to_dict()) == spec
+    assert "tau_in" not in spec_toml.dumps(PAPER_SPECS["afstik"])
+    assert spec != PAPER_SPECS["afstik"]

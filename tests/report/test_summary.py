@@ -4,6 +4,7 @@ import numpy as np
 
 from afstik.report.folder import read_run
 from afstik.report.summary import headline_html, headline_metrics, readable, settings_html
+from afstik.sim.metrics import gain_metrics
 
 
 def test_headline_metrics_are_the_errors_after_the_transient(planar_run):
@@ -20,7 +21,12 @@ def test_headline_metrics_are_the_errors_after_the_transient(planar_run):
         assert float(row[3]) == float(f"{np.abs(e).max():.4g}")
         assert float(row[4]) == float(f"{np.sqrt(np.mean(e**2)):.4g}")
         assert float(row[2]) == float(f"{run.metrics['IAE'][a]:.4g}")
-    assert headline_html(run).count("—") == 4  # 1.5 s run: nothing after the 2 s transient
+    assert rows[0][5:] == ["kp sd (1/s²)", "kp TV/s", "kd sd (1/s)", "kd TV/s"]
+    g = gain_metrics(run.t, run.block(["kp_x", "kp_y"]), run.block(["kd_x", "kd_y"]), "xy", 1.0)
+    assert float(rows[1][5]) == float(f"{g['kp_sd']['x']:.4g}")
+    assert float(rows[2][8]) == float(f"{g['kd_tv_per_s']['y']:.4g}")
+    # 1.5 s run: nothing after the 2 s transient (errors and gains)
+    assert headline_html(run).count("—") == 12
     assert "shorter than the 2 s transient" in headline_html(run)
 
 

@@ -71,3 +71,16 @@ def test_not_a_bag(tmp_path):
     (tmp_path / "x.txt").write_text("no bag")
     _refused(tmp_path / "x.txt", "/t", "--bag", "rosbag2")
     _refused(tmp_path / "missing", "/t", "--bag")
+
+
+def test_a_damaged_record_is_one_line(tmp_path):
+    """Bytes overwritten inside the messages: rosbags' reader error becomes one line."""
+    times = np.linspace(0.0, 2.0, 200)
+    pos = np.c_[0.3 + 0.01 * times, np.zeros(200), 0.5 * np.ones(200)]
+    bag = _bag(tmp_path, times, pos, np.tile([1.0, 0.0, 0.0, 0.0], (200, 1)))
+    (mcap,) = bag.glob("*.mcap") if bag.is_dir() else (bag,)
+    data = bytearray(mcap.read_bytes())
+    at = len(data) // 3
+    data[at : at + 64] = b"\xff" * 64
+    mcap.write_bytes(bytes(data))
+    _refused(bag, "/target_pose", "--bag")

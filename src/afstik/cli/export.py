@@ -45,8 +45,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def cmd(a: argparse.Namespace) -> int:
     """Run ``afstik export``; returns the exit code."""
+    from afstik.files.lock import LOCK_NAME, hold_folder
     from afstik.ros2.export import export_run
 
+    out = Path(a.out)
+    if out.name and not out.exists():  # one export into OUT at a time: a lock file beside it
+        out.parent.mkdir(parents=True, exist_ok=True)
+        hold_folder(out, "OUT", lock_file=out.parent / f".{out.name}{LOCK_NAME}")
     res = export_run(a.run_dir, a.out)
     n = sum(res.messages.values())
     print(f"{n} messages on {len(res.messages)} topics written to {res.path} ({res.mcap.name})")

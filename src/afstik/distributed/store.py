@@ -9,7 +9,8 @@ Layout inside a study's output folder:
 
 Each chunk file is written atomically (afstik.io), once its chunk has
 finished, and records the chunk's *key*: a SHA-256 of the afstik version,
-the study's settings and the chunk's inputs. When the same study runs again
+the study's settings and the chunk's inputs, and the SHA-256 of its payload
+(so a damaged file is recognised and computed again, never reused). When the same study runs again
 into the same folder, a chunk file whose key matches is reused instead of
 recomputed; any other file there (another study, other settings, another
 afstik) is ignored and overwritten. The manifest is documentation and a
@@ -43,8 +44,8 @@ from afstik.io import atomic_path, clean_stale_temps, write_json
 
 __all__ = ["ChunkStore", "chunk_key", "encode", "decode", "FORMAT"]
 
-#: Version of the chunk file layout.
-FORMAT = 1
+#: Version of the chunk file layout (2: with the payload's SHA-256, so damage is seen).
+FORMAT = 2
 
 
 def _default(obj: Any) -> Any:
@@ -65,30 +66,52 @@ def chunk_key(kind: str, settings: Any, inputs: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def _digest(payload: Any, arrays: dict | None) -> str:
+    """SHA-256 of a payload as JSON (sorted keys) and of its arrays (names, types, bytes)."""
+    h = hashlib.sha256(_dumps(payload, sort_keys=True).encode())
+    for name in sorted(arrays or {}):
+        a = np.ascontiguousarray(arrays[name])  # type: ignore[index]
+        h.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def encode(key: str, payload: dict) -> tuple[bytes, str]:
     """The bytes of a chunk file and its extension (``json`` or ``npz``)."""
     payload = dict(payload)
     arrays = payload.pop("arrays", None)
-    meta = _dumps({"format": FORMAT, "key": key, "payload": payload})
+    named = None if arrays is None else {k: np.asarray(v) for k, v in arrays.items()}
+    digest = _digest(json.loads(_dumps(payload)), named)  # of what decode will see
+    meta = _dumps({"format": FORMAT, "key": key, "sha256": digest, "payload": payload})
     if arrays is None:
         return (meta + "\n").encode(), "json"
     buf = io.BytesIO()
-    named = {f"a_{k}": np.asarray(v) for k, v in arrays.items()}
+    named = {f"a_{k}": v for k, v in (named or {}).items()}
     # numpy's stub types **kwds as if they could hit allow_pickle: a stub limitation
     np.savez_compressed(buf, __meta__=np.frombuffer(meta.encode(), dtype=np.uint8), **named)  # type: ignore[arg-type]
     return buf.getvalue(), "npz"
 
 
 def decode(data: bytes, ext: str) -> tuple[str, dict]:
-    """``(key, payload)`` of a chunk file's bytes."""
+    """``(key, payload)`` of a chunk file's bytes.
+
+    Raises ``ValueError`` for a file that is not a whole chunk of this `FORMAT` (its
+    payload's SHA-256 differs from the one recorded: a damaged file).
+    """
+    arrays = None
     if ext == "json":
         doc = json.loads(data)
-        return doc["key"], doc["payload"]
-    with np.load(io.BytesIO(data), allow_pickle=False) as z:
-        doc = json.loads(z["__meta__"].tobytes().decode())
-        arrays = {k[2:]: z[k] for k in z.files if k.startswith("a_")}
+    else:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            doc = json.loads(z["__meta__"].tobytes().decode())
+            arrays = {k[2:]: z[k] for k in z.files if k.startswith("a_")}
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise ValueError("not a chunk file of this format")
     payload = doc["payload"]
-    payload["arrays"] = arrays
+    if not isinstance(payload, dict) or doc.get("sha256") != _digest(payload, arrays):
+        raise ValueError("the chunk's payload does not match its SHA-256 (a damaged file)")
+    if arrays is not None:
+        payload["arrays"] = arrays
     return doc["key"], payload
 
 
@@ -148,7 +171,7 @@ class ChunkStore:
     def _matches(p: Path, key: str) -> bool:
         try:
             got, _ = decode(p.read_bytes(), p.suffix[1:])
-        except (OSError, ValueError, KeyError, TypeError):
+        except Exception:  # noqa: BLE001 - any damage: not a chunk to reuse (it is recomputed)
             return False
         return got == key
 

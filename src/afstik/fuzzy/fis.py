@@ -51,6 +51,7 @@ def _meta(spec: SupervisorSpec) -> str:
     doc = {"name": spec.name, "output": spec.output, "k0": list(spec.k0)}
     if spec.output == "increment":
         doc |= {"kp": list(spec.kp_centres), "kd": list(spec.kd_centres)}
+    doc |= {k: getattr(spec, k) for k in ("tau_in", "tau_gain") if getattr(spec, k)}
     return json.dumps(doc)
 
 
@@ -144,8 +145,10 @@ def _sections(text: str, name: str) -> _Parsed:
         if line.startswith(META_PREFIX):
             try:
                 meta = json.loads(line[len(META_PREFIX) :])
-            except json.JSONDecodeError:
+            except (json.JSONDecodeError, RecursionError):
                 raise _bad(name, "afstik comment", line, "a JSON object") from None
+            if not isinstance(meta, dict):
+                raise _bad(name, "afstik comment", line, "a JSON object")
             continue
         if not line or line[0] in "%#":
             continue
@@ -174,9 +177,10 @@ def _system(system: dict, name: str) -> tuple[int, str | None]:
     if system.get("AggMethod", "sum") != "sum":
         raise _bad(name, "AggMethod", system.get("AggMethod"), "sum (keeps the centre average)")
     tnorm = {"prod": "product", "min": "min"}.get(system.get("AndMethod", ""))
-    n_in = int(_nums(name, "NumInputs", system.get("NumInputs", ""))[0])
-    if n_in not in (1, 2):
-        raise _bad(name, "NumInputs", n_in, "1 or 2")
+    given = _nums(name, "NumInputs", system.get("NumInputs", ""))
+    if given not in ([1.0], [2.0]):
+        raise _bad(name, "NumInputs", system.get("NumInputs"), "1 or 2")
+    n_in = int(given[0])
     if n_in == 2 and tnorm is None:
         raise _bad(name, "AndMethod", system.get("AndMethod"), "prod or min")
     return n_in, tnorm
@@ -187,6 +191,8 @@ def _input(sec: dict | None, k: int, n_in: int, name: str) -> FuzzyInput:
     if sec is None:
         raise _bad(name, f"[Input{k}]", None, f"{n_in} input sections")
     kind = sec.get("Name", "")
+    if not sec["mfs"]:
+        raise _bad(name, f"[Input{k}]", kind, "an input with its MF lines")
     peaks, labels = [], []
     for lab, typ, par in sec["mfs"]:
         if typ != "trimf" or len(par) != 3:

@@ -36,7 +36,8 @@ import json
 import math
 from typing import Any, NamedTuple
 
-from afstik.errors import InputError
+from afstik.errors import InputError, check_vector
+from afstik.files.jsondoc import number
 from afstik.fuzzy.spec import FuzzyInput, SupervisorSpec
 
 __all__ = ["dumps", "loads", "triangles", "META_PREFIX", "check_exportable"]
@@ -68,6 +69,7 @@ def _meta(spec: SupervisorSpec) -> str:
     doc = {"name": spec.name, "output": spec.output, "k0": list(spec.k0)}
     if spec.output == "increment":
         doc |= {"kp": list(spec.kp_centres), "kd": list(spec.kd_centres)}
+    doc |= {k: getattr(spec, k) for k in ("tau_in", "tau_gain") if getattr(spec, k)}
     return json.dumps(doc)
 
 
@@ -183,8 +185,10 @@ def _read(text: str, name: str) -> _Parsed:
         if raw.strip().startswith(META_PREFIX):
             try:
                 meta = json.loads(raw.strip()[len(META_PREFIX) :])
-            except json.JSONDecodeError:
+            except (json.JSONDecodeError, RecursionError):
                 raise _bad(name, "afstik comment", raw.strip(), "a JSON object") from None
+            if not isinstance(meta, dict):
+                raise _bad(name, "afstik comment", raw.strip(), "a JSON object")
             continue
         line = raw.split("#", 1)[0].strip()
         if not line or ":" not in line:
@@ -268,6 +272,11 @@ def _outputs(outputs: dict[str, dict], name: str) -> tuple[list, dict[str, list]
     return out_labels, centres
 
 
+def _numbers(v) -> bool:
+    """A list of finite numbers (not bools)."""
+    return isinstance(v, list) and all(number(x) for x in v)
+
+
 def _num(name: str, field: str, text: str) -> float:
     try:
         v = float(text)
@@ -313,9 +322,11 @@ def _spec_from(name, meta, engine, desc, fin, table, labels, centres, tnorm) -> 
     k0 = meta.get("k0", (450.0, 450.0))
     if not isinstance(k0, list | tuple) or len(k0) != 2:
         raise InputError(f"{name}: afstik comment: k0", k0, "two numbers")
-    k0 = tuple(float(v) for v in k0)
+    k0 = tuple(check_vector(f"{name}: afstik comment: k0", k0, 2))
     if output == "increment":
         inc_p, inc_d = meta.get("kp"), meta.get("kd")
+        if not (_numbers(inc_p) and _numbers(inc_d)):
+            inc_p = inc_d = None  # not the comment afstik wrote: the constants are the truth
         tol = lambda a, b: abs(a - b) <= 1e-9 * max(1.0, abs(b))  # noqa: E731
         if (
             isinstance(inc_p, list) and isinstance(inc_d, list)
@@ -338,6 +349,8 @@ def _spec_from(name, meta, engine, desc, fin, table, labels, centres, tnorm) -> 
             output=output,
             k0=k0,
             description=desc,
+            tau_in=meta.get("tau_in", 0.0),  # the filters live in the afstik comment only
+            tau_gain=meta.get("tau_gain", 0.0),
         )
     except InputError as exc:
         raise InputError(f"{name}: {exc.field}", exc.value, exc.allowed) from None

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from afstik.errors import AfstikError, InputError, check_choice
+from afstik.errors import FileError, InputError, check_choice
 from afstik.fuzzy import fis, fll, spec_toml
 from afstik.fuzzy.spec import PAPER_SPECS, SupervisorSpec
 from afstik.io import read_input_text
@@ -56,7 +56,7 @@ def load(path) -> SupervisorSpec:
     if fmt == "toml":
         return spec_toml.load(p)
     missing = InputError("supervisor", str(path), "an existing .toml, .fll or .fis file")
-    return from_text(read_input_text(p, missing, AfstikError), fmt, str(path))
+    return from_text(read_input_text(p, missing, FileError), fmt, str(path))
 
 
 def resolve(name_or_path: str | Path) -> SupervisorSpec:

@@ -33,6 +33,18 @@ computes, per task axis, from the error ``e`` (m or rad) and its rate
 5. **kd_mode**: ``"paper"`` (kd from the rules, as above) or ``"critical"``
    (an extension: ``kd = 2 sqrt(kp)``, ``kd_centres`` unused).
 
+6. **Filters** (an extension, off by default: the paper's supervisor is
+   unfiltered). ``tau_in`` (s) low-passes both supervisor inputs, ``e`` and
+   ``e_dot``, before the fuzzy inputs are formed; ``tau_gain`` (s) low-passes
+   the output gains ``kp``, ``kd``. Both are first-order, discretised exactly
+   for a zero-order-held input, ``y_k = y_{k-1} + alpha (u_k - y_{k-1})`` with
+   ``alpha = 1 - exp(-dt / tau)`` ([`smoothing_factor`][afstik.fuzzy.spec.smoothing_factor]);
+   ``tau = 0`` is no filter at all. The feedback law itself keeps the raw
+   ``e`` and ``e_dot``: only the gain schedule is smoothed. The filter state
+   belongs to the controller
+   ([`FuzzySelfTuningCIK`][afstik.controllers.fuzzy.FuzzySelfTuningCIK]), which
+   initialises it with its first sample.
+
 [`paper_spec`][afstik.fuzzy.spec.paper_spec] builds the paper's three rule bases (Tables 1-3) as
 specs, with the parameters a tuner varies (input half-widths, gain ranges, monotone
 consequent levels, t-norm, kd mode, output mode).
@@ -79,6 +91,7 @@ __all__ = [
     "paper_spec",
     "PAPER_SPECS",
     "example_spec",
+    "smoothing_factor",
 ]
 
 #: Names of the fuzzy inputs a spec may use (also their names in FLL/FIS files).
@@ -101,6 +114,31 @@ def _floats(field_: str, value, allowed: str) -> tuple[float, ...]:
             raise InputError(field_, value, allowed)
         out.append(f)
     return tuple(out)
+
+
+def smoothing_factor(dt: float, tau: float) -> float:
+    """``alpha = 1 - exp(-dt / tau)`` of a first-order low-pass of time constant ``tau`` (s).
+
+    The exact discretisation, at period ``dt`` (s), of ``tau y' = u - y`` for an
+    input held over the period: ``y_k = y_{k-1} + alpha (u_k - y_{k-1})``.
+    ``tau = 0`` gives 1 (no filter); ``alpha`` is in ``(0, 1]``.
+
+    >>> smoothing_factor(1e-3, 0.0)
+    1.0
+    >>> round(smoothing_factor(1e-3, 0.01), 6)
+    0.095163
+    """
+    return 1.0 if tau <= 0.0 else -math.expm1(-dt / tau)
+
+
+def _tau(field_: str, value) -> float:
+    allowed = "a finite number >= 0 (s; 0: no filter)"
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InputError(field_, value, allowed)
+    v = float(value)
+    if not (math.isfinite(v) and v >= 0.0):
+        raise InputError(field_, value, allowed)
+    return v
 
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,31}")
@@ -187,6 +225,11 @@ class SupervisorSpec:
     output : {"absolute", "increment"}
     k0 : (float, float)
         Nominal ``(kp0, kd0)`` (1/s^2, 1/s) of ``increment`` mode.
+    tau_in : float
+        Time constant (s) of the low-pass on the supervisor's inputs ``e`` and
+        ``e_dot``; 0 (the default, the paper's): none.
+    tau_gain : float
+        Time constant (s) of the low-pass on the output gains; 0: none.
     """
 
     name: str
@@ -200,6 +243,8 @@ class SupervisorSpec:
     output: str = FUZZY_DEFAULTS["output"]
     k0: tuple[float, float] = (DEFAULTS["cik.kp"], DEFAULTS["cik.kd"])
     description: str = field(default="", compare=False)
+    tau_in: float = FUZZY_DEFAULTS["tau_in"]
+    tau_gain: float = FUZZY_DEFAULTS["tau_gain"]
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _SPEC_NAME.fullmatch(self.name):
@@ -232,6 +277,8 @@ class SupervisorSpec:
         if len(k0) != 2:
             raise InputError("k0", self.k0, "two finite numbers (kp0, kd0)")
         object.__setattr__(self, "k0", k0)
+        object.__setattr__(self, "tau_in", _tau("tau_in", self.tau_in))
+        object.__setattr__(self, "tau_gain", _tau("tau_gain", self.tau_gain))
         self._check_gains()
         object.__setattr__(self, "rules", self._check_rules(self.rules, n_out))
 
@@ -268,6 +315,11 @@ class SupervisorSpec:
         )
 
     # -- views ----------------------------------------------------------------------
+    @property
+    def filtered(self) -> bool:
+        """True when an input or gain low-pass is on (``tau_in`` or ``tau_gain`` > 0)."""
+        return self.tau_in > 0.0 or self.tau_gain > 0.0
+
     @property
     def n_rules(self) -> int:
         return int(np.prod([i.size for i in self.inputs]))
@@ -323,6 +375,11 @@ class SupervisorSpec:
         }
         if self.kd_centres:
             doc["kd"] = list(self.kd_centres)
+        # written only when on, so that every unfiltered spec's file stays as it was
+        if self.tau_in:
+            doc["tau_in"] = self.tau_in
+        if self.tau_gain:
+            doc["tau_gain"] = self.tau_gain
         doc["inputs"] = [
             {"kind": i.kind, "peaks": list(i.peaks), "labels": list(i.labels)} for i in self.inputs
         ]
@@ -341,7 +398,7 @@ class SupervisorSpec:
         if not isinstance(doc, dict):
             raise InputError(f"{pre}supervisor", doc, "a table of keys")
         known = ("name", "description", "tnorm", "kd_mode", "output", "k0", "output_labels",
-                 "kp", "kd", "inputs", "rules")  # fmt: skip
+                 "kp", "kd", "inputs", "rules", "tau_in", "tau_gain")  # fmt: skip
         doc = {str(k).replace("-", "_"): v for k, v in doc.items()}
         for k, v in doc.items():
             if k not in known:
@@ -381,6 +438,8 @@ class SupervisorSpec:
                 output=doc.get("output", "absolute"),
                 k0=doc.get("k0", (450.0, 450.0)),
                 description=str(doc.get("description", "")),
+                tau_in=doc.get("tau_in", 0.0),
+                tau_gain=doc.get("tau_gain", 0.0),
             )
         except InputError as exc:
             if not pre:
@@ -446,6 +505,8 @@ def paper_spec(
     kd_mode: str = FUZZY_DEFAULTS["kd_mode"],
     output: str = FUZZY_DEFAULTS["output"],
     k0=(DEFAULTS["cik.kp"], DEFAULTS["cik.kd"]),
+    tau_in: float = FUZZY_DEFAULTS["tau_in"],
+    tau_gain: float = FUZZY_DEFAULTS["tau_gain"],
 ) -> SupervisorSpec:
     """One of the paper's rule bases (Tables 1-3) as a
     [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
@@ -466,8 +527,9 @@ def paper_spec(
         The output labels' positions in ``[0, 1]``, non-decreasing (default
         evenly spaced: the paper's 1, 167.5, ..., 1000 for ``[1, 1000]``);
         centre k is ``min + (max - min) * levels[k]``.
-    tnorm, kd_mode, output, k0
-        As in [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec].
+    tnorm, kd_mode, output, k0, tau_in, tau_gain
+        As in [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec] (the filters'
+        time constants in s; 0, the paper's: off).
     """
     check_choice("rule_base", rule_base, tuple(RULE_TABLES))
     re_ = input_range if e_range is None else e_range
@@ -524,6 +586,8 @@ def paper_spec(
         output=output,
         k0=tuple(k0),
         description=table.title,
+        tau_in=tau_in,
+        tau_gain=tau_gain,
     )
 
 

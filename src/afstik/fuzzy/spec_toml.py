@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import tomllib
 
-from afstik.errors import AfstikError, InputError
+from afstik.errors import FileError, InputError
 from afstik.fuzzy.spec import SupervisorSpec
 from afstik.io import MAX_INPUT_BYTES, read_input_text
 from afstik.spec.toml import value as _value
@@ -69,7 +69,7 @@ def loads(text: str, name: str = "<supervisor>") -> SupervisorSpec:
         doc = tomllib.loads(text)
     except (tomllib.TOMLDecodeError, RecursionError, ValueError) as exc:
         msg = " ".join(str(exc).split())[:200]
-        raise AfstikError(f"{name}: not valid TOML: {msg}") from None
+        raise FileError(f"{name}: not valid TOML: {msg}") from None
     return SupervisorSpec.from_dict(doc, where=name)
 
 
@@ -77,4 +77,4 @@ def load(path) -> SupervisorSpec:
     """Read and validate a ``.toml`` supervisor file."""
     name = str(path)
     missing = InputError("supervisor", name, "an existing .toml, .fll or .fis file")
-    return loads(read_input_text(path, missing, AfstikError), name)
+    return loads(read_input_text(path, missing, FileError), name)

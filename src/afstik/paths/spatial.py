@@ -37,7 +37,6 @@ Example
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -252,30 +251,26 @@ class Waypoints(Trajectory):
         is checked ([`quaternion_rotations`][afstik.paths.orientation.quaternion_rotations]) and
         kept in `quaternions` for [`path_for_robot`][afstik.paths.spatial.path_for_robot].
         """
+        from afstik.files.table import read_numeric_csv
+        from afstik.files.text import read_text
+
         path = Path(path)
-        try:
-            with open(path, newline="", encoding="utf-8") as fh:
-                rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-        except OSError as exc:
-            reason = f"a readable CSV file ({exc.strerror})"
-            raise InputError("waypoints", str(path), reason) from None
-        ncol, first = 4, 1
-        if rows and not _is_number(rows[0][0]):
-            header = [c.strip().lower() for c in rows[0]]
-            if header == list(POSE_HEADER):
-                ncol = 8
-            elif header[:4] != ["t", "x", "y", "z"] or len(header) > 4:
+        what = "waypoints: rows of t,x,y,z or " + ",".join(POSE_HEADER)
+        first_line = next(line for line in read_text(path, what).splitlines() if line.strip())
+        names: tuple[str, ...] | None = None
+        if _is_number(first_line.split(",")[0]):
+            names = POSE_HEADER if first_line.count(",") == 7 else POSE_HEADER[:4]
+        else:
+            header = [c.strip().lower() for c in first_line.split(",")]
+            if header not in (list(POSE_HEADER), list(POSE_HEADER[:4])):
                 raise InputError(
-                    "waypoints header", ",".join(rows[0]), "t,x,y,z or " + ",".join(POSE_HEADER)
+                    "waypoints header", first_line.strip(), "t,x,y,z or " + ",".join(POSE_HEADER)
                 )
-            rows, first = rows[1:], 2
-        what = "t,x,y,z" if ncol == 4 else ",".join(POSE_HEADER)
-        try:
-            data = np.array([[float(c) for c in r[:ncol]] for r in rows if len(r) >= ncol])
-        except ValueError:
-            raise InputError("waypoints", str(path), f"rows of {ncol} numbers {what}") from None
-        if data.ndim != 2 or data.shape[0] != len(rows) or data.shape[0] < 2:
-            raise InputError("waypoints", str(path), f"at least 2 rows of {ncol} numbers {what}")
+        table = read_numeric_csv(path, what, names=names, written_by_hand=True)
+        data, first = table.data, table.first_line
+        ncol = data.shape[1]
+        if data.shape[0] < 2:
+            raise InputError("waypoints", str(path), f"at least 2 rows of {ncol} numbers")
         if np.any(np.diff(data[:, 0]) <= 0):
             k = int(np.argmax(np.diff(data[:, 0]) <= 0)) + 1
             raise InputError(

@@ -26,23 +26,26 @@ __all__ = ["plot_path3d", "read_timeseries", "read_reference", "frame_rotations"
 
 def read_timeseries(run_dir) -> dict[str, np.ndarray]:
     """Columns of ``run_dir/timeseries.csv`` by header name."""
-    path = Path(run_dir) / "timeseries.csv"
-    with open(path, encoding="utf-8") as fh:
-        header = fh.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return {h: data[:, i] for i, h in enumerate(header)}
+    from afstik.files.table import read_numeric_csv
+
+    table = read_numeric_csv(Path(run_dir) / "timeseries.csv", "a run's timeseries.csv")
+    return {h: table.data[:, i] for i, h in enumerate(table.header)}
 
 
 def read_reference(run_dir) -> np.ndarray | None:
     """The reference orientation ``R_ref`` (3x3) from ``run_dir/metrics.json``, if it has one."""
-    import json
+    from afstik.errors import check_vector
+    from afstik.files.jsondoc import read_json
 
     path = Path(run_dir) / "metrics.json"
     if not path.is_file():
         return None
-    doc = json.loads(path.read_text(encoding="utf-8"))
-    ref = doc.get("R_ref", doc.get("settings", {}).get("R_ref"))
-    return None if ref is None else np.asarray(ref, dtype=float).reshape(3, 3)
+    doc = read_json(path, "a run's metrics.json")
+    settings = doc.get("settings", {}) if isinstance(doc, dict) else {}
+    ref = doc.get("R_ref", settings.get("R_ref") if isinstance(settings, dict) else None)
+    if ref is None:
+        return None
+    return check_vector(f"{path}: R_ref", np.ravel(np.asarray(ref, dtype=object)), 9).reshape(3, 3)
 
 
 def frame_rotations(r: np.ndarray, R_ref: np.ndarray) -> np.ndarray:

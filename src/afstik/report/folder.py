@@ -21,7 +21,6 @@ wrote them) and per task axis ``xd_A, x_A, e_A, kp_A, kd_A``.
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from afstik.errors import InputError
+from afstik.files.jsondoc import read_json
+from afstik.files.run import read_run_folder
+from afstik.files.text import read_text
 
 __all__ = ["RunData", "Folder", "read_folder", "read_run", "KINDS"]
 
@@ -88,17 +90,15 @@ class RunData:
 
 
 def read_run(path, name: str | None = None, group: str = "") -> RunData:
-    """Load the run in folder ``path`` (``timeseries.csv`` + ``metrics.json``)."""
+    """Load the run in folder ``path`` (``timeseries.csv`` + ``metrics.json``), checked.
+
+    Through [`read_run_folder`][afstik.files.run.read_run_folder]: a damaged file is one
+    [`InputError`][afstik.errors.InputError] naming it. A folder without ``metrics.json``
+    is read with empty metrics.
+    """
     path = Path(path)
-    csv = path / "timeseries.csv"
-    with open(csv) as fh:
-        header = fh.readline().strip().split(",")
-    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
-    if data.size == 0:
-        data = np.zeros((0, len(header)))
-    mpath = path / "metrics.json"
-    metrics = json.loads(mpath.read_text()) if mpath.is_file() else {}
-    return RunData(path, name or path.name, group, metrics, header, data)
+    run = read_run_folder(path, need_metrics=False)
+    return RunData(path, name or path.name, group, run.metrics, run.header, run.data)
 
 
 @dataclass
@@ -113,12 +113,12 @@ class Folder:
     def text(self, name: str) -> str | None:
         """The text of ``name`` in the folder, or None."""
         p = self.path / name
-        return p.read_text() if p.is_file() else None
+        return read_text(p, f"{name} as afstik writes it") if p.is_file() else None
 
     def json(self, name: str):
         """The parsed JSON file ``name``, or None."""
-        t = self.text(name)
-        return None if t is None else json.loads(t)
+        p = self.path / name
+        return read_json(p, f"{name} as afstik writes it") if p.is_file() else None
 
 
 def _is_run(p: Path) -> bool:
@@ -160,8 +160,7 @@ def read_folder(path) -> Folder:
         runs = sorted(p.parent for p in path.rglob("timeseries.csv") if _is_run(p.parent))
     summary = {}
     if has("summary.json"):
-        try:
-            summary = json.loads((path / "summary.json").read_text())
-        except ValueError:
-            summary = {}
+        summary = read_json(path / "summary.json", "a study's summary.json")
+        if not isinstance(summary, dict):
+            raise InputError(str(path / "summary.json"), type(summary).__name__, "a JSON object")
     return Folder(path, kind, runs, summary)

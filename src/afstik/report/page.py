@@ -17,6 +17,7 @@ import html
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from afstik.errors import InputError
 from afstik.report.animation import ANIMATION_JS, arm_animation
 from afstik.report.folder import BAD_STATUSES, Folder, RunData, read_folder, read_run
 from afstik.report.summary import headline_html, settings_html
@@ -204,11 +205,32 @@ def _tables(f: Folder) -> str:
     for name in csvs:
         t = f.text(name)
         if t:
+            _check_csv(f.path / name)
             out.append(
                 f'<details class="csv" data-file="{name}"><summary>{name}</summary>'
                 f"{csv_html(t)}</details>"
             )
     return "\n".join(out)
+
+
+def _check_csv(path: Path) -> None:
+    """A CSV shown on the page, read through its checked reader where afstik has one (a
+    damaged file is one line of [`InputError`][afstik.errors.InputError], not a traceback)."""
+    import csv
+
+    from afstik.files.batch import read_runs_csv
+    from afstik.files.tune import read_tune_heldout
+
+    readers = {"runs.csv": read_runs_csv, "heldout.csv": read_tune_heldout}
+    if path.name in readers:
+        readers[path.name](path)
+        return
+    try:
+        list(csv.reader(path.read_text().splitlines(), strict=True))
+    except csv.Error as exc:
+        raise InputError(
+            str(path), f"not CSV ({exc})", f"{path.name} as afstik writes it"
+        ) from None
 
 
 def _group_html(gi: int, members: list[RunData], max_points: int, max_frames: int) -> str:

@@ -29,6 +29,7 @@ import numpy as np
 
 from afstik.report.folder import BAD_STATUSES, RunData
 from afstik.report.tables import table_html
+from afstik.sim.metrics import GAIN_METRIC_NAMES, gain_metrics
 
 __all__ = ["TRANSIENT", "headline_metrics", "headline_html", "settings_html", "readable"]
 
@@ -38,6 +39,7 @@ TRANSIENT = 2.0
 _RESULT_KEYS = {
     "IAE", "ISE", "ITAE", "max_abs_error", "rms_after_transient", "settling_time",
     "status", "reason", "samples", "axes", "max_abs_tau", "max_abs_tau_commanded",
+    *GAIN_METRIC_NAMES,
 }  # fmt: skip
 
 
@@ -92,17 +94,28 @@ def readable(v, names=None) -> str:
 
 
 def headline_metrics(run: RunData, transient: float = TRANSIENT) -> list[list[str]]:
-    """Rows ``axis, unit, IAE, max |e|, RMS e`` (after ``transient`` s), header first."""
+    """Rows ``axis, unit, IAE, max |e|, RMS e`` (after ``transient`` s), header first; then,
+    when the run recorded its gains, their chatter after the same transient: the standard
+    deviation and the total variation per second of kp and kd
+    ([`gain_metrics`][afstik.sim.metrics.gain_metrics])."""
     late = run.t >= transient
     iae = run.metrics.get("IAE") or {}
     rows = [["axis", "unit", "IAE (unit·s)", f"max |e| after {transient:g} s",
              f"RMS e after {transient:g} s"]]  # fmt: skip
+    gains = all(f"kp_{a}" in run.columns and f"kd_{a}" in run.columns for a in run.axes)
+    if gains:
+        rows[0] += ["kp sd (1/s²)", "kp TV/s", "kd sd (1/s)", "kd TV/s"]
+        kp, kd = run.block([f"kp_{a}" for a in run.axes]), run.block([f"kd_{a}" for a in run.axes])
+        g = gain_metrics(run.t, kp, kd, run.axes, transient)
     for a in run.axes:
         e = run.column(f"e_{a}")
         unit = "rad" if a.startswith("r") or a == "phi" else "m"
         mx = _num(float(np.abs(e[late]).max())) if np.any(late) else "—"
         rms = _num(float(np.sqrt(np.mean(e[late] ** 2)))) if np.any(late) else "—"
         rows.append([a, unit, _num(iae.get(a)), mx, rms])
+        if gains:
+            vals = (g[name][a] for name in ("kp_sd", "kp_tv_per_s", "kd_sd", "kd_tv_per_s"))
+            rows[-1] += ["—" if np.isnan(v) else _num(v) for v in vals]
     return rows
 
 

@@ -90,9 +90,8 @@ def _messages(bag, topic: str):
         reader = AnyReader([path], default_typestore=msg.typestore())
         reader.open()
     except Exception as exc:  # rosbags raises several kinds for "not a bag"
-        raise InputError(
-            "--bag", str(bag), f"a rosbag2 folder or .mcap/.db3 file ({exc})"
-        ) from None
+        allowed = f"a rosbag2 folder or .mcap/.db3 file ({_first_line(exc)})"
+        raise InputError("--bag", str(bag), allowed) from None
     try:
         conns = [c for c in reader.connections if c.topic == topic]
         if not conns:
@@ -103,9 +102,21 @@ def _messages(bag, topic: str):
             raise InputError(
                 "--topic", f"{topic} ({kind})", "a topic of type " + ", ".join(TARGET_TYPES)
             )
-        return kind, [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(conns)]
+        try:
+            found = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(conns)]
+        except Exception as exc:  # a damaged record or message: rosbags raises several kinds
+            allowed = f"a bag whose {topic} messages can be read ({_first_line(exc)})"
+            raise InputError("--bag", str(bag), allowed) from None
+        return kind, found
     finally:
         reader.close()
+
+
+def _first_line(exc: Exception) -> str:
+    """The first line of ``exc``'s message, at most 160 characters: rosbags' messages can
+    span lines (a YAML parser's, a message definition's), an afstik error is one line."""
+    why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    return why if len(why) <= 160 else why[:157] + "..."
 
 
 def _check_stamps(topic: str, ns: np.ndarray) -> None:

@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from afstik.files.run import timeseries_header
 from afstik.io import write_csv, write_json
-from afstik.sim.metrics import tracking_metrics
+from afstik.sim.metrics import gain_metrics, tracking_metrics
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -126,13 +127,19 @@ class SimulationResult:
 
         Of the true tracking error: ``e_true`` under measurement noise, else ``e``
         (the same then). A controller that follows the noise is not rewarded.
+        With them the gains' chatter after the same transient (``kp_sd``,
+        ``kp_tv_per_s``, ``kd_sd``, ``kd_tv_per_s``:
+        [`gain_metrics`][afstik.sim.metrics.gain_metrics]).
         """
         e = self.e if self.e_true is None else self.e_true
-        return tracking_metrics(self.t, e, self.axes, transient, settle_tol)
+        out = tracking_metrics(self.t, e, self.axes, transient, settle_tol)
+        return out | gain_metrics(self.t, self.kp, self.kd, self.axes, transient)
 
     def measured_metrics(self, transient: float = 2.0, settle_tol: float = 1e-3) -> dict:
-        """The same metrics of the measured error ``e`` (what the controller saw)."""
-        return tracking_metrics(self.t, self.e, self.axes, transient, settle_tol)
+        """The same metrics of the measured error ``e`` (what the controller saw; the
+        gains' are the same as in [`metrics`][afstik.sim.result.SimulationResult.metrics])."""
+        out = tracking_metrics(self.t, self.e, self.axes, transient, settle_tol)
+        return out | gain_metrics(self.t, self.kp, self.kd, self.axes, transient)
 
     def summary(self, **kw) -> dict:
         """The ``metrics.json`` document: run description plus metrics.
@@ -174,10 +181,11 @@ class SimulationResult:
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Header and data of ``timeseries.csv``."""
         n = self.q.shape[1]
-        header = ["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
+        header = timeseries_header(
+            n, self.axes, tau=self.tau is not None, e_true=self.e_true is not None
+        )
         cols = [self.t[:, None], self.q, self.qd]
-        for i, a in enumerate(self.axes):
-            header += [f"xd_{a}", f"x_{a}", f"e_{a}", f"kp_{a}", f"kd_{a}"]
+        for i in range(len(self.axes)):
             cols.append(
                 np.stack(
                     [self.x_d[:, i], self.x[:, i], self.e[:, i], self.kp[:, i], self.kd[:, i]],
@@ -185,10 +193,8 @@ class SimulationResult:
                 )
             )
         if self.tau is not None:
-            header += [f"tau{i + 1}" for i in range(n)]
             cols.append(self.tau)
         if self.e_true is not None:
-            header += [f"etrue_{a}" for a in self.axes]
             cols.append(self.e_true)
         return header, np.hstack(cols)
 
