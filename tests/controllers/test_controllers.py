@@ -1,8 +1,12 @@
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from afstik.controllers import METHODS, make_controller
+from afstik.controllers.fuzzy import FuzzySelfTuningCIK
 from afstik.errors import InputError
+from afstik.fuzzy.supervisor import FuzzySupervisor
 from afstik.kinematics import planar2, planar3
 
 
@@ -98,3 +102,49 @@ def test_controller_does_not_know_the_robot():
 def test_bad_parameters(kwargs, field):
     with pytest.raises(InputError, match=field):
         make_controller(model=planar2(), **kwargs)
+
+
+# -- the filtered supervisor (tau_in, tau_gain) ---------------------------------------
+_taus = st.sampled_from([0.0, 1e-4, 0.003, 0.05, 1.0])
+_signal = st.lists(st.tuples(st.floats(-0.3, 0.3), st.floats(-3.0, 3.0)), min_size=1, max_size=40)
+
+
+def _filtered(method, tau_in, tau_gain):
+    from afstik.fuzzy.spec import paper_spec
+
+    spec = paper_spec(method, tau_in=tau_in, tau_gain=tau_gain)
+    return FuzzySelfTuningCIK(planar2(), supervisor=FuzzySupervisor(spec))
+
+
+@given(st.sampled_from(["afstik", "rrb-afstik", "rrbsi-afstik"]), _taus, _taus, _signal)
+def test_filtered_gains_stay_in_the_spec_gain_range(method, tau_in, tau_gain, samples):
+    ctrl = _filtered(method, tau_in, tau_gain)
+    kp_c, kd_c = ctrl.supervisor.spec.gain_centres()
+    for e, ed in samples:
+        ctrl.feedback(np.array([e, -e]), np.array([ed, 0.5 * ed]), 1e-3)
+        assert np.all(ctrl.kp >= min(kp_c) - 1e-9) and np.all(ctrl.kp <= max(kp_c) + 1e-9)
+        assert np.all(ctrl.kd >= min(kd_c) - 1e-9) and np.all(ctrl.kd <= max(kd_c) + 1e-9)
+
+
+@given(st.sampled_from(["afstik", "rrbsi-afstik"]), _signal)
+def test_tau_zero_is_the_unfiltered_supervisor_exactly(method, samples):
+    off = _filtered(method, 0.0, 0.0)
+    paper = FuzzySelfTuningCIK(off.model, supervisor=FuzzySupervisor(method))
+    for e, ed in samples:
+        a = off.feedback(np.array([e, e]), np.array([ed, -ed]), 1e-3)
+        b = paper.feedback(np.array([e, e]), np.array([ed, -ed]), 1e-3)
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(off.kp, paper.kp)
+
+
+@given(_taus.filter(bool), _taus.filter(bool), _signal)
+def test_reset_clears_the_filter_state(tau_in, tau_gain, samples):
+    ctrl = _filtered("rrbsi-afstik", tau_in, tau_gain)
+    fresh = _filtered("rrbsi-afstik", tau_in, tau_gain)
+    for e, ed in samples:
+        ctrl.feedback(np.array([e, e]), np.array([ed, ed]), 1e-3)
+    ctrl.reset()
+    for e, ed in reversed(samples):
+        a = ctrl.feedback(np.array([e, e]), np.array([ed, ed]), 1e-3)
+        b = fresh.feedback(np.array([e, e]), np.array([ed, ed]), 1e-3)
+        np.testing.assert_array_equal(a, b)

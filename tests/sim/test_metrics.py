@@ -31,3 +31,19 @@ def test_settling_time():
     assert settling_time(t, np.array([1, 1, 0.0, 1, 0, 0]), 0.5) == 4.0
     assert settling_time(t, np.zeros(6), 0.5) == 0.0
     assert np.isnan(settling_time(t, np.array([0, 0, 0, 0, 0, 1.0]), 0.5))
+
+
+def test_gain_metrics_after_the_transient():
+    from afstik.sim.metrics import GAIN_METRIC_NAMES, gain_metrics
+
+    t = np.arange(0.0, 3.0, 0.5)  # 0 .. 2.5 s: the late samples are 2.0, 2.5
+    kp = np.array([[1.0, 450.0], [9.0, 450.0], [5.0, 450.0], [0.0, 450.0], [4.0, 450.0],
+                   [6.0, 450.0]])  # fmt: skip
+    g = gain_metrics(t, kp, 2 * kp, ("x", "y"), transient=2.0)
+    assert set(g) == set(GAIN_METRIC_NAMES)
+    assert g["kp_sd"] == {"x": 1.0, "y": 0.0}  # fixed gains: exactly 0
+    assert g["kp_tv_per_s"] == {"x": 2.0 / 0.5, "y": 0.0}
+    assert g["kd_sd"]["x"] == 2.0 and g["kd_tv_per_s"]["x"] == 8.0
+    short = gain_metrics(t, kp, kp, ("x", "y"), transient=2.5)
+    assert short["kp_sd"]["x"] == 0.0 and np.isnan(short["kp_tv_per_s"]["x"])
+    assert np.isnan(gain_metrics(t, kp, kp, ("x", "y"), transient=9.0)["kd_sd"]["y"])

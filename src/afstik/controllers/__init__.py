@@ -72,6 +72,8 @@ def make_controller(
     input_range: float = FUZZY_DEFAULTS["input_range"],
     output: str = FUZZY_DEFAULTS["output"],
     k0: tuple[float, float] | None = None,
+    tau_in: float = FUZZY_DEFAULTS["tau_in"],
+    tau_gain: float = FUZZY_DEFAULTS["tau_gain"],
     supervisor: SupervisorSpec | None = None,
     backend: str = "python",
     **csosm,
@@ -82,7 +84,9 @@ def make_controller(
     ``csosm-aik`` (default 450, 200); ``ki``/``k1`` go to ``csosm-aik``. The
     fuzzy options go to [`paper_spec`][afstik.fuzzy.spec.paper_spec] for the
     method's rule base; ``output="increment"`` adds the supervisor's output to
-    ``k0`` (default: the CIK gains ``(kp, kd)``, 450 and 450). ``supervisor``
+    ``k0`` (default: the CIK gains ``(kp, kd)``, 450 and 450); ``tau_in`` and
+    ``tau_gain`` (s; 0, the default: off) low-pass the supervisor's inputs and
+    gains ([`afstik.controllers.fuzzy`][afstik.controllers.fuzzy]). ``supervisor``
     (a [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]) replaces the rule base of
     a fuzzy method altogether; the fuzzy options must then stay at their
     defaults (the spec holds them). Every default is in
@@ -97,7 +101,8 @@ def make_controller(
     check_choice("backend", backend, BACKENDS)
     ctrl = _readable(method, model, inverse, kp, kd, supervisor, csosm, options={
         "tnorm": tnorm, "kd_mode": kd_mode, "kp_range": kp_range, "kd_range": kd_range,
-        "input_range": input_range, "output": output, "k0": k0,
+        "input_range": input_range, "output": output, "k0": k0, "tau_in": tau_in,
+        "tau_gain": tau_gain,
     })  # fmt: skip
     if backend == "python":
         return ctrl
@@ -105,9 +110,10 @@ def make_controller(
     from afstik.fast.mujoco_loop import config_reason
     from afstik.fast.urdf_loop import unsupported_reason
     from afstik.fast.urdf_step import constrained
-    from afstik.fast.user_step import FastStep
+    from afstik.fast.user_step import FastStep, filtered_reason
 
     why = unsupported_reason(ctrl) or config_reason(ctrl.model) or constrained(ctrl)
+    why = why or filtered_reason(ctrl)
     if backend == "auto" and why:
         return ctrl
     return FastStep(ctrl)
@@ -149,5 +155,7 @@ def _readable(method, model, inverse, kp, kd, supervisor, csosm, options) -> Con
         kd_mode=options["kd_mode"],
         output=options["output"],
         k0=(cik_kp, cik_kd) if k0 is None else k0,
+        tau_in=options["tau_in"],
+        tau_gain=options["tau_gain"],
     )
     return FuzzySelfTuningCIK(model, inverse, supervisor=sup)
