@@ -212,6 +212,7 @@ def tune(budget: int, out: Path = TUNE_DIR):
     """``afstik tune`` of every method and peer on the Panda MuJoCo plant (quick sets), into
     ``out``; a finished folder (its held-out rows written) with the same settings is reused."""
     from afstik.tuning.optimizer import run_tuning
+    from afstik.tuning.spec import tune_spec
 
     methods = [*TUNABLE_METHODS, *PEER_METHODS]
     done = (out / "heldout.csv").is_file() and (out / "tuning.json").is_file()
@@ -220,8 +221,10 @@ def tune(budget: int, out: Path = TUNE_DIR):
         done = settings["budget"] == budget and settings["methods"] == methods
     if not done:
         cmd = f"python benchmarks/peers.py --tune {budget}"
-        run_tuning(methods, robot="panda", plant="mujoco", task="position", quick=True,
-                   budget=budget, out=out, command=cmd, log=print)  # fmt: skip
+        spec = tune_spec({"method": ",".join(methods), "robot": "panda", "plant": "mujoco",
+                          "task": "position", "quick": True, "budget": budget,
+                          "aggregate": "mean"})  # fmt: skip
+        run_tuning(spec, out=out, command=cmd, log=print)
     return out
 
 

@@ -23,7 +23,6 @@ and the range of Kp visited (1/s^2).
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -51,7 +50,9 @@ def _settled(series: list) -> tuple:
 
 
 def rows(folder: Path) -> list:
-    doc = json.loads((folder / "tuning.json").read_text())
+    from afstik.files.tune import read_tuning_json
+
+    doc = read_tuning_json(folder / "tuning.json", need=("best",))  # checked: damage is one line
     s = doc["settings"]
     robot = s["robot"]
     train = scenario_set("train", robot, seed=s["seed"], quick=s.get("quick", False))
@@ -73,6 +74,16 @@ def rows(folder: Path) -> list:
 
 
 def main(argv: list) -> int:
+    from afstik.errors import InputError
+
+    try:
+        return _main(argv)
+    except InputError as exc:  # a damaged file: one line, as the CLI prints it
+        print(f"tuning_adaptation: {exc}", file=sys.stderr)
+        return 2
+
+
+def _main(argv: list) -> int:
     if not argv:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2

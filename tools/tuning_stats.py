@@ -4,6 +4,7 @@
     python tools/tuning_stats.py write study/tuning --doc docs/tuning.md --img docs/img \\
         --readme README.md
     python tools/tuning_stats.py check study/tuning --doc docs/tuning.md --readme README.md
+    python tools/tuning_stats.py verify DIR [--sample 20] [--seed 0]
 
 ``collect`` turns the ``--out`` folders of ``afstik tune`` (one per seed, the
 same settings otherwise, e.g. ``afstik tune --seeds 0-9 --out study/planar2``
@@ -21,6 +22,14 @@ figures ``--img/tuning_curves_ROBOT.png`` from those files alone; ``check``
 exits 1 if a file's section differs from what ``write`` would put there
 (``tests/tuning/test_tuning_stats_tool.py`` runs it on docs/tuning.md and
 README.md).
+
+``verify`` reruns randomly drawn held-out rows of a tune folder (``afstik tune
+--out DIR``, or a ``--seeds`` folder of ``seed<S>`` folders) from its tuned
+settings (``tuning.json``'s ``best``, the folder's ``tune.toml``) and checks
+that every rerun gives the row's status and metrics to :data:`VERIFY_TOL`
+(relative); it prints one line per mismatch and exits 1 if there is any. The
+committed study files (``study/tuning/ROBOT``) keep the metrics to
+:data:`DIGITS` digits and no tuned settings, so it needs the tune folders.
 
 Statistics, per robot, held-out set (``test``, ``ood``, ``paper``) and class,
 for every tuned arm against tuned CIK, over the pairs (seed, scenario) (the
@@ -101,10 +110,8 @@ def collect(folders: list, out: Path) -> None:
             raise SystemExit(f"tuning_stats: {f}: other settings than the first folder")
         settings = rest
         seeds.append(s["seed"])
-        with open(f / "heldout.csv", newline="") as fh:
-            for r in csv.DictReader(fh):
-                held.append({"seed": s["seed"], **r})
-        doc = json.loads((f / "tuning.json").read_text())
+        held += [{"seed": s["seed"], **r} for r in read_tune_heldout(f / "heldout.csv")]
+        doc = read_tuning_json(f / "tuning.json", need=("methods",))
         for arm, m in doc["methods"].items():
             for e in m["evaluations"]:
                 curves.append((arm, s["seed"], e["index"], e["objective"]))
@@ -143,13 +150,118 @@ def write_csv(path: Path, header: list, rows) -> None:
 
 
 def read_csv(path: Path) -> list:
-    """The rows (dicts) of a CSV written by :func:`write_csv`."""
-    with gzip.open(path, "rt", newline="") as fh:
-        return list(csv.DictReader(fh))
+    """The rows (dicts of strings) of a study's ``heldout.csv.gz`` or ``curves.csv.gz``,
+    checked (:mod:`afstik.files.study`: a damaged file is refused with one line)."""
+    from afstik.files.study import read_study_curves, read_study_heldout
+
+    read = read_study_curves if Path(path).name == CURVES else read_study_heldout
+    return read(path)
+
+
+def read_settings(robot_dir: Path) -> dict:
+    """A study's ``settings.json``, its keys and types checked."""
+    from afstik.files.study import read_study_settings
+
+    return read_study_settings(Path(robot_dir) / "settings.json")
+
+
+def read_tune_heldout(path: Path) -> list:
+    """The rows of a tune folder's ``heldout.csv``, checked (:mod:`afstik.files.tune`)."""
+    from afstik.files.tune import read_tune_heldout as read
+
+    return read(path)
+
+
+def read_tuning_json(path: Path, need: tuple = ()) -> dict:
+    """A tune folder's ``tuning.json``, checked (:mod:`afstik.files.tune`); ``need``: the
+    keys of ``best`` and ``methods`` used."""
+    from afstik.files.tune import read_tuning_json as read
+
+    return read(path, need)
 
 
 def _tune_settings(folder: Path) -> dict:
-    return json.loads((Path(folder) / "tuning.json").read_text())["settings"]
+    return read_tuning_json(Path(folder) / "tuning.json")["settings"]
+
+
+# -- verify -----------------------------------------------------------------------
+#: Relative tolerance of ``verify`` (of ``max(1, |metric|)``).
+VERIFY_TOL = 1e-9
+
+
+def _tune_folders(folder: Path) -> list:
+    folder = Path(folder)
+    if (folder / "tuning.json").is_file():
+        return [folder]
+    found = sorted(f for f in folder.glob("seed*") if (f / "tuning.json").is_file())
+    if not found:
+        raise SystemExit(f"tuning_stats: {folder}: no tuning.json there or in seed<S> folders "
+                         "(verify needs an afstik tune folder)")  # fmt: skip
+    return found
+
+
+def _tune_spec(folder: Path):
+    """The folder's tune spec: its ``tune.toml``, or (older folders) its settings."""
+    from afstik.tuning.spec import read_tune_spec, tune_spec
+
+    if (folder / "tune.toml").is_file():
+        return read_tune_spec(folder / "tune.toml")
+    s = _tune_settings(folder)
+    keys = ("robot", "seed", "quick", "frozen", "inverse", "task", "plant")
+    return tune_spec({"method": "cik", **{k: s[k] for k in keys if s.get(k) is not None}})
+
+
+def _rerun(folder: Path, wanted: set) -> dict:
+    """The held-out rows of ``wanted`` ``(set, scenario, method, tuned)`` run again."""
+    from afstik.tuning.report import heldout_rows
+
+    spec = _tune_spec(folder)
+    best = read_tuning_json(folder / "tuning.json", need=("best",))["best"]
+    labels = {w[2] for w in wanted}
+    arms = {a.label: a for a in spec.arms()} if (folder / "tune.toml").is_file() else {}
+    defaults = {m: arms[m].default_params() for m in labels if m in arms}
+    rows = heldout_rows(spec.robot, {m: p for m, p in best.items() if m in labels},
+                        seed=spec.seed, quick=spec.quick, frozen=spec.frozen,
+                        inverse=spec.inverse, defaults=defaults, task=spec.task,
+                        plant=spec.plant, keep=lambda *k: k in wanted)  # fmt: skip
+    return {(r["set"], r["scenario"], r["method"], r["tuned"]): r for r in rows}
+
+
+def _same(a: float, b: float) -> bool:
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    if math.isinf(a) or math.isinf(b):
+        return a == b
+    return abs(a - b) <= VERIFY_TOL * max(1.0, abs(b))
+
+
+def verify(folder: Path, sample: int = 20, seed: int = 0) -> tuple:
+    """Rerun ``sample`` random held-out rows of ``folder`` (module docstring): ``(rows rerun,
+    the mismatches as lines of text)``, no mismatches when every row matches."""
+    from afstik.tuning.report import HELDOUT_COLUMNS
+
+    pool = []
+    for f in _tune_folders(folder):
+        pool += [(f, r) for r in read_tune_heldout(f / "heldout.csv")]
+    rng = np.random.default_rng(seed)
+    picked = sorted(rng.choice(len(pool), size=min(sample, len(pool)), replace=False).tolist())
+    by_folder: dict = {}
+    for i in picked:
+        f, r = pool[i]
+        by_folder.setdefault(f, []).append(r)
+    bad = []
+    metrics = HELDOUT_COLUMNS[5:]
+    for f, rows in by_folder.items():
+        keys = [(r["set"], r["scenario"], r["method"], r["tuned"]) for r in rows]
+        again = _rerun(f, set(keys))
+        for k, r in zip(keys, rows, strict=True):
+            new = again[k]
+            if new["status"] != r["status"]:
+                bad.append(f"{f}: {','.join(k)}: status {r['status']} there, {new['status']} now")
+            for m in metrics:
+                if not _same(float(new[m]), float(r[m])):
+                    bad.append(f"{f}: {','.join(k)}: {m} {r[m]} there, {new[m]!r} now")
+    return len(picked), bad
 
 
 # -- statistics -------------------------------------------------------------------
@@ -170,7 +282,7 @@ def load(robot_dir: Path) -> tuple:
     ``tuned`` is ``yes`` (the tuned settings), ``no`` (the defaults) or ``frozen``
     (the frozen-gains ablation of a tuned fuzzy arm), as in ``heldout.csv``.
     """
-    settings = json.loads((robot_dir / "settings.json").read_text())
+    settings = read_settings(robot_dir)
     metric = settings["metric"]
     values: dict = {}
     for r in read_csv(robot_dir / HELDOUT):
@@ -515,6 +627,16 @@ def replace_between(text: str, body: str) -> str:
 
 
 def main(argv: list | None = None) -> int:
+    from afstik.errors import InputError
+
+    try:
+        return _main(argv)
+    except InputError as exc:  # a damaged file: one line, as the CLI prints it
+        print(f"tuning_stats: {exc}", file=sys.stderr)
+        return 2
+
+
+def _main(argv: list | None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("collect")
@@ -527,10 +649,23 @@ def main(argv: list | None = None) -> int:
         p.add_argument("--readme", type=Path, help="also the summary between the same markers")
         if name == "write":
             p.add_argument("--img", type=Path, required=True)
+    v = sub.add_parser("verify")
+    v.add_argument("dir", type=Path)
+    v.add_argument("--sample", type=int, default=20, help="held-out rows to rerun (default 20)")
+    v.add_argument("--seed", type=int, default=0, help="seed of the draw (default 0)")
     a = ap.parse_args(argv)
     if a.cmd == "collect":
         collect(a.dirs, a.out)
         return 0
+    if a.cmd == "verify":
+        n, bad = verify(a.dir, a.sample, a.seed)
+        for line in bad:
+            print(line, file=sys.stderr)
+        print(
+            f"tuning_stats: {n} held-out rows of {a.dir} rerun: "
+            + (f"{len(bad)} mismatches" if bad else f"all match to {VERIFY_TOL:g}")
+        )
+        return 1 if bad else 0
     pages = {a.doc: section(a.root)}
     if a.readme is not None:
         pages[a.readme] = summary(a.root)
@@ -546,7 +681,7 @@ def main(argv: list | None = None) -> int:
     from afstik.io import write_bytes, write_text
 
     for d in robot_dirs(a.root):
-        robot = json.loads((d / "settings.json").read_text())["robot"]
+        robot = read_settings(d)["robot"]
         buf = io.BytesIO()
         curves_figure(robot, curves(d)).savefig(buf, format="png", dpi=100)
         write_bytes(a.img / f"tuning_curves_{robot}.png", buf.getvalue())

@@ -28,8 +28,6 @@ and ``<!-- tuning-tables:end -->`` of FILE (both must be there).
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import math
 import re
 import sys
@@ -53,13 +51,14 @@ def _class_of(set_name: str, scenario: str) -> str:
 def means(folder: Path, metric: str) -> dict:
     """``{(class, method): mean}`` of the tuned rows of ``heldout.csv`` (diverged = inf)."""
     groups: dict = {}
-    with open(folder / "heldout.csv", newline="") as fh:
-        for r in csv.DictReader(fh):
-            if r["tuned"] != "yes":
-                continue
-            v = float(r[metric]) if r["status"] == "ok" else math.inf
-            v = v if math.isfinite(v) else math.inf
-            groups.setdefault((_class_of(r["set"], r["scenario"]), r["method"]), []).append(v)
+    from afstik.files.tune import read_tune_heldout
+
+    for r in read_tune_heldout(folder / "heldout.csv"):  # checked: damage is one line
+        if r["tuned"] != "yes":
+            continue
+        v = float(r[metric]) if r["status"] == "ok" else math.inf
+        v = v if math.isfinite(v) else math.inf
+        groups.setdefault((_class_of(r["set"], r["scenario"]), r["method"]), []).append(v)
     return {k: sum(v) / len(v) for k, v in groups.items()}
 
 
@@ -73,7 +72,9 @@ def _ratio(value: float, cik: float) -> str:
 
 
 def _settings(folder: Path) -> dict:
-    return json.loads((folder / "tuning.json").read_text())["settings"]
+    from afstik.files.tune import read_tuning_json
+
+    return read_tuning_json(folder / "tuning.json")["settings"]
 
 
 def _by_robot(folders: list) -> dict:
@@ -227,6 +228,16 @@ def replace_between(text: str, body: str, begin: str = BEGIN, end: str = END) ->
 
 
 def main(argv: list | None = None) -> int:
+    from afstik.errors import InputError
+
+    try:
+        return _main(argv)
+    except InputError as exc:  # a damaged file: one line, as the CLI prints it
+        print(f"tuning_tables: {exc}", file=sys.stderr)
+        return 2
+
+
+def _main(argv: list | None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dirs", nargs="+", type=Path, help="afstik tune --out folders")
     ap.add_argument("--write", type=Path, help="replace the marked section of this file")

@@ -314,3 +314,31 @@ def test_batch_without_noise_keeps_its_documents():
     ]
     for res in (run_batch(scen), run_batch(scen, backend="python")):
         assert all("measured_metrics" not in r for r in res.runs)
+
+
+def test_filtered_noisy_batch_runs_compiled_with_the_readable_gain_metrics(tmp_path):
+    """The filtered supervisor under measurement noise in the batch kernel: every metric,
+    the gains' chatter included, equals the readable loop's (1e-9)."""
+    from afstik.sim.metrics import GAIN_METRIC_NAMES
+    from afstik.studies.batch import write_batch
+
+    unc = {"noise_std": 2e-4, "seed": 3}
+    scen = [
+        Scenario(method=m, duration=2.6, uncertainty=unc, tau_in=ti, tau_gain=tg)
+        for m, ti, tg in (("rrbsi-afstik", 0.0, 0.0), ("rrbsi-afstik", 0.01, 0.02),
+                          ("afstik", 0.004, 0.0))
+    ]  # fmt: skip
+    scen.append(Scenario(method="cik", duration=2.6, uncertainty=unc))
+    fast, slow = run_batch(scen), run_batch(scen, backend="python")
+    assert all(r["backend"] == "fast" for r in fast.runs)
+    for a, b in zip(fast.runs, slow.runs, strict=True):
+        for key in ("metrics", "measured_metrics"):
+            assert set(a[key]) == set(b[key]) and set(GAIN_METRIC_NAMES) <= set(a[key])
+            for name, per_axis in b[key].items():
+                for ax, v in per_axis.items():
+                    got = a[key][name][ax]
+                    assert got == pytest.approx(v, rel=1e-9, abs=1e-9, nan_ok=True), (key, name)
+    assert fast.runs[-1]["metrics"]["kp_sd"] == {"x": 0.0, "y": 0.0}
+    assert fast.runs[1]["metrics"]["kp_sd"]["x"] < 0.2 * fast.runs[0]["metrics"]["kp_sd"]["x"]
+    header = (write_batch(fast, tmp_path / "b") / "runs.csv").read_text().splitlines()[0]
+    assert "kp_sd_x" in header and "kd_tv_per_s_y" in header

@@ -103,7 +103,9 @@ def test_qp_batch_equals_single_runs():
         Scenario(method="cik", duration=0.3),  # the compiled kernel, in the same batch
     ]
     res = run_batch(specs, timeseries=True)
-    assert [d["backend"] for d in res.runs][:2] == ["python", "python"]
+    # planar qp: the compiled constrained step; with actuator limits the readable loop
+    assert [d["backend"] for d in res.runs][:2] == ["fast", "python"]
+    assert [d["backend"] for d in run_batch(specs).runs][:2] == ["fast", "python"]  # no kernel
     for s, r in zip(specs, res.results, strict=True):
         _same(r, _alone(s))
     _same_metrics(run_batch(specs).runs[0]["metrics"], res.runs[0]["metrics"])

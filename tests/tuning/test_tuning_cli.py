@@ -58,6 +58,50 @@ def test_best_config_reproduces_the_paper_row(tuned, method, tmp_path):
     assert abs(rms - float(row["rms_after_transient"])) <= 1e-9
 
 
+def test_tune_toml_repeats_the_tune(tuned, tmp_path):
+    again = tmp_path / "again"
+    assert main(["tune", "--config", str(tuned / "tune.toml"), "--out", str(again)]) == 0
+    a = json.loads((tuned / "tuning.json").read_text())
+    b = json.loads((again / "tuning.json").read_text())
+    assert a["methods"] == b["methods"] and a["best"] == b["best"]
+    names = sorted(p.name for p in tuned.glob("best_*.toml"))
+    assert names and names == sorted(p.name for p in again.glob("best_*.toml"))
+    for name in [*names, "heldout.csv", "tune.toml"]:
+        assert (again / name).read_bytes() == (tuned / name).read_bytes(), name
+
+
+def test_flags_override_the_config_file(tuned, tmp_path):
+    from afstik.tuning.spec import read_tune_spec
+
+    spec = read_tune_spec(tuned / "tune.toml")
+    assert spec.methods == ("cik", "csosm-aik", "rrbsi-afstik") and spec.budget == 3
+    assert spec.quick and spec.seed == 0
+    out = tmp_path / "o"
+    assert main(["tune", "--config", str(tuned / "tune.toml"), "--method", "cik", "--seed", "2",
+                 "--out", str(out)]) == 0  # fmt: skip
+    mine = read_tune_spec(out / "tune.toml")
+    assert mine.methods == ("cik",) and mine.seed == 2 and mine.budget == 3 and mine.quick
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("method = ['cik']\nbudgte = 3\n", "bad.toml: key 'budgte'"),
+        ("method = ['cik']\nbudget = 0\n", "bad.toml: budget"),
+        ("method = ['tik']\n", "bad.toml: method"),
+        ("method = ['cik']\nquick = 'yes'\n", "bad.toml: quick"),
+        ("method = ['cik']\naggregate = 'median'\n", "bad.toml: aggregate"),
+        ("method = ['cik'\n", "bad.toml: not valid TOML"),
+    ],
+)
+def test_a_bad_config_file_is_one_line_exit_2(text, field, tmp_path, capsys):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    assert main(["tune", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and field in err and "Traceback" not in err
+
+
 @pytest.mark.parametrize(
     "args, field",
     [
@@ -127,9 +171,14 @@ def test_sigkill_leaves_a_folder_that_resumes(tmp_path):
     assert main([*args, "--out", str(ref)]) == 0
     a = json.loads((out / "tuning.json").read_text())
     b = json.loads((ref / "tuning.json").read_text())
-    assert a["best"] == b["best"]
+    assert a["best"] == b["best"] and a["methods"] == b["methods"]
     assert a["methods"]["cik"]["evaluations"] == b["methods"]["cik"]["evaluations"]
-    assert (out / "heldout.csv").read_text() == (ref / "heldout.csv").read_text()
+    for name in ("heldout.csv", "best_cik.toml", "tune.toml"):  # but the command in a comment
+        assert _uncommented(out / name) == _uncommented(ref / name), name
+
+
+def _uncommented(path: Path) -> list:
+    return [line for line in path.read_text().splitlines() if not line.startswith("#")]
 
 
 @pytest.mark.parametrize("workers", ["1", "2"])  # a generation in 1 task, or in 2 of 5
@@ -152,6 +201,11 @@ def test_seeds_on_dask_give_each_seed_what_one_seed_gives_here(tmp_path):
     assert list(a["methods"]) == ["cik", "rrbsi-afstik", "rrbsi-afstik-reduced"]
     assert a["methods"] == b["methods"] and a["best"] == b["best"]
     assert a["settings"]["aggregate"] == "cvar:0.4" and (tmp_path / "s" / "seed0").is_dir()
+    from afstik.tuning.spec import read_tune_spec
+
+    assert read_tune_spec(tmp_path / "s" / "tune.toml").seeds == (0, 1)
+    one = (tmp_path / "one" / "tune.toml").read_text()
+    assert (tmp_path / "s" / "seed1" / "tune.toml").read_text() == one
     with open(tmp_path / "s" / "seed1" / "heldout.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     frozen = {r["method"] for r in rows if r["tuned"] == "frozen"}

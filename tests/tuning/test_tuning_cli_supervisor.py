@@ -12,6 +12,7 @@ from afstik.fuzzy.spec import example_spec
 from afstik.tuning.objective import Objective
 from afstik.tuning.optimizer import load_state, tune_task
 from afstik.tuning.scenarios import scenario_set
+from afstik.tuning.spec import DEFAULT_AGGREGATE, tune_spec
 
 METHOD = "rrbsi-afstik"  # the default method with --supervisor
 
@@ -33,7 +34,9 @@ def tuned(given, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def train_objective():
-    return Objective(scenario_set("train", "planar2", seed=0, quick=True), "iae")
+    # the tune's own objective: its default aggregate
+    return Objective(scenario_set("train", "planar2", seed=0, quick=True), "iae",
+                     aggregate=DEFAULT_AGGREGATE)  # fmt: skip
 
 
 def _evaluations(out) -> list:
@@ -99,9 +102,9 @@ def test_the_tuned_spec_tunes_again_from_where_it_ended(tuned, tmp_path):
 
 def test_a_dask_seed_task_tunes_the_spec_it_is_given(given, tmp_path):
     spec = formats.load(given)
-    inp = {"robot": "planar2", "method": "afstik", "space": "supervisor", "budget": 2, "seed": 1,
-           "objective": "iae", "aggregate": "mean", "quick": True, "state_dir": str(tmp_path),
-           "supervisor": spec.to_dict()}  # fmt: skip
+    tune = tune_spec({"method": "afstik", "budget": 2, "seed": 1, "aggregate": "mean",
+                      "quick": True, "supervisor": spec})  # fmt: skip
+    inp = {"spec": tune, "arm": "afstik", "state_dir": str(tmp_path)}
     assert tune_task(inp) == {"evaluations": 2}
     run = load_state(tmp_path, "afstik")
     assert run.evaluations[0]["params"] == {"method": "afstik", "supervisor": spec.to_dict()}
@@ -146,3 +149,12 @@ def test_without_supervisor_the_method_is_required(tmp_path, capsys):
     assert main(["tune", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--method" in err and "--supervisor" in err
+
+
+def test_tune_toml_holds_the_spec_as_a_table(tuned, given):
+    from afstik.tuning.spec import read_tune_spec
+
+    spec = read_tune_spec(tuned / "tune.toml")
+    assert spec.supervisor.to_dict() == formats.load(given).to_dict()
+    assert spec.methods == (METHOD,) and spec.frozen and spec.budget == 12
+    assert "[supervisor]" in (tuned / "tune.toml").read_text()

@@ -65,30 +65,49 @@ def test_a_budget_that_cannot_be_continued_exactly_is_refused(obj, tmp_path):
         tune_method(space_for("cik"), obj, budget=POPSIZE, seed=0, state_dir=tmp_path)
 
 
+def _prepare_spec(out, budget, seed=0, **kw):
+    from afstik.tuning.optimizer import _prepare, _settings
+    from afstik.tuning.spec import tune_spec
+
+    spec = tune_spec({"method": "cik", "budget": budget, "seed": seed, "quick": True, **kw})
+    return _prepare(out, spec, _settings(spec))
+
+
 def test_a_folder_resumes_with_its_budget_or_a_larger_whole_one(tmp_path):
-    from afstik.tuning.optimizer import _prepare
-
-    def settings(budget, seed=0):
-        return {"robot": "planar2", "budget": budget, "seed": seed, "objective": "iae"}
-
-    _prepare(tmp_path, settings(2 * POPSIZE))
-    _prepare(tmp_path, settings(4 * POPSIZE))  # raised: continued
+    _prepare_spec(tmp_path, 2 * POPSIZE)
+    _prepare_spec(tmp_path, 4 * POPSIZE)  # raised: continued
     with pytest.raises(InputError, match="--budget"):
-        _prepare(tmp_path, settings(2 * POPSIZE))  # lowered
+        _prepare_spec(tmp_path, 2 * POPSIZE)  # lowered
     with pytest.raises(InputError, match="seed was 0"):
-        _prepare(tmp_path, settings(4 * POPSIZE, seed=1))
-    _prepare(tmp_path / "odd", settings(POPSIZE + 3))
+        _prepare_spec(tmp_path, 4 * POPSIZE, seed=1)
+    with pytest.raises(InputError, match="inverse was 'dls'"):  # the specs are compared
+        _prepare_spec(tmp_path, 4 * POPSIZE, inverse="exact")
+    _prepare_spec(tmp_path / "odd", POPSIZE + 3)
     with pytest.raises(InputError, match="multiple of"):
-        _prepare(tmp_path / "odd", settings(2 * POPSIZE))
+        _prepare_spec(tmp_path / "odd", 2 * POPSIZE)
+
+
+def test_a_folder_without_tune_toml_resumes_by_its_settings(tmp_path):
+    from afstik.tuning.optimizer import _prepare, _settings
+    from afstik.tuning.spec import tune_spec
+
+    spec = tune_spec({"method": "cik", "budget": POPSIZE, "quick": True})
+    _prepare(tmp_path, spec, _settings(spec))
+    (tmp_path / "tune.toml").unlink()  # as tuned before tune.toml was written
+    _prepare(tmp_path, spec, _settings(spec))
+    other = tune_spec({"method": "cik", "budget": POPSIZE, "quick": True, "seed": 3})
+    (tmp_path / "tune.toml").unlink()
+    with pytest.raises(InputError, match="seed was 0"):
+        _prepare(tmp_path, other, _settings(other))
 
 
 def test_heldout_runs_need_every_arm_tuned(obj, tmp_path):
     from afstik.errors import AfstikError
-    from afstik.tuning.optimizer import _prepare, heldout_task
+    from afstik.tuning.optimizer import heldout_task
+    from afstik.tuning.spec import tune_spec
 
-    settings = {"robot": "planar2", "budget": POPSIZE, "seed": 0, "quick": True, "frozen": False}
-    state_dir = _prepare(tmp_path, settings)
+    state_dir = _prepare_spec(tmp_path, POPSIZE)
     tune_method(space_for("cik"), obj, budget=POPSIZE, seed=0, state_dir=state_dir)
+    spec = tune_spec({"method": "cik,csosm-aik", "budget": POPSIZE, "quick": True})
     with pytest.raises(AfstikError, match="csosm-aik is not tuned yet"):
-        heldout_task({"methods": ["cik", "csosm-aik"], "space": "full",
-                      "state_dir": str(state_dir)})  # fmt: skip
+        heldout_task({"spec": spec, "state_dir": str(state_dir)})

@@ -105,3 +105,37 @@ def test_the_reduced_space_has_as_many_parameters_as_csosm_aik(method):
     top = _gain_ends(method, "reduced", np.ones(4))
     assert top["kp"] == pytest.approx([1.0, 10 ** KP_BOX[1]])
     assert top["kd"] == pytest.approx([1.0, 10 ** KD_BOX[1]])
+
+
+@pytest.mark.parametrize("method", ["afstik", "rrb-afstik", "rrbsi-afstik"])
+def test_filtered_spaces_add_the_two_time_constants_and_keep_the_old_spaces(method):
+    from afstik.tuning.spaces import TAU_BOX
+
+    assert (space_for(method, "full").dim, space_for(method, "reduced").dim) == (15, 4)
+    for base in ("full", "reduced"):
+        old, new = space_for(method, base), space_for(method, f"{base}-filtered")
+        assert new.names == (*old.names, "tau_in", "tau_gain")
+        assert new.label == f"{method}-{base}-filtered"
+        u = new.default_u()
+        assert u[-2:].tolist() == [0.0, 0.0]  # the start: the paper's unfiltered supervisor
+        d = new.decode(u)
+        assert d["tau_in"] == d["tau_gain"] == 0.0
+        assert {k: v for k, v in d.items() if not k.startswith("tau")} == old.decode(u[:-2])
+        u[-2:] = [1e-9, 1.0]
+        d = new.decode(u)
+        assert d["tau_in"] == pytest.approx(10 ** TAU_BOX[0], rel=1e-6)
+        assert d["tau_gain"] == pytest.approx(0.05)
+        spec = scenario_fields({"method": method, **d})["supervisor"]
+        assert spec.tau_gain == pytest.approx(0.05) and spec.filtered
+
+
+def test_frozen_ablation_runs_a_filtered_supervisor():
+    from afstik.tuning.ablation import frozen_fields
+    from afstik.tuning.scenarios import scenario_set
+
+    s = space_for("rrbsi-afstik", "reduced-filtered")
+    u = s.default_u()
+    u[-2:] = [0.6, 0.6]
+    params = {"method": "rrbsi-afstik", **s.decode(u)}
+    (f,) = frozen_fields(params, scenario_set("train", "planar2", quick=True)[:1])
+    assert f["method"] == "cik" and len(f["kp"]) == 2 and all(k > 0 for k in f["kp"])

@@ -164,3 +164,38 @@ def test_the_docs_tables_equal_the_committed_result_files(tool):
     args = ["check", str(ROOT / "study" / "tuning"), "--doc", str(ROOT / "docs" / "tuning.md"),
             "--readme", str(ROOT / "README.md")]  # fmt: skip
     assert tool.main(args) == 0
+
+
+@pytest.fixture(scope="module")
+def quick_tune(tmp_path_factory):
+    from afstik.cli import main
+
+    out = tmp_path_factory.mktemp("verify") / "tune"
+    assert main(["tune", "--quick", "--budget", "3", "--method", "cik,rrbsi-afstik", "--frozen",
+                 "--out", str(out)]) == 0  # fmt: skip
+    return out
+
+
+def test_verify_reruns_sampled_heldout_rows_of_a_quick_tune(tool, quick_tune, capsys):
+    n, bad = tool.verify(quick_tune, sample=20, seed=1)
+    assert n == 20 and bad == []
+    assert tool.main(["verify", str(quick_tune), "--sample", "5"]) == 0
+    assert "5 held-out rows" in capsys.readouterr().out
+
+
+def test_verify_finds_a_changed_metric(tool, quick_tune, tmp_path, capsys):
+    import shutil
+
+    d = tmp_path / "t"
+    shutil.copytree(quick_tune, d)
+    with open(d / "heldout.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    rows[0]["IAE"] = repr(float(rows[0]["IAE"]) * (1 + 1e-7))
+    with open(d / "heldout.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    n, bad = tool.verify(d, sample=len(rows))
+    assert n == len(rows) and len(bad) == 1 and "IAE" in bad[0]
+    assert tool.main(["verify", str(d), "--sample", str(len(rows))]) == 1
+    assert "1 mismatches" in capsys.readouterr().out

@@ -104,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
+    from afstik.files.lock import release_folders, set_command
+
+    set_command(sys.argv[1:] if argv is None else list(argv))
     try:
         parser = build_parser()
         if not (sys.argv[1:] if argv is None else argv):
@@ -124,3 +127,5 @@ def _main(argv: list[str] | None) -> int:
         where = f": {exc.filename}" if exc.filename else ""
         print(f"afstik: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return EXIT_USAGE
+    finally:
+        release_folders()  # the folder locks of the command (afstik.files.lock)

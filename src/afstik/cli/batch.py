@@ -65,7 +65,7 @@ _FIELD_FLAGS = {
     "--robot": "planar2 (default), planar3, panda, ur5 or the path of a .urdf file",
     "--plant": "kinematic (default) or mujoco (readable loop; payload, payload_com, "
     "friction_scale, torque_noise, torque_limits as fields)",
-    "--inverse": "dls (default), exact or qp (the constrained step; readable loop on planar arms)",
+    "--inverse": "dls (default), exact or qp (the constrained step)",
 }
 
 

@@ -7,8 +7,8 @@ naming the flag, the value and what is allowed).
 * time step and backend: [`add_dt`][afstik.cli.options.add_dt],
   [`add_backend`][afstik.cli.options.add_backend] / [`backend`][afstik.cli.options.backend];
 * output folder: [`add_out`][afstik.cli.options.add_out] /
-  [`check_out_dir`][afstik.cli.options.check_out_dir] (which also clears the temporary files a
-  killed earlier run left there);
+  [`check_out_dir`][afstik.cli.options.check_out_dir] (which locks the folder for this command
+  and clears the temporary files a killed earlier run left there);
 * where a study runs: [`add_cluster`][afstik.cli.options.add_cluster] /
   [`cluster_engine`][afstik.cli.options.cluster_engine] (in-process, a LocalCluster, or a Dask
   scheduler);
@@ -84,7 +84,12 @@ def add_out(p: argparse.ArgumentParser, required: bool = True, help: str = "outp
 
 
 def check_out_dir(field: str, path) -> Path:
-    """Create the output folder now, so a bad --out fails before any computing."""
+    """Create the output folder now, so a bad --out fails before any computing; lock it.
+
+    The folder is locked for this command ([`hold_folder`][afstik.files.lock.hold_folder]):
+    a second command writing it stops here with one line naming the first, before
+    anything in the folder changes.
+    """
     text = str(path)
     if not text.strip() or "\x00" in text:
         raise InputError(field, text, "a folder path")
@@ -95,8 +100,10 @@ def check_out_dir(field: str, path) -> Path:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(field, text, f"a folder that can be created ({exc.strerror})") from None
+    from afstik.files.lock import hold_folder
     from afstik.io import clean_stale_temps
 
+    hold_folder(out, field)
     clean_stale_temps(out)  # what a run killed earlier (SIGKILL) left in this folder
     return out
 
@@ -206,7 +213,7 @@ def add_inverse_flags(p: argparse.ArgumentParser) -> None:
 
 def add_fuzzy_flags(p: argparse.ArgumentParser) -> None:
     """``--tnorm``, ``--kp-range``, ``--kd-range``, ``--input-range``, ``--kd-mode``,
-    ``--output`` and ``--supervisor``."""
+    ``--output``, ``--tau-in``, ``--tau-gain`` and ``--supervisor``."""
     p.add_argument(
         "--supervisor",
         default=None,
@@ -236,6 +243,16 @@ def add_fuzzy_flags(p: argparse.ArgumentParser) -> None:
         "--kd-mode",
         help=f"one of {', '.join(KD_MODES)} (default {f['kd_mode']}); critical "
         "(kd = 2 sqrt(kp)) is an extension",
+    )
+    p.add_argument(
+        "--tau-in",
+        help="time constant (s) of a low-pass on the supervisor's inputs e, e_dot "
+        f"(default {f['tau_in']:g}: off, the paper's)",
+    )
+    p.add_argument(
+        "--tau-gain",
+        help=f"time constant (s) of a low-pass on the supervisor's gains (default "
+        f"{f['tau_gain']:g}: off)",
     )
 
 

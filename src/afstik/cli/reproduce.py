@@ -67,10 +67,11 @@ def cmd(a) -> int:
         )
     except KeyboardInterrupt:
         bar.close()
+        from afstik.files.lock import LOCK_NAME
         from afstik.io import remove_stale_temp_files
 
         remove_stale_temp_files(out)
-        done = sorted(p.name for p in Path(out).glob("*") if p.is_file())
+        done = sorted(p.name for p in Path(out).glob("*") if p.is_file() and p.name != LOCK_NAME)
         print(
             f"afstik: interrupted; {len(done)} finished files are in {out}"
             + (f" ({', '.join(done)})" if done else ""),

@@ -43,7 +43,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     rb.add_argument(
         "--inverse",
         help="comma-separated inverses among " + ", ".join(INVERSES) + " run on every scenario "
-        "instead of its own (dls, and exact on singular paths); qp runs use the readable loop",
+        "instead of its own (dls, and exact on singular paths); qp runs compiled",
     )
     rb.add_argument("--no-figures", action="store_true", help="skip the figures")
     opt.add_report_flags(rb)

@@ -27,7 +27,8 @@ Example
 from __future__ import annotations
 
 import contextlib
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +49,8 @@ from afstik.spec.defaults import DEFAULTS, FUZZY_DEFAULTS, KD_MODES, OUTPUT_MODE
 from afstik.spec.run import UNCERTAINTY_KEYS, RunSpec
 from afstik.studies.experiments import EXPERIMENTS
 
-__all__ = ["BuiltRun", "build_run", "controller_kwargs", "URDF_FIELDS", "MUJOCO_FIELDS"]
+__all__ = ["BuiltRun", "build_run", "with_controller", "controller_kwargs", "URDF_FIELDS",
+           "MUJOCO_FIELDS", "CONTROLLER_FIELDS"]  # fmt: skip
 
 #: Fields that only URDF robots take.
 URDF_FIELDS = (
@@ -187,6 +189,31 @@ def build_run(spec: RunSpec, names: dict | None = None) -> BuiltRun:
         return _urdf(spec, names)
 
 
+#: The fields that make only the controller (what a tuning candidate changes).
+CONTROLLER_FIELDS = ("method", "kp", "kd", "ki", "k1", "tnorm", "kd_mode", "kp_range",
+                     "kd_range", "input_range", "output", "supervisor")  # fmt: skip
+
+
+def with_controller(b: BuiltRun, spec: RunSpec) -> BuiltRun:
+    """``b`` with the controller of ``spec``, which differs from ``b.spec`` only in
+    `CONTROLLER_FIELDS`: the same path, start, model, plant (the MuJoCo model too), noise
+    and limits, none of them built again.
+
+    ``build_run(spec)`` gives the same run: the simulator resets every piece that has
+    state (plant, limits, actuators, delay) at the start of a run. Runs that share
+    ``b`` must not run at the same time.
+    """
+    old, new = b.spec.to_dict(), spec.to_dict()
+    for f in old:
+        if f not in CONTROLLER_FIELDS and old[f] != new[f]:
+            raise InputError(f, new[f], f"{old[f]!r}, as in the built run (only the controller "
+                             "may change)")  # fmt: skip
+    kw = controller_kwargs(spec)
+    ctrl = make_controller(model=b.controller.model, **kw)
+    ctrl.secondary = b.controller.secondary
+    return replace(b, spec=spec, controller=ctrl, meta={**b.meta, **fuzzy_meta(kw)})
+
+
 def _positive_gains(name: str, v):
     if v is None:
         return None
@@ -213,6 +240,8 @@ def controller_kwargs(spec: RunSpec) -> dict:
         "kd_range": _range("kd_range", spec.kd_range),
         "input_range": check_positive("input_range", spec.input_range),
         "output": check_choice("output", spec.output, OUTPUT_MODES),
+        "tau_in": _tau("tau_in", spec.tau_in),
+        "tau_gain": _tau("tau_gain", spec.tau_gain),
     }
     for k in ("ki", "k1"):
         if getattr(spec, k) is not None:
@@ -222,6 +251,14 @@ def controller_kwargs(spec: RunSpec) -> dict:
     if spec.supervisor is not None:
         kw = _with_supervisor(kw, spec.supervisor, method)
     return kw
+
+
+def _tau(name: str, v) -> float:
+    """A filter time constant: finite, >= 0 (s; 0: off)."""
+    ok = not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v) and v >= 0
+    if not ok:
+        raise InputError(name, v, "a finite number >= 0 (s; 0: no filter)")
+    return float(v)
 
 
 def _range(name: str, v) -> tuple[float, float]:
@@ -255,11 +292,13 @@ def fuzzy_meta(kw: dict) -> dict:
     """The fuzzy settings of a run for metrics.json: t-norm, kd mode, output, supervisor."""
     spec = kw.get("supervisor")
     if spec is None:
-        return {k: kw[k] for k in ("tnorm", "kd_mode", "output")}
+        return {k: kw[k] for k in ("tnorm", "kd_mode", "output", "tau_in", "tau_gain")}
     return {
         "tnorm": spec.tnorm,
         "kd_mode": spec.kd_mode,
         "output": spec.output,
+        "tau_in": spec.tau_in,
+        "tau_gain": spec.tau_gain,
         "supervisor": spec.to_dict(),
     }
 

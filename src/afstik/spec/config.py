@@ -37,7 +37,7 @@ from pathlib import Path
 from afstik.controllers import METHODS
 from afstik.controllers.inverse import INVERSES
 from afstik.controllers.nullspace import SECONDARY
-from afstik.errors import AfstikError, InputError
+from afstik.errors import FileError, InputError
 from afstik.fast import BACKENDS
 from afstik.io import MAX_INPUT_BYTES, read_input_text
 from afstik.kinematics import ROBOTS
@@ -67,7 +67,7 @@ __all__ = [
 MAX_FILE_BYTES = MAX_INPUT_BYTES
 
 
-class ConfigError(AfstikError):
+class ConfigError(FileError):
     """An experiment file cannot be read or parsed (not a value problem)."""
 
 
@@ -143,6 +143,8 @@ RUN_SCHEMA: dict[str, Key] = {
     "kd-range": Key("range", unit="1/s", help="fuzzy Kd universe"),
     "input-range": Key("positive", unit="m or rad", help="fuzzy input half-width"),
     "output": Key("choice", OUTPUT_MODES, help="fuzzy output: absolute or increment (K0 + dK)"),
+    "tau-in": Key("nonneg", unit="s", help="low-pass of the fuzzy supervisor's inputs (0: off)"),
+    "tau-gain": Key("nonneg", unit="s", help="low-pass of the fuzzy supervisor's gains (0: off)"),
     "supervisor": Key("supervisor", help="fuzzy supervisor spec: a file or an inline table"),
     "error-bound": Key("positive", unit="m or rad", help="divergence bound on |e|"),
     "backend": Key("choice", BACKENDS, help="compiled kernels or the readable loop"),
@@ -317,6 +319,8 @@ def load_config(path) -> dict:
     if suffix not in (".toml", ".json") or "\x00" in name:
         raise InputError("--config", name, "a .toml or .json experiment file")
     text = read_input_text(p, ConfigError(f"{name}: no such file"), ConfigError)
+    if not text.strip():  # a run.toml cut to nothing is damage, not "all defaults"
+        raise ConfigError(f"{name}: an empty file; allowed: an experiment file with its keys")
     return parse_config(text, name, "json" if suffix == ".json" else "toml")
 
 

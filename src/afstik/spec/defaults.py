@@ -27,6 +27,8 @@ key                           default            meaning
 ``fuzzy.kd_range``            (1.0, 1000.0)      Kd universe (1/s)
 ``fuzzy.input_range``         0.1                input half-width r (m or rad)
 ``fuzzy.output``              ``"absolute"``     K = dK (``increment``: K0 + dK)
+``fuzzy.tau_in``              0.0                input low-pass time constant (s; 0: off)
+``fuzzy.tau_gain``            0.0                gain low-pass time constant (s; 0: off)
 ``plant.kind``                ``"kinematic"``    exact integration of qdd
 ``actuators.delay_steps``     0                  measurement delay (samples)
 ``urdf.trajectory``           ``"figure-eight"`` path of URDF robots
@@ -96,6 +98,8 @@ _TABLE: dict[str, Any] = {
     "fuzzy.kd_range": (1.0, 1000.0),
     "fuzzy.input_range": 0.1,
     "fuzzy.output": "absolute",
+    "fuzzy.tau_in": 0.0,
+    "fuzzy.tau_gain": 0.0,
     "plant.kind": "kinematic",
     "actuators.delay_steps": 0,
     "urdf.trajectory": "figure-eight",

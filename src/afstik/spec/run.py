@@ -122,6 +122,8 @@ class RunSpec:
     kd_range: tuple = _F["kd_range"]
     input_range: float = _F["input_range"]
     output: str = _F["output"]
+    tau_in: float = _F["tau_in"]
+    tau_gain: float = _F["tau_gain"]
     supervisor: Any = None  # a SupervisorSpec or its dict (docs/supervisors.md)
     error_bound: float = _D["run.error_bound"]
     uncertainty: dict | None = None

@@ -7,7 +7,8 @@ file) and either plant. [`run_batch`][afstik.studies.batch.run_batch] validates 
 groups the planar runs that share a compiled kernel (same joints, task axes, rule base and
 input range) and runs each group in parallel over the CPU cores (numba ``prange``), returning
 per-run metrics and status. Every other run (URDF robots: the compiled URDF step or MuJoCo
-loop, ``inverse="qp"`` included; planar ``qp`` runs, URDF actuator limits: the readable loop)
+loop, ``inverse="qp"`` included; planar ``qp`` runs: the compiled constrained step of
+`afstik.fast.planar_qp`, with actuator limits the readable loop, as URDF actuator limits)
 is the same [`afstik.simulate`][afstik.sim.simulator.simulate] call as ``afstik run`` makes
 for its spec, one run after another (their loops hold the GIL: threads do not help); ``client=`` or
 ``afstik batch --workers N`` spreads them over processes in chunks. A diverged or
@@ -64,7 +65,7 @@ from afstik.fast.pack import path_code as _traj_code
 from afstik.io import write_json, write_text
 from afstik.kinematics import ROBOTS
 from afstik.paths.planar import check_reachable
-from afstik.sim.metrics import METRIC_NAMES
+from afstik.sim.metrics import GAIN_METRIC_NAMES, METRIC_NAMES
 from afstik.sim.result import off_path
 from afstik.spec.build import BuiltRun, build_run
 from afstik.spec.run import RunSpec
@@ -72,7 +73,8 @@ from afstik.spec.run import RunSpec
 if TYPE_CHECKING:
     from afstik.progress import Progress
 
-__all__ = ["Scenario", "BatchResult", "run_batch", "expand", "STATUSES", "write_batch"]
+__all__ = ["Scenario", "BatchResult", "run_batch", "run_built", "expand", "STATUSES",
+           "write_batch"]  # fmt: skip
 
 #: Smallest chunk of compiled runs between two moves of a progress bar (runs).
 BAR_CHUNK = 64
@@ -99,16 +101,18 @@ def _loop_of(b: BuiltRun, backend: str) -> str:
     URDF step or MuJoCo loop, through simulate) or ``"python"``.
 
     The batch kernel takes the planar arms on the kinematic plant without
-    joint limits; every other run goes through
+    joint limits or the constrained step; every other run goes through
     [`afstik.simulate`][afstik.sim.simulator.simulate] with the loop it resolves to
     (the compiled URDF step or MuJoCo loop when there is one). ``backend="fast"`` on a run
     that has no compiled form raises the same error as ``afstik run``.
     """
     from afstik.fast import AVAILABLE, choose_backend, unsupported_reason
+    from afstik.fast.urdf_step import constrained
 
     planar = b.spec.robot in ROBOTS and b.dynamics is None and b.limits is None
     if (
         planar
+        and not constrained(b.controller)  # the batch kernel has no QP: afstik.fast.planar_qp
         and backend != "python"
         and AVAILABLE
         and not unsupported_reason(b.controller, b.plant)
@@ -268,7 +272,18 @@ def run_batch(
             bar,
         )
     t_start = time.perf_counter()
-    built = _build_all(scenarios)
+    return run_built(_build_all(scenarios), timeseries=timeseries, transient=transient,
+                     settle_tol=settle_tol, backend=backend, bar=bar, t_start=t_start)  # fmt: skip
+
+
+def run_built(built: list[BuiltRun], *, timeseries: bool = False, transient: float = 2.0,
+              settle_tol: float = 1e-3, backend: str = "auto", bar: Progress | None = None,
+              t_start: float | None = None) -> BatchResult:  # fmt: skip
+    """[`run_batch`][afstik.studies.batch.run_batch] in-process, of runs already built
+    ([`build_run`][afstik.spec.build.build_run]; tuning builds its scenarios once and
+    changes only the controller, [`with_controller`][afstik.spec.build.with_controller]).
+    """
+    t_start = time.perf_counter() if t_start is None else t_start
     loops = _loops(built, backend)
     docs, todo = _unreachable_docs(built)
     results: list | None = [None] * len(built) if timeseries else None
@@ -589,6 +604,7 @@ def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> 
     varying = _varying_fields(result.runs)
     header = ["index", "status", "samples"] + varying
     header += [f"{m}_{a}" for m in METRIC_NAMES for a in axes_all]
+    header += [f"{m}_{a}" for m in GAIN_METRIC_NAMES for a in axes_all]
     noisy = any("measured_metrics" in r for r in result.runs)
     if noisy:  # the measured error's metrics of the runs with measurement noise
         header += [f"measured_{m}_{a}" for m in METRIC_NAMES for a in axes_all]
@@ -603,6 +619,7 @@ def write_batch(result: BatchResult, out_dir, *, config: dict | None = None) -> 
         met = r["metrics"]
         nan = float("nan")
         cells += [f"{met.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]
+        cells += [f"{met.get(m, {}).get(a, nan):.10g}" for m in GAIN_METRIC_NAMES for a in axes_all]
         if noisy:
             mm = r.get("measured_metrics", met)  # without noise: the same error
             cells += [f"{mm.get(m, {}).get(a, nan):.10g}" for m in METRIC_NAMES for a in axes_all]

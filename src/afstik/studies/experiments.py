@@ -225,8 +225,8 @@ CROSSING_DTS = (5e-4, 1e-3, 2e-3)  # s
 #: DLS and the exact inverse at every dt of `CROSSING_DTS`.
 CROSSING_INVERSES = ("dls", "exact")
 #: The constrained step (``qp``: DLS under the run's limits, here none, solved as a QP each
-#: sample) at this dt only (s): it runs on the readable loop, about 0.3 ms a sample, and
-#: three rows at every dt would add minutes to `reproduce`.
+#: sample) at this dt only (s). It ran on the readable loop when the study gained it (about
+#: 0.3 ms a sample); it is compiled now (`afstik.fast.planar_qp`), and the study keeps its rows.
 CROSSING_QP_DT = 1e-3
 #: Runs of the default crossing study.
 CROSSING_RUNS = len(CROSSING_METHODS) * (len(CROSSING_DTS) * len(CROSSING_INVERSES) + 1)

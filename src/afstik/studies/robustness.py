@@ -124,9 +124,19 @@ def _true_error(res, plant) -> np.ndarray:
 
 
 def run_scenario_method(
-    sc: RobustnessScenario, method: str, inverse: str = "dls", *, dt: float = 1e-3, duration=None
+    sc: RobustnessScenario,
+    method: str,
+    inverse: str = "dls",
+    *,
+    dt: float = 1e-3,
+    duration=None,
+    options: dict | None = None,
 ):
     """Simulate one method on one scenario; returns ``(result, plant)``.
+
+    ``options``: more keyword arguments of
+    [`make_controller`][afstik.controllers.make_controller] (e.g. a fuzzy method's
+    ``tau_in``, ``tau_gain``).
 
     Raises [`UnreachablePathError`][afstik.errors.UnreachablePathError] when the path leaves
     the true robot's workspace.
@@ -136,7 +146,7 @@ def run_scenario_method(
     unc = sc.uncertainty
     plant = _plant(sc)
     model = unc.model(nominal)
-    ctrl = make_controller(method, model, make_inverse(inverse))
+    ctrl = make_controller(method, model, make_inverse(inverse), **(options or {}))
     T = sc.duration if duration is None else duration
     noise = unc.noise(len(sample_times(dt, T)), nominal.n_axes)
     q0, qd0 = sc.initial_state()
@@ -438,8 +448,8 @@ def run_study(
     is given (not None, not 0). ``inverses`` (names of
     `afstik.controllers.inverse.INVERSES`, e.g. ``["qp"]``)
     replaces every scenario's own inverses (DLS, and the exact inverse on
-    singular paths); ``"qp"`` runs go through the readable loop. A run that
-    diverges, is refused or fails does not stop the others. Ctrl-C ends the
+    singular paths); ``"qp"`` runs go through the compiled constrained step where it
+    applies. A run that diverges, is refused or fails does not stop the others. Ctrl-C ends the
     study early with ``summary["interrupted"] = True``. ``bar``
     ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
 

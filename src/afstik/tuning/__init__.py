@@ -11,6 +11,8 @@ One concept per module:
 * [`supervisor_space`][afstik.tuning.supervisor_space]: the numbers of a user's own
   supervisor spec (``afstik tune --supervisor FILE``);
 * [`scenarios`][afstik.tuning.scenarios]: the seeded ``train``, ``test`` and ``paper`` sets;
+* [`spec`][afstik.tuning.spec]: [`TuneSpec`][afstik.tuning.spec.TuneSpec], one tune in plain
+  values (``tune.toml``, ``afstik tune --config``);
 * [`objective`][afstik.tuning.objective]: one evaluation = one batch-kernel call;
 * [`optimizer`][afstik.tuning.optimizer]: CMA-ES (``cma``, the ``tune`` extra), resume, the driver;
 * [`report`][afstik.tuning.report]: held-out rows and tables, the convergence plot;
@@ -21,5 +23,6 @@ See docs/tuning.md for the design and the study.
 
 from afstik.tuning.optimizer import DEFAULT_BUDGET, QUICK_BUDGET, run_tuning
 from afstik.tuning.result import TuningResult
+from afstik.tuning.spec import TuneSpec, tune_spec
 
-__all__ = ["run_tuning", "TuningResult", "DEFAULT_BUDGET", "QUICK_BUDGET"]
+__all__ = ["run_tuning", "TuningResult", "TuneSpec", "tune_spec", "DEFAULT_BUDGET", "QUICK_BUDGET"]

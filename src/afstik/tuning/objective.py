@@ -56,14 +56,17 @@ Example
 
 from __future__ import annotations
 
+import hashlib
 import math
+import threading
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from afstik.controllers.inverse import INVERSES
 from afstik.errors import InputError, check_choice
-from afstik.studies.batch import run_batch
+from afstik.spec.build import build_run, with_controller
+from afstik.studies.batch import run_batch, run_built
 from afstik.tuning.peer_runs import is_peer, peer_docs
 
 __all__ = [
@@ -85,6 +88,8 @@ __all__ = [
     "CLIP_OBJECTIVES",
     "CLIP_WEIGHT",
     "clip_share",
+    "set_key",
+    "built_runs",
 ]
 
 #: ``--objective`` name -> batch metric.
@@ -186,8 +191,13 @@ def _score(doc: dict, metric: str) -> float:
 
 def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarray,
                        transient: float = TRAIN_TRANSIENT, how: str = "mean",
-                       clips: bool = False) -> Evaluation:  # fmt: skip
-    """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call."""
+                       clips: bool = False, key: str | None = None) -> Evaluation:  # fmt: skip
+    """Score ``params`` (Scenario fields, with ``method``) on ``scenarios`` in one batch call.
+
+    With ``key`` (the set's [`set_key`][afstik.tuning.objective.set_key]) the scenarios'
+    runs are built once ([`built_runs`][afstik.tuning.objective.built_runs]) and only the
+    controller changes; the values are those of building every run again.
+    """
     from afstik.tuning.spaces import scenario_fields
 
     if is_peer(params):  # pink, mink: the same scenarios' runs with the peer as controller
@@ -195,7 +205,42 @@ def evaluate_candidate(scenarios: list, params: dict, metric: str, ref: np.ndarr
         return score_docs(docs, metric, ref, how, clips)
     fields_ = scenario_fields(params)
     runs = [replace(s.scenario, **fields_) for s in scenarios]
-    return evaluate_runs(runs, metric, ref, transient, how, clips)
+    if key is None:
+        return evaluate_runs(runs, metric, ref, transient, how, clips)
+    built = [with_controller(b, r) for b, r in zip(built_runs(key, scenarios), runs, strict=True)]
+    res = run_built(built, transient=transient)
+    return score_docs(res.runs, metric, ref, how, clips)
+
+
+#: Built training runs by (scenario set key, thread): see `built_runs`.
+_BUILT: dict = {}
+#: Most scenario sets kept built per process (the oldest is dropped first).
+BUILT_SETS = 8
+
+
+def set_key(scenarios: list, *extra) -> str:
+    """The identity of a scenario set (and ``extra`` values): a digest of their exact values."""
+    text = repr(([(s.name, s.scenario) for s in scenarios], extra))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def built_runs(key: str, scenarios: list) -> list:
+    """The [`BuiltRun`][afstik.spec.build.BuiltRun] of every scenario of the set ``key``, built
+    once per process and thread (in-process, and on each Dask worker thread).
+
+    The MuJoCo models (payload and friction variants), paths, start postures, noise
+    and limits are built here once; a candidate's runs change only the controller
+    ([`with_controller`][afstik.spec.build.with_controller]). One list per thread, as the
+    plants it holds carry a run's state.
+    """
+    k = (key, threading.get_ident())
+    got = _BUILT.get(k)
+    if got is None:
+        got = [build_run(s.scenario) for s in scenarios]
+        while len(_BUILT) >= BUILT_SETS:
+            _BUILT.pop(next(iter(_BUILT)))
+        _BUILT[k] = got
+    return got
 
 
 def evaluate_runs(runs: list, metric: str, ref: np.ndarray, transient: float = TRAIN_TRANSIENT,
@@ -249,8 +294,8 @@ def evaluate_payload(inp: dict) -> dict:
     out = []
     for params in inp["params"]:
         ev = evaluate_candidate(inp["scenarios"], params, inp["metric"], ref,
-                                how=inp.get("aggregate", "mean"),
-                                clips=inp.get("clips", False))  # fmt: skip
+                                how=inp.get("aggregate", "mean"), clips=inp.get("clips", False),
+                                key=inp.get("key"))  # fmt: skip
         out.append({"value": ev.value, "status": ev.status, "scores": list(ev.scores)})
     return {"evaluations": out}
 
@@ -270,24 +315,19 @@ class Objective:
         self.metric = OBJECTIVES[objective]
         self.clips = objective in CLIP_OBJECTIVES
         self.scenarios = list(scenarios)
-        if inverse is not None:  # every run, the references' too ("qp": the readable loop)
+        if inverse is not None:  # every run, the references' too ("qp": compiled)
             inverse = check_choice("inverse", inverse, INVERSES)
             self.scenarios = [replace(s, scenario=replace(s.scenario, inverse=inverse))
                               for s in self.scenarios]  # fmt: skip
         self.client = client
-        twins = [replace(s, scenario=nominal_twin(s.scenario)) for s in self.scenarios]
-        ref = evaluate_candidate(
-            twins, {"method": "cik", "kp": 450.0, "kd": 450.0}, self.metric,
-            np.ones(len(self.scenarios)),
-        )  # fmt: skip
-        r = np.asarray(ref.scores, dtype=float)
-        # A reference that still diverged (scored PENALTY) or is 0 falls back to 1 (SI units).
-        self.ref = np.where((r > 0) & (r < PENALTY), r, 1.0)
+        self.key = set_key(self.scenarios)
+        self.ref = _reference(self.scenarios, self.metric, self.key)
 
     def evaluate(self, params: dict) -> Evaluation:
-        """One evaluation: one [`run_batch`][afstik.studies.batch.run_batch] call."""
+        """One evaluation: one batch of the set's runs, built once
+        ([`built_runs`][afstik.tuning.objective.built_runs])."""
         return evaluate_candidate(self.scenarios, params, self.metric, self.ref,
-                                  how=self.aggregate, clips=self.clips)  # fmt: skip
+                                  how=self.aggregate, clips=self.clips, key=self.key)  # fmt: skip
 
     def evaluate_many(self, candidates: list) -> list:
         """Evaluations of ``candidates`` (in order): here, or on Dask.
@@ -306,10 +346,32 @@ class Objective:
         tasks = min(len(candidates), max(1, sum(self.client.nthreads().values())))
         size = -(-len(candidates) // tasks)
         inputs = [{"scenarios": self.scenarios, "params": candidates[a:b], "metric": self.metric,
-                   "ref": self.ref.tolist(), "aggregate": self.aggregate, "clips": self.clips}
+                   "ref": self.ref.tolist(), "aggregate": self.aggregate, "clips": self.clips,
+                   "key": self.key}
                   for a, b in split(len(candidates), size)]  # fmt: skip
         store = ChunkStore(None, "tune", [f"candidates-{i:03d}" for i in range(len(inputs))])
         res = run_chunks(evaluate_payload, inputs, store=store, client=self.client,
                          name="afstik-tune")  # fmt: skip
         return [Evaluation(r["value"], r["status"], tuple(r["scores"]))
                 for chunk in res.results for r in chunk["evaluations"]]  # fmt: skip
+
+
+#: The references of `Objective` by (scenario set key, metric), computed once per process.
+_REFS: dict = {}
+
+
+def _reference(scenarios: list, metric: str, key: str) -> np.ndarray:
+    """``J_s(ref)`` of every scenario (CIK with the paper's gains on its nominal twin), once
+    per set and metric in a process (the arms of a seed share it, on a Dask worker too)."""
+    got = _REFS.get((key, metric))
+    if got is None:
+        twins = [replace(s, scenario=nominal_twin(s.scenario)) for s in scenarios]
+        ref = evaluate_candidate(twins, {"method": "cik", "kp": 450.0, "kd": 450.0}, metric,
+                                 np.ones(len(scenarios)))  # fmt: skip
+        r = np.asarray(ref.scores, dtype=float)
+        # A reference that still diverged (scored PENALTY) or is 0 falls back to 1 (SI units).
+        got = np.where((r > 0) & (r < PENALTY), r, 1.0)
+        while len(_REFS) >= BUILT_SETS:
+            _REFS.pop(next(iter(_REFS)))
+        _REFS[(key, metric)] = got
+    return got.copy()

@@ -51,8 +51,10 @@ from typing import Any
 
 import numpy as np
 
-from afstik.errors import AfstikError, InputError, check_choice
+from afstik.errors import AfstikError, InputError
+from afstik.files.jsondoc import Keys, count, mapping, number, optional, read_json, text, text_list
 from afstik.io import write_bytes
+from afstik.tuning.spec import DEFAULT_BUDGET, QUICK_BUDGET, TuneSpec, arms_for
 
 __all__ = ["tune_method", "MethodRun", "SIGMA0", "POPSIZE", "DEFAULT_BUDGET", "QUICK_BUDGET",
            "run_tuning", "run_seeds", "tune_task", "heldout_task", "arms_for"]  # fmt: skip
@@ -61,10 +63,6 @@ __all__ = ["tune_method", "MethodRun", "SIGMA0", "POPSIZE", "DEFAULT_BUDGET", "Q
 SIGMA0 = 0.25
 #: CMA-ES population size, the same for every method.
 POPSIZE = 10
-#: Default budget: objective evaluations per method (``afstik tune``).
-DEFAULT_BUDGET = 400
-#: Budget of ``afstik tune --quick``.
-QUICK_BUDGET = 40
 
 
 @dataclass
@@ -97,8 +95,34 @@ def load_state(state_dir, method: str) -> MethodRun | None:
     p = _state_path(state_dir, method)
     if not p.is_file():
         return None
-    with open(p, "rb") as fh:
-        return pickle.load(fh)  # noqa: S301 (our own file)
+    fix = f"a saved tuning state of {method} (delete the file to restart its search)"
+    import contextlib
+    import io
+
+    try:
+        # damaged bytes can make CPython itself print an error (a bytearray freed with
+        # buffers exported); the one line below says it all, so that print is held back
+        with open(p, "rb") as fh, contextlib.redirect_stderr(io.StringIO()):
+            run = pickle.load(fh)  # noqa: S301 (our own file)
+    except Exception as exc:  # noqa: BLE001 - a damaged pickle can raise almost anything
+        raise InputError(str(p), f"unreadable ({type(exc).__name__})", fix) from None
+    if not _is_state_of(run, method):
+        raise InputError(str(p), type(run).__name__, fix)
+    return run
+
+
+def _is_state_of(run, method: str) -> bool:
+    """Whether an unpickled ``run`` is ``method``'s search state. A damaged pickle can
+    still give a `MethodRun`, with attributes missing or renamed: those are looked up
+    with a default, so the answer is no, never an AttributeError."""
+    if not isinstance(run, MethodRun) or getattr(run, "method", None) != method:
+        return False
+    evaluations, generation = getattr(run, "evaluations", None), getattr(run, "generation", None)
+    return (
+        isinstance(evaluations, list)
+        and all(isinstance(e, dict) and "objective" in e and "index" in e for e in evaluations)
+        and isinstance(generation, int)
+    )
 
 
 def _save_state(state_dir, run: MethodRun) -> None:
@@ -216,183 +240,169 @@ def _check_extension(run: MethodRun, budget: int) -> None:
 # -- the whole tune: every method, held-out report, files ------------------------
 
 
-def _settings(robot, arms, budget, seed, objective, quick, aggregate="mean", frozen=False,
-              task=None, plant="kinematic") -> dict:  # fmt: skip
+def _settings(spec: TuneSpec, command: str = "") -> dict:
+    """The ``settings`` of ``tuning.json`` and ``state/settings.json``: the spec's values
+    and the optimizer's own constants."""
     from afstik.tuning.objective import OBJECTIVES, PENALTY, TRAIN_TRANSIENT
     from afstik.tuning.scenarios import classes_of
 
     out = {
-        "robot": robot,
-        "budget": budget,
-        "seed": seed,
-        "objective": objective,
-        "aggregate": aggregate,
-        "metric": OBJECTIVES[objective],
-        "quick": bool(quick),
+        "robot": spec.robot,
+        "budget": spec.budget,
+        "seed": spec.seed,
+        "objective": spec.objective,
+        "aggregate": spec.aggregate,
+        "metric": OBJECTIVES[spec.objective],
+        "quick": spec.quick,
         "optimizer": "cma (CMA-ES)",
         "popsize": POPSIZE,
         "sigma0": SIGMA0,
         "penalty": PENALTY,
         "train_transient_s": TRAIN_TRANSIENT,
-        "classes": list(classes_of(robot, plant)),
-        "methods": [a.label for a in arms],
-        "frozen": bool(frozen),
+        "classes": list(classes_of(spec.robot, spec.plant)),
+        "methods": [a.label for a in spec.arms()],
+        "frozen": spec.frozen,
     }
-    if task is not None or plant != "kinematic":  # only then: older states still resume
-        out.update(task=task, plant=plant)
+    if spec.task is not None or spec.plant != "kinematic":  # only then: older states resume
+        out.update(task=spec.task, plant=spec.plant)
+    out["command"] = command
+    if spec.inverse != "dls":  # only then: states saved before --inverse existed still resume
+        out["inverse"] = spec.inverse
+    out["supervisor"] = None if spec.supervisor is None else spec.supervisor.to_dict()
     return out
 
 
+#: Keys of ``state/settings.json`` a folder without ``tune.toml`` (tuned before it was
+#: written) is resumed by; with ``tune.toml`` the specs are compared, and these
+#: constants of the optimizer and the scenario sets.
 _RESUME_KEYS = ("robot", "seed", "objective", "aggregate", "quick", "popsize", "sigma0",
                 "classes", "supervisor", "task", "plant")  # fmt: skip
+_CONSTANT_KEYS = ("popsize", "sigma0", "classes")
 
 
-def _check_resume(state_dir: Path, settings: dict) -> None:
-    import json
+def _flag(v) -> bool:
+    return isinstance(v, bool)
 
-    p = state_dir / "settings.json"
+
+#: The keys of a tune folder's ``state/settings.json`` and their types (``_settings`` writes
+#: them; states saved by earlier versions may lack the optional ones).
+SETTINGS_KEYS = Keys(
+    required={"robot": text, "budget": count, "seed": count},
+    optional={
+        "objective": text,
+        "quick": _flag,
+        "frozen": _flag,
+        "aggregate": text,
+        "metric": text,
+        "optimizer": text,
+        "popsize": count,
+        "sigma0": number,
+        "penalty": number,
+        "train_transient_s": number,
+        "classes": text_list,
+        "methods": text_list,
+        "command": text,
+        "supervisor": optional(mapping),
+        "inverse": text,
+        "task": optional(text),
+        "plant": text,
+    },  # fmt: skip
+    allowed={
+        "budget": "a whole number of evaluations >= 0",
+        "quick": "true or false",
+        "frozen": "true or false",
+    },  # fmt: skip
+)
+
+
+def read_settings(state_dir) -> dict:
+    """A tune folder's ``state/settings.json``, checked (one-line
+    [`InputError`][afstik.errors.InputError] naming the file)."""
+    p = Path(state_dir) / "settings.json"
+    doc = read_json(p, "a tune folder's state/settings.json (afstik tune --out)")
+    return SETTINGS_KEYS.check(doc, p, "a tune folder's state/settings.json")
+
+
+def _refuse(out: Path, key: str, was, now) -> InputError:
+    return InputError("--out", str(out), f"an empty folder, or one tuned with the same settings "
+                      f"({key} was {was!r} there, now {now!r})")  # fmt: skip
+
+
+def _check_resume(out: Path, spec: TuneSpec, settings: dict) -> None:
+    """Refuse to resume ``out`` with another tune: the specs (``tune.toml``) must agree on
+    `RESUME_FIELDS`, the saved budget must be continuable to the new one."""
+    from afstik.tuning.spec import read_tune_spec
+
+    p = out / "state" / "settings.json"
     if not p.is_file():
         return
-    old = json.loads(p.read_text(encoding="utf-8"))
+    old = read_settings(out / "state")
+    if (out / "tune.toml").is_file():
+        diff = read_tune_spec(out / "tune.toml").differs(spec)
+        if diff is not None:
+            raise _refuse(out, *diff)
+        keys: tuple = _CONSTANT_KEYS
+    else:
+        keys = _RESUME_KEYS
     absent = {"aggregate": "mean", "plant": "kinematic"}  # keys older states may lack
-    for k in _RESUME_KEYS:
+    for k in keys:
         was, now = old.get(k, absent.get(k)), settings.get(k, absent.get(k))
         if was != now:
-            raise InputError(
-                "--out",
-                str(state_dir.parent),
-                f"an empty folder, or one tuned with the same settings ({k} was {was!r} "
-                f"there, now {now!r})",
-            )
+            raise _refuse(out, k, was, now)
     was, now = old["budget"], settings["budget"]
     if not _continuable(was, now):
         raise InputError(
             "--budget",
             now,
-            f"{was} as in {state_dir.parent}, or a larger budget "
+            f"{was} as in {out}, or a larger budget "
             f"if {was} is a multiple of {POPSIZE} (a finished run is continued)",
         )
 
 
-def arms_for(methods, space: str = "full", supervisor=None) -> list:
-    """The [`Space`][afstik.tuning.spaces.Space] of every arm: ``space`` is full, reduced or both.
-
-    ``reduced`` and ``both`` change the fuzzy methods only (``both`` tunes each
-    fuzzy method in both spaces, the full one first). With ``supervisor`` (a
-    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec]) there is one arm, that spec's
-    [`SupervisorSpace`][afstik.tuning.supervisor_space.SupervisorSpace] for the one fuzzy
-    method of ``methods``.
-    """
-    from afstik.tuning.spaces import FUZZY_METHODS, SPACES, space_for
-
-    check_choice("space", space, (*SPACES, "both"))
-    if supervisor is not None:
-        return [_supervisor_arm(methods, space, supervisor)]
-    out = []
-    for m in methods:
-        if m in FUZZY_METHODS and space != "full":
-            out += [space_for(m, sp) for sp in (("full", "reduced") if space == "both"
-                                                 else (space,))]  # fmt: skip
-        else:
-            out.append(space_for(m))
-    return out
-
-
-def _supervisor_arm(methods, space: str, supervisor):
-    """The one arm of a user's spec: one fuzzy method, its own space (one-line errors)."""
-    from afstik.tuning.supervisor_space import FUZZY_ONLY, supervisor_space
-
-    if len(methods) != 1:
-        raise InputError("--method", ",".join(methods), FUZZY_ONLY + " with --supervisor")
-    if space != "full":
-        raise InputError("--space", space, "full (the default) with --supervisor: the spec's own "
-                         "numbers are the space")  # fmt: skip
-    return supervisor_space(methods[0], supervisor)
-
-
-def _prepare(out: Path, settings: dict) -> Path:
-    """Check that ``out`` may be (re)used with ``settings``; write them; the state folder."""
-    from afstik.io import remove_stale_temp_files, write_json
+def _prepare(out: Path, spec: TuneSpec, settings: dict) -> Path:
+    """Check that ``out`` may be (re)used for ``spec``; write ``tune.toml`` and the settings;
+    the state folder."""
+    from afstik.io import remove_stale_temp_files, write_json, write_text
 
     state_dir = out / "state"
-    _check_resume(state_dir, settings)
+    _check_resume(out, spec, settings)
     remove_stale_temp_files(out)
+    write_text(out / "tune.toml", spec.to_toml())
     write_json(state_dir / "settings.json", settings)
     return state_dir
 
 
-def _check_budget(budget, quick: bool) -> int:
-    if budget is None:
-        budget = QUICK_BUDGET if quick else DEFAULT_BUDGET
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise InputError("--budget", budget, "an integer >= 1 (evaluations per method)")
-    return budget
+def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None, bar=None,
+               rows: list | None = None):  # fmt: skip
+    """Tune every arm of ``spec`` alike, evaluate on held-out sets, write ``out``.
 
-
-def run_tuning(
-    methods,
-    *,
-    robot: str = "planar2",
-    budget: int | None = None,
-    seed: int = 0,
-    objective: str = "iae",
-    aggregate: str = "mean",
-    space: str = "full",
-    frozen: bool = False,
-    quick: bool = False,
-    out,
-    client=None,
-    command: str = "",
-    log=None,
-    bar=None,
-    inverse: str = "dls",
-    supervisor=None,
-    task: str | None = None,
-    plant: str = "kinematic",
-    rows: list | None = None,
-):
-    """Tune every arm of ``methods`` alike, evaluate on held-out sets, write ``out``.
-
-    Resumes from ``out/state`` when it holds a run with the same settings.
-    ``aggregate``: the objective over training scenarios
-    ([`aggregate`][afstik.tuning.objective.aggregate]); ``space``:
-    [`arms_for`][afstik.tuning.optimizer.arms_for]; ``frozen``: add the frozen-gains ablation to the
-    held-out rows. ``client``: a Dask client to evaluate each generation's candidates on
-    (the results do not depend on it).
-    ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the objective
-    evaluations (budget x arms) as generations finish. ``supervisor``: a user's
-    [`SupervisorSpec`][afstik.fuzzy.spec.SupervisorSpec] to tune instead, for the one fuzzy
-    method of ``methods`` ([`arms_for`][afstik.tuning.optimizer.arms_for]); its held-out
-    ``tuned = no`` rows are that spec as given. ``task``, ``plant``: a URDF robot's task
-    and plant ([`check_target`][afstik.tuning.scenarios.check_target]). ``rows``: the
+    ``spec`` ([`TuneSpec`][afstik.tuning.spec.TuneSpec], one seed: its ``seeds`` are
+    ignored) is written as ``out/tune.toml``. Resumes from ``out/state`` when the
+    folder was tuned with the same spec
+    ([`TuneSpec.differs`][afstik.tuning.spec.TuneSpec.differs]; a larger budget continues
+    a finished run). ``client``: a Dask client to evaluate each generation's candidates
+    on (the results do not depend on it). ``command``: the command line, kept in the
+    settings. ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the
+    objective evaluations (budget x arms) as generations finish. With a user's
+    supervisor, its held-out ``tuned = no`` rows are that spec as given. ``rows``: the
     held-out rows when they are already computed from the finished states (a
     [`heldout_task`][afstik.tuning.optimizer.heldout_task]); otherwise they are computed here.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
-    from afstik.tuning.objective import OBJECTIVES, Objective, check_aggregate
-    from afstik.tuning.peer_runs import check_peer_target
+    from afstik.tuning.objective import Objective
     from afstik.tuning.result import TuningResult
-    from afstik.tuning.scenarios import check_target, paper_keys, scenario_set
+    from afstik.tuning.scenarios import paper_keys, scenario_set
 
-    check_choice("objective", objective, OBJECTIVES)
-    robot, task, plant = check_target(robot, task, plant)
-    aggregate = check_aggregate(aggregate)
-    arms = arms_for(methods, space, supervisor)
-    check_peer_target([a.method for a in arms], robot, task)
-    budget = _check_budget(budget, quick)
+    spec = spec.for_seed(spec.seed)
+    arms = spec.arms()
     out = Path(out)
-    settings = _settings(robot, arms, budget, seed, objective, quick, aggregate, frozen, task,
-                         plant)  # fmt: skip
-    settings["command"] = command
-    if inverse != "dls":  # only then: states saved before --inverse existed still resume
-        settings["inverse"] = inverse
-    settings["supervisor"] = None if supervisor is None else supervisor.to_dict()
-    state_dir = _prepare(out, settings)
-    train = scenario_set("train", robot, seed, quick, task, plant)
-    obj = Objective(train, objective, client, aggregate, inverse)
+    settings = _settings(spec, command)
+    state_dir = _prepare(out, spec, settings)
+    train = scenario_set("train", spec.robot, spec.seed, spec.quick, spec.task, spec.plant)
+    obj = Objective(train, spec.objective, client, spec.aggregate, spec.inverse)
     runs: dict = {}
     if bar is not None:
-        bar.set_total(budget * len(arms))
+        bar.set_total(spec.budget * len(arms))
 
     def count() -> None:
         if bar is not None:
@@ -403,10 +413,10 @@ def run_tuning(
         count()
         evs = {m: r.evaluations for m, r in runs.items()}
         best = {m: r.best()["params"] for m, r in runs.items()}
-        TuningResult(robot, settings, best, evs).save_progress(out)
+        TuningResult(spec.robot, settings, best, evs).save_progress(out)
 
     for arm in arms:
-        run = tune_method(arm, obj, budget=budget, seed=seed, state_dir=state_dir,
+        run = tune_method(arm, obj, budget=spec.budget, seed=spec.seed, state_dir=state_dir,
                           on_generation=save_progress)  # fmt: skip
         runs[arm.label] = run
         count()
@@ -417,83 +427,68 @@ def run_tuning(
     labels = [a.label for a in arms]
     best = {m: runs[m].best()["params"] for m in labels}
     if rows is None:
-        rows = _heldout(arms, best, settings)
-    res = TuningResult(robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
-                       paper_keys(robot, seed, quick, task, plant))  # fmt: skip
+        rows = _heldout(spec, arms, best)
+    res = TuningResult(spec.robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
+                       paper_keys(spec.robot, spec.seed, spec.quick, spec.task,
+                                  spec.plant))  # fmt: skip
     res.save(out)
     return res
 
 
-def _heldout(arms, best: dict, settings: dict) -> list:
+def _heldout(spec: TuneSpec, arms, best: dict) -> list:
     """The held-out rows of the tuned ``best`` settings of ``arms`` (and their defaults)."""
     from afstik.tuning.report import heldout_rows
 
     defaults = {a.label: a.default_params() for a in arms}
-    return heldout_rows(settings["robot"], best, seed=settings["seed"], quick=settings["quick"],
-                        frozen=settings["frozen"], inverse=settings.get("inverse", "dls"),
-                        defaults=defaults, task=settings.get("task"),
-                        plant=settings.get("plant", "kinematic"))  # fmt: skip
+    return heldout_rows(spec.robot, best, seed=spec.seed, quick=spec.quick, frozen=spec.frozen,
+                        inverse=spec.inverse, defaults=defaults, task=spec.task,
+                        plant=spec.plant)  # fmt: skip
 
 
 def heldout_task(inp: dict) -> dict:
     """The held-out runs of one seed whose arms are all tuned (a Dask task of
     [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
 
-    ``inp``: ``methods, space, state_dir``; the rest comes from the folder's
-    ``settings.json``. Returns ``{"rows": the held-out rows}`` (plain strings and
-    floats, which the chunk store's JSON gives back exactly).
+    ``inp``: ``spec`` (the seed's [`TuneSpec`][afstik.tuning.spec.TuneSpec]) and
+    ``state_dir``. Returns ``{"rows": the held-out rows}`` (plain strings and floats,
+    which the chunk store's JSON gives back exactly).
     """
-    import json
-
-    from afstik.fuzzy.spec import SupervisorSpec
-
+    spec: TuneSpec = inp["spec"]
     state_dir = Path(inp["state_dir"])
-    settings = json.loads((state_dir / "settings.json").read_text(encoding="utf-8"))
-    sup = settings.get("supervisor")
-    arms = arms_for(inp["methods"], inp["space"], None if sup is None else
-                    SupervisorSpec.from_dict(sup))  # fmt: skip
+    arms = spec.arms()
     best = {}
     for a in arms:
         run = load_state(state_dir, a.label)
         if run is None or not run.done:
             raise AfstikError(f"{state_dir}: {a.label} is not tuned yet (held-out runs need it)")
         best[a.label] = run.best()["params"]
-    return {"rows": _heldout(arms, best, settings)}
+    return {"rows": _heldout(spec, arms, best)}
 
 
 def tune_task(inp: dict) -> dict:
     """One arm of one seed, tuned in this process (a Dask task of
     [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
 
-    ``inp``: ``robot, method, space, budget, seed, objective, aggregate, quick,
-    state_dir`` and, for a user's spec, ``supervisor`` (its plain data). The state
-    is saved after every generation into ``state_dir`` as in-process, so a task
-    that is stopped resumes. Returns the count of evaluations (the state file
-    holds them).
+    ``inp``: ``spec`` (the seed's [`TuneSpec`][afstik.tuning.spec.TuneSpec]), ``arm`` (the
+    label of one of its arms) and ``state_dir``. The state is saved after every
+    generation into ``state_dir`` as in-process, so a task that is stopped resumes.
+    Returns the count of evaluations (the state file holds them).
     """
-    from afstik.fuzzy.spec import SupervisorSpec
     from afstik.tuning.objective import Objective
     from afstik.tuning.scenarios import scenario_set
-    from afstik.tuning.spaces import Space, space_for
-    from afstik.tuning.supervisor_space import supervisor_space
 
-    train = scenario_set("train", inp["robot"], inp["seed"], inp["quick"], inp.get("task"),
-                         inp.get("plant", "kinematic"))  # fmt: skip
-    obj = Objective(train, inp["objective"], None, inp["aggregate"], inp.get("inverse", "dls"))
-    arm: Space
-    if inp.get("supervisor") is not None:
-        arm = supervisor_space(inp["method"], SupervisorSpec.from_dict(inp["supervisor"]))
-    else:
-        arm = space_for(inp["method"], inp["space"])
-    run = tune_method(arm, obj, budget=inp["budget"], seed=inp["seed"],
+    spec: TuneSpec = inp["spec"]
+    (arm,) = [a for a in spec.arms() if a.label == inp["arm"]]
+    train = scenario_set("train", spec.robot, spec.seed, spec.quick, spec.task, spec.plant)
+    obj = Objective(train, spec.objective, None, spec.aggregate, spec.inverse)
+    run = tune_method(arm, obj, budget=spec.budget, seed=spec.seed,
                       state_dir=inp["state_dir"])  # fmt: skip
     return {"evaluations": len(run.evaluations)}
 
 
-def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
-              budget: int | None = None, quick: bool = False, log=None, **kw) -> list:  # fmt: skip
-    """[`run_tuning`][afstik.tuning.optimizer.run_tuning] for every seed of ``seeds``, into
-    ``out/seed<S>``.
+def run_seeds(spec: TuneSpec, *, out, client=None, command: str = "", log=None) -> list:
+    """[`run_tuning`][afstik.tuning.optimizer.run_tuning] for every seed of ``spec.seeds``, into
+    ``out/seed<S>`` (each with its own ``tune.toml``; ``out/tune.toml`` holds ``spec``).
 
     With a Dask ``client``, every (seed, arm) is first tuned as its own task
     ([`tune_task`][afstik.tuning.optimizer.tune_task], the arm's evaluations inside the task), then
@@ -502,47 +497,34 @@ def run_seeds(seeds, methods, *, out, client=None, robot: str = "planar2",
     Without one, the seeds run one after another. The results are the same either way.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] of every seed.
     """
+    from afstik.io import write_text
+
     out = Path(out)
-    budget = _check_budget(budget, quick)
+    seeds = spec.seeds if spec.seeds is not None else (spec.seed,)
+    specs = [spec.for_seed(s) for s in seeds]
+    for sp in specs:  # every seed's folder may be (re)used, before OUT/tune.toml is written
+        _check_resume(out / f"seed{sp.seed}", sp, _settings(sp, command))
+    write_text(out / "tune.toml", spec.to_toml())
+    rows: list = [None] * len(specs)
     if client is not None:
         from afstik.distributed import ChunkStore, run_chunks
-        from afstik.tuning.objective import check_aggregate
 
-        agg = check_aggregate(kw.get("aggregate", "mean"))
-        sup = kw.get("supervisor")
-        arms = arms_for(methods, kw.get("space", "full"), sup)
-        sup_doc = None if sup is None else sup.to_dict()
         inputs = []
-        for s in seeds:
-            st = _settings(robot, arms, budget, s, kw.get("objective", "iae"), quick, agg,
-                           kw.get("frozen", False), kw.get("task"),
-                           kw.get("plant", "kinematic"))  # fmt: skip
-            st["command"] = kw.get("command", "")
-            if kw.get("inverse", "dls") != "dls":
-                st["inverse"] = kw["inverse"]
-            st["supervisor"] = sup_doc
-            state_dir = _prepare(out / f"seed{s}", st)
-            inputs += [{"robot": robot, "method": a.method, "space": a.space, "budget": budget,
-                        "seed": s, "objective": st["objective"], "aggregate": agg,
-                        "quick": bool(quick), "state_dir": str(state_dir), "supervisor": sup_doc,
-                        "inverse": kw.get("inverse", "dls"), "task": kw.get("task"),
-                        "plant": kw.get("plant", "kinematic")}
-                       for a in arms]  # fmt: skip
-        keys = [f"seed{i['seed']}-{i['method']}-{i['space']}" for i in inputs]
+        for sp in specs:
+            state_dir = _prepare(out / f"seed{sp.seed}", sp, _settings(sp, command))
+            inputs += [{"spec": sp, "arm": a.label, "state_dir": str(state_dir)}
+                       for a in sp.arms()]  # fmt: skip
+        keys = [f"seed{i['spec'].seed}-{i['arm']}" for i in inputs]
         run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,
                    name="afstik-tune-seed")  # fmt: skip
-        held = [{"methods": list(methods), "space": kw.get("space", "full"),
-                 "state_dir": str(out / f"seed{s}" / "state")} for s in seeds]  # fmt: skip
+        held = [{"spec": sp, "state_dir": str(out / f"seed{sp.seed}" / "state")} for sp in specs]
         done = run_chunks(
             heldout_task,
             held,
             client=client,
             name="afstik-tune-heldout",
-            store=ChunkStore(None, "tune-heldout", [f"seed{s}" for s in seeds]),
+            store=ChunkStore(None, "tune-heldout", [f"seed{sp.seed}" for sp in specs]),
         )
         rows = [r["rows"] for r in done.results]
-    else:
-        rows = [None] * len(seeds)
-    return [run_tuning(methods, robot=robot, budget=budget, seed=s, quick=quick,
-                       out=out / f"seed{s}", log=log, rows=r, **kw)
-            for s, r in zip(seeds, rows, strict=True)]  # fmt: skip
+    return [run_tuning(sp, out=out / f"seed{sp.seed}", command=command, log=log, rows=r)
+            for sp, r in zip(specs, rows, strict=True)]  # fmt: skip

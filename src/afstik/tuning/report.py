@@ -61,7 +61,8 @@ HELDOUT_SETS = ("test", "ood", "paper")
 
 def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
                  frozen: bool = False, inverse: str = "dls", defaults: dict | None = None,
-                 task: str | None = None, plant: str = "kinematic") -> list:  # fmt: skip
+                 task: str | None = None, plant: str = "kinematic",
+                 keep=None) -> list:  # fmt: skip
     """Rows for every arm of ``best`` (label -> tuned settings with ``method``), every run
     with ``inverse``.
 
@@ -70,7 +71,9 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
     settings, [`Space.default_params`][afstik.tuning.spaces.Space.default_params]) gives an
     arm's untuned settings, e.g. a user's spec as given; otherwise they are the
     method's paper defaults. ``task``, ``plant``: a URDF robot's
-    ([`scenario_set`][afstik.tuning.scenarios.scenario_set]).
+    ([`scenario_set`][afstik.tuning.scenarios.scenario_set]). ``keep(set, scenario, label,
+    tuned)``: compute only the rows it is true for (each row is its own run, so they are
+    the same as in the whole table; ``tools/tuning_stats.py verify`` reruns a sample).
     """
     from afstik.tuning.ablation import frozen_runs
 
@@ -79,22 +82,28 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
     plan: list = []
     runs: list = []
     peers: list = []
+
+    def kept(label: str, tuned: str) -> list:
+        return [(n, ts) for n, ts in sets if keep is None or keep(n, ts.name, label, tuned)]
+
     for label, params in best.items():
         default = (defaults or {}).get(label, {"method": params["method"]})
         for tuned, p in (("no", default), ("yes", params)):
+            mine = kept(label, tuned)
             if is_peer(p):  # its runs: peer_docs, after the batch (same scenarios)
-                peers.append((len(plan), p))
-                plan += [(set_name, ts, label, tuned) for set_name, ts in sets]
+                peers.append((len(plan), p, [ts.scenario for _, ts in mine]))
+                plan += [(set_name, ts, label, tuned) for set_name, ts in mine]
                 continue
-            for set_name, ts in sets:
+            for set_name, ts in mine:
                 plan.append((set_name, ts, label, tuned))
                 runs.append(replace(ts.scenario, inverse=inverse, **scenario_fields(p)))
-        if frozen and has_supervisor(params):
-            plan += [(n, ts, label, "frozen") for n, ts in sets]
+        mine = kept(label, "frozen")
+        if frozen and has_supervisor(params) and mine:
+            plan += [(n, ts, label, "frozen") for n, ts in mine]
             runs += [
-                replace(r, inverse=inverse) for r in frozen_runs(params, [ts for _, ts in sets])
+                replace(r, inverse=inverse) for r in frozen_runs(params, [ts for _, ts in mine])
             ]
-    docs = _merge(run_batch(runs).runs, peers, [ts.scenario for _, ts in sets])
+    docs = _merge(run_batch(runs).runs if runs else [], peers)
     rows = []
     for (set_name, ts, method, tuned), doc in zip(plan, docs, strict=True):
         row = {"set": set_name, "cls": ts.cls, "scenario": ts.name, "method": method,
@@ -104,14 +113,14 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
     return rows
 
 
-def _merge(batch_docs: list, peers: list, scenarios: list) -> list:
-    """The documents in plan order: each peer arm's (``(start, params)`` of ``peers``, its
-    runs of ``scenarios`` at plan rows ``start ..``) between the batch's."""
+def _merge(batch_docs: list, peers: list) -> list:
+    """The documents in plan order: each peer arm's (``(start, params, scenarios)`` of
+    ``peers``, its runs of ``scenarios`` at plan rows ``start ..``) between the batch's."""
     docs: list = []
     it = iter(batch_docs)
-    for start, params in peers:
+    for start, params, scenarios in peers:
         docs += [next(it) for _ in range(start - len(docs))]
-        docs += peer_docs(scenarios, params)
+        docs += peer_docs(scenarios, params) if scenarios else []
     return docs + list(it)
 
 

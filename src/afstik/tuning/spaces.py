@@ -14,6 +14,9 @@ parameter:
   budget for every method (the alternative, one CMA-ES per combination of
   choices, would split the budget unevenly between methods).
 
+* ``log_or_off``: a filter time constant that may be off, ``value = 0`` at
+  ``u = 0`` (and below: ``u`` is clipped), else ``10 ** (lo + u (hi - lo))``;
+  the paper's "no filter" is ``u = 0`` exactly, the optimizer's start.
 * ``upper``: the upper end of a range above the parameter ``of``,
   ``value = 10 ** (a + u (hi - a))`` with ``a = log10(values[of]) + lo``, so
   ``max >= min * 10**lo`` and ``max <= 10**hi``: both ends stay in the box.
@@ -45,6 +48,13 @@ half-widths in m or rad):
   as above); the rest is fixed at the paper's values (ranges from 1, evenly
   spaced levels, paper kd mode, product t-norm, absolute output). Its arm is
   labelled ``<method>-reduced``.
+* fuzzy methods, ``full-filtered`` (17) and ``reduced-filtered`` (6): the
+  ``full`` and ``reduced`` spaces plus the supervisor's filter time constants
+  ``tau_in`` and ``tau_gain`` (s, `TAU_BOX`: 0, off, or ``[1e-4, 0.05]`` on a log
+  scale; [`afstik.controllers.fuzzy`][afstik.controllers.fuzzy]). Their start is
+  the paper's unfiltered supervisor. ``full`` and ``reduced`` stay as they were,
+  so that the committed tuning study (made with them) is repeated by its own
+  command. Arms ``<method>-full-filtered``, ``<method>-reduced-filtered``.
 * peers (``pink``, ``mink``; `PEER_METHODS`, [`afstik.peers`][afstik.peers]) (3): the
   FrameTask gain ``task_gain`` in [1e-3, 1] (`TASK_GAIN_BOX`; the libraries take
   ``alpha`` in [0, 1]) and the joint-space computed-torque layer's ``kp``, ``kd`` in
@@ -86,6 +96,8 @@ __all__ = [
     "has_supervisor",
     "PEER_METHODS",
     "TASK_GAIN_BOX",
+    "TAU_BOX",
+    "FILTERED_SPACES",
 ]
 
 #: The methods ``afstik tune`` can tune, in the order ``--method all`` runs them.
@@ -93,8 +105,16 @@ TUNABLE_METHODS = ("cik", "csosm-aik", "afstik", "rrb-afstik", "rrbsi-afstik")
 FUZZY_METHODS = ("afstik", "rrb-afstik", "rrbsi-afstik")
 #: The peer libraries ``afstik tune`` also tunes (named in ``--method``; not in ``all``).
 PEER_METHODS = PEERS
-#: Fuzzy search spaces: ``full`` (15 parameters) and ``reduced`` (4).
-SPACES = ("full", "reduced")
+#: Fuzzy search spaces: ``full`` (15 parameters) and ``reduced`` (4), and both with the
+#: supervisor's two filter time constants (17 and 6).
+SPACES = ("full", "reduced", "full-filtered", "reduced-filtered")
+#: The spaces that search the filters' time constants.
+FILTERED_SPACES = ("full-filtered", "reduced-filtered")
+#: The box of a filter time constant, decimal exponents: [1e-4, 0.05] s, and 0 (off) at
+#: its lower end. 1e-4 s is a tenth of the 1 ms step (``alpha = 1 - exp(-10)``: no
+#: filtering); 0.05 s keeps the filter's lag far below the paths' periods (seconds)
+#: while it averages some 50 samples of white noise.
+TAU_BOX = (-4.0, math.log10(0.05))
 #: The Kp box of every method, decimal exponents: Kp in [0.1, 1e5] 1/s^2.
 KP_BOX = (-1.0, 5.0)
 #: The Kd box of every method, decimal exponents: Kd in [0.1, 1e4] 1/s.
@@ -109,8 +129,8 @@ TASK_GAIN_BOX = (-3.0, 0.0)
 
 @dataclass(frozen=True)
 class Param:
-    """One tunable parameter: ``kind`` is ``log``, ``linear``, ``ratio``, ``upper``, ``around``
-    or ``choice``.
+    """One tunable parameter: ``kind`` is ``log``, ``linear``, ``ratio``, ``upper``, ``around``,
+    ``log_or_off`` or ``choice``.
 
     ``lo``/``hi`` are decimal exponents (``log``, ``ratio``); ``of`` names the
     parameter whose value a ``ratio`` multiplies; ``default`` is the paper's
@@ -132,6 +152,8 @@ class Param:
             return self.choices[min(int(u * len(self.choices)), len(self.choices) - 1)]
         if self.kind == "linear":
             return self.lo + u * (self.hi - self.lo)
+        if self.kind == "log_or_off" and u == 0.0:
+            return 0.0
         if self.kind == "upper":
             a = math.log10(values[self.of]) + self.lo
             return 10.0 ** (a + u * (self.hi - a))
@@ -148,6 +170,8 @@ class Param:
             return (self.choices.index(value) + 0.5) / len(self.choices)
         if self.kind == "linear":
             return min(max((float(value) - self.lo) / (self.hi - self.lo), 0.0), 1.0)
+        if self.kind == "log_or_off" and float(value) <= 0.0:
+            return 0.0
         if self.kind == "upper":
             a = math.log10(values[self.of]) + self.lo
             return min(max((math.log10(float(value)) - a) / (self.hi - a), 0.0), 1.0)
@@ -263,6 +287,10 @@ _PAPER_FUZZY: dict[str, Any] = {
 
 def _fuzzy_params(space: str) -> tuple:
     """``(params, fixed)`` of the fuzzy space ``space`` (`SPACES`)."""
+    if space in FILTERED_SPACES:
+        params, fixed = _fuzzy_params(space.removesuffix("-filtered"))
+        taus = tuple(Param(n, "log_or_off", *TAU_BOX, default=0.0) for n in ("tau_in", "tau_gain"))
+        return (*params, *taus), fixed
     from afstik.fuzzy.spec import OUTPUT_MODES, SPEC_KD_MODES, SPEC_TNORMS
 
     d = _PAPER_FUZZY
