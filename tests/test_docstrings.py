@@ -9,6 +9,7 @@ MODULES = [
     "afstik",
     "afstik.kinematics.planar",
     "afstik.paths.planar",
+    "afstik.controllers.fuzzy",
     "afstik.fuzzy.membership",
     "afstik.fuzzy.supervisor",
     "afstik.fuzzy.spec",
@@ -24,6 +25,10 @@ MODULES = [
     "afstik.plants.kinematic",
     "afstik.sim.actuators",
     "afstik.progress",
+    "afstik.files.text",
+    "afstik.files.table",
+    "afstik.files.jsondoc",
+    "afstik.files.run",
     "afstik.report.decimate",
     "afstik.report.arm",
     "afstik.report.tables",
@@ -44,6 +49,7 @@ MODULES = [
     "afstik.tuning.supervisor_space",
     "afstik.tuning.peer_runs",
     "afstik.peers.base",
+    "afstik.fast.jit",
 ]
 
 

@@ -20,8 +20,9 @@ def test_the_readme_starts_with_the_two_commands():
     assert first == "python -m pip install . && afstik reproduce --out results"
     install, run = (part.strip() for part in second.split("&&"))
     ci = (ROOT / ".ci" / "run").read_text()
-    # .ci/run runs the README's test command: the same install, the same pytest call
-    assert re.search(rf"^{re.escape(install)}$", ci.replace("--quiet ", ""), flags=re.M), install
+    # .ci/run runs the README's test command: the same pytest call, and the same
+    # install under the same lock (tests/test_requirement_locks.py checks the install)
+    assert install.startswith("python -m pip install -c requirements/test.txt -e "), install
     assert re.search(rf"^{re.escape(run)}$", ci, flags=re.M), run
 
 
