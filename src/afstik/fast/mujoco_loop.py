@@ -43,9 +43,17 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
 from afstik.fast.jit import JIT, compiled
-from afstik.fast.pack import FastRun
+from afstik.fast.pack import FastRun, pack_plant_limits
 from afstik.fast.qp_step import QPRun
-from afstik.fast.records import OK
+from afstik.fast.records import OK, SAT_QD, SAT_QDD, Dims
+from afstik.fast.step import (
+    delay_ring,
+    delayed_state,
+    divergence,
+    first_failure,
+    limits_active,
+    saturated_accel,
+)
 from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
@@ -70,7 +78,10 @@ __all__ = [
     "run_arrays",
     "apply_torque",
     "read_state",
+    "observe",
+    "actuate",
     "TorqueSide",
+    "TrueState",
 ]
 
 
@@ -98,6 +109,63 @@ class TorqueSide(NamedTuple):
     CLIP: np.ndarray
     counts: np.ndarray
     qacc_first: np.ndarray
+
+
+class TrueState(NamedTuple):
+    """The true state of one compiled MuJoCo run with actuator limits or a measurement delay.
+
+    ``q, qd`` (n,): the plant's state (rad, rad/s), which MuJoCo and RNEA act on and
+    the run records; without delay the very arrays the controller reads. ``hq, hqd``
+    (delay + 1, n): the ring buffers of `afstik.fast.step.delay_ring`. ``a`` (n,): the
+    applied acceleration handed to the torque layer (rad/s^2), the command saturated.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    hq: np.ndarray
+    hqd: np.ndarray
+    a: np.ndarray
+
+
+@compiled(JIT)
+def observe(k, lim, st, q, qd):
+    """What the controller sees at sample ``k`` into ``q, qd``: the true state of
+    ``lim.delay`` samples ago (the initial one before that), as
+    [`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay] gives it.
+
+    ``lim``: the run's `PlantLimits`; ``st``: its `TrueState`.
+    """
+    delayed_state(st.hq, st.hqd, st.q, st.qd, q, qd, k, Dims(q, q, ()))
+
+
+@compiled(JIT)
+def actuate(k, code, lim, st, run):
+    """After the command of sample ``k`` (``code`` from it): the true state and the
+    applied acceleration.
+
+    With a delay the recorded row ``k`` gets the true ``q, qd`` (the command recorded
+    the seen ones) and divergence is judged on them, as the readable loop does
+    (returns that code). When ``OK``, ``st.a`` gets ``run.qdd`` saturated on the true
+    ``qd`` (`afstik.fast.step.saturated_accel`, counted into ``lim.counts``).
+    """
+    q, qd, a, qdd = st.q, st.qd, st.a, run.qdd
+    n = q.size
+    if lim.delay > 0:
+        QQ = run.QQ
+        for j in range(n):
+            QQ[0, k, j] = q[j]
+            QQ[1, k, j] = qd[j]
+        code = OK
+        if divergence(q, qd, qdd, run.tk, run.bound, run.fail, Dims(q, run.x, ())):
+            code = first_failure(run.fail, run.bound, n, run.x.size)
+    if code == OK:
+        sat = limits_active(lim.qd_max, lim.qdd_max, n)
+        for j in range(n):
+            v = qdd[j]
+            if sat:
+                v = saturated_accel(lim.qd_max, lim.qdd_max, lim.counts, qd, v, run.dt, j)
+            a[j] = v
+    return code
 
 
 @compiled(JIT)
@@ -200,11 +268,12 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
 
     ``plant``: the robot ``x_e`` is measured on; ``dynamics``: the
     [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant]; ``plant_limits``: the run
-    has actuator limits or a measurement delay. Compiled: every controller,
+    has actuator limits or a measurement delay (both compiled: the flag changes
+    nothing, it is taken for the callers that decide it). Compiled: every controller,
     task and joint-limit handling that the URDF step compiles
     ([`afstik.fast.urdf_loop.unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason]),
     with the Pinocchio RNEA torque layer, payload, friction, torque noise,
-    torque limits and any number of sub-steps.
+    torque limits, any number of sub-steps, actuator limits and a measurement delay.
     """
     from afstik.fast import AVAILABLE
 
@@ -212,8 +281,6 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
         return f"plant {dynamics.name!r} has no compiled loop"
     if not AVAILABLE:  # pragma: no cover - numba is a core dependency
         return "numba is not installed"
-    if plant_limits:
-        return "actuator limits and measurement delay on the MuJoCo plant have no compiled form"
     why = urdf_reason(controller, plant, limits) or config_reason(controller.model)
     if why:
         return why
@@ -258,14 +325,19 @@ def _torque_side(dynamics: MujocoPlant, N: int, n: int) -> TorqueSide:
 
 
 def run_arrays(
-    controller, plant, dynamics, q, qd, path, noise, dt, error_bound, limits=None
-) -> FastRun:
+    controller, plant, dynamics, q, qd, path, noise, dt, error_bound, limits=None,
+    *, actuators=None, delay_steps=0,
+) -> FastRun:  # fmt: skip
     """Simulate on the MuJoCo plant ``dynamics`` with the compiled loop.
 
     The contract of [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays]
     (``path``: ``(x_d, xd_d, xdd_d)``, each (N, m)), with ``dynamics.step`` in
-    place of the zero-order hold; ``dynamics`` must have been reset. Leaves the
-    controller in its end state and the plant holding the run's torques and clips.
+    place of the zero-order hold; ``dynamics`` must have been reset. ``actuators``
+    ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional; reset) saturates
+    the command before the torque layer and gets the saturation counts written back;
+    ``delay_steps`` (samples) delays the state the controller sees, as in the readable
+    loop. Leaves the controller in its end state and the plant holding the run's
+    torques and clips.
     """
     import mujoco
 
@@ -279,6 +351,13 @@ def run_arrays(
     tau_id = rdata.tau  # a live view: rnea writes it in place
     qv, qdv, qdd = A["q"], A["qd"], A["qdd"]
     off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
+    # qt, qdt: the true state; qv, qdv: what the controller sees (the same arrays
+    # without delay); acc: what the torque layer realises (the saturated command)
+    lim = pack_plant_limits(actuators, delay_steps, n)
+    delay, limited = lim.delay, actuators is not None or lim.delay > 0
+    qt, qdt = (qv.copy(), qdv.copy()) if delay else (qv, qdv)
+    st = TrueState(qt, qdt, *delay_ring(qt, qdt, delay, n), np.zeros(n) if limited else qdd)
+    acc = st.a
     dynamics.set_period(dt)
     ts = _torque_side(dynamics, N, n)
     m_mj, d_mj, mj_step, substeps = dynamics.model, dynamics.data, mujoco.mj_step, dynamics.substeps
@@ -289,8 +368,10 @@ def run_arrays(
     if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_command
         qrun = QPRun(controller.inverse, cr, N, integrate=False)
         command = qrun.command(cr)
-    apply = _entry_point(apply_torque, (0, tau_id, qv, qdv, ts))
-    read = _entry_point(read_state, (qv, qdv, ts, False, ctl))
+    apply = _entry_point(apply_torque, (0, tau_id, qt, qdt, ts))
+    read = _entry_point(read_state, (qt, qdt, ts, False, ctl))
+    see: Any = _entry_point(observe, (0, lim, st, qv, qdv)) if delay else None
+    actuated: Any = _entry_point(actuate, (0, 0, lim, st, run)) if limited else None
     keep: Any = _entry_point(keep_qacc, (ts,))
     status, reason, last, code = "ok", "", N, OK
     seen = warn.number
@@ -298,26 +379,33 @@ def run_arrays(
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
+                if delay:
+                    see(k, lim, st, qv, qdv)
                 jjtv(model, data, model_angles(off, qv, qm), qdv)
                 if pdata is not None:
                     fk(pmodel, pdata, qv)
                 code = command(k, rob, ctl, run)
+                if limited:
+                    code = actuated(k, code, lim, st, run)
                 if code:
                     last = k + 1
                     break
-                rnea(rmodel, rdata, qv, qdv, qdd)
-                ok = apply(k, tau_id, qv, qdv, ts)
+                rnea(rmodel, rdata, qt, qdt, acc)
+                ok = apply(k, tau_id, qt, qdt, ts)
                 mj_step(m_mj, d_mj)
                 if substeps > 1:
                     keep(ts)
                     for _ in range(substeps - 1):
                         mj_step(m_mj, d_mj)
                 now = warn.number
-                if read(qv, qdv, ts, now != seen or not ok, ctl):
-                    clamp_in_place(limits, qv, qdv, k + 1)
+                if read(qt, qdt, ts, now != seen or not ok, ctl):
+                    clamp_in_place(limits, qt, qdt, k + 1)
                 seen = now
     except KeyboardInterrupt:
         status, last, code, reason = interrupted(k, dt)
+    if actuators is not None:
+        actuators.qd_saturations[:] = lim.counts[SAT_QD]
+        actuators.qdd_saturations[:] = lim.counts[SAT_QDD]
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)

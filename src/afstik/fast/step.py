@@ -738,6 +738,29 @@ def hold(q, qd, qdd, dt, dims):
 
 
 @compiled(STEP)
+def saturated_accel(qd_max, qdd_max, counts, qd, a, dt, j):
+    """The applied acceleration of joint ``j`` for the commanded ``a`` at velocity ``qd[j]``.
+
+    As [`ActuatorLimits.saturate`][afstik.sim.actuators.ActuatorLimits.saturate]: ``a``
+    clipped to ``+-qdd_max``, then to ``[(-qd_max - qd) / dt, (qd_max - qd) / dt]``
+    (rad/s^2); each change counts one in ``counts`` (rows SAT_QDD, SAT_QD). The
+    zero-order hold (`saturated_step`) and the MuJoCo loop, whose torque layer realises
+    the applied value, share it.
+    """
+    a0 = a
+    a = max(a, -qdd_max[j])
+    a = min(a, qdd_max[j])
+    if a != a0:
+        counts[SAT_QDD, j] += 1
+    a1 = a
+    a = max(a, (-qd_max[j] - qd[j]) / dt)
+    a = min(a, (qd_max[j] - qd[j]) / dt)
+    if a != a1:
+        counts[SAT_QD, j] += 1
+    return a
+
+
+@compiled(STEP)
 def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, dims):
     """One zero-order-hold step of ``q, qd`` under actuator limits (in place).
 
@@ -748,17 +771,7 @@ def saturated_step(qd_max, qdd_max, counts, q, qd, qdd, dt, dims):
     """
     h2 = 0.5 * dt * dt
     for j in range(len(dims.n)):
-        a = qdd[j]
-        a0 = a
-        a = max(a, -qdd_max[j])
-        a = min(a, qdd_max[j])
-        if a != a0:
-            counts[SAT_QDD, j] += 1
-        a1 = a
-        a = max(a, (-qd_max[j] - qd[j]) / dt)
-        a = min(a, (qd_max[j] - qd[j]) / dt)
-        if a != a1:
-            counts[SAT_QD, j] += 1
+        a = saturated_accel(qd_max, qdd_max, counts, qd, qdd[j], dt, j)
         q[j] = q[j] + dt * qd[j] + h2 * a
         v = qd[j] + dt * a
         v = max(v, -qd_max[j])

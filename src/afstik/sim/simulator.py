@@ -403,16 +403,17 @@ def _fast_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bou
     else [`afstik.fast.simulate_fast`][afstik.fast.simulate_fast] (same contract as
     `_python_loop`)."""
     # The compiled kernels take a noticeable time to import; only fast runs pay it.
+    delay = side.delay.steps if side.delay is not None else 0
     if not isinstance(side.dynamics, KinematicPlant):
         from afstik.fast import mujoco_loop
 
         return LoopOutput(
             *mujoco_loop.run_arrays(controller, side.kinematics, side.dynamics, q, qd, ref,
-                                    side.noise, dt, error_bound, side.limits)
+                                    side.noise, dt, error_bound, side.limits,
+                                    actuators=side.actuators, delay_steps=delay)
         )  # fmt: skip
     from afstik.fast.simulate_fast import run_arrays
 
-    delay = side.delay.steps if side.delay is not None else 0
     return LoopOutput(
         *run_arrays(
             controller, side.kinematics, q, qd, *ref, side.noise, dt, error_bound,
