@@ -104,14 +104,13 @@ def test_auto_falls_back_with_a_reason(robots):
     ctrl = make_controller("cik", robot)
     plant = MujocoPlant(robot)
     assert unsupported_reason(ctrl, robot, plant) == ""
+    # actuator limits and a measurement delay have a compiled form
+    assert unsupported_reason(ctrl, robot, plant, plant_limits=True) == ""
     act = ActuatorLimits(np.full(7, 10.0), np.full(7, 1e3))
-    assert "actuator" in unsupported_reason(ctrl, robot, plant, plant_limits=True)
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
-    res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act)
-    assert res.meta["backend"] == "python"
-    with pytest.raises(InputError, match="actuator limits"):
-        simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act,
-                 backend="fast")  # fmt: skip
+    res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act,
+                   delay_steps=2)  # fmt: skip
+    assert res.meta["backend"] == "fast"
     model = compile_model(urdf_for_mujoco(robot), "panda")
     other = MujocoPlant(robot, inverse_dynamics=MujocoInverse(model))
     assert "MujocoInverse" in unsupported_reason(ctrl, robot, other)
@@ -155,3 +154,105 @@ def test_continuous_joints_are_refused(robots):
     model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "wheel")  # nq 2, nv 1
     assert "continuous" in config_reason(types.SimpleNamespace(model=model))
     assert config_reason(robots["position"]) == ""
+
+
+# -- actuator limits and measurement delay -------------------------------------------------
+#: |qd| <= 0.2 rad/s, |qdd| <= 20 rad/s^2: on this path both limits act on several joints.
+SATURATING = (0.2, 20.0)
+
+
+def run_limited(robot, method, backend, act, delay, **kw):
+    """`run` with ``ActuatorLimits(*act)`` (or none) and ``delay`` samples of delay;
+    returns ``(result, plant, actuators)``."""
+    a = None if act is None else ActuatorLimits(np.full(7, act[0]), np.full(7, act[1]))
+    res, plant = run(robot, method, backend, actuators=a, delay_steps=delay, **kw)
+    return res, plant, a
+
+
+def assert_same_limited(fast, slow, pf, ps, af, as_):
+    assert_same(fast, slow, pf, ps)
+    assert fast.actuators == slow.actuators
+    if as_ is not None:
+        np.testing.assert_array_equal(af.qd_saturations, as_.qd_saturations)
+        np.testing.assert_array_equal(af.qdd_saturations, as_.qdd_saturations)
+
+
+@pytest.mark.parametrize(
+    "task, method, act, delay",
+    [
+        ("position", "cik", SATURATING, 0),
+        ("position", "rrbsi-afstik", SATURATING, 0),
+        ("position", "cik", None, 3),
+        ("pose", "rrbsi-afstik", None, 5),
+        ("position", "rrbsi-afstik", SATURATING, 4),
+        ("pose", "cik", SATURATING, 2),
+    ],
+)
+def test_actuator_limits_and_delay_equal_readable(robots, task, method, act, delay):
+    robot = robots[task]
+    slow, ps, as_ = run_limited(robot, method, "python", act, delay)
+    fast, pf, af = run_limited(robot, method, "auto", act, delay)
+    assert_same_limited(fast, slow, pf, ps, af, as_)
+    assert fast.actuators["delay_steps"] == delay
+    if act is not None:  # both limits were exercised
+        assert as_.qd_saturations.sum() > 0 and as_.qdd_saturations.sum() > 0
+    if delay:  # the delay changed the run: the controller saw an older state
+        ref, _ = run(robot, method, "auto")
+        assert np.abs(ref.q - fast.q).max() > 1e-6
+
+
+def test_delay_with_noise_and_another_robot_equals_readable(robots):
+    """Delay, limits, a measured robot with a tool offset and noise: fk on the seen state."""
+    from afstik.kinematics.urdf import with_tool_offset
+
+    robot = robots["position"]
+    true = with_tool_offset(robot, [0.0, 0.0, 0.03])
+    noise = 1e-4 * np.random.default_rng(5).standard_normal((301, 3))
+    kw = {"plant_kw": {"payload": 1.0, "kinematics": true, "torque_noise": 0.2}, "noise": noise,
+          "duration": 0.3}  # fmt: skip
+    slow, ps, as_ = run_limited(robot, "rrbsi-afstik", "python", SATURATING, 3, **kw)
+    fast, pf, af = run_limited(robot, "rrbsi-afstik", "auto", SATURATING, 3, **kw)
+    assert_same_limited(fast, slow, pf, ps, af, as_)
+    np.testing.assert_allclose(fast.e_true, slow.e_true, rtol=0, atol=TOL)
+    # at sample 5 the controller saw the true robot's x_e at the state of sample 2
+    np.testing.assert_allclose(fast.x[5], true.fk(fast.q[2]) + noise[5], rtol=0, atol=1e-12)
+
+
+def test_divergence_under_delay_is_the_readable_one(robots):
+    robot = robots["position"]
+    slow, ps, as_ = run_limited(robot, "cik", "python", SATURATING, 6, error_bound=2e-4)
+    fast, pf, af = run_limited(robot, "cik", "fast", SATURATING, 6, error_bound=2e-4)
+    assert slow.status == "diverged"
+    assert_same_limited(fast, slow, pf, ps, af, as_)
+
+
+def test_constrained_step_with_actuator_limits_and_delay_equals_readable(robots):
+    """The QP step (given the actuator limits as rows) on the delayed state."""
+    pytest.importorskip("daqp")
+    robot = robots["position"]
+    kw = {"ctrl_kw": {"inverse": "qp"}, "duration": 0.3}
+    slow, ps, as_ = run_limited(robot, "cik", "python", SATURATING, 2, **kw)
+    fast, pf, af = run_limited(robot, "cik", "fast", SATURATING, 2, **kw)
+    assert_same_limited(fast, slow, pf, ps, af, as_)
+    for key in ("steps", "held_steps", "active_steps", "solver_failures"):
+        assert fast.constraints[key] == slow.constraints[key], key
+
+
+@pytest.mark.parametrize("name", ["train", "test", "ood"])
+def test_every_panda_mujoco_scenario_is_compiled(name):
+    """Every tuning scenario on the MuJoCo Panda, built as the tuning objective builds it,
+    has a compiled loop (saturation and delay classes included)."""
+    from afstik.fast import mujoco_loop
+    from afstik.spec.build import build_run
+    from afstik.tuning.scenarios import scenario_set
+
+    scenarios = scenario_set(name, "panda", plant="mujoco")
+    limited = 0
+    for s in scenarios:
+        b = build_run(s.scenario)
+        assert b.dynamics is not None, s.name
+        why = mujoco_loop.unsupported_reason(b.controller, b.plant, b.dynamics, b.limits,
+                                             b.plant_limited)  # fmt: skip
+        assert why == "", f"{s.name}: {why}"
+        limited += b.plant_limited
+    assert limited > 0  # the set has saturation or delay scenarios
