@@ -5,13 +5,27 @@ when [`unsupported_reason`][afstik.fast.mujoco_loop.unsupported_reason] is empty
 Each control period ``k`` makes only the calls that must be made, all into
 memory allocated once per run:
 
+0. with a measurement delay of ``d`` samples
+   ([`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay]), the compiled
+   `observe`: the controller's ``(q, qd)`` become the true state of sample
+   ``k - d`` (the initial state before that), from the ring buffers of the planar
+   kernels (`afstik.fast.step.delay_ring`, `delayed_state`);
 1. Pinocchio, ``computeJointJacobiansTimeVariation(model, data, q, qd)`` on the
-   controller's nominal model (at ``q - delta`` when the model has joint
-   offsets; plus ``forwardKinematics`` on a measured robot that differs from it);
+   controller's nominal model at the state the controller sees (at ``q - delta``
+   when the model has joint offsets; plus ``forwardKinematics`` on a measured
+   robot that differs from it);
 2. the compiled [`urdf_command`][afstik.fast.urdf_step.urdf_command]: the URDF
    step of [`afstik.fast.urdf_step`][afstik.fast.urdf_step] up to the command
    ``qdd`` (the same control law, recording and divergence detection);
-3. Pinocchio, ``rnea(model, data, q, qd, qdd)`` on the nominal model (the
+   with actuator limits or a delay then the compiled `actuate`: under a delay the
+   row records the true ``q, qd`` and divergence is judged on them, and with
+   [`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits] the command is saturated
+   on the true ``qd`` as
+   [`ActuatorLimits.saturate`][afstik.sim.actuators.ActuatorLimits.saturate] does
+   (`afstik.fast.step.saturated_accel`, the planar kernels' own; the counts are
+   written back into the ``ActuatorLimits`` at the end);
+3. Pinocchio, ``rnea(model, data, q, qd, qdd)`` on the nominal model at the true
+   state with the (saturated) command (the
    [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA] torque layer),
    read from ``data.tau`` in place;
 4. the compiled `apply_torque`: ``tau = clip(tau_rnea + w_k, -tau_max, tau_max)``
@@ -24,7 +38,11 @@ memory allocated once per run:
    [`MujocoPlant.step_torque`][afstik.plants.mujoco.MujocoPlant.step_torque]
    returns), and whether it left the enforced joint limits (then the loop
    calls the same [`clamp`][afstik.sim.limits.JointLimits.clamp] as the
-   readable loop).
+   readable loop, on the true state).
+
+MuJoCo, RNEA, the records ``Q, QD``, the divergence test and the joint-limit
+clamps act on the true state; the controller's kinematics (and the measured
+robot's) on the state it sees, as in the readable loop's ``_python_loop``.
 
 The readable loop of [`afstik.sim.simulator`][afstik.sim.simulator] with
 [`MujocoPlant.step`][afstik.plants.mujoco.MujocoPlant.step] stays the oracle: the
@@ -356,7 +374,8 @@ def run_arrays(
     lim = pack_plant_limits(actuators, delay_steps, n)
     delay, limited = lim.delay, actuators is not None or lim.delay > 0
     qt, qdt = (qv.copy(), qdv.copy()) if delay else (qv, qdv)
-    st = TrueState(qt, qdt, *delay_ring(qt, qdt, delay, n), np.zeros(n) if limited else qdd)
+    hq, hqd = delay_ring(qt, qdt, delay, n)
+    st = TrueState(qt, qdt, hq, hqd, np.zeros(n) if limited else qdd)
     acc = st.a
     dynamics.set_period(dt)
     ts = _torque_side(dynamics, N, n)
