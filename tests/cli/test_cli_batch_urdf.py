@@ -90,7 +90,7 @@ def test_batch_inverse_qp(tmp_path):
         (["--robot", "ur5", "--plant", "mujoco", "--set", "friction_scale=-2"], "friction_scale"),
         (["--inverse", "qpp"], "run 0: inverse: got 'qpp'"),
         (["--robot", "ur5", "--set", "q0=0,1"], "run 0: q0"),
-        (["--robot", "ur5", "--set", "qd_max=1", "--backend", "fast"], "run 0: backend"),
+        (["--inverse", "qp", "--set", "qd_max=1", "--backend", "fast"], "run 0: backend"),
     ],
 )
 def test_bad_values_one_line_exit_2(tmp_path, capsys, args, needle):

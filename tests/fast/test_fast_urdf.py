@@ -282,13 +282,12 @@ def test_dispatch_says_what_stays_readable(robots):
     # both orientation errors run compiled
     assert unsupported_reason(make_controller("cik", robots[("ur5", "pose")])) == ""
     assert unsupported_reason(make_controller("cik", load_robot("ur5", task="x,y,z,rz"))) == ""
-    # actuator limits and measurement delay stay on the readable path, and say so
+    # actuator limits and measurement delay run compiled
+    assert unsupported_reason(ctrl, plant_limits=True) == ""
     act = ActuatorLimits.from_values(qd_max=10.0, qdd_max=1e4, n_joints=robot.n_joints)
     path = path_for_robot(robot, robot.q_ref)
-    res = afstik.simulate(ctrl, path, robot.q_ref, duration=0.01, actuators=act)
-    assert res.meta["backend"] == "python"
-    with pytest.raises(InputError, match="measurement delay on URDF robots"):
-        afstik.simulate(ctrl, path, robot.q_ref, duration=0.01, delay_steps=2, backend="fast")
+    res = afstik.simulate(ctrl, path, robot.q_ref, duration=0.01, actuators=act, delay_steps=2)
+    assert res.meta["backend"] == "fast"
 
 
 def test_cli_backend_flag_reaches_urdf_runs(tmp_path, capsys):
@@ -302,9 +301,10 @@ def test_cli_backend_flag_reaches_urdf_runs(tmp_path, capsys):
         assert main([*args, "--out", str(out)]) == 0
         assert json.loads((out / "metrics.json").read_text())["settings"]["backend"] == backend
     rc = main(["run", "--robot", "panda", "--duration", "0.02", "--backend", "fast",
-               "--qd-max", "1", "--out", str(tmp_path / "x")])  # fmt: skip
-    assert rc == 2
-    assert "no compiled form" in capsys.readouterr().err
+               "--qd-max", "1", "--delay-steps", "2", "--out", str(tmp_path / "x")])  # fmt: skip
+    assert rc == 0
+    settings = json.loads((tmp_path / "x" / "metrics.json").read_text())["settings"]
+    assert settings["backend"] == "fast"
 
 
 def test_exact_so3_terms_match_the_readable_module():
@@ -333,3 +333,100 @@ def test_exact_so3_terms_match_the_readable_module():
             # Pinocchio's Hlog3 (used by so3.py from 1e-2 rad) is good to ~1e-10 there
             for got, ref in ((ed, ed_ref), (G, G_ref), (c, c_ref)):
                 np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9)
+
+
+# -- actuator limits and measurement delay ---------------------------------------------------
+def both_limited(make_ctrl, traj, q0, act, delay, limits=None, **kw):
+    """`both` with fresh ``ActuatorLimits(*act)`` (or none) and ``delay`` samples of delay;
+    returns ``(fast, slow, fast's actuators, slow's actuators)``."""
+    out, acts = [], []
+    for backend in ("fast", "python"):
+        a = None if act is None else ActuatorLimits(np.full(len(q0), act[0]),
+                                                    np.full(len(q0), act[1]))  # fmt: skip
+        lim = None if limits is None else limits()
+        out.append(afstik.simulate(make_ctrl(), traj, q0, backend=backend, limits=lim,
+                                   actuators=a, delay_steps=delay, **kw))  # fmt: skip
+        acts.append(a)
+    return (*out, *acts)
+
+
+def assert_same_limited(fast, slow, af, as_, **kw):
+    assert_same(fast, slow, **kw)
+    assert fast.actuators == slow.actuators
+    if as_ is not None:
+        np.testing.assert_array_equal(af.qd_saturations, as_.qd_saturations)
+        np.testing.assert_array_equal(af.qdd_saturations, as_.qdd_saturations)
+
+
+#: |qd| <= 0.1 rad/s, |qdd| <= 20 rad/s^2: both limits act on several joints of the Panda.
+SATURATING = (0.1, 20.0)
+
+
+@pytest.mark.parametrize(
+    "key, method, act, delay",
+    [
+        (("panda", "position"), "cik", SATURATING, 0),
+        (("panda", "position"), "rrbsi-afstik", SATURATING, 0),
+        (("panda", "position"), "cik", None, 3),
+        # (a delay of 5 samples here makes the loop ring: the two paths' last-bit
+        # differences grow to 3e-12 rad in q, and the supervisor's steep Kp to 4e-6)
+        (("panda", "pose"), "rrbsi-afstik", None, 3),
+        (("panda", "position"), "rrbsi-afstik", SATURATING, 4),
+        (("ur5", "pose"), "cik", SATURATING, 2),
+    ],
+)
+def test_actuator_limits_and_delay_equal_readable(robots, key, method, act, delay):
+    """The kinematic plant: the held true state saturated, the controller on the delayed one."""
+    robot = robots[key]
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    fast, slow, af, as_ = both_limited(
+        lambda: make_controller(method, robot), traj, robot.q_ref, act, delay,
+        limits=lambda: JointLimits.from_robot(robot, "enforce"), duration=0.4,
+    )  # fmt: skip
+    assert_same_limited(fast, slow, af, as_)
+    if act is not None:  # both limits were exercised
+        assert as_.qd_saturations.sum() > 0 and as_.qdd_saturations.sum() > 0
+        assert np.abs(fast.qd).max() <= act[0]
+    if delay:  # the controller saw an older state
+        np.testing.assert_allclose(fast.x[delay + 3], robot.fk(fast.q[3]), rtol=0, atol=1e-12)
+
+
+def test_delay_limits_clamps_noise_and_another_robot_equal_readable(robots):
+    """A tool offset measured under noise, enforced joint limits that clamp, saturation, delay."""
+    robot = robots[("panda", "position")]
+    plant = with_tool_offset(robot, [0.0, 0.0, 0.03])
+    q0 = robot.q_ref.copy()
+    q0[3] = robot.upper[3] - 0.01
+    qd0 = np.zeros(robot.n_joints)
+    qd0[3] = SATURATING[0]  # towards the limit at the velocity limit
+    traj = path_for_robot(plant, q0, "figure-eight")
+    noise = 1e-5 * np.random.default_rng(6).standard_normal((301, robot.n_axes))
+    fast, slow, af, as_ = both_limited(
+        lambda: make_controller("rrbsi-afstik", robot), traj, q0, SATURATING, 3,
+        limits=lambda: JointLimits.from_robot(robot, "enforce"), plant=plant, noise=noise,
+        qd0=qd0, duration=0.3,
+    )  # fmt: skip
+    assert_same_limited(fast, slow, af, as_)
+    assert slow.joint_limits["clamps"] > 0
+    np.testing.assert_allclose(fast.e_true, slow.e_true, rtol=0, atol=TOL)
+
+
+def test_divergence_under_delay_is_reported_the_same(robots):
+    robot = robots[("ur5", "pose")]
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    fast, slow, af, as_ = both_limited(lambda: make_controller("cik", robot), traj,
+                                       robot.q_ref + 0.05, SATURATING, 4, duration=0.3,
+                                       error_bound=0.04)  # fmt: skip
+    assert slow.status == "diverged"
+    assert_same_limited(fast, slow, af, as_)
+
+
+def test_constrained_step_with_actuator_limits_and_delay_equals_readable(robots):
+    pytest.importorskip("daqp")
+    robot = robots[("panda", "position")]
+    traj = path_for_robot(robot, robot.q_ref, "figure-eight")
+    fast, slow, af, as_ = both_limited(lambda: make_controller("cik", robot, inverse="qp"), traj,
+                                       robot.q_ref, SATURATING, 2, duration=0.3)  # fmt: skip
+    assert_same_limited(fast, slow, af, as_)
+    for k in ("steps", "held_steps", "active_steps", "solver_failures"):
+        assert fast.constraints[k] == slow.constraints[k], k

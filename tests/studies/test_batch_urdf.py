@@ -46,8 +46,8 @@ def test_ur5_batch_equals_single_runs():
     ]
     res = run_batch(specs, timeseries=True)
     assert res.counts == {"ok": 4}
-    # the compiled URDF step where it exists; actuator limits and delay: readable loop
-    assert [d["backend"] for d in res.runs] == ["fast", "fast", "fast", "python"]
+    # the compiled URDF step, actuator limits and delay included
+    assert [d["backend"] for d in res.runs] == ["fast", "fast", "fast", "fast"]
     for s, r in zip(specs, res.results, strict=True):
         _same(r, _alone(s))
     # saturation counts per URDF joint name, as afstik run reports them
@@ -149,7 +149,12 @@ def test_bad_values_name_the_run_and_field(spec, field):
 def test_fast_backend_refused_where_there_is_none():
     pytest.importorskip("pinocchio")
     with pytest.raises(InputError, match="run 0: backend"):
-        run_batch([Scenario(robot="ur5", qd_max=1.0, duration=0.1)], backend="fast")
+        run_batch([Scenario(robot="planar2", inverse="qp", qd_max=1.0, duration=0.1)],
+                  backend="fast")  # fmt: skip
+    # actuator limits on a URDF robot run compiled
+    res = run_batch([Scenario(robot="ur5", qd_max=1.0, delay_steps=2, duration=0.1)],
+                    backend="fast")  # fmt: skip
+    assert res.runs[0]["backend"] == "fast"
 
 
 UR5_OFF = [0.02, -0.015, 0.01, 0.025, -0.02, 0.015]

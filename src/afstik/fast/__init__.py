@@ -6,7 +6,8 @@ optionally with a ``PerturbedJacobian`` model), the five controllers, the exact 
 ``m <= n``; the constrained step (``inverse="qp"``) on planar arms
 ([`afstik.fast.planar_qp`][afstik.fast.planar_qp], with joint limits and null-space tasks);
 and URDF robots ([`afstik.fast.urdf_step`][afstik.fast.urdf_step]: one Pinocchio call
-and one compiled step per sample, with null-space tasks and joint limits). The
+and one compiled step per sample, with null-space tasks, joint limits, actuator limits
+and a measurement delay). The
 readable Python path stays the oracle (``backend="python"``).
 
 The kernels compile on first use (a few seconds) and are cached on disk
@@ -37,14 +38,13 @@ def unsupported_reason(controller, plant=None, limits=None, plant_limits: bool =
     [`unsupported_reason`][afstik.fast.planar_qp.unsupported_reason], the rest to
     [`unsupported_reason`][afstik.fast.pack.unsupported_reason] (planar arms, which have no
     compiled joint limits without ``qp``). ``plant_limits``: the run has actuator
-    limits or a measurement delay (compiled for planar arms without ``qp`` only).
+    limits or a measurement delay (compiled for URDF robots and for planar arms without
+    ``qp``).
     """
     from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
     from afstik.fast.urdf_step import constrained, is_urdf_model
 
     if is_urdf_model(controller.model):
-        if plant_limits:
-            return "actuator limits and measurement delay on URDF robots have no compiled form"
         return urdf_reason(controller, plant, limits)
     if constrained(controller):
         from afstik.fast.planar_qp import unsupported_reason as planar_qp_reason

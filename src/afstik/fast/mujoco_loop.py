@@ -9,7 +9,9 @@ memory allocated once per run:
    ([`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay]), the compiled
    `observe`: the controller's ``(q, qd)`` become the true state of sample
    ``k - d`` (the initial state before that), from the ring buffers of the planar
-   kernels (`afstik.fast.step.delay_ring`, `delayed_state`);
+   kernels (`afstik.fast.step.delay_ring`, `delayed_state`); `observe` and `actuate`
+   are those of [`afstik.fast.urdf_step`][afstik.fast.urdf_step], which the URDF loop
+   on the kinematic plant shares;
 1. Pinocchio, ``computeJointJacobiansTimeVariation(model, data, q, qd)`` on the
    controller's nominal model at the state the controller sees (at ``q - delta``
    when the model has joint offsets; plus ``forwardKinematics`` on a measured
@@ -61,29 +63,25 @@ import numpy as np
 from afstik.errors import InputError, check_choice
 from afstik.fast import BACKENDS
 from afstik.fast.jit import JIT, compiled
-from afstik.fast.pack import FastRun, pack_plant_limits
+from afstik.fast.pack import FastRun
 from afstik.fast.qp_step import QPRun
-from afstik.fast.records import OK, SAT_QD, SAT_QDD, Dims
-from afstik.fast.step import (
-    delay_ring,
-    delayed_state,
-    divergence,
-    first_failure,
-    limits_active,
-    saturated_accel,
-)
+from afstik.fast.records import OK
 from afstik.fast.urdf_loop import unsupported_reason as urdf_reason
 from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
     _urdf_of,
+    actuate,
     clamp_in_place,
     constrained,
     finish_run,
     interrupted,
     left_limits,
     model_angles,
+    observe,
+    plant_state,
     prepare_run,
+    saturation_counts,
     urdf_command,
 )
 from afstik.plants.inverse_dynamics import PinocchioRNEA
@@ -96,10 +94,7 @@ __all__ = [
     "run_arrays",
     "apply_torque",
     "read_state",
-    "observe",
-    "actuate",
     "TorqueSide",
-    "TrueState",
 ]
 
 
@@ -127,63 +122,6 @@ class TorqueSide(NamedTuple):
     CLIP: np.ndarray
     counts: np.ndarray
     qacc_first: np.ndarray
-
-
-class TrueState(NamedTuple):
-    """The true state of one compiled MuJoCo run with actuator limits or a measurement delay.
-
-    ``q, qd`` (n,): the plant's state (rad, rad/s), which MuJoCo and RNEA act on and
-    the run records; without delay the very arrays the controller reads. ``hq, hqd``
-    (delay + 1, n): the ring buffers of `afstik.fast.step.delay_ring`. ``a`` (n,): the
-    applied acceleration handed to the torque layer (rad/s^2), the command saturated.
-    """
-
-    q: np.ndarray
-    qd: np.ndarray
-    hq: np.ndarray
-    hqd: np.ndarray
-    a: np.ndarray
-
-
-@compiled(JIT)
-def observe(k, lim, st, q, qd):
-    """What the controller sees at sample ``k`` into ``q, qd``: the true state of
-    ``lim.delay`` samples ago (the initial one before that), as
-    [`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay] gives it.
-
-    ``lim``: the run's `PlantLimits`; ``st``: its `TrueState`.
-    """
-    delayed_state(st.hq, st.hqd, st.q, st.qd, q, qd, k, Dims(q, q, ()))
-
-
-@compiled(JIT)
-def actuate(k, code, lim, st, run):
-    """After the command of sample ``k`` (``code`` from it): the true state and the
-    applied acceleration.
-
-    With a delay the recorded row ``k`` gets the true ``q, qd`` (the command recorded
-    the seen ones) and divergence is judged on them, as the readable loop does
-    (returns that code). When ``OK``, ``st.a`` gets ``run.qdd`` saturated on the true
-    ``qd`` (`afstik.fast.step.saturated_accel`, counted into ``lim.counts``).
-    """
-    q, qd, a, qdd = st.q, st.qd, st.a, run.qdd
-    n = q.size
-    if lim.delay > 0:
-        QQ = run.QQ
-        for j in range(n):
-            QQ[0, k, j] = q[j]
-            QQ[1, k, j] = qd[j]
-        code = OK
-        if divergence(q, qd, qdd, run.tk, run.bound, run.fail, Dims(q, run.x, ())):
-            code = first_failure(run.fail, run.bound, n, run.x.size)
-    if code == OK:
-        sat = limits_active(lim.qd_max, lim.qdd_max, n)
-        for j in range(n):
-            v = qdd[j]
-            if sat:
-                v = saturated_accel(lim.qd_max, lim.qdd_max, lim.counts, qd, v, run.dt, j)
-            a[j] = v
-    return code
 
 
 @compiled(JIT)
@@ -371,12 +309,9 @@ def run_arrays(
     off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
     # qt, qdt: the true state; qv, qdv: what the controller sees (the same arrays
     # without delay); acc: what the torque layer realises (the saturated command)
-    lim = pack_plant_limits(actuators, delay_steps, n)
-    delay, limited = lim.delay, actuators is not None or lim.delay > 0
-    qt, qdt = (qv.copy(), qdv.copy()) if delay else (qv, qdv)
-    hq, hqd = delay_ring(qt, qdt, delay, n)
-    st = TrueState(qt, qdt, hq, hqd, np.zeros(n) if limited else qdd)
-    acc = st.a
+    lim, st, limited = plant_state(A, actuators, delay_steps)
+    delay, qt, qdt = lim.delay, st.q, st.qd
+    acc = st.a if limited else qdd
     dynamics.set_period(dt)
     ts = _torque_side(dynamics, N, n)
     m_mj, d_mj, mj_step, substeps = dynamics.model, dynamics.data, mujoco.mj_step, dynamics.substeps
@@ -422,9 +357,7 @@ def run_arrays(
                 seen = now
     except KeyboardInterrupt:
         status, last, code, reason = interrupted(k, dt)
-    if actuators is not None:
-        actuators.qd_saturations[:] = lim.counts[SAT_QD]
-        actuators.qdd_saturations[:] = lim.counts[SAT_QDD]
+    saturation_counts(actuators, lim)
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)

@@ -36,10 +36,8 @@ def run_arrays(
     ``actuators`` ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional) and
     ``delay_steps`` act as in the readable loop; the saturation counts are
     written back into ``actuators``. URDF robots run through
-    [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays] (which takes the joint
-    ``limits`` and neither actuator limits nor delay:
-    [`afstik.fast.choose_backend`][afstik.fast.choose_backend] keeps those runs on the readable
-    path); planar arms with the constrained step through
+    [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays] (with the joint
+    ``limits``, the actuator limits and the delay); planar arms with the constrained step through
     [`afstik.fast.planar_qp.run_arrays`][afstik.fast.planar_qp.run_arrays] (joint ``limits``,
     no actuator limits or delay), the other planar runs through `kernels.run`.
 
@@ -49,11 +47,10 @@ def run_arrays(
     from afstik.fast import urdf_loop, urdf_step
 
     if urdf_step.is_urdf_model(controller.model):
-        if actuators is not None or delay_steps:
-            raise ValueError("the URDF step takes no actuator limits or delay")
         return urdf_loop.run_arrays(
-            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits
-        )
+            controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits,
+            actuators=actuators, delay_steps=delay_steps,
+        )  # fmt: skip
     if urdf_step.constrained(controller):  # a planar arm with the constrained step
         from afstik.fast import planar_qp
 

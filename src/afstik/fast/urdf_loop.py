@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from afstik.fast.pack import FastRun
 from afstik.fast.qp_step import QPRun
 from afstik.fast.qp_step import unsupported_reason as qp_reason
 from afstik.fast.records import OK
@@ -25,12 +26,17 @@ from afstik.fast.urdf_step import (
     _entry_point,
     _pinocchio_views_work,
     _urdf_of,
+    advance,
     clamp_in_place,
     constrained,
     finish_run,
     interrupted,
     model_angles,
+    observe,
+    plant_state,
     prepare_run,
+    saturation_counts,
+    urdf_command,
     urdf_step,
 )
 
@@ -103,13 +109,22 @@ def controller_reason(controller) -> str:
     return ""
 
 
-def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None):
+def run_arrays(
+    controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_bound, limits=None,
+    *, actuators=None, delay_steps=0,
+) -> FastRun:  # fmt: skip
     """Simulate a URDF run with the compiled step; returns a [`FastRun`][afstik.fast.pack.FastRun].
 
     The same contract as [`run_arrays`][afstik.fast.simulate_fast.run_arrays], plus
     ``limits``: with ``"enforce"`` the state is clamped through
     ``limits.clamp`` (which records every clamp) whenever the compiled step
-    reports that it left the limits.
+    reports that it left the limits. With ``actuators``
+    ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits]) or ``delay_steps`` the
+    step stops at the command ([`urdf_command`][afstik.fast.urdf_step.urdf_command]) and
+    [`advance`][afstik.fast.urdf_step.advance] holds the true state (saturated,
+    counts written back into ``actuators``), while Pinocchio and the controller see
+    the state of ``delay_steps`` samples ago ([`observe`][afstik.fast.urdf_step.observe]),
+    as in the readable loop.
     """
     cr = prepare_run(controller, plant, q, qd, (x_d, xd_d, xdd_d), noise, dt, error_bound, limits)
     pin = cr.pin
@@ -120,40 +135,56 @@ def run_arrays(controller, plant, q, qd, x_d, xd_d, xdd_d, noise, dt, error_boun
     fk: Any = pin.forwardKinematics
     qv, qdv = cr.state["q"], cr.state["qd"]  # the arrays the compiled step updates in place
     off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
+    lim, st, limited = plant_state(cr.state, actuators, delay_steps)
+    see: Any = _entry_point(observe, (0, lim, st, qv, qdv)) if lim.delay else None
 
-    def kinematics():
+    def kinematics(k):
+        if see is not None:  # the controller's (q, qd): the true state of delay samples ago
+            see(k, lim, st, qv, qdv)
         # Pinocchio's configuration differs from the angles with continuous joints only
         qs = model_angles(off, qv, qm)
         jjtv(model, data, robot.configuration(qs) if cont else qs, qdv)
         if pdata is not None:
             fk(pmodel, pdata, plant.configuration(qv) if pcont else qv)
 
-    step = _entry_point(urdf_step, (0, cr.rob, cr.ctl, cr.run))
+    N = x_d.shape[0]
+    step = _entry_point(urdf_command if limited else urdf_step, (0, cr.rob, cr.ctl, cr.run))
     qrun = None
     if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_step
-        qrun = QPRun(controller.inverse, cr, x_d.shape[0], integrate=True)
+        qrun = QPRun(controller.inverse, cr, N, integrate=not limited)
         step = qrun.command(cr)
-    status, reason, last, code = drive(cr, step, x_d.shape[0], dt, limits, kinematics)
+    if limited:  # the command, then the hold of the true state in `advance`
+        command = step
+        hold_true = _entry_point(advance, (0, 0, lim, st, cr.run, cr.ctl))
+
+        def step(k, rob, ctl, run):
+            return hold_true(k, command(k, rob, ctl, run), lim, st, run, ctl)
+
+    status, reason, last, code = drive(cr, step, N, dt, limits, kinematics, (st.q, st.qd))
+    saturation_counts(actuators, lim)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)
 
 
-def drive(cr, step, N: int, dt: float, limits, kinematics=None) -> tuple[str, str, int, int]:
+def drive(
+    cr, step, N: int, dt: float, limits, kinematics=None, true_state=None
+) -> tuple[str, str, int, int]:
     """The loop over the ``N`` samples of a compiled run on the kinematic plant.
 
-    Per sample: ``kinematics()`` (Pinocchio's calls; None when the compiled step
+    Per sample: ``kinematics(k)`` (Pinocchio's calls; None when the compiled step
     evaluates the kinematics itself, as for planar arms), then ``step(k, rob, ctl,
-    run)``; a `NEED_CLAMP` code clamps the state through ``limits``. Returns
+    run)``; a `NEED_CLAMP` code clamps the state through ``limits``: ``true_state``,
+    ``(q, qd)`` (default the run's own ``q, qd``). Returns
     ``(status, reason, last, code)`` for [`finish_run`][afstik.fast.urdf_step.finish_run].
     """
     rob, ctl, run = cr.rob, cr.ctl, cr.run
-    qv, qdv = cr.state["q"], cr.state["qd"]
+    qv, qdv = true_state or (cr.state["q"], cr.state["qd"])
     status, reason, last, code = "ok", "", N, OK
     k = 0
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
                 if kinematics is not None:
-                    kinematics()
+                    kinematics(k)
                 code = step(k, rob, ctl, run)
                 if code:
                     if code != NEED_CLAMP:

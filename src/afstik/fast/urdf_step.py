@@ -58,6 +58,7 @@ from afstik.fast.pack import (
     model_of,
     new_recording,
     pack_controller,
+    pack_plant_limits,
     recorded_arrays,
 )
 from afstik.fast.records import (
@@ -70,6 +71,8 @@ from afstik.fast.records import (
     NS_LIMITS,
     NS_NONE,
     OK,
+    SAT_QD,
+    SAT_QDD,
     T_E,
     T_ED,
     T_ROWS,
@@ -80,15 +83,20 @@ from afstik.fast.records import (
 )
 from afstik.fast.step import (
     back_substitute,
+    delay_ring,
+    delayed_state,
     divergence,
     feedback,
     first_failure,
     hold,
+    limits_active,
     normal_equations,
     nullspace_add,
     nullspace_solve,
     nullspace_task,
     record_row,
+    saturated_accel,
+    saturated_step,
     task_accel,
     tracking_error,
 )
@@ -103,6 +111,11 @@ __all__ = [
     "model_angles",
     "joint_offsets_of",
     "NEED_CLAMP",
+    "TrueState",
+    "observe",
+    "actuate",
+    "advance",
+    "plant_state",
     "NS_NONE",
     "NS_CENTRING",
     "NS_LIMITS",
@@ -580,6 +593,114 @@ def urdf_step(k, rob, ctl, run):
         if left_limits(ctl, q, qd, n):
             code = NEED_CLAMP
     return code
+
+
+# -- actuator limits and measurement delay --------------------------------------------
+class TrueState(NamedTuple):
+    """The true state of one compiled URDF run with actuator limits or a measurement delay.
+
+    ``q, qd`` (n,): the plant's state (rad, rad/s), which the plant (the zero-order
+    hold, or RNEA and MuJoCo) acts on and the run records; without delay the very
+    arrays the controller reads. ``hq, hqd`` (delay + 1, n): the ring buffers of
+    `afstik.fast.step.delay_ring`. ``a`` (n,): the applied acceleration the MuJoCo
+    loop hands to its torque layer (rad/s^2), the command saturated.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    hq: np.ndarray
+    hqd: np.ndarray
+    a: np.ndarray
+
+
+@compiled(JIT)
+def observe(k, lim, st, q, qd):
+    """What the controller sees at sample ``k`` into ``q, qd``: the true state of
+    ``lim.delay`` samples ago (the initial one before that), as
+    [`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay] gives it.
+
+    ``lim``: the run's `PlantLimits`; ``st``: its `TrueState`.
+    """
+    delayed_state(st.hq, st.hqd, st.q, st.qd, q, qd, k, Dims(q, q, ()))
+
+
+@compiled(INLINE)
+def _true_row(k, code, lim, st, run):
+    """Under a delay, row ``k`` records the true ``q, qd`` (the command recorded the seen
+    ones) and divergence is judged on them, as the readable loop does; returns the code."""
+    if lim.delay == 0:
+        return code
+    q, qd, QQ = st.q, st.qd, run.QQ
+    n = q.size
+    for j in range(n):
+        QQ[0, k, j] = q[j]
+        QQ[1, k, j] = qd[j]
+    out = OK
+    if divergence(q, qd, run.qdd, run.tk, run.bound, run.fail, Dims(q, run.x, ())):
+        out = first_failure(run.fail, run.bound, n, run.x.size)
+    return out
+
+
+@compiled(JIT)
+def actuate(k, code, lim, st, run):
+    """After the command of sample ``k`` (``code`` from it) on a plant that realises the
+    acceleration (MuJoCo): the true row (`_true_row`), then, when ``OK``, ``st.a`` gets
+    ``run.qdd`` saturated on the true ``qd`` as
+    [`ActuatorLimits.saturate`][afstik.sim.actuators.ActuatorLimits.saturate] does
+    (`afstik.fast.step.saturated_accel`, counted into ``lim.counts``). Returns the code.
+    """
+    code = _true_row(k, code, lim, st, run)
+    if code == OK:
+        qd, a, qdd = st.qd, st.a, run.qdd
+        n = qd.size
+        sat = limits_active(lim.qd_max, lim.qdd_max, n)
+        for j in range(n):
+            v = qdd[j]
+            if sat:
+                v = saturated_accel(lim.qd_max, lim.qdd_max, lim.counts, qd, v, run.dt, j)
+            a[j] = v
+    return code
+
+
+@compiled(JIT)
+def advance(k, code, lim, st, run, ctl):
+    """After the command of sample ``k`` on the kinematic plant: the true row
+    (`_true_row`), then, when ``OK``, the zero-order hold of the true state, under the
+    actuator limits as [`ActuatorLimits.step`][afstik.sim.actuators.ActuatorLimits.step]
+    (`afstik.fast.step.saturated_step`). Returns the code, or `NEED_CLAMP` when the
+    state left the joint limits ``ctl`` enforces.
+    """
+    code = _true_row(k, code, lim, st, run)
+    if code == OK:
+        q, qd = st.q, st.qd
+        dims = Dims(q, q, ())
+        if limits_active(lim.qd_max, lim.qdd_max, q.size):
+            saturated_step(lim.qd_max, lim.qdd_max, lim.counts, q, qd, run.qdd, run.dt, dims)
+        else:
+            hold(q, qd, run.qdd, run.dt, dims)
+        if left_limits(ctl, q, qd, q.size):
+            code = NEED_CLAMP
+    return code
+
+
+def plant_state(state: dict, actuators, delay_steps: int) -> tuple:
+    """``(lim, st, limited)`` of a run whose controller reads ``state["q"], state["qd"]``:
+    its `PlantLimits`, its `TrueState` (the true state a copy of the initial one under a
+    delay, else those arrays) and whether it has actuator limits or a delay."""
+    qv, qdv = state["q"], state["qd"]
+    n = qv.size
+    lim = pack_plant_limits(actuators, delay_steps, n)
+    delay = lim.delay
+    qt, qdt = (qv.copy(), qdv.copy()) if delay else (qv, qdv)
+    hq, hqd = delay_ring(qt, qdt, delay, n)
+    return lim, TrueState(qt, qdt, hq, hqd, np.zeros(n)), actuators is not None or delay > 0
+
+
+def saturation_counts(actuators, lim) -> None:
+    """Write a compiled run's saturation counts (``lim.counts``) into ``actuators`` (if any)."""
+    if actuators is not None:
+        actuators.qd_saturations[:] = lim.counts[SAT_QD]
+        actuators.qdd_saturations[:] = lim.counts[SAT_QDD]
 
 
 _DIVERGED = (BAD_Q, BAD_QD, BAD_QDD, BAD_E, BIG_E)
