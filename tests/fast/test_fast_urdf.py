@@ -430,3 +430,19 @@ def test_constrained_step_with_actuator_limits_and_delay_equals_readable(robots)
     assert_same_limited(fast, slow, af, as_)
     for k in ("steps", "held_steps", "active_steps", "solver_failures"):
         assert fast.constraints[k] == slow.constraints[k], k
+
+
+@pytest.mark.parametrize("name", ["train", "test", "ood"])
+def test_every_panda_kinematic_scenario_is_compiled(name):
+    """Every tuning scenario of the Panda on the kinematic plant, built as the tuning
+    objective builds it, has a compiled loop (saturation and delay classes included)."""
+    from afstik.spec.build import build_run
+    from afstik.tuning.scenarios import scenario_set
+
+    limited = 0
+    for s in scenario_set(name, "panda"):
+        b = build_run(s.scenario)
+        why = unsupported_reason(b.controller, b.plant, b.limits, b.plant_limited)
+        assert why == "", f"{s.name}: {why}"
+        limited += b.plant_limited
+    assert limited > 0
