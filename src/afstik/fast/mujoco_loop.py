@@ -5,13 +5,29 @@ when [`unsupported_reason`][afstik.fast.mujoco_loop.unsupported_reason] is empty
 Each control period ``k`` makes only the calls that must be made, all into
 memory allocated once per run:
 
+0. with a measurement delay of ``d`` samples
+   ([`MeasurementDelay`][afstik.sim.actuators.MeasurementDelay]), the compiled
+   `observe`: the controller's ``(q, qd)`` become the true state of sample
+   ``k - d`` (the initial state before that), from the ring buffers of the planar
+   kernels (`afstik.fast.step.delay_ring`, `delayed_state`); `observe` and `actuate`
+   are those of [`afstik.fast.urdf_step`][afstik.fast.urdf_step], which the URDF loop
+   on the kinematic plant shares;
 1. Pinocchio, ``computeJointJacobiansTimeVariation(model, data, q, qd)`` on the
-   controller's nominal model (at ``q - delta`` when the model has joint
-   offsets; plus ``forwardKinematics`` on a measured robot that differs from it);
+   controller's nominal model at the state the controller sees (at ``q - delta``
+   when the model has joint offsets; plus ``forwardKinematics`` on a measured
+   robot that differs from it);
 2. the compiled [`urdf_command`][afstik.fast.urdf_step.urdf_command]: the URDF
    step of [`afstik.fast.urdf_step`][afstik.fast.urdf_step] up to the command
    ``qdd`` (the same control law, recording and divergence detection);
-3. Pinocchio, ``rnea(model, data, q, qd, qdd)`` on the nominal model (the
+   with actuator limits or a delay then the compiled `actuate`: under a delay the
+   row records the true ``q, qd`` and divergence is judged on them, and with
+   [`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits] the command is saturated
+   on the true ``qd`` as
+   [`ActuatorLimits.saturate`][afstik.sim.actuators.ActuatorLimits.saturate] does
+   (`afstik.fast.step.saturated_accel`, the planar kernels' own; the counts are
+   written back into the ``ActuatorLimits`` at the end);
+3. Pinocchio, ``rnea(model, data, q, qd, qdd)`` on the nominal model at the true
+   state with the (saturated) command (the
    [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA] torque layer),
    read from ``data.tau`` in place;
 4. the compiled `apply_torque`: ``tau = clip(tau_rnea + w_k, -tau_max, tau_max)``
@@ -24,7 +40,11 @@ memory allocated once per run:
    [`MujocoPlant.step_torque`][afstik.plants.mujoco.MujocoPlant.step_torque]
    returns), and whether it left the enforced joint limits (then the loop
    calls the same [`clamp`][afstik.sim.limits.JointLimits.clamp] as the
-   readable loop).
+   readable loop, on the true state).
+
+MuJoCo, RNEA, the records ``Q, QD``, the divergence test and the joint-limit
+clamps act on the true state; the controller's kinematics (and the measured
+robot's) on the state it sees, as in the readable loop's ``_python_loop``.
 
 The readable loop of [`afstik.sim.simulator`][afstik.sim.simulator] with
 [`MujocoPlant.step`][afstik.plants.mujoco.MujocoPlant.step] stays the oracle: the
@@ -51,13 +71,17 @@ from afstik.fast.urdf_step import (
     NEED_CLAMP,
     _entry_point,
     _urdf_of,
+    actuate,
     clamp_in_place,
     constrained,
     finish_run,
     interrupted,
     left_limits,
     model_angles,
+    observe,
+    plant_state,
     prepare_run,
+    saturation_counts,
     urdf_command,
 )
 from afstik.plants.inverse_dynamics import PinocchioRNEA
@@ -200,11 +224,12 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
 
     ``plant``: the robot ``x_e`` is measured on; ``dynamics``: the
     [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant]; ``plant_limits``: the run
-    has actuator limits or a measurement delay. Compiled: every controller,
+    has actuator limits or a measurement delay (both compiled: the flag changes
+    nothing, it is taken for the callers that decide it). Compiled: every controller,
     task and joint-limit handling that the URDF step compiles
     ([`afstik.fast.urdf_loop.unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason]),
     with the Pinocchio RNEA torque layer, payload, friction, torque noise,
-    torque limits and any number of sub-steps.
+    torque limits, any number of sub-steps, actuator limits and a measurement delay.
     """
     from afstik.fast import AVAILABLE
 
@@ -212,8 +237,6 @@ def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=Fa
         return f"plant {dynamics.name!r} has no compiled loop"
     if not AVAILABLE:  # pragma: no cover - numba is a core dependency
         return "numba is not installed"
-    if plant_limits:
-        return "actuator limits and measurement delay on the MuJoCo plant have no compiled form"
     why = urdf_reason(controller, plant, limits) or config_reason(controller.model)
     if why:
         return why
@@ -258,14 +281,19 @@ def _torque_side(dynamics: MujocoPlant, N: int, n: int) -> TorqueSide:
 
 
 def run_arrays(
-    controller, plant, dynamics, q, qd, path, noise, dt, error_bound, limits=None
-) -> FastRun:
+    controller, plant, dynamics, q, qd, path, noise, dt, error_bound, limits=None,
+    *, actuators=None, delay_steps=0,
+) -> FastRun:  # fmt: skip
     """Simulate on the MuJoCo plant ``dynamics`` with the compiled loop.
 
     The contract of [`afstik.fast.urdf_loop.run_arrays`][afstik.fast.urdf_loop.run_arrays]
     (``path``: ``(x_d, xd_d, xdd_d)``, each (N, m)), with ``dynamics.step`` in
-    place of the zero-order hold; ``dynamics`` must have been reset. Leaves the
-    controller in its end state and the plant holding the run's torques and clips.
+    place of the zero-order hold; ``dynamics`` must have been reset. ``actuators``
+    ([`ActuatorLimits`][afstik.sim.actuators.ActuatorLimits], optional; reset) saturates
+    the command before the torque layer and gets the saturation counts written back;
+    ``delay_steps`` (samples) delays the state the controller sees, as in the readable
+    loop. Leaves the controller in its end state and the plant holding the run's
+    torques and clips.
     """
     import mujoco
 
@@ -279,6 +307,11 @@ def run_arrays(
     tau_id = rdata.tau  # a live view: rnea writes it in place
     qv, qdv, qdd = A["q"], A["qd"], A["qdd"]
     off, qm = cr.offsets, np.empty_like(qv)  # the model's joint offsets and angles
+    # qt, qdt: the true state; qv, qdv: what the controller sees (the same arrays
+    # without delay); acc: what the torque layer realises (the saturated command)
+    lim, st, limited = plant_state(A, actuators, delay_steps)
+    delay, qt, qdt = lim.delay, st.q, st.qd
+    acc = st.a if limited else qdd
     dynamics.set_period(dt)
     ts = _torque_side(dynamics, N, n)
     m_mj, d_mj, mj_step, substeps = dynamics.model, dynamics.data, mujoco.mj_step, dynamics.substeps
@@ -289,8 +322,10 @@ def run_arrays(
     if constrained(controller):  # the QP step of afstik.fast.qp_step in place of urdf_command
         qrun = QPRun(controller.inverse, cr, N, integrate=False)
         command = qrun.command(cr)
-    apply = _entry_point(apply_torque, (0, tau_id, qv, qdv, ts))
-    read = _entry_point(read_state, (qv, qdv, ts, False, ctl))
+    apply = _entry_point(apply_torque, (0, tau_id, qt, qdt, ts))
+    read = _entry_point(read_state, (qt, qdt, ts, False, ctl))
+    see: Any = _entry_point(observe, (0, lim, st, qv, qdv)) if delay else None
+    actuated: Any = _entry_point(actuate, (0, 0, lim, st, run)) if limited else None
     keep: Any = _entry_point(keep_qacc, (ts,))
     status, reason, last, code = "ok", "", N, OK
     seen = warn.number
@@ -298,26 +333,31 @@ def run_arrays(
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(N):
+                if delay:
+                    see(k, lim, st, qv, qdv)
                 jjtv(model, data, model_angles(off, qv, qm), qdv)
                 if pdata is not None:
                     fk(pmodel, pdata, qv)
                 code = command(k, rob, ctl, run)
+                if limited:
+                    code = actuated(k, code, lim, st, run)
                 if code:
                     last = k + 1
                     break
-                rnea(rmodel, rdata, qv, qdv, qdd)
-                ok = apply(k, tau_id, qv, qdv, ts)
+                rnea(rmodel, rdata, qt, qdt, acc)
+                ok = apply(k, tau_id, qt, qdt, ts)
                 mj_step(m_mj, d_mj)
                 if substeps > 1:
                     keep(ts)
                     for _ in range(substeps - 1):
                         mj_step(m_mj, d_mj)
                 now = warn.number
-                if read(qv, qdv, ts, now != seen or not ok, ctl):
-                    clamp_in_place(limits, qv, qdv, k + 1)
+                if read(qt, qdt, ts, now != seen or not ok, ctl):
+                    clamp_in_place(limits, qt, qdt, k + 1)
                 seen = now
     except KeyboardInterrupt:
         status, last, code, reason = interrupted(k, dt)
+    saturation_counts(actuators, lim)
     applied, clips = int(ts.counts[0]), int(ts.counts[1])
     dynamics.load_records(ts.TAU[:applied], ts.CLIP[:clips], ts.qacc_first)
     return finish_run(controller, cr, code, last, status, reason, dt, error_bound, qrun)
