@@ -1,4 +1,4 @@
-"""One tuning evaluation's time, built every time vs built once, beside its runs' loop time.
+"""One tuning evaluation's time, beside its runs' loop time and the raw calls its steps make.
 
     python benchmarks/tune_eval.py --robot panda --plant mujoco [--repeat 5] [--full]
     python benchmarks/tune_eval.py --robot planar2
@@ -13,8 +13,13 @@ In one process, on the training set of ``afstik tune`` (``--quick`` sets unless
   once and only the controller made per candidate;
 * ``loops``: the sum, over the set's runs, of one ``simulate`` call each (the
   loops alone, the part no caching removes);
+* ``raw`` (a dynamic plant only): the calls each step of those runs must make,
+  timed alone in a bare Python loop of the same length: Pinocchio's
+  ``computeJointJacobiansTimeVariation`` on the controller's model, its
+  ``rnea`` on the torque layer's model and MuJoCo's ``mj_step`` (each sub-step);
 
-and checks that both evaluations give the same value. The two evaluations
+and checks that both evaluations give the same value. The ratios are the built-once
+evaluation over the loops and over the raw calls. The two evaluations
 alternate, ``--repeat`` times each. The machine's load changes the numbers;
 compare the columns of one run, not runs.
 """
@@ -70,13 +75,51 @@ def main() -> None:
         return total
 
     loop = [loops() for _ in range(a.repeat)]
+    built = built_runs(obj.key, obj.scenarios)
+    raw = [_raw_calls(built) for _ in range(a.repeat)] if built[0].dynamics is not None else []
     print(f"{a.robot} ({a.plant}), {len(runs)} training runs, median of {a.repeat}; "
           f"same value: {ev_old == ev_new}")  # fmt: skip
-    print("| time | rebuilt (s) | built once (s) | loops (s) | rebuilt / built once |")
-    print("|---|---|---|---|---|")
+    print("| time | rebuilt (s) | built once (s) | loops (s) | raw calls (s) "
+          "| built once / loops | built once / raw |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
     for i, name in enumerate(("wall", "CPU")):
         old, new, lp = (statistics.median(x[i] for x in xs) for xs in (olds, news, loop))
-        print(f"| {name} | {old:.4f} | {new:.4f} | {lp:.4f} | {old / new:.2f} |")
+        rw = statistics.median(x[i] for x in raw) if raw else float("nan")
+        print(f"| {name} | {old:.4f} | {new:.4f} | {lp:.4f} | {rw:.4f} "
+              f"| {new / lp:.2f} | {new / rw:.2f} |")  # fmt: skip
+
+
+def _raw_calls(built: list) -> list:
+    """``[wall s, CPU s]`` of the raw calls of every run of ``built`` (module docstring)."""
+    total = [0.0, 0.0]
+    for b in built:
+        w, c, _ = _timed(lambda b=b: _raw_run(b))
+        total = [total[0] + w, total[1] + c]
+    return total
+
+
+def _raw_run(b) -> None:
+    """One run's raw calls: as many steps as the run, at its start posture, at rest."""
+    import mujoco
+    import numpy as np
+    import pinocchio as pin
+
+    from afstik.fast.urdf_step import _urdf_of
+
+    dyn = b.dynamics
+    robot, _ = _urdf_of(b.controller.model)
+    model, data = robot.model, robot.model.createData()
+    rmodel = dyn.inverse_dynamics.model
+    rdata = rmodel.createData()
+    m, d = dyn.model, dyn.data
+    q = np.array(b.q0, dtype=float)
+    zero = np.zeros_like(q)
+    mujoco.mj_resetData(m, d)
+    for _ in range(int(round(b.duration / b.spec.dt)) + 1):
+        pin.computeJointJacobiansTimeVariation(model, data, q, zero)
+        pin.rnea(rmodel, rdata, q, zero, zero)
+        for _ in range(dyn.substeps):
+            mujoco.mj_step(m, d)
 
 
 if __name__ == "__main__":
