@@ -108,7 +108,7 @@ def test_auto_falls_back_with_a_reason(robots):
     assert "actuator" in unsupported_reason(ctrl, robot, plant, plant_limits=True)
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
     res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act)
-    assert res.meta["backend"] == "python"
+    assert res.meta["backend"] == "lean"  # no compiled loop: the lean loop
     with pytest.raises(InputError, match="actuator limits"):
         simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act,
                  backend="fast")  # fmt: skip
@@ -120,7 +120,7 @@ def test_auto_falls_back_with_a_reason(robots):
     arm_plant = MujocoPlant(arm)
     assert "not a URDF robot" in unsupported_reason(arm_ctrl, arm, arm_plant)
     res = simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant)
-    assert res.meta["backend"] == "python"
+    assert res.meta["backend"] == "lean"
     with pytest.raises(InputError, match="not a URDF robot"):
         simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant,
                  backend="fast")  # fmt: skip

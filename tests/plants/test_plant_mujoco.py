@@ -51,7 +51,7 @@ def test_hand_check_planar2_tracks_the_kinematic_plant():
     assert err1 <= 1.25 * bound1 and err2 <= 1.25 * bound2
     assert 0.4 < err2 / err1 < 0.6  # first order in dt
     assert res.status == "ok" and res.torque["torque_clips"] == 0
-    assert res.meta["plant"] == "mujoco" and res.meta["backend"] == "python"
+    assert res.meta["plant"] == "mujoco" and res.meta["backend"] == "lean"
 
 
 def test_exact_model_realises_the_commanded_acceleration(rng):

@@ -50,11 +50,16 @@ computed so far are kept. Ctrl-C raises
 [`SimulationInterrupted`][afstik.sim.simulator.SimulationInterrupted], which carries the samples
 finished so far (``status = "interrupted"``).
 
-Two backends compute the same loop: ``"python"`` (this module, readable, one
-``Controller.step`` per sample) and ``"fast"`` ([`afstik.fast`][afstik.fast], compiled
-with numba; on the MuJoCo plant [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop]).
+Three backends compute the same loop: ``"python"`` (this module, readable, one
+``Controller.step`` per sample), ``"fast"`` ([`afstik.fast`][afstik.fast], compiled
+with numba; on the MuJoCo plant [`afstik.fast.mujoco_loop`][afstik.fast.mujoco_loop]) and,
+on the MuJoCo plant, ``"lean"`` ([`afstik.fast.lean_loop`][afstik.fast.lean_loop]: the
+controller's own Python ``step`` each sample, everything around it preallocated or
+compiled; the pink and mink peers and a user's controller run there).
 ``backend="auto"`` (the default) picks ``"fast"`` whenever the run has a
-compiled form and ``"python"`` otherwise; ``meta["backend"]`` says which one ran.
+compiled form, else ``"lean"`` on the MuJoCo plant and ``"python"`` otherwise;
+``meta["backend"]`` says which one ran. An explicit ``"lean"`` on another
+plant is refused.
 """
 
 from __future__ import annotations
@@ -67,8 +72,8 @@ from numpy.typing import ArrayLike
 
 from afstik.controllers.base import Controller
 from afstik.controllers.nullspace import JointLimitAvoidance
-from afstik.errors import InputError, check_positive, check_vector
-from afstik.fast import choose_backend
+from afstik.errors import InputError, check_choice, check_positive, check_vector
+from afstik.fast import BACKENDS, choose_backend
 from afstik.kinematics.base import Kinematics
 from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
@@ -79,7 +84,10 @@ from afstik.sim.result import SimulationResult, degradation
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
 
-__all__ = ["simulate", "sample_times", "SimulationInterrupted", "true_error"]
+__all__ = ["simulate", "sample_times", "SimulationInterrupted", "true_error", "SIM_BACKENDS"]
+
+#: Values of ``simulate``'s ``backend``: `afstik.fast.BACKENDS` and ``"lean"``.
+SIM_BACKENDS = BACKENDS + ("lean",)
 
 
 def sample_times(dt: float, duration: float) -> np.ndarray:
@@ -188,8 +196,8 @@ def simulate(
     limits : JointLimits, optional
         Joint position and velocity limits, enforced by clamping when their
         handling is ``"enforce"``, otherwise only reported.
-    backend : {"auto", "fast", "python"}
-        Compiled or readable loop (see the module docstring).
+    backend : {"auto", "fast", "python", "lean"}
+        Compiled, readable or lean loop (see the module docstring).
     actuators : ActuatorLimits, optional
         Joint velocity (rad/s) and acceleration (rad/s^2) limits applied to
         the commanded ``qdd``; ``|qd0|`` must not exceed them.
@@ -216,7 +224,11 @@ def simulate(
     if noise is not None and np.shape(noise) != (N, m):
         raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
     _check_avoidance(controller, limits)
-    backend = _pick_backend(backend, controller, plant, dynamics, limits, actuators, delay)
+    check_choice("backend", backend, SIM_BACKENDS)
+    picked = "lean" if backend == "lean" else _pick_backend(
+        backend, controller, plant, dynamics, limits, actuators, delay
+    )  # fmt: skip
+    backend = _lean_or(backend, picked, dynamics)
     dynamics.reset(N, n)
     controller.reset()
     prepare = getattr(controller.inverse, "prepare_run", None)
@@ -231,7 +243,8 @@ def simulate(
         loop = _fast_loop(controller, side, q, qd, ref, dt, error_bound)
     else:
         delay.reset(q, qd)
-        loop = _python_loop(controller, side, q, qd, ref, dt, error_bound)
+        python_loop = _lean_loop if backend == "lean" else _python_loop
+        loop = python_loop(controller, side, q, qd, ref, dt, error_bound)
     info = _run_info(controller, plant, trajectory, q0, dt, t, backend, limits, dynamics)
     plant_report = _plant_report(actuators, delay, dt)
     if plant_report:
@@ -419,6 +432,31 @@ def _fast_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bou
             actuators=side.actuators, delay_steps=delay, limits=side.limits,
         )
     )  # fmt: skip
+
+
+def _lean_or(asked: str, picked: str, dynamics: Plant) -> str:
+    """``picked``, or ``"lean"`` when it was asked for or ``"auto"`` picked the readable loop
+    on a plant that has a lean loop ([`afstik.fast.lean_loop`][afstik.fast.lean_loop])."""
+    if picked != "lean" and (asked != "auto" or picked != "python"):
+        return picked
+    if isinstance(dynamics, KinematicPlant):
+        why = "the kinematic plant has no lean loop (the MuJoCo plant has)"
+    else:
+        from afstik.fast.lean_loop import unsupported_reason  # the kernels' import cost
+
+        why = unsupported_reason(dynamics)
+    if why and asked == "lean":
+        raise InputError("backend", asked, f"auto, fast or python here: {why}")
+    return "python" if why else "lean"
+
+
+def _lean_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bound) -> LoopOutput:
+    """[`afstik.fast.lean_loop`][afstik.fast.lean_loop]: the readable loop's contract, with only
+    ``controller.step`` in Python (``side.delay`` reset)."""
+    from afstik.fast.lean_loop import LeanRun, run_arrays
+
+    run = LeanRun(side, tuple(ref), float(dt), error_bound, _divergence)
+    return LoopOutput(*run_arrays(controller, run, q, qd))
 
 
 def _python_loop(

@@ -296,7 +296,7 @@ def run_built(built: list[BuiltRun], *, timeseries: bool = False, transient: flo
         if loops[i] == "kernel" and not timeseries:
             kernel_runs.append(i)
         else:
-            loop = "python" if loops[i] == "python" else backend
+            loop = backend  # "auto" resolves again in simulate (the lean loop on MuJoCo)
             docs[i], res = _run_one(i, b, loop, transient, settle_tol)
             if results is not None:
                 results[i] = res
