@@ -140,3 +140,26 @@ def test_afstiks_rows_beside_the_peers_are_their_own(tuned):
         assert run_metrics(d)["IAE"] == pytest.approx(float(row["IAE"]), rel=1e-12, abs=0)
     text = (out / "best_pink.toml").read_text()
     assert "task-gain = " in text and "load_best" in text
+
+
+@pytest.mark.parametrize("peer", ["pink", "mink"])
+def test_a_peer_evaluation_on_the_lean_loop_is_the_readable_loops(monkeypatch, peer):
+    """The Panda MuJoCo training set (every class, cut to 0.3 s): the same objective value and
+    scores on the lean loop (``BACKEND = "auto"``) as with the readable loop forced."""
+    import afstik.tuning.peer_runs as peer_runs
+    from afstik.tuning.objective import Objective
+    from afstik.tuning.scenarios import scenario_set
+    from afstik.tuning.spaces import space_for
+
+    train = [replace(ts, scenario=replace(ts.scenario, duration=0.3))
+             for ts in scenario_set("train", "panda", 0, False, "position", "mujoco")]  # fmt: skip
+    params = space_for(peer).default_params()
+    assert peer_runs.BACKEND == "auto"
+    lean = Objective(train, "iae", aggregate="cvar:0.2").evaluate(params)
+    (doc,) = peer_runs.peer_docs([train[0].scenario], params)
+    assert doc["backend"] == "lean"
+    monkeypatch.setattr(peer_runs, "BACKEND", "python")
+    readable = Objective(train, "iae", aggregate="cvar:0.2").evaluate(params)
+    assert np.isfinite(lean.value) and lean.status == "ok"
+    assert (lean.value, lean.status, lean.scores) == (readable.value, readable.status,
+                                                      readable.scores)  # fmt: skip

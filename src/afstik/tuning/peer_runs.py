@@ -5,15 +5,21 @@ A peer arm's settings are ``{"method": "pink" | "mink", "task_gain", "kp", "kd"}
 [`build_run`][afstik.spec.build.build_run] (the same plant, payload, friction, torque
 noise and limits, delay, joint limits, path, start and duration as every method's run)
 with the controller replaced by the peer ([`make_peer`][afstik.peers.make.make_peer]), simulated
-by [`afstik.simulate`][afstik.sim.simulator.simulate]'s readable loop (the peers' QP is
-Python), and scored from the same run document as
+by [`afstik.simulate`][afstik.sim.simulator.simulate] on `BACKEND` (the peers' QP is
+Python: on the MuJoCo plant the lean loop of [`afstik.fast.lean_loop`][afstik.fast.lean_loop],
+which gives the readable loop's values, elsewhere the readable loop), and scored from the
+same run document as
 [`run_batch`][afstik.studies.batch.run_batch] writes: the objective, the held-out rows and
 the references (untuned CIK) are those of every other arm. ``--inverse`` does not apply
 to a peer (its QP is its own inverse).
 
-A peer's step costs more than afstik's compiled loop: about 0.1-0.25 ms for the QP
-alone (``benchmarks/peers.py``), so one evaluation of a training set takes seconds
-where afstik's methods take tens of milliseconds (``docs/dynamics.md``).
+A peer's step costs more than afstik's compiled loop: about 0.24 ms (pink) and 0.40 ms
+(mink) for its ``step`` alone, the QP and the peer's wrapper, on the Panda
+(``benchmarks/peer_loop.py``); the lean loop adds 7-15 % around it and MuJoCo's and
+Pinocchio's calls (the readable loop 24-50 %). One evaluation of the 14-run Panda MuJoCo
+training set takes about 16 s (pink) and 25 s (mink) of CPU (21 s and 29 s on the readable
+loop), where afstik's methods take tens of milliseconds (``docs/dynamics.md``,
+``docs/performance.md``).
 
 Example
 -------
@@ -32,7 +38,11 @@ from afstik.peers.make import make_peer
 from afstik.spec.build import build_run
 from afstik.studies.batch import _run_one, _unreachable_docs
 
-__all__ = ["is_peer", "peer_docs", "check_peer_target", "load_best", "gains_of"]
+__all__ = ["is_peer", "peer_docs", "check_peer_target", "load_best", "gains_of", "BACKEND"]
+
+#: The ``simulate`` backend of peer runs: ``"auto"`` resolves to ``"lean"`` on the MuJoCo plant
+#: and ``"python"`` (the readable loop) on the kinematic plant; both give the same values.
+BACKEND = "auto"
 
 
 def is_peer(params: dict) -> bool:
@@ -49,7 +59,7 @@ def peer_docs(runs: list, params: dict, transient: float = 2.0, settle_tol: floa
     """Run documents of the peer ``params`` on every scenario (RunSpec) of ``runs``, in order.
 
     Each is the batch's document of the scenario's run with the peer as the
-    controller (``backend = "python"``); a path that leaves the workspace gives
+    controller (on `BACKEND`); a path that leaves the workspace gives
     the batch's ``unreachable`` document.
     """
     docs = []
@@ -58,7 +68,7 @@ def peer_docs(runs: list, params: dict, transient: float = 2.0, settle_tol: floa
         (doc,), todo = _unreachable_docs([b])
         if todo:
             peer = make_peer(params["method"], b.kinematics, **gains_of(params))
-            doc, _ = _run_one(0, replace(b, controller=peer), "python", transient, settle_tol)
+            doc, _ = _run_one(0, replace(b, controller=peer), BACKEND, transient, settle_tol)
         doc["index"] = i
         doc["peer"] = {"method": params["method"], **gains_of(params)}
         docs.append(doc)
