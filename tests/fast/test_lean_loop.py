@@ -224,3 +224,17 @@ def test_the_backend_choice(panda):
     assert fast.meta["backend"] == "fast"  # a compiled loop stays first
     lean, _ = run(make_controller("cik", panda), "lean", duration=0.05)
     np.testing.assert_allclose(lean.q, fast.q, rtol=0, atol=TOL)
+
+
+def test_a_controller_error_leaves_the_plant_records_of_the_readable_loop(panda):
+    torques = {}
+    for backend in ("python", "lean"):
+        plant = MujocoPlant(panda, torque_limits=[60.0] * 4 + [2.0] * 3)
+        traj = path_for_robot(panda, panda.q_ref, "figure-eight")
+        with pytest.raises(RuntimeError, match="boom"):
+            simulate(Stops(peer("pink", panda), 12, RuntimeError("boom")), traj, panda.q_ref,
+                     duration=0.1, plant=plant, backend=backend)  # fmt: skip
+        torques[backend] = plant.torques(), plant.clips()
+    assert torques["lean"][0].shape == (12, 7) and len(torques["lean"][1]) > 0
+    np.testing.assert_allclose(torques["lean"][0], torques["python"][0], rtol=0, atol=TOL)
+    np.testing.assert_array_equal(torques["lean"][1], torques["python"][1])

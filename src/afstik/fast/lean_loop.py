@@ -160,8 +160,8 @@ class Rows(NamedTuple):
 class _Torque:
     """The torque layer of one run: Pinocchio's RNEA in place, or the layer's own call."""
 
-    def __init__(self, layer):
-        self.layer = layer
+    def __init__(self, layer, n: int):
+        self.layer, self.n = layer, n
         self.rnea = None
         if type(layer) is PinocchioRNEA:
             self.rnea, self.model = layer._pin.rnea, layer.model
@@ -170,7 +170,8 @@ class _Torque:
 
     def __call__(self, q, qd, qdd) -> np.ndarray:
         if self.rnea is None:
-            return np.ascontiguousarray(self.layer(q, qd, qdd), dtype=float)
+            tau = np.asarray(self.layer(q, qd, qdd), dtype=float)  # as the plant broadcasts it
+            return np.ascontiguousarray(np.broadcast_to(tau, (self.n,)))
         self.rnea(self.model, self.data, self.configuration(q), qd, qdd)
         return self.data.tau  # a live view: rnea wrote it in place
 
@@ -181,7 +182,7 @@ class _Mujoco:
     def __init__(self, dynamics: MujocoPlant, N: int, n: int, limits):
         import mujoco
 
-        self.dynamics, self.torque = dynamics, _Torque(dynamics.inverse_dynamics)
+        self.dynamics, self.torque = dynamics, _Torque(dynamics.inverse_dynamics, n)
         self.ts: TorqueSide = _torque_side(dynamics, N, n)
         self.mj_step, self.m, self.d = mujoco.mj_step, dynamics.model, dynamics.data
         self.warn = self.d.warning[mujoco.mjtWarning.mjWARN_BADQACC]  # live: its count grows
@@ -229,8 +230,10 @@ def run_arrays(controller, run: LeanRun, q: np.ndarray, qd: np.ndarray) -> tuple
     rows.Q[0], rows.QD[0] = q, qd
     run.side.dynamics.set_period(run.dt)
     plant = _Mujoco(side.dynamics, N, model.n_joints, side.limits)
-    status, reason, last = _loop(controller, run, rows, plant)
-    plant.finish()
+    try:
+        status, reason, last = _loop(controller, run, rows, plant)
+    finally:  # the plant's records, also when the controller raised
+        plant.finish()
     return rows.arrays(), status, reason, last
 
 
