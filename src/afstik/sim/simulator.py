@@ -223,13 +223,12 @@ def simulate(
     N = len(t)
     if noise is not None and np.shape(noise) != (N, m):
         raise InputError("noise", np.shape(noise), f"an array of shape ({N}, {m})")
+    asked = check_choice("backend", backend, SIM_BACKENDS)
+    backend = "python" if asked == "lean" else asked  # "lean" is resolved after the choice
     _check_avoidance(controller, limits)
-    check_choice("backend", backend, SIM_BACKENDS)
-    picked = "lean" if backend == "lean" else _pick_backend(
-        backend, controller, plant, dynamics, limits, actuators, delay
-    )  # fmt: skip
-    backend = _lean_or(backend, picked, dynamics)
+    backend = _pick_backend(backend, controller, plant, dynamics, limits, actuators, delay)
     dynamics.reset(N, n)
+    backend = _lean_or(asked, backend, dynamics)
     controller.reset()
     prepare = getattr(controller.inverse, "prepare_run", None)
     if prepare is not None:  # a constrained step takes the run's limits as data
@@ -437,7 +436,7 @@ def _fast_loop(controller, side: PlantSide, q, qd, ref: Reference, dt, error_bou
 def _lean_or(asked: str, picked: str, dynamics: Plant) -> str:
     """``picked``, or ``"lean"`` when it was asked for or ``"auto"`` picked the readable loop
     on a plant that has a lean loop ([`afstik.fast.lean_loop`][afstik.fast.lean_loop])."""
-    if picked != "lean" and (asked != "auto" or picked != "python"):
+    if asked not in ("auto", "lean") or picked != "python":
         return picked
     if isinstance(dynamics, KinematicPlant):
         why = "the kinematic plant has no lean loop (the MuJoCo plant has)"
