@@ -161,7 +161,8 @@ class NaNAfter(InverseDynamics):
         return tau * np.nan if self.calls > self.k else tau
 
 
-def test_divergence_status_and_reason_are_the_readable_loops(panda):
+def test_divergence_status_and_reason_are_the_readable_loops(panda, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning about the bad acceleration here
     lean, slow = both(lambda: peer("pink", panda), error_bound=1e-4, duration=0.3)
     assert slow.status == "diverged" and "error bound" in slow.reason
     for backend in ("python", "lean"):
