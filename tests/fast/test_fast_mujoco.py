@@ -114,12 +114,16 @@ def test_auto_falls_back_with_a_reason(robots):
     model = compile_model(urdf_for_mujoco(robot), "panda")
     other = MujocoPlant(robot, inverse_dynamics=MujocoInverse(model))
     assert "MujocoInverse" in unsupported_reason(ctrl, robot, other)
+    res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=other)
+    assert res.meta["backend"] == "lean"  # no compiled loop: the lean loop
+    with pytest.raises(InputError, match="MujocoInverse"):
+        simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=other, backend="fast")
     arm = planar2()
     arm_ctrl = make_controller("cik", arm)
     arm_plant = MujocoPlant(arm)
     assert "not a URDF robot" in unsupported_reason(arm_ctrl, arm, arm_plant)
     res = simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant)
-    assert res.meta["backend"] == "python"
+    assert res.meta["backend"] == "lean"
     with pytest.raises(InputError, match="not a URDF robot"):
         simulate(arm_ctrl, FigureEight(), [0.0, 0.9 * np.pi], duration=0.01, plant=arm_plant,
                  backend="fast")  # fmt: skip
