@@ -132,14 +132,12 @@ class SimulationResult:
         [`gain_metrics`][afstik.sim.metrics.gain_metrics]).
         """
         e = self.e if self.e_true is None else self.e_true
-        out = tracking_metrics(self.t, e, self.axes, transient, settle_tol)
-        return out | gain_metrics(self.t, self.kp, self.kd, self.axes, transient)
+        return _metrics(self.t, e, self.kp, self.kd, self.axes, transient, settle_tol)
 
     def measured_metrics(self, transient: float = 2.0, settle_tol: float = 1e-3) -> dict:
         """The same metrics of the measured error ``e`` (what the controller saw; the
         gains' are the same as in [`metrics`][afstik.sim.result.SimulationResult.metrics])."""
-        out = tracking_metrics(self.t, self.e, self.axes, transient, settle_tol)
-        return out | gain_metrics(self.t, self.kp, self.kd, self.axes, transient)
+        return _metrics(self.t, self.e, self.kp, self.kd, self.axes, transient, settle_tol)
 
     def summary(self, **kw) -> dict:
         """The ``metrics.json`` document: run description plus metrics.
@@ -223,6 +221,20 @@ class SimulationResult:
             f"SimulationResult({self.meta.get('robot')}, {self.meta.get('trajectory')}, "
             f"{self.method}, {self.n_samples} samples, status={self.status!r})"
         )
+
+
+def _metrics(t, e, kp, kd, axes, transient, settle_tol) -> dict:
+    """``tracking_metrics | gain_metrics`` of one run: by one compiled pass
+    ([`afstik.fast.run_metrics`][afstik.fast.run_metrics], the same values) when numba is
+    there."""
+    from afstik.fast import AVAILABLE
+
+    if AVAILABLE:
+        from afstik.fast.run_metrics import run_metrics
+
+        return run_metrics(t, e, kp, kd, axes, transient, settle_tol)
+    out = tracking_metrics(t, e, axes, transient, settle_tol)
+    return out | gain_metrics(t, kp, kd, axes, transient)
 
 
 def degradation(result: SimulationResult, held=()) -> str:
