@@ -74,6 +74,7 @@ from afstik.paths.planar import Trajectory, check_reachable
 from afstik.plants.base import Plant
 from afstik.plants.kinematic import KinematicPlant
 from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
+from afstik.sim.reference import desired_path
 from afstik.sim.result import SimulationResult, degradation
 
 if TYPE_CHECKING:
@@ -207,7 +208,7 @@ def simulate(
     if duration is None:
         duration = trajectory.period
     t = sample_times(dt, duration)
-    ref = Reference(*trajectory.evaluate(t))
+    ref = Reference(*desired_path(trajectory, t))
     if check_reach:
         check_reachable(plant, trajectory, t, ref.x_d)
     if ref.x_d.shape[1] != m:
