@@ -9,13 +9,16 @@ and temporaries (about 40 ms of an 80,001-sample run, more than its compiled loo
 
 It sums in numpy's order, so the values are those of the numpy functions (the tests
 hold them to 1e-12; on ``(N, m)`` arrays with ``m >= 2`` they are the same floats):
-numpy reduces an ``(N, m)`` array along axis 0 row after row, and the trapezoidal sums,
-the late squares, the total variations and the counts are those of the batch kernel's
+numpy reduces an ``(N, m)`` array along axis 0 row after row. The trapezoidal sums, the
+late squares and the gains' total variation are the terms of the batch kernel's
 on-the-fly metrics ([`accumulate_metrics`][afstik.fast.step.accumulate_metrics],
-[`accumulate_gain_metrics`][afstik.fast.step.accumulate_gain_metrics]), called here row
-by row. Two differ from the batch's on purpose: the settling time takes ``|e| > tol`` as
-numpy does (a nan is not above the band), and the gains' standard deviation is numpy's
-two passes (the mean, then the squared deviations) rather than the batch's shifted sums.
+[`accumulate_gain_metrics`][afstik.fast.step.accumulate_gain_metrics]), in their order,
+but kept in local sums, one axis at a time: calling those helpers row by row, whose sums
+live in the metrics buffer, made the pass two to four times slower (2.5 to 4.9 ms against
+about 1 ms on 80,001 samples, measured under load). Two differ from the batch's on
+purpose: the settling time takes ``|e| > tol`` as numpy does (a nan is not above the
+band), and the gains' standard deviation is numpy's two passes (the mean, then the
+squared deviations) rather than the batch's shifted sums.
 """
 
 from __future__ import annotations
@@ -24,28 +27,7 @@ import math
 
 import numpy as np
 
-from afstik.fast.jit import JIT, compiled
-from afstik.fast.records import (
-    G_KD,
-    G_KP,
-    G_TV,
-    M_GN,
-    M_GT0,
-    M_GT1,
-    M_IAE,
-    M_ISE,
-    M_ITAE,
-    M_LATE_N,
-    M_LATE_SQ,
-    M_MAX,
-    N_METRIC_ROWS,
-    T_E,
-    T_KD,
-    T_KP,
-    T_ROWS,
-    Dims,
-)
-from afstik.fast.step import accumulate_gain_metrics, accumulate_metrics, reset_metrics
+from afstik.fast.jit import INLINE, JIT, compiled
 
 __all__ = ["run_metrics", "metrics_pass", "OUT_NAMES"]
 
@@ -65,67 +47,75 @@ OUT_NAMES = (
 
 
 @compiled(JIT)
-def metrics_pass(t, e, kp, kd, transient, settle_tol, out, dims):  # noqa: PLR0913
+def metrics_pass(t, e, kp, kd, transient, settle_tol, out):  # noqa: PLR0913
     """Fill ``out`` (10, m) with the metrics (`OUT_NAMES`) of ``e``, ``kp``, ``kd`` (N, m) at
     ``t`` (N,) s, ``N >= 2``; ``transient`` (s) and ``settle_tol`` (m or rad) as in
-    ``tracking_metrics``. ``dims``: a `Dims` whose ``m`` has one entry per axis."""
+    ``tracking_metrics``."""
+    for i in range(e.shape[1]):
+        _error_column(t, e, i, transient, settle_tol, out)
+        for r, K in ((6, kp), (8, kd)):
+            _gain_column(t, K, i, transient, r, out)
+
+
+@compiled(INLINE)
+def _error_column(t, e, i, transient, settle_tol, out):
+    """Rows IAE .. settling_time of axis ``i``: `accumulate_metrics`'s sums, in its order."""
     N = t.shape[0]
-    m = len(dims.m)
-    M = np.zeros((N_METRIC_ROWS, m))
-    reset_metrics(M, m)
-    tk = np.zeros((T_ROWS, m))
-    above = np.full(m, -1)
-    s1 = np.zeros((2, m))
-    prev_t = 0.0
+    iae = ise = itae = big = late_sq = 0.0
+    late = 0
+    above = -1
+    pa = pt = 0.0
     for k in range(N):
+        x = e[k, i]
+        ae = abs(x)
         tt = t[k]
-        for i in range(m):
-            tk[T_E, i] = e[k, i]
-            tk[T_KP, i] = kp[k, i]
-            tk[T_KD, i] = kd[k, i]
-            if abs(e[k, i]) > settle_tol:
-                above[i] = k
-        accumulate_metrics(M, transient, settle_tol, tk, k, tt, prev_t, dims)
-        accumulate_gain_metrics(M, transient, tk, tt, dims)
+        if k > 0:
+            h = tt - pt
+            iae += 0.5 * (ae + pa) * h
+            ise += 0.5 * (ae * ae + pa * pa) * h
+            itae += 0.5 * (tt * ae + pt * pa) * h
+        if ae > big or ae != ae:
+            big = ae
         if tt >= transient:
-            for i in range(m):
-                s1[0, i] += kp[k, i]
-                s1[1, i] += kd[k, i]
-        prev_t = tt
-    for i in range(m):
-        out[0, i] = M[M_IAE, i]
-        out[1, i] = M[M_ISE, i]
-        out[2, i] = M[M_ITAE, i]
-        out[3, i] = M[M_MAX, i]
-        late = M[M_LATE_N, i]
-        out[4, i] = math.sqrt(M[M_LATE_SQ, i] / late) if late > 0 else math.nan
-        j = above[i] + 1
-        out[5, i] = t[j] if j < N else math.nan
-        n = M[M_GN, i]
-        span = M[M_GT1, i] - M[M_GT0, i] if n > 1 else 0.0
-        for r, g in ((6, G_KP), (8, G_KD)):
-            out[r, i] = s1[(r - 6) // 2, i] / n if n > 0 else math.nan  # the mean, for now
-            out[r + 1, i] = M[g + G_TV, i] / span if span > 0 else math.nan
-    _deviations(t, kp, kd, transient, out, m)
+            late_sq += x * x
+            late += 1
+        if ae > settle_tol:  # numpy's test: a nan is not above the band
+            above = k
+        pa = ae
+        pt = tt
+    out[0, i], out[1, i], out[2, i], out[3, i] = iae, ise, itae, big
+    out[4, i] = math.sqrt(late_sq / late) if late > 0 else math.nan
+    out[5, i] = t[above + 1] if above + 1 < N else math.nan
 
 
-@compiled(JIT)
-def _deviations(t, kp, kd, transient, out, m):
-    """Replace the means in rows ``kp_sd``, ``kd_sd`` of ``out`` by the population standard
-    deviations after ``transient`` (numpy's second pass: the squared deviations)."""
-    s2 = np.zeros((2, m))
+@compiled(INLINE)
+def _gain_column(t, K, i, transient, r, out):
+    """Rows ``r`` (sd) and ``r + 1`` (variation per s) of axis ``i`` after ``transient``:
+    numpy's mean, then its squared deviations; `accumulate_gain_metrics`'s variation."""
     n = 0
+    s1 = tv = prev = 0.0
+    t0 = t1 = 0.0
     for k in range(t.shape[0]):
         if t[k] >= transient:
+            g = K[k, i]
+            if n == 0:
+                t0 = t[k]
+            else:
+                tv += abs(g - prev)
+            s1 += g
+            prev = g
+            t1 = t[k]
             n += 1
-            for i in range(m):
-                d = kp[k, i] - out[6, i]
-                s2[0, i] += d * d
-                d = kd[k, i] - out[8, i]
-                s2[1, i] += d * d
-    for i in range(m):
-        out[6, i] = math.sqrt(s2[0, i] / n) if n > 0 else math.nan
-        out[8, i] = math.sqrt(s2[1, i] / n) if n > 0 else math.nan
+    s2 = 0.0
+    if n > 0:
+        mean = s1 / n
+        for k in range(t.shape[0]):
+            if t[k] >= transient:
+                d = K[k, i] - mean
+                s2 += d * d
+    out[r, i] = math.sqrt(s2 / n) if n > 0 else math.nan
+    span = t1 - t0 if n > 1 else 0.0
+    out[r + 1, i] = tv / span if span > 0 else math.nan
 
 
 def run_metrics(
@@ -145,8 +135,7 @@ def run_metrics(
     m = len(axes)
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     res = np.empty((len(OUT_NAMES), m))
-    dims = Dims((), (0,) * m, (0,))  # m a compile-time length: the loops unroll
-    metrics_pass(t, c(e), c(kp), c(kd), float(transient), float(settle_tol), res, dims)
+    metrics_pass(t, c(e), c(kp), c(kd), float(transient), float(settle_tol), res)
     return {
         name: {a: float(res[r, i]) for i, a in enumerate(axes)} for r, name in enumerate(OUT_NAMES)
     }
