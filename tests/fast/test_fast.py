@@ -483,3 +483,38 @@ def test_filter_changes_the_gains_and_off_is_the_paper_exactly():
     late = runs["on"].t > 0.2
     sd_on, sd_paper = runs["on"].kp[late].std(axis=0), runs["paper"].kp[late].std(axis=0)
     assert sd_on.max() < 0.1 * sd_paper.max()
+
+
+@pytest.mark.parametrize("method", ["cik", "rrbsi-afstik"])
+def test_single_run_skips_the_loops_metrics(method):
+    """A metrics buffer of no rows (a single run's) records the same series; a full one
+    accumulates the batch's metrics, which agree with the pass over the recorded arrays."""
+    from afstik.fast.pack import new_recording, pack_plant_limits, pack_robot, recorded_arrays
+    from afstik.fast.records import M_IAE, M_ISE, M_ITAE, M_MAX, Dims, Path, Setup, Summary
+    from afstik.fast.run_metrics import run_metrics
+
+    exp = EXPERIMENTS["planar2"]
+    arm = exp.kinematics()
+    ctrl = make_controller(method, arm)
+    N, dt = 6001, 1e-3
+    t = np.arange(N) * dt
+    ref = [np.ascontiguousarray(v) for v in exp.path().evaluate(t)]
+    out = []
+    for rows in (0, kernels.N_METRIC_ROWS):
+        rec = new_recording(N, 2, 2)
+        summary = Summary(np.zeros((rows, 2)), 2.0, 1e-3, np.zeros((4, 2)), np.zeros(2))
+        kernels.run(
+            pack_robot(arm, arm, False), pack_controller(ctrl, dt),
+            Path(kernels.TRAJ_ARRAYS, np.zeros(8), *ref),
+            Setup(np.array(exp.q0, dtype=float), np.zeros(2), dt, N, 10.0, np.zeros((0, 2))),
+            pack_plant_limits(None, 0, 2), rec, summary,
+            Dims((0, 0), (0, 0), np.zeros(2, np.int64)),
+        )  # fmt: skip
+        out.append((recorded_arrays(rec), summary.metrics))
+    (a, empty), (b, M) = out
+    assert empty.shape == (0, 2)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    got = run_metrics(t, a["E"], a["KP"], a["KD"], arm.axes)
+    for name, row in (("IAE", M_IAE), ("ISE", M_ISE), ("ITAE", M_ITAE), ("max_abs_error", M_MAX)):
+        np.testing.assert_allclose(M[row], [got[name][x] for x in arm.axes], rtol=1e-12)

@@ -212,7 +212,7 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     before the integration and delays the state the controller sees by
     ``delay`` samples; saturation counts go to its ``counts``), ``rec``
     (`Recording`: the time series when ``rec.record``), ``summary``
-    (`Summary`: the metrics always accumulate, rows ``M_*``, on the true
+    (`Summary`: the metrics accumulate, rows ``M_*`` (none in a buffer of no rows), on the true
     error under noise, and those of the measured one at ``M_MEASURED + M_*``
     when the buffer has the rows; on
     divergence ``fail`` holds q, qd, qdd, e of the last step; ``w_out`` the
@@ -248,7 +248,11 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
     hq, hqd = delay_ring(q0, qd0, delay, n)
     saturate = limits_active(qd_max, qdd_max, n)
     counts[:] = 0
-    reset_metrics(M, m)
+    # A single run (`afstik.fast.simulate_fast`) passes a metrics buffer of no rows: its
+    # metrics come from the recorded arrays afterwards, and the loop skips the sums.
+    keep = M.shape[0] >= N_METRIC_ROWS
+    if keep:
+        reset_metrics(M, m)
     has_noise = noise.shape[0] > 0
     # Under noise the metrics score the true error, te[T_E] = x_d - x (the plant's
     # x_e before the noise; te[T_PREV] its previous |e|), and the measured one goes
@@ -296,10 +300,11 @@ def run(robot, law, path, setup, plant, rec, summary, dims):
         back_substitute(inv, J, G, b, y, qdd, dims)
         if record:
             record_row(rec, k, qt, qdt, tk, lam2, dims)
-        accumulate_metrics(M, transient, settle_tol, te, k, t, prev_t, dims)
-        accumulate_gain_metrics(M, transient, tk, t, dims)
-        if keep_measured:
-            accumulate_metrics(Mx, transient, settle_tol, tk, k, t, prev_t, dims)
+        if keep:
+            accumulate_metrics(M, transient, settle_tol, te, k, t, prev_t, dims)
+            accumulate_gain_metrics(M, transient, tk, t, dims)
+            if keep_measured:
+                accumulate_metrics(Mx, transient, settle_tol, tk, k, t, prev_t, dims)
         prev_t = t
         if divergence(qt, qdt, qdd, tk, bound, fail, dims):
             code = first_failure(fail, bound, n, m)

@@ -65,8 +65,8 @@ def run_arrays(
     measure = (plant is not None and plant is not model) or noise is not None
     nz = np.zeros((0, m)) if noise is None else np.ascontiguousarray(noise, dtype=float)
     rec = new_recording(N, n, m)
-    summary = Summary(np.zeros((kernels.N_METRIC_ROWS, m)), 0.0, 0.0, np.zeros((4, max(n, m))),
-                      np.zeros(m))  # fmt: skip
+    # no metrics rows: the loop skips its sums (the result's metrics are of the recorded arrays)
+    summary = Summary(np.zeros((0, m)), 0.0, 0.0, np.zeros((4, max(n, m))), np.zeros(m))
     lim = pack_plant_limits(actuators, delay_steps, n)
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     res = kernels.run(
