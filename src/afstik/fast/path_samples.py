@@ -4,7 +4,7 @@
 sample times of a run, as ``trajectory.evaluate(t)`` does, for the paths that have a
 kernel code ([`path_code`][afstik.fast.pack.path_code]: figure-eight, circle, butterfly,
 rose, with or without a constant orientation), by one compiled loop over
-[`traj_eval`][afstik.fast.kernels.traj_eval], the formulas the batch evaluates in its
+`afstik.fast.kernels.traj_eval`, the formulas the batch evaluates in its
 loop, into preallocated arrays. The values agree with numpy's to round-off (the
 tests hold them to 1e-12); the other paths return None and keep numpy's evaluation.
 """

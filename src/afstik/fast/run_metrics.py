@@ -11,8 +11,8 @@ It sums in numpy's order, so the values are those of the numpy functions (the te
 hold them to 1e-12; on ``(N, m)`` arrays with ``m >= 2`` they are the same floats):
 numpy reduces an ``(N, m)`` array along axis 0 row after row. The trapezoidal sums, the
 late squares and the gains' total variation are the terms of the batch kernel's
-on-the-fly metrics ([`accumulate_metrics`][afstik.fast.step.accumulate_metrics],
-[`accumulate_gain_metrics`][afstik.fast.step.accumulate_gain_metrics]), in their order,
+on-the-fly metrics (`afstik.fast.step.accumulate_metrics`,
+`accumulate_gain_metrics`), in their order,
 but kept in local sums, one axis at a time: calling those helpers row by row, whose sums
 live in the metrics buffer, made the pass two to four times slower (2.5 to 4.9 ms against
 about 1 ms on 80,001 samples, measured under load). Two differ from the batch's on
