@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -79,22 +80,11 @@ def test_a_nan_row_as_numpy():
 @pytest.mark.parametrize("n", [0, 1, 2, 3])
 def test_short_runs(n):
     t, e, kp, kd, axes = _run(n, 2)
-    with np.errstate(invalid="ignore", divide="ignore"), _nullctx():
+    with warnings.catch_warnings():  # numpy's mean and std of nothing warn
+        warnings.simplefilter("ignore")
         ref = _numpy(t, e, kp, kd, axes, transient=0.0)
         got = run_metrics(t, e, kp, kd, axes, transient=0.0)
     _close(got, ref)
-
-
-class _nullctx:
-    def __enter__(self):
-        import warnings
-
-        self._w = warnings.catch_warnings()
-        self._w.__enter__()
-        warnings.simplefilter("ignore")
-
-    def __exit__(self, *exc):
-        self._w.__exit__(*exc)
 
 
 def test_names_are_the_documents():
