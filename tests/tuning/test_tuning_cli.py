@@ -92,6 +92,8 @@ def test_flags_override_the_config_file(tuned, tmp_path):
         ("method = ['cik']\nquick = 'yes'\n", "bad.toml: quick"),
         ("method = ['cik']\naggregate = 'median'\n", "bad.toml: aggregate"),
         ("method = ['cik'\n", "bad.toml: not valid TOML"),
+        ("method = ['cik']\nnullspace = 'centring'\n", "bad.toml: nullspace"),
+        ("method = ['cik']\nrobot = 'panda'\nnullspace = 'nope'\n", "bad.toml: nullspace"),
     ],
 )
 def test_a_bad_config_file_is_one_line_exit_2(text, field, tmp_path, capsys):
@@ -115,6 +117,8 @@ def test_a_bad_config_file_is_one_line_exit_2(text, field, tmp_path, capsys):
         (["--method", "cik", "--aggregate", "cvar:0"], "--aggregate"),
         (["--method", "cik", "--aggregate", "median"], "--aggregate"),
         (["--method", "cik", "--space", "tiny"], "--space"),
+        (["--method", "cik", "--nullspace", "centring"], "--nullspace"),  # a planar arm
+        (["--method", "cik", "--robot", "panda", "--nullspace", "up"], "--nullspace"),
     ],
 )
 def test_bad_input_one_line_exit_2(args, field, tmp_path, capsys):

@@ -49,3 +49,39 @@ def test_rows_and_settings_name_the_plant(tuned):
     # another plant in the same folder is refused (it would not resume the same tune)
     assert main(["tune", "--quick", "--budget", "2", "--robot", "panda", "--method",
                  "cik,rrbsi-afstik", "--out", str(tuned)]) == 2  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def tuned_nullspace(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tune-panda-nullspace")
+    code = main(["tune", "--quick", "--budget", "2", "--robot", "panda", "--plant", "mujoco",
+                 "--method", "cik", "--nullspace", "centring", "--out", str(out)])  # fmt: skip
+    assert code == 0
+    return out
+
+
+def test_a_null_space_task_reaches_every_run_and_the_best_file(tuned_nullspace, tmp_path):
+    """The training, held-out and paper runs all carry it: the best file alone repeats the
+    paper row, which it could not if the held-out runs had gone without the task."""
+    doc = json.loads((tuned_nullspace / "tuning.json").read_text())
+    assert doc["settings"]["nullspace"] == "centring"
+    assert 'nullspace = "centring"' in (tuned_nullspace / "tune.toml").read_text()
+    best = tuned_nullspace / "best_cik.toml"
+    assert tomllib.loads(best.read_text())["nullspace"] == "centring"
+    assert main(["run", "--config", str(best), "--out", str(tmp_path / "with")]) == 0
+    cfg = best.read_text().replace('nullspace = "centring"\n', "")
+    (tmp_path / "without.toml").write_text(cfg)
+    assert main(["run", "--config", str(tmp_path / "without.toml"), "--out",
+                 str(tmp_path / "without")]) == 0  # fmt: skip
+    with open(tuned_nullspace / "heldout.csv", newline="") as fh:
+        (row,) = [r for r in csv.DictReader(fh) if r["scenario"] == "paper-panda-mujoco"
+                  and r["tuned"] == "yes"]  # fmt: skip
+    iae = {}
+    for name in ("with", "without"):
+        met = json.loads((tmp_path / name / "metrics.json").read_text())
+        iae[name] = met["IAE"]["x"] + met["IAE"]["y"] + met["IAE"]["z"]
+    assert abs(iae["with"] - float(row["IAE"])) <= 1e-9 * max(1.0, iae["with"])
+    assert abs(iae["without"] - iae["with"]) > 1e-6 * iae["with"]  # the task changed the run
+    # resuming the folder without the task is refused (it would not be the same tune)
+    assert main(["tune", "--quick", "--budget", "2", "--robot", "panda", "--plant", "mujoco",
+                 "--method", "cik", "--out", str(tuned_nullspace)]) == 2  # fmt: skip

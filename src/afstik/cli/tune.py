@@ -123,6 +123,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "qp (the constrained step; compiled, readable loop with planar actuator limits); a "
         "degraded run scores as a divergence",
     )
+    t.add_argument(
+        "--nullspace",
+        help="null-space task of every run of afstik's methods on a URDF robot: none "
+        "(default), centring or limits (at their default gains); the peers keep their own "
+        "posture task",
+    )
     _add_supervisor_flag(t)
     opt.add_out(t)
     opt.add_cluster(t, chunks=False)

@@ -300,24 +300,46 @@ def evaluate_payload(inp: dict) -> dict:
     return {"evaluations": out}
 
 
+def run_fields(inverse: str | None = None, nullspace: str | None = None) -> dict:
+    """The RunSpec fields a tune sets in every one of its runs: ``inverse`` (None: the
+    scenario's own) and ``nullspace`` (None or ``"none"``: none added).
+
+    >>> run_fields("dls", "centring")
+    {'inverse': 'dls', 'nullspace': 'centring'}
+    >>> run_fields(None, "none")
+    {}
+    """
+    from afstik.controllers.nullspace import SECONDARY
+
+    out = {}
+    if inverse is not None:
+        out["inverse"] = check_choice("inverse", inverse, INVERSES)
+    if nullspace is not None and check_choice("nullspace", nullspace, SECONDARY) != "none":
+        out["nullspace"] = nullspace
+    return out
+
+
 class Objective:
     """``f(p)`` of the module docstring over ``scenarios`` (a list of TunedScenario).
 
     ``inverse`` (``"dls"``, ``"exact"``, ``"qp"``) replaces the scenarios' own
-    inverse in every training run and reference run (``afstik tune --inverse``).
+    inverse in every training run and reference run (``afstik tune --inverse``), and
+    ``nullspace`` (``"centring"``, ``"limits"``; a URDF robot's) adds that null-space
+    task to each of them (``afstik tune --nullspace``).
     A run that ends ``degraded`` scores `PENALTY`, as a divergence does.
     """
 
     def __init__(self, scenarios: list, objective: str = "iae", client=None,
-                 aggregate: str = "mean", inverse: str | None = None):  # fmt: skip
+                 aggregate: str = "mean", inverse: str | None = None,
+                 nullspace: str | None = None):  # fmt: skip
         self.name = check_choice("objective", objective, OBJECTIVES)
         self.aggregate = check_aggregate(aggregate)
         self.metric = OBJECTIVES[objective]
         self.clips = objective in CLIP_OBJECTIVES
         self.scenarios = list(scenarios)
-        if inverse is not None:  # every run, the references' too ("qp": compiled)
-            inverse = check_choice("inverse", inverse, INVERSES)
-            self.scenarios = [replace(s, scenario=replace(s.scenario, inverse=inverse))
+        fields = run_fields(inverse, nullspace)
+        if fields:  # every run, the references' too ("qp": compiled)
+            self.scenarios = [replace(s, scenario=replace(s.scenario, **fields))
                               for s in self.scenarios]  # fmt: skip
         self.client = client
         self.key = set_key(self.scenarios)

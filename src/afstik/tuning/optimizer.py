@@ -268,6 +268,8 @@ def _settings(spec: TuneSpec, command: str = "") -> dict:
     out["command"] = command
     if spec.inverse != "dls":  # only then: states saved before --inverse existed still resume
         out["inverse"] = spec.inverse
+    if spec.nullspace != "none":  # likewise for --nullspace
+        out["nullspace"] = spec.nullspace
     out["supervisor"] = None if spec.supervisor is None else spec.supervisor.to_dict()
     return out
 
@@ -304,6 +306,7 @@ SETTINGS_KEYS = Keys(
         "command": text,
         "supervisor": optional(mapping),
         "inverse": text,
+        "nullspace": text,
         "task": optional(text),
         "plant": text,
     },  # fmt: skip
@@ -389,7 +392,7 @@ def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None,
     [`heldout_task`][afstik.tuning.optimizer.heldout_task]); otherwise they are computed here.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
-    from afstik.tuning.objective import Objective
+    from afstik.tuning.objective import Objective, run_fields
     from afstik.tuning.result import TuningResult
     from afstik.tuning.scenarios import paper_keys, scenario_set
 
@@ -399,7 +402,7 @@ def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None,
     settings = _settings(spec, command)
     state_dir = _prepare(out, spec, settings)
     train = scenario_set("train", spec.robot, spec.seed, spec.quick, spec.task, spec.plant)
-    obj = Objective(train, spec.objective, client, spec.aggregate, spec.inverse)
+    obj = Objective(train, spec.objective, client, spec.aggregate, spec.inverse, spec.nullspace)
     runs: dict = {}
     if bar is not None:
         bar.set_total(spec.budget * len(arms))
@@ -429,8 +432,8 @@ def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None,
     if rows is None:
         rows = _heldout(spec, arms, best)
     res = TuningResult(spec.robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
-                       paper_keys(spec.robot, spec.seed, spec.quick, spec.task,
-                                  spec.plant))  # fmt: skip
+                       {**paper_keys(spec.robot, spec.seed, spec.quick, spec.task, spec.plant),
+                        **run_fields(None, spec.nullspace)})  # fmt: skip
     res.save(out)
     return res
 
@@ -442,7 +445,7 @@ def _heldout(spec: TuneSpec, arms, best: dict) -> list:
     defaults = {a.label: a.default_params() for a in arms}
     return heldout_rows(spec.robot, best, seed=spec.seed, quick=spec.quick, frozen=spec.frozen,
                         inverse=spec.inverse, defaults=defaults, task=spec.task,
-                        plant=spec.plant)  # fmt: skip
+                        plant=spec.plant, nullspace=spec.nullspace)  # fmt: skip
 
 
 def heldout_task(inp: dict) -> dict:
@@ -480,7 +483,7 @@ def tune_task(inp: dict) -> dict:
     spec: TuneSpec = inp["spec"]
     (arm,) = [a for a in spec.arms() if a.label == inp["arm"]]
     train = scenario_set("train", spec.robot, spec.seed, spec.quick, spec.task, spec.plant)
-    obj = Objective(train, spec.objective, None, spec.aggregate, spec.inverse)
+    obj = Objective(train, spec.objective, None, spec.aggregate, spec.inverse, spec.nullspace)
     run = tune_method(arm, obj, budget=spec.budget, seed=spec.seed,
                       state_dir=inp["state_dir"])  # fmt: skip
     return {"evaluations": len(run.evaluations)}

@@ -62,9 +62,10 @@ HELDOUT_SETS = ("test", "ood", "paper")
 def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
                  frozen: bool = False, inverse: str = "dls", defaults: dict | None = None,
                  task: str | None = None, plant: str = "kinematic",
-                 keep=None) -> list:  # fmt: skip
+                 keep=None, nullspace: str = "none") -> list:  # fmt: skip
     """Rows for every arm of ``best`` (label -> tuned settings with ``method``), every run
-    with ``inverse``.
+    with ``inverse`` and the null-space task ``nullspace`` (afstik's arms; a peer has its own
+    posture task).
 
     Defaults (``tuned = no``), tuned (``yes``) and, with ``frozen``, the
     frozen-gains ablation of each fuzzy arm (``frozen``). ``defaults`` (label ->
@@ -76,6 +77,9 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
     the same as in the whole table; ``tools/tuning_stats.py verify`` reruns a sample).
     """
     from afstik.tuning.ablation import frozen_runs
+    from afstik.tuning.objective import run_fields
+
+    fields = run_fields(inverse, nullspace)
 
     sets = [(n, s) for n in HELDOUT_SETS
             for s in scenario_set(n, robot, seed, quick, task, plant)]  # fmt: skip
@@ -96,13 +100,11 @@ def heldout_rows(robot: str, best: dict, *, seed: int = 0, quick: bool = False,
                 continue
             for set_name, ts in mine:
                 plan.append((set_name, ts, label, tuned))
-                runs.append(replace(ts.scenario, inverse=inverse, **scenario_fields(p)))
+                runs.append(replace(ts.scenario, **fields, **scenario_fields(p)))
         mine = kept(label, "frozen")
         if frozen and has_supervisor(params) and mine:
             plan += [(n, ts, label, "frozen") for n, ts in mine]
-            runs += [
-                replace(r, inverse=inverse) for r in frozen_runs(params, [ts for _, ts in mine])
-            ]
+            runs += [replace(r, **fields) for r in frozen_runs(params, [ts for _, ts in mine])]
     docs = _merge(run_batch(runs).runs if runs else [], peers)
     rows = []
     for (set_name, ts, method, tuned), doc in zip(plan, docs, strict=True):

@@ -3,7 +3,8 @@
 A [`TuneSpec`][afstik.tuning.spec.TuneSpec] says everything ``afstik tune`` does: the
 robot, task and plant, the methods (arms) and their search space, the frozen-gains
 ablation, the seed (or seeds), the budget, the objective and its aggregate over the
-training scenarios, the quick sets, the inverse and a user's supervisor spec. It is
+training scenarios, the quick sets, the inverse, the null-space task and a user's
+supervisor spec. It is
 the tune's counterpart of [`RunSpec`][afstik.spec.run.RunSpec]:
 
 * built once where input enters (``afstik tune``'s flags, then its ``--config``
@@ -63,11 +64,12 @@ QUICK_BUDGET = 40
 DEFAULT_AGGREGATE = "cvar:0.2"
 #: The keys of a tune file: ``afstik tune``'s flags that say what is tuned.
 TUNE_KEYS = ("method", "robot", "task", "plant", "budget", "seed", "seeds", "objective",
-             "aggregate", "space", "frozen", "quick", "inverse", "supervisor")  # fmt: skip
+             "aggregate", "space", "frozen", "quick", "inverse", "nullspace",
+             "supervisor")  # fmt: skip
 #: The fields a folder must have been tuned with to be resumed (the budget has its own
 #: rule; methods, space and frozen only choose arms and held-out rows).
 RESUME_FIELDS = ("robot", "task", "plant", "seed", "objective", "aggregate", "quick",
-                 "inverse", "supervisor")  # fmt: skip
+                 "inverse", "nullspace", "supervisor")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -93,6 +95,7 @@ class TuneSpec:
     frozen: bool = False
     quick: bool = False
     inverse: str = "dls"
+    nullspace: str = "none"
     supervisor: SupervisorSpec | None = None
 
     def arms(self) -> list:
@@ -202,12 +205,23 @@ def tune_spec(values: dict, names: dict | None = None) -> TuneSpec:
         frozen=_flag(nm("frozen"), v.get("frozen", False)),
         quick=quick,
         inverse=_choice(nm("inverse"), v.get("inverse", "dls"), INVERSES),
+        nullspace=_nullspace(nm("nullspace"), v.get("nullspace", "none"), robot),
         supervisor=supervisor,
     )
     sup = v.get("supervisor")
     _check_arms(spec, sup if isinstance(sup, str) else nm("supervisor"), nm)
     check_peer_target(spec.methods, robot, task)
     return spec
+
+
+def _nullspace(name: str, value, robot: str) -> str:
+    """The null-space task of every run: a URDF robot's only (a planar arm has none)."""
+    from afstik.controllers.nullspace import SECONDARY
+
+    ns = _choice(name, value, SECONDARY)
+    if ns != "none" and robot in ("planar2", "planar3"):
+        raise InputError(name, ns, "none with a planar arm (a null-space task needs a URDF robot)")
+    return ns
 
 
 def _target(v: dict, nm) -> tuple:
