@@ -18,7 +18,7 @@ ARMS = {"cik", "csosm-aik", "pink", "mink", "afstik", "rrb-afstik", "rrbsi-afsti
         "rrbsi-afstik-full-filtered"}  # fmt: skip
 #: The fields every group shares: the same target, seeds, objective and sets.
 SHARED = ("robot", "task", "plant", "seeds", "objective", "aggregate", "quick", "inverse",
-          "supervisor")  # fmt: skip
+          "nullspace", "supervisor")  # fmt: skip
 
 
 def _specs():
@@ -31,6 +31,7 @@ def test_every_group_tunes_the_same_target_on_the_same_seeds():
     assert (first.robot, first.plant, first.task) == ("panda", "mujoco", "position")
     assert first.aggregate == "cvar:0.2" and first.objective == "iae" and not first.quick
     assert first.seeds == tuple(range(10))
+    assert first.nullspace == "centring"  # the counterpart of the peers' posture task
     for spec in specs[1:]:
         assert {f: getattr(spec, f) for f in SHARED} == {f: getattr(first, f) for f in SHARED}
 
