@@ -65,6 +65,7 @@ nav:
       - api/kinematics.md
       - api/controllers.md
       - api/constraints.md
+      - api/scene.md
       - api/fuzzy.md
       - api/simulation.md
       - api/plant.md

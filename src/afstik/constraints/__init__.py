@@ -6,7 +6,8 @@ One concept per module, after pink's ``limits/``:
   ``lower <= G qdd <= upper`` at acceleration level);
 * [`acceleration`][afstik.constraints.acceleration], [`velocity`][afstik.constraints.velocity],
   [`position`][afstik.constraints.position] (with the braking-distance term),
-  [`torque`][afstik.constraints.torque] (on the nominal model): one limit each;
+  [`torque`][afstik.constraints.torque] (on the nominal model),
+  [`distance`][afstik.constraints.distance] (a scene's obstacles, velocity damper): one limit each;
 * [`step`][afstik.constraints.step]: the QP step, ``inverse="qp"``;
 * [`binding`][afstik.constraints.binding]: the limits a run hands the step.
 
@@ -26,6 +27,7 @@ Example: any method with the QP step; ``simulate`` gives it the run's limits
 
 from afstik.constraints.acceleration import AccelerationLimit
 from afstik.constraints.binding import DEFAULT_BRAKING, run_limits
+from afstik.constraints.distance import DistanceLimit
 from afstik.constraints.limit import Limit, Rows
 from afstik.constraints.position import PositionLimit
 from afstik.constraints.step import FALLBACK, ConstrainedStep
@@ -39,6 +41,7 @@ __all__ = [
     "VelocityLimit",
     "PositionLimit",
     "TorqueLimit",
+    "DistanceLimit",
     "NominalDynamics",
     "ConstrainedStep",
     "FALLBACK",

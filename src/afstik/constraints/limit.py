@@ -79,6 +79,9 @@ class Limit(ABC):
         """What ``metrics.json`` says about this limit (its kind and bounds)."""
         return {"kind": self.kind}
 
+    def reset(self) -> None:  # noqa: B027 - most limits record nothing
+        """Before a run: forget what the limit recorded over the last one."""
+
 
 def positive_bounds(field: str, value, n: int | None = None) -> np.ndarray:
     """One bound > 0 per joint (``inf`` for none) from a number or a sequence."""

@@ -115,6 +115,9 @@ class ConstrainedStep(Inverse):
     tolerance : float
         Relative amount (>= 0) every bound is tightened by, so that the
         solver's round-off never lands a command just outside a limit.
+    extra : list of Limit, optional
+        Limits honoured besides ``limits`` or the run's own, for example a
+        [`DistanceLimit`][afstik.constraints.distance.DistanceLimit] of a scene.
 
     Notes
     -----
@@ -135,9 +138,11 @@ class ConstrainedStep(Inverse):
         weights: ArrayLike | None = None,
         rho_min: float = 1e-6,
         tolerance: float = 1e-9,
+        extra: list[Limit] | None = None,
     ):
         self.from_run = limits is None
-        self.limits = [] if limits is None else list(limits)
+        self.extra = [] if extra is None else list(extra)
+        self.limits = ([] if limits is None else list(limits)) + self.extra
         for lim in self.limits:
             if not isinstance(lim, Limit):
                 raise InputError("limits", repr(lim), "Limit objects (afstik.constraints)")
@@ -159,6 +164,8 @@ class ConstrainedStep(Inverse):
         self._times: list[float] = []
         self.failures: list[tuple[int, int]] = []
         self._lam: np.ndarray | None = None
+        for lim in self.limits:
+            lim.reset()
 
     def prepare_run(
         self,
@@ -175,8 +182,9 @@ class ConstrainedStep(Inverse):
         if self.from_run:
             from afstik.constraints.binding import run_limits
 
-            self.limits = run_limits(
-                n_joints, joint_limits=joint_limits, actuators=actuators, plant=plant
+            self.limits = (
+                run_limits(n_joints, joint_limits=joint_limits, actuators=actuators, plant=plant)
+                + self.extra
             )
         self.reset()
 

@@ -1,0 +1,122 @@
+"""Distance rows: J_d and Jdot_d qd against finite differences, and the arm kept clear on a run."""
+
+import doctest
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from afstik.constraints import ConstrainedStep
+from afstik.constraints import distance as distance_mod
+from afstik.constraints.distance import SECURITY, DistanceLimit
+from afstik.errors import InputError
+from afstik.scene import Box, Capsule, HalfSpace, Scene, Sphere
+
+pytest.importorskip("pinocchio")
+
+
+@pytest.fixture(scope="module")
+def panda():
+    from afstik.kinematics.urdf import load_robot
+
+    return load_robot("panda")
+
+
+#: One obstacle of each kind around the Panda's workspace.
+SCENE = Scene(
+    [
+        Sphere("ball", [0.4, 0.2, 0.5], 0.05),
+        Capsule("pole", [0.3, -0.3, 0.0], [0.5, -0.2, 0.9], 0.04),
+        Box("crate", [0.5, 0.0, 0.15], [0.1, 0.15, 0.08], [0.1, -0.2, 0.4]),
+        HalfSpace("wall", [-1.0, 0.2, 0.1], -0.7),
+    ]
+)
+
+
+def test_docstring_examples():
+    failures, attempted = doctest.testmod(distance_mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert failures == 0 and attempted > 0
+
+
+def _distances(lim, q):
+    """Every pair's distance at ``q``, by (sphere, obstacle)."""
+    return {(r.sphere, r.obstacle): r.distance for r in lim.pairs(q, np.zeros(lim.n_joints))}
+
+
+joint = st.floats(-1.0, 1.0)
+seven = st.lists(joint, min_size=7, max_size=7).map(np.array)
+
+
+@settings(max_examples=40, deadline=None)
+@given(u=seven, qd=seven, qdd=seven)
+def test_jd_and_jdot_qd_equal_finite_differences(panda, u, qd, qdd):
+    # along q(t) = q + qd t + qdd t^2/2: d_dot = J_d qd, d_ddot = J_d qdd + Jdot_d qd
+    lo, hi = panda.lower, panda.upper
+    q = lo + (hi - lo) * (0.5 + 0.45 * u)
+    lim = DistanceLimit(panda, SCENE, influence=10.0, security=0.0)
+    rows = {(r.sphere, r.obstacle): r for r in lim.pairs(q, qd)}
+    assert len(rows) == len(lim.spheres) * len(SCENE)
+    h = 1e-4
+    d = [_distances(lim, q + qd * t + 0.5 * qdd * t * t) for t in (-h, 0.0, h)]
+    checked = 0
+    for key, r in rows.items():
+        second = d[2][key] - 2 * d[1][key] + d[0][key]
+        if abs(second) > 1e-5 or abs(r.distance) < 1e-3:
+            continue  # a kink of the distance field (a box's medial surface) or touching
+        assert r.d_dot == pytest.approx((d[2][key] - d[0][key]) / (2 * h), abs=1e-6)
+        assert r.J_d @ qdd + r.jdot_qd == pytest.approx(second / h**2, abs=2e-4)
+        checked += 1
+    assert checked > 0.9 * len(rows)
+
+
+def test_rows_are_the_velocity_damper(panda):
+    lim = DistanceLimit(panda, Scene([Sphere("ball", [0.307, 0.0, 0.36], 0.05)]))
+    q, qd, dt = panda.q_ref, np.linspace(-0.2, 0.2, 7), 1e-3
+    pairs = [p for p in lim.pairs(q, qd) if np.linalg.norm(p.J_d) >= 1e-9]
+    rows = lim.rows(q, qd, dt)
+    assert len(pairs) == len(rows.lower) > 0 and np.all(np.isinf(rows.upper))
+    for p, g, low in zip(pairs, rows.G, rows.lower, strict=True):
+        # a qdd on the row's bound gives d_dot(t + dt) = -xi (d - d_s) / (d_i - d_s)
+        x = g * (low - 0.0) / (g @ g)
+        d_dot_next = p.d_dot + dt * (g @ x + p.jdot_qd)
+        assert d_dot_next == pytest.approx(-0.5 * (p.distance - 0.02) / (0.10 - 0.02), abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("params", "field"),
+    [
+        ({"influence": 0.01, "security": 0.02}, "influence"),
+        ({"security": -0.1}, "security"),
+        ({"damping": 0.0}, "damping"),
+        ({"damping": float("nan")}, "damping"),
+    ],
+)
+def test_bad_parameters_are_refused(panda, params, field):
+    with pytest.raises(InputError, match=f"^{field}: "):
+        DistanceLimit(panda, SCENE, **params)
+
+
+def test_the_arm_keeps_clear_of_a_ball_it_would_hit_and_still_tracks(panda):
+    from afstik import make_controller, simulate
+    from afstik.paths.spatial import path_for_robot
+
+    path = path_for_robot(panda, panda.q_ref, "figure-eight")
+    scene = Scene([Sphere("ball", [0.2655, 0.2483, 0.6165], 0.03)])  # in the hand's way at 1.9 s
+    runs, probe = {}, DistanceLimit(panda, scene)
+    for name, extra in (("without", []), ("with", [DistanceLimit(panda, scene)])):
+        ctrl = make_controller("cik", panda, inverse=ConstrainedStep(extra=extra))
+        res = simulate(ctrl, path, panda.q_ref, duration=2.5, backend="python")
+        probe.reset()
+        for q in res.q:
+            probe.pairs(q, np.zeros(7))
+        runs[name] = (res, probe.min_distance["ball"])
+    assert runs["without"][1] < -0.05  # the hand goes through the ball
+    res, d_min = runs["with"]
+    assert SECURITY - 2e-3 < d_min < SECURITY + 0.01
+    assert res.constraints["active_steps"]["distance"] > 100
+    assert res.constraints["solver_failures"] == 0
+    described = res.constraints["limits"][-1]
+    assert described["kind"] == "distance"
+    assert described["min_distance"]["ball"] == pytest.approx(d_min, abs=1e-3)
+    assert np.abs(res.e[500:]).max() < 1e-3  # m: the spare joints dodge, the hand tracks
