@@ -53,6 +53,7 @@ nav:
   - Dynamics and robustness:
       - Dynamics (MuJoCo): dynamics.md
       - Robustness: robustness.md
+      - Obstacles (scene): scene.md
   - Tuning: tuning.md
   - Scale-out:
       - Batch runs (URDF, MuJoCo, qp): batch.md

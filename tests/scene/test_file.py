@@ -138,3 +138,10 @@ def test_library_constructors_check_too():
         Scene(["not a shape"])  # type: ignore[list-item]
     with pytest.raises(InputError, match="radius"):
         Capsule("c", [0, 0, 0], [0, 0, 1], True)
+
+
+def test_the_example_scene_reads():
+    from pathlib import Path
+
+    scene = read_scene(Path(__file__).parents[2] / "examples/scenes/pole.toml")
+    assert scene.names == ("table", "pole")
