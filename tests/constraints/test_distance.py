@@ -57,15 +57,24 @@ def test_jd_and_jdot_qd_equal_finite_differences(panda, u, qd, qdd):
     lim = DistanceLimit(panda, SCENE, influence=10.0, security=0.0)
     rows = {(r.sphere, r.obstacle): r for r in lim.pairs(q, qd)}
     assert len(rows) == len(lim.spheres) * len(SCENE)
-    h = 1e-4
-    d = [_distances(lim, q + qd * t + 0.5 * qdd * t * t) for t in (-h, 0.0, h)]
+    h, hv = 1e-4, 1e-5
+    at = [lim.pairs(q + qd * t + 0.5 * qdd * t * t, qd + qdd * t) for t in (-h, 0.0, h)]
+    d = [{(x.sphere, x.obstacle): x for x in pairs} for pairs in at]
+    dv = [_distances(lim, q + qd * t + 0.5 * qdd * t * t) for t in (-hv, hv)]
     checked = 0
     for key, r in rows.items():
-        second = d[2][key] - 2 * d[1][key] + d[0][key]
-        if abs(second) > 1e-5 or abs(r.distance) < 1e-3:
-            continue  # a kink of the distance field (a box's medial surface) or touching
-        assert r.d_dot == pytest.approx((d[2][key] - d[0][key]) / (2 * h), abs=1e-6)
-        assert r.J_d @ qdd + r.jdot_qd == pytest.approx(second / h**2, abs=2e-4)
+        dist = [x[key].distance for x in d]
+        acc = [x[key].J_d @ qdd + x[key].jdot_qd for x in d]
+        kink = abs(dist[2] - 2 * dist[1] + dist[0]) > 1e-5  # a box's medial surface
+        crossing = abs(acc[2] - acc[0]) > 0.05 * (1.0 + abs(acc[1]))  # a face/edge region
+        if kink or crossing or abs(r.distance) < 1e-3:
+            continue  # where the distance is not C2, or touching
+        # the differences' own errors, hv^2 d3/6 and h^2 d4/12, from acc's differences
+        jerk, snap = (acc[2] - acc[0]) / (2 * h), (acc[2] - 2 * acc[1] + acc[0]) / h**2
+        rate = (dv[1][key] - dv[0][key]) / (2 * hv)
+        assert r.d_dot == pytest.approx(rate, abs=1e-8 + hv**2 * abs(jerk) / 3)
+        second = (dist[2] - 2 * dist[1] + dist[0]) / h**2
+        assert acc[1] == pytest.approx(second, abs=2e-5 + h**2 * abs(snap) / 6)
         checked += 1
     assert checked > 0.9 * len(rows)
 

@@ -115,12 +115,20 @@ def test_rate_and_curvature_equal_finite_differences(kind, seed, v, a):
     # along p(t) = p + v t + a t^2/2: d_dot = n.v, d_ddot = n.a + v^T K v
     rng = np.random.default_rng(seed)
     ob, p, r = _obstacle(kind, rng), rng.uniform(-0.8, 0.8, 3), 0.05
-    c = sphere_distance(p, r, ob)
     h = 1e-4
-    d = [sphere_distance(p + v * t + 0.5 * a * t * t, r, ob).distance for t in (-h, 0.0, h)]
-    if abs(d[2] - 2 * d[1] + d[0]) > 1e-5 or abs(c.distance) < 1e-3:
-        return  # a kink of the distance field (a box's medial surface) or touching: not smooth
-    assert c.normal @ v == pytest.approx((d[2] - d[0]) / (2 * h), abs=1e-6)
-    assert c.normal @ a + v @ c.curvature @ v == pytest.approx(
-        (d[2] - 2 * d[1] + d[0]) / h**2, abs=1e-4
-    )
+    at = [sphere_distance(p + v * t + 0.5 * a * t * t, r, ob) for t in (-h, 0.0, h)]
+    c, d = at[1], [x.distance for x in at]
+    dd = [x.normal @ a + (v + a * t) @ x.curvature @ (v + a * t)
+          for x, t in zip(at, (-h, 0.0, h), strict=True)]  # fmt: skip
+    kink = abs(d[2] - 2 * d[1] + d[0]) > 1e-5  # a box's medial surface: d is not C1
+    crossing = abs(dd[2] - dd[0]) > 0.05 * (1.0 + abs(dd[1]))  # a face/edge/corner region
+    if abs(c.distance) < 1e-3 or kink or crossing:
+        return  # touching, or where d is not C2
+    # the differences' own errors, hv^2 d3/6 and h^2 d4/12, from dd's differences
+    jerk, snap = (dd[2] - dd[0]) / (2 * h), (dd[2] - 2 * dd[1] + dd[0]) / h**2
+    hv = 1e-5
+    dv = [sphere_distance(p + v * t + 0.5 * a * t * t, r, ob).distance for t in (-hv, hv)]
+    rate = (dv[1] - dv[0]) / (2 * hv)
+    assert c.normal @ v == pytest.approx(rate, abs=1e-8 + hv**2 * abs(jerk) / 3)
+    second = (d[2] - 2 * d[1] + d[0]) / h**2
+    assert dd[1] == pytest.approx(second, abs=2e-5 + h**2 * abs(snap) / 6)
