@@ -115,6 +115,11 @@ def run_args(a: argparse.Namespace, prog: str = "afstik run") -> RunArgs:
             from afstik.fuzzy import formats
 
             values[key] = formats.load(text)
+        elif key == "scene":
+            from afstik.scene.file import read_scene
+            from afstik.spec.config import scene_tables
+
+            values[key] = scene_tables(read_scene(text))
         else:
             values[key] = check_value(f"--{key}", RUN_SCHEMA[key], text)
         names[key] = f"--{key}"

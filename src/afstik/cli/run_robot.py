@@ -92,6 +92,11 @@ def add_urdf_flags(r) -> None:
         "--limit-margin",
         help="fraction of each joint range where limit avoidance pushes (default 0.1)",
     )
+    g.add_argument(
+        "--scene",
+        help="scene file (TOML, docs/scene.md): obstacles the arm keeps clear of; needs "
+        "--inverse qp",
+    )
 
 
 def report(run, res, elapsed: float, out, torque: str = "") -> None:

@@ -157,6 +157,13 @@ class ConstrainedStep(Inverse):
             raise InputError("tolerance", tolerance, "a relative tightening in [0, 1e-3)")
         self.reset()
 
+    def honour(self, limit: Limit) -> None:
+        """Honour ``limit`` too, besides ``limits`` or the run's own (as ``extra`` does)."""
+        if not isinstance(limit, Limit):
+            raise InputError("limits", repr(limit), "Limit objects (afstik.constraints)")
+        self.extra.append(limit)
+        self.limits.append(limit)
+
     # -- records ------------------------------------------------------------
     def reset(self) -> None:
         """Forget the recorded steps, failures, times and warm start."""

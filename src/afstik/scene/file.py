@@ -55,7 +55,7 @@ from afstik.io import read_input_text
 from afstik.scene.scene import Scene
 from afstik.scene.shapes import SHAPES, Shape
 
-__all__ = ["read_scene", "parse_scene", "SceneFileError", "SHAPE_KEYS"]
+__all__ = ["read_scene", "parse_scene", "scene_from_tables", "SceneFileError", "SHAPE_KEYS"]
 
 #: The keys of each shape's table besides ``name`` and ``shape`` (required, optional).
 SHAPE_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -87,18 +87,24 @@ def parse_scene(text: str, name: str = "<scene>") -> Scene:
     for key, v in doc.items():
         if key != "obstacle":
             raise InputError(f"{name}: key {key!r}", v, "[[obstacle]] tables only")
-    tables = doc.get("obstacle", [])
-    if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+    return scene_from_tables(doc.get("obstacle", []), name)
+
+
+def scene_from_tables(tables, name: str = "<scene>") -> Scene:
+    """The checked [`Scene`][afstik.scene.scene.Scene] of a list of obstacle tables (the
+    ``[[obstacle]]`` tables of a scene file, or the ``[[scene]]`` tables of a ``run.toml``)."""
+    if not isinstance(tables, list | tuple) or not all(isinstance(t, dict) for t in tables):
         raise InputError(f"{name}: obstacle", tables, "[[obstacle]] tables")
-    obstacles = [_obstacle(t, f"{name}: obstacle {i + 1}") for i, t in enumerate(tables)]
+    obstacles = [_obstacle(t, name, i + 1) for i, t in enumerate(tables)]
     try:
         return Scene(obstacles)
     except InputError as exc:
         raise InputError(f"{name}: {exc.field}", exc.value, exc.allowed) from None
 
 
-def _obstacle(table: dict, where: str) -> Shape:
-    """One ``[[obstacle]]`` table as a shape; ``where`` names it in errors."""
+def _obstacle(table: dict, name: str, number: int) -> Shape:
+    """The ``number``-th ``[[obstacle]]`` table of ``name`` as a shape."""
+    where = f"{name}: obstacle {number}"
     shape = table.get("shape")
     if shape not in SHAPES:
         raise InputError(f"{where}: shape", shape, "one of " + ", ".join(SHAPES))
@@ -119,5 +125,7 @@ def _obstacle(table: dict, where: str) -> Shape:
         make: Callable[..., Shape] = SHAPES[shape]
         return make(table["name"], **values)
     except InputError as exc:
-        field = exc.field if exc.field.startswith("obstacle ") else f"{where}: {exc.field}"
-        raise InputError(f"{where.split(': ')[0]}: {field}", exc.value, exc.allowed) from None
+        field = (
+            exc.field if exc.field.startswith("obstacle ") else f"obstacle {number}: {exc.field}"
+        )
+        raise InputError(f"{name}: {field}", exc.value, exc.allowed) from None

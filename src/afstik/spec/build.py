@@ -68,6 +68,7 @@ URDF_FIELDS = (
     "tool_offset",
     "orientation",
     "orientation_error",
+    "scene",
 )
 #: Fields that only ``plant = "mujoco"`` takes.
 MUJOCO_FIELDS = (
@@ -211,7 +212,22 @@ def with_controller(b: BuiltRun, spec: RunSpec) -> BuiltRun:
     kw = controller_kwargs(spec)
     ctrl = make_controller(model=b.controller.model, **kw)
     ctrl.secondary = b.controller.secondary
+    _honour_scene(ctrl, b.kinematics, spec)
     return replace(b, spec=spec, controller=ctrl, meta={**b.meta, **fuzzy_meta(kw)})
+
+
+def _honour_scene(ctrl: Controller, robot, spec: RunSpec) -> None:
+    """With a ``scene``: the constrained step honours its distance rows
+    ([`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on ``robot``, the nominal
+    URDF robot) besides the run's own limits."""
+    if spec.scene is None:
+        return
+    from afstik.constraints import ConstrainedStep, DistanceLimit
+    from afstik.scene.file import scene_from_tables
+
+    if not isinstance(ctrl.inverse, ConstrainedStep):
+        raise InputError("scene", [t.get("name") for t in spec.scene], "only with inverse qp")
+    ctrl.inverse.honour(DistanceLimit(robot, scene_from_tables(list(spec.scene), "scene")))
 
 
 def _positive_gains(name: str, v):
@@ -593,6 +609,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     kw = controller_kwargs(spec)
     ctrl = make_controller(model=model, **kw)
     ctrl.secondary = make_secondary(o["secondary"], robot, **_nullspace(spec, o["secondary"]))
+    _honour_scene(ctrl, robot, spec)
     check_positive("error_bound", spec.error_bound)
     actuators, delay = _actuators(spec, n, qd0, robot.joint_names)
     meta = {
@@ -606,6 +623,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
         "tool_offset": None if offset is None else offset.tolist(),
         "orientation": o["orientation"],
         "orientation_error": o["orientation_error"],
+        "scene": None if spec.scene is None else [t["name"] for t in spec.scene],
         # Reference orientation of the rx, ry, rz coordinates (r = log(R R_ref^T)),
         # so that plots can draw the tool frames.
         "R_ref": robot.R_ref.tolist(),

@@ -61,6 +61,7 @@ __all__ = [
     "check_value",
     "check_lengths",
     "robot_joints",
+    "scene_tables",
 ]
 
 #: Largest experiment file read, in bytes.
@@ -82,7 +83,8 @@ class Key:
     (``urdf``, ``off`` or limits per joint), ``count`` (integer >= 0),
     ``seed`` (integer in [0, 2**63)), ``robot`` (a robot name or a .urdf
     file), ``table`` (numbers by name), ``text`` and ``path`` (non-empty
-    strings) and ``supervisor`` (a spec file or table).
+    strings), ``supervisor`` (a spec file or table) and ``scene`` (a scene file
+    or obstacle tables, docs/scene.md).
     """
 
     kind: str
@@ -111,6 +113,8 @@ class Key:
             "table": "a table of finite numbers",
             "supervisor": "a .toml/.fll/.fis file name (relative to this file) or a table "
             "with the keys of docs/supervisors.md",
+            "scene": "a scene file name (relative to this file) or [[scene]] tables with the "
+            "keys of docs/scene.md",
         }[self.kind]
 
 
@@ -146,6 +150,7 @@ RUN_SCHEMA: dict[str, Key] = {
     "tau-in": Key("nonneg", unit="s", help="low-pass of the fuzzy supervisor's inputs (0: off)"),
     "tau-gain": Key("nonneg", unit="s", help="low-pass of the fuzzy supervisor's gains (0: off)"),
     "supervisor": Key("supervisor", help="fuzzy supervisor spec: a file or an inline table"),
+    "scene": Key("scene", help="obstacles the qp step keeps clear of: a scene file or tables"),
     "error-bound": Key("positive", unit="m or rad", help="divergence bound on |e|"),
     "backend": Key("choice", BACKENDS, help="compiled kernels or the readable loop"),
     "out": Key("path", help="output folder"),
@@ -347,6 +352,9 @@ def parse_config(text: str, name: str = "<config>", fmt: str = "toml") -> dict:
         if key == "supervisor":
             out[key] = _supervisor(name, raw_key, value)
             continue
+        if key == "scene":
+            out[key] = _scene(name, raw_key, value)
+            continue
         out[key] = check_value(f"{name}: {raw_key}", RUN_SCHEMA[key], value)
     return out
 
@@ -364,6 +372,27 @@ def _supervisor(name: str, raw_key: str, value):
     if not p.is_absolute() and not name.startswith("<"):
         p = Path(name).parent / p
     return formats.load(p)
+
+
+def _scene(name: str, raw_key: str, value) -> tuple:
+    """The ``scene`` key: a scene file (relative to the experiment file) or obstacle tables,
+    as the checked scene's tables ([`scene_tables`][afstik.spec.config.scene_tables])."""
+    from afstik.scene.file import read_scene, scene_from_tables
+
+    if isinstance(value, list):
+        return scene_tables(scene_from_tables(value, f"{name}: {raw_key}"))
+    if not isinstance(value, str) or not value.strip() or "\x00" in value:
+        raise InputError(f"{name}: {raw_key}", value, RUN_SCHEMA["scene"].allowed())
+    p = Path(value)
+    if not p.is_absolute() and not name.startswith("<"):
+        p = Path(name).parent / p
+    return scene_tables(read_scene(p))
+
+
+def scene_tables(scene) -> tuple:
+    """A [`Scene`][afstik.scene.scene.Scene] as `RunSpec.scene` holds it: one plain table per
+    obstacle (``name``, ``shape`` and its keys), written to ``run.toml`` as ``[[scene]]``."""
+    return tuple(scene.describe())
 
 
 def check_lengths(values: dict, sources: dict, n_joints: int | None) -> None:

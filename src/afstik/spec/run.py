@@ -93,7 +93,8 @@ class RunSpec:
     ([`Uncertainty.miscalibrated`][afstik.sim.uncertainty.Uncertainty.miscalibrated]).
     ``plant = "mujoco"`` takes
     ``payload`` (kg), ``payload_com`` (m), ``friction_scale``,
-    ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``qd_max``
+    ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``scene`` holds
+    obstacle tables (m; docs/scene.md) that ``inverse = "qp"`` keeps the arm clear of. ``qd_max``
     (rad/s), ``qdd_max`` (rad/s^2) and ``delay_steps`` (samples) limit the
     actuators ([`afstik.sim.actuators`][afstik.sim.actuators]). ``backend`` is the backend of
     ``afstik run``; [`afstik.run_batch`][afstik.studies.batch.run_batch] takes its own.
@@ -154,6 +155,7 @@ class RunSpec:
     nullspace_gains: tuple | None = None
     limit_margin: float | None = None
     tool_offset: tuple | None = None
+    scene: tuple | None = None  # obstacle tables (docs/scene.md), with inverse "qp"
 
     # -- field names (batch JSON files, tuning) ---------------------------------
     @classmethod

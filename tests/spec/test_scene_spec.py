@@ -1,0 +1,77 @@
+"""A scene in the run spec: --scene FILE, run.toml's [[scene]] tables, and their checks."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from afstik.cli import main
+from afstik.errors import InputError
+from afstik.spec.build import build_run
+from afstik.spec.config import parse_config
+from afstik.spec.run import RunSpec
+
+pytest.importorskip("pinocchio")
+
+POLE = Path(__file__).parents[2] / "examples/scenes/pole.toml"
+
+
+def test_run_toml_round_trips_the_scene_tables():
+    text = f'robot = "panda"\ninverse = "qp"\nscene = "{POLE}"\n'
+    spec = RunSpec.from_config(parse_config(text, "exp.toml"))
+    assert [t["name"] for t in spec.scene] == ["table", "pole"]
+    again = RunSpec.from_toml(spec.to_toml())
+    assert again == spec and again.to_toml() == spec.to_toml()
+    assert "[[scene]]" in spec.to_toml()
+
+
+def test_the_built_run_honours_the_scene_and_with_controller_keeps_it():
+    from dataclasses import replace
+
+    from afstik.constraints import DistanceLimit
+    from afstik.spec.build import with_controller
+
+    spec = RunSpec.from_toml(f'robot = "panda"\ninverse = "qp"\nscene = "{POLE}"\n')
+    run = build_run(spec)
+    extra = run.controller.inverse.extra
+    assert len(extra) == 1 and isinstance(extra[0], DistanceLimit)
+    assert extra[0].scene.names == ("table", "pole") and run.meta["scene"] == ["table", "pole"]
+    other = with_controller(run, replace(spec, method="cik"))
+    assert isinstance(other.controller.inverse.extra[0], DistanceLimit)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            f'robot = "panda"\nscene = "{POLE}"\n',
+            "scene: got ['table', 'pole']; allowed: only with",
+        ),
+        (
+            'robot = "panda"\ninverse = "qp"\nscene = 3\n',
+            "exp.toml: scene: got 3; allowed: a scene",
+        ),
+        (
+            'robot = "panda"\ninverse = "qp"\n[[scene]]\nname = "b"\nshape = "sphere"\n'
+            "centre = [0, 0, 0]\nradius = -1\n",
+            "exp.toml: scene: obstacle 'b': radius: got -1; allowed: a finite length > 0",
+        ),
+        ('robot = "planar2"\ninverse = "qp"\nscene = []\n', "allowed: only with URDF robots"),
+    ],
+)
+def test_a_bad_scene_is_refused_in_one_line(text, message):
+    with pytest.raises(InputError) as err:
+        build_run(RunSpec.from_config(parse_config(text, "exp.toml")))
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_afstik_run_scene_keeps_the_arm_clear_and_repeats_from_run_toml(tmp_path, capsys):
+    out, again = tmp_path / "R", tmp_path / "R2"
+    flags = ["--robot", "panda", "--method", "cik", "--inverse", "qp", "--duration", "0.3"]
+    assert main(["run", *flags, "--scene", str(POLE), "--out", str(out)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    (dist,) = [lim for lim in metrics["constraints"]["limits"] if lim["kind"] == "distance"]
+    assert dist["obstacles"] == ["table", "pole"] and dist["min_distance"]["pole"] > 0.02
+    assert main(["run", "--config", str(out / "run.toml"), "--out", str(again)]) == 0
+    assert (out / "timeseries.csv").read_bytes() == (again / "timeseries.csv").read_bytes()
+    capsys.readouterr()
