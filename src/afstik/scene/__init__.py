@@ -6,7 +6,8 @@ One concept per module:
 * [`scene`][afstik.scene.scene]: a `Scene`, named obstacles;
 * [`file`][afstik.scene.file]: scene files (TOML) and their one reader;
 * [`distance`][afstik.scene.distance]: sphere-to-obstacle distance, witness points, curvature;
-* [`body`][afstik.scene.body]: the robot's spheres, from the URDF's collision primitives.
+* [`body`][afstik.scene.body]: the robot's spheres, from the URDF's collision primitives;
+* [`mujoco`][afstik.scene.mujoco]: the obstacles as MuJoCo geoms, the arm's contacts with them.
 
 The constrained step honours a scene through
 [`DistanceLimit`][afstik.constraints.distance.DistanceLimit].
