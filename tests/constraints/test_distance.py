@@ -129,3 +129,19 @@ def test_the_arm_keeps_clear_of_a_ball_it_would_hit_and_still_tracks(panda):
     assert described["kind"] == "distance"
     assert described["min_distance"]["ball"] == pytest.approx(d_min, abs=1e-3)
     assert np.abs(res.e[500:]).max() < 1e-3  # m: the spare joints dodge, the hand tracks
+
+
+def test_stacked_terms_equal_the_frame_jacobian_of_each_sphere(panda):
+    # J_p from the joint Jacobian and the lever r equals Pinocchio's frame Jacobian at the centre
+    lim = DistanceLimit(panda, SCENE, influence=10.0, security=0.0)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        q = rng.uniform(panda.lower, panda.upper)
+        qd = rng.uniform(-1.0, 1.0, 7)
+        P = (lim.terms(q, qd), lim.centres())
+        for a in range(len(P[0].distance)):
+            i, o = int(P[0].sphere[a]), int(P[0].obstacle[a])
+            one = lim._pair(i, o, P[1][i], qd)
+            np.testing.assert_allclose(P[0].J_d[a], one.J_d, atol=1e-12)
+            assert P[0].jdot_qd[a] == pytest.approx(one.jdot_qd, abs=1e-10)
+            assert P[0].distance[a] == pytest.approx(one.distance, abs=1e-12)

@@ -132,3 +132,20 @@ def test_rate_and_curvature_equal_finite_differences(kind, seed, v, a):
     assert c.normal @ v == pytest.approx(rate, abs=1e-8 + hv**2 * abs(jerk) / 3)
     second = (d[2] - 2 * d[1] + d[0]) / h**2
     assert dd[1] == pytest.approx(second, abs=2e-5 + h**2 * abs(snap) / 6)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_stacked_contacts_equal_the_pairwise_ones(kind):
+    from afstik.scene.distance import contacts
+
+    rng = np.random.default_rng(30 + KINDS.index(kind))
+    for _ in range(20):
+        ob = _obstacle(kind, rng)
+        P, radii = rng.uniform(-0.6, 0.6, (50, 3)), rng.uniform(0.01, 0.1, 50)
+        P[0] = getattr(ob, "centre", P[0])  # a centre on the core: any normal, no curvature
+        got = contacts(P, radii, ob)
+        for i, (p, r) in enumerate(zip(P, radii, strict=True)):
+            c = sphere_distance(p, r, ob)
+            assert got.distance[i] == pytest.approx(c.distance, abs=1e-12)
+            np.testing.assert_allclose(got.normal[i], c.normal, atol=1e-12)
+            np.testing.assert_allclose(got.curvature[i], c.curvature, atol=1e-9)

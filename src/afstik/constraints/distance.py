@@ -58,10 +58,10 @@ import numpy as np
 from afstik.constraints.limit import Limit, Rows
 from afstik.errors import InputError, check_finite
 from afstik.scene.body import RobotSpheres, panda_spheres
-from afstik.scene.distance import distances, sphere_distance
+from afstik.scene.distance import contacts, sphere_distance
 from afstik.scene.scene import Scene
 
-__all__ = ["DistanceLimit", "PairRow", "INFLUENCE", "SECURITY", "DAMPING"]
+__all__ = ["DistanceLimit", "PairRow", "PairTerms", "INFLUENCE", "SECURITY", "DAMPING"]
 
 #: Influence distance ``d_i`` (m): pairs farther apart give no row.
 INFLUENCE = 0.10
@@ -69,6 +69,17 @@ INFLUENCE = 0.10
 SECURITY = 0.02
 #: Damping ``xi`` (m/s): the approach speed allowed at ``d = d_i``.
 DAMPING = 0.5
+
+
+#: The Levi-Civita symbol: ``(a x b)_i = EPS_ijk a_j b_k``.
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise ``a x b`` of (k, 3) arrays (``np.cross`` costs ten times more on small ones)."""
+    return np.einsum("ijk,aj,ak->ai", _EPS, a, b)
 
 
 class PairRow(NamedTuple):
@@ -81,6 +92,18 @@ class PairRow(NamedTuple):
     jdot_qd: float
     sphere: int
     obstacle: int
+
+
+class PairTerms(NamedTuple):
+    """The active pairs' terms, stacked: sphere and obstacle indices (a,), ``distance`` (a,) m,
+    ``J_d`` (a, n) m/rad, ``d_dot`` (a,) m/s, ``jdot_qd`` (a,) m/s^2."""
+
+    sphere: np.ndarray
+    obstacle: np.ndarray
+    distance: np.ndarray
+    J_d: np.ndarray
+    d_dot: np.ndarray
+    jdot_qd: np.ndarray
 
 
 class DistanceLimit(Limit):
@@ -104,14 +127,23 @@ class DistanceLimit(Limit):
 
     kind = "distance"
 
-    def __init__(self, robot, scene: Scene, spheres: RobotSpheres | None = None, **params):
+    def __init__(
+        self,
+        robot,
+        scene: Scene,
+        spheres: RobotSpheres | None = None,
+        *,
+        influence: float = INFLUENCE,
+        security: float = SECURITY,
+        damping: float = DAMPING,
+    ):
         import pinocchio as pin
 
         if not isinstance(scene, Scene):
             raise InputError("scene", repr(scene), "a Scene (afstik.scene)")
         self.scene, self.robot = scene, robot
         self.spheres = spheres if spheres is not None else _default_spheres(robot)
-        self.influence, self.security, self.damping = _parameters(**params)
+        self.influence, self.security, self.damping = _parameters(influence, security, damping)
         self.n_joints = robot.n_joints
         self._pin, self._LWA = pin, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         self._model = pin.Model(robot.model)
@@ -149,16 +181,52 @@ class DistanceLimit(Limit):
 
     def pairs(self, q: np.ndarray, qd: np.ndarray) -> list[PairRow]:
         """The pairs closer than ``d_i`` at ``(q, qd)`` (rad, rad/s), with their terms."""
+        t = self.terms(q, qd)
+        return [
+            PairRow(float(t.distance[a]), t.J_d[a], float(t.d_dot[a]), float(t.jdot_qd[a]),
+                    int(t.sphere[a]), int(t.obstacle[a]))
+            for a in range(len(t.distance))
+        ]  # fmt: skip
+
+    def terms(self, q: np.ndarray, qd: np.ndarray) -> PairTerms:
+        """[`pairs`][afstik.constraints.distance.DistanceLimit.pairs] as stacked arrays."""
         qd = np.asarray(qd, dtype=float)
         self._kinematics(q, qd)
         P, radii = self.centres(), self.spheres.radii
-        out = []
+        found = []
         for o, ob in enumerate(self.scene.obstacles):
-            d = distances(P, radii, ob)
-            self.min_distance[ob.name] = min(self.min_distance[ob.name], float(d.min()))
-            for i in np.flatnonzero(d < self.influence):
-                out.append(self._pair(int(i), o, P[i], qd))
-        return out
+            c = contacts(P, radii, ob)
+            self.min_distance[ob.name] = min(self.min_distance[ob.name], float(c.distance.min()))
+            near = np.flatnonzero(c.distance < self.influence)
+            found.append((near, np.full(len(near), o), c.distance[near], c.normal[near],
+                          c.curvature[near]))  # fmt: skip
+        sphere, obstacle, d, n, K = (np.concatenate([f[i] for f in found]) for i in range(5))
+        return self._rates(sphere, obstacle, d, n, K, P[sphere], qd)
+
+    def _rates(self, sphere, obstacle, d, n, K, p, qd) -> PairTerms:
+        """``J_d``, ``d_dot``, ``Jdot_d qd`` of the pairs from their joints' Jacobians.
+
+        A point ``p = o + r`` fixed to joint ``j`` (origin ``o``) moves with
+        ``J_p = Jv - [r]x Jw`` and drifts by ``dJv qd + (dJw qd) x r + w x (w x r)``,
+        ``w = Jw qd`` (Pinocchio's joint Jacobians in world axes at the joint origin).
+        """
+        pin, model, data = self._pin, self._model, self._data
+        slots, which = np.unique(self._slot[sphere], return_inverse=True)  # one call per joint
+        joints = [self._joints[k] for k in slots]
+        J = np.array([pin.getJointJacobian(model, data, j, self._LWA) for j in joints])
+        dJ = np.array(
+            [pin.getJointJacobianTimeVariation(model, data, j, self._LWA) for j in joints]
+        )
+        J = J.reshape(-1, 6, self.n_joints)[which]
+        dJ = dJ.reshape(-1, 6, self.n_joints)[which]
+        origins = np.array([data.oMi[j].translation for j in joints]).reshape(-1, 3)
+        r = p - origins[which]
+        w = J[:, 3:] @ qd
+        pd = J[:, :3] @ qd + _cross(w, r)
+        J_d = np.einsum("ai,aij->aj", n, J[:, :3]) - np.einsum("ai,aij->aj", _cross(n, r), J[:, 3:])
+        drift = dJ[:, :3] @ qd + _cross(dJ[:, 3:] @ qd, r) + _cross(w, _cross(w, r))
+        curv = np.einsum("ai,aij,aj->a", pd, K, pd)
+        return PairTerms(sphere, obstacle, d, J_d, J_d @ qd, np.einsum("ai,ai->a", n, drift) + curv)
 
     def _pair(self, i: int, o: int, p: np.ndarray, qd: np.ndarray) -> PairRow:
         """The terms of sphere ``i`` (centre ``p``, m) against obstacle ``o``."""
@@ -176,16 +244,12 @@ class DistanceLimit(Limit):
         self.min_distance = {name: np.inf for name in self.scene.names}
 
     def rows(self, q, qd, dt):
-        pairs = [r for r in self.pairs(q, qd) if np.linalg.norm(r.J_d) >= 1e-9]
-        G = np.array([r.J_d for r in pairs]).reshape(len(pairs), self.n_joints)
+        t = self.terms(q, qd)
+        keep = np.linalg.norm(t.J_d, axis=1) >= 1e-9
         band = self.influence - self.security
-        lower = np.array(
-            [
-                -(self.damping * (r.distance - self.security) / band + r.d_dot) / dt - r.jdot_qd
-                for r in pairs
-            ]
-        )
-        return Rows(G, lower, np.full(len(pairs), np.inf))
+        damper = self.damping * (t.distance[keep] - self.security) / band
+        lower = -(damper + t.d_dot[keep]) / dt - t.jdot_qd[keep]
+        return Rows(t.J_d[keep], lower, np.full(len(lower), np.inf))
 
     def describe(self):
         return {
@@ -202,7 +266,7 @@ class DistanceLimit(Limit):
         return f"DistanceLimit({self.scene!r}, {self.spheres!r})"
 
 
-def _parameters(influence=INFLUENCE, security=SECURITY, damping=DAMPING):
+def _parameters(influence: float, security: float, damping: float):
     """``(d_i, d_s, xi)`` checked: ``d_i > d_s >= 0`` (m), ``xi > 0`` (m/s)."""
     d_i, d_s = check_finite("influence", influence), check_finite("security", security)
     if d_s < 0:

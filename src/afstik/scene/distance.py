@@ -38,7 +38,7 @@ import numpy as np
 
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Shape, Sphere
 
-__all__ = ["Contact", "sphere_distance", "distances", "core_point"]
+__all__ = ["Contact", "Contacts", "sphere_distance", "distances", "contacts", "core_point"]
 
 _EYE = np.eye(3)
 _ZERO = np.zeros((3, 3))
@@ -157,3 +157,69 @@ def distances(points: np.ndarray, radii: np.ndarray, shape: Shape) -> np.ndarray
     else:
         raise TypeError(f"not an obstacle shape: {shape!r}")
     return rho - shape.radius - np.asarray(radii, dtype=float)
+
+
+class Contacts(NamedTuple):
+    """[`Contact`][afstik.scene.distance.Contact]s of ``k`` spheres with one obstacle, stacked:
+    ``distance`` (k,), ``normal`` (k, 3), ``curvature`` (k, 3, 3)."""
+
+    distance: np.ndarray
+    normal: np.ndarray
+    curvature: np.ndarray
+
+
+def _radial(diff: np.ndarray, slide: np.ndarray | None = None):
+    """``rho, n, K`` of points at offsets ``diff`` (k, 3) from their nearest core points;
+    ``slide`` (k, 3, 3) the projections ``P`` (none: zero)."""
+    rho = np.linalg.norm(diff, axis=1)
+    on = rho < 1e-12
+    safe = np.where(on, 1.0, rho)
+    n = np.where(on[:, None], np.array([0.0, 0.0, 1.0]), diff / safe[:, None])
+    K = _EYE - n[:, :, None] * n[:, None, :]
+    if slide is not None:
+        K = K - slide
+    K = np.where(on[:, None, None], 0.0, K / safe[:, None, None])
+    return rho, n, K
+
+
+def _box_contacts(P: np.ndarray, box: Box):
+    R, h = box.rotation, box.half_extents
+    local = (P - box.centre) @ R
+    inside = np.abs(local) <= h
+    free = inside.astype(float)  # the axes along which the nearest point slides
+    w = box.centre + np.clip(local, -h, h) @ R.T
+    slide = np.einsum("ia,ka,ja->kij", R, free, R)
+    rho, n, K = _radial(P - w, slide)
+    deep = inside.all(axis=1)
+    if deep.any():  # inside: the nearest face, constant normal
+        gap = h - np.abs(local[deep])
+        i = np.argmin(gap, axis=1)
+        sign = np.where(local[deep, i] >= 0, 1.0, -1.0)
+        rho[deep] = -gap[np.arange(len(i)), i]
+        n[deep] = sign[:, None] * R[:, i].T
+        K[deep] = 0.0
+    return rho, n, K
+
+
+def contacts(points: np.ndarray, radii: np.ndarray, shape: Shape) -> Contacts:
+    """Distances, normals and curvatures of spheres ``points`` (k, 3) (m), ``radii`` (k,) (m)
+    with ``shape``: [`sphere_distance`][afstik.scene.distance.sphere_distance], vectorised."""
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    if isinstance(shape, Sphere):
+        rho, n, K = _radial(P - shape.centre)
+    elif isinstance(shape, Capsule):
+        ab = shape.b - shape.a
+        ll = float(ab @ ab)
+        t = (P - shape.a) @ ab / ll if ll >= 1e-24 else np.zeros(len(P))
+        interior = (t > 0.0) & (t < 1.0)
+        u = ab / np.sqrt(ll) if ll >= 1e-24 else np.zeros(3)
+        slide = interior[:, None, None] * np.outer(u, u)[None]
+        rho, n, K = _radial(P - shape.a - np.clip(t, 0.0, 1.0)[:, None] * ab, slide)
+    elif isinstance(shape, Box):
+        rho, n, K = _box_contacts(P, shape)
+    elif isinstance(shape, HalfSpace):
+        rho = P @ shape.normal - shape.offset
+        n, K = np.tile(shape.normal, (len(P), 1)), np.zeros((len(P), 3, 3))
+    else:
+        raise TypeError(f"not an obstacle shape: {shape!r}")
+    return Contacts(rho - shape.radius - np.asarray(radii, dtype=float), n, K)
