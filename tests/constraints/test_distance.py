@@ -145,3 +145,14 @@ def test_stacked_terms_equal_the_frame_jacobian_of_each_sphere(panda):
             np.testing.assert_allclose(P[0].J_d[a], one.J_d, atol=1e-12)
             assert P[0].jdot_qd[a] == pytest.approx(one.jdot_qd, abs=1e-10)
             assert P[0].distance[a] == pytest.approx(one.distance, abs=1e-12)
+
+
+def test_the_compiled_backend_refuses_distance_rows_and_says_why(panda):
+    from afstik import make_controller, simulate
+    from afstik.paths.spatial import path_for_robot
+
+    lim = DistanceLimit(panda, Scene([Sphere("ball", [0.3, 0.0, 0.2], 0.05)]))
+    ctrl = make_controller("cik", panda, inverse=ConstrainedStep(extra=[lim]))
+    path = path_for_robot(panda, panda.q_ref, "figure-eight")
+    with pytest.raises(InputError, match="limit DistanceLimit has no compiled form"):
+        simulate(ctrl, path, panda.q_ref, duration=0.01, backend="fast")
