@@ -81,3 +81,37 @@ def test_panda_spheres_cover_every_moving_collision_primitive(panda):
         mine = np.array([f == frame for f in spheres.frames])
         gap = np.linalg.norm(pts[:, None] - world[mine][None], axis=2) - spheres.radii[mine]
         assert gap.min(axis=1).max() <= 1e-12, frame
+
+
+URDF = """<robot name="two">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.2"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><geometry><mesh filename="package://nowhere/arm.stl"/></geometry></collision>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_from_urdf_takes_the_primitives_and_never_opens_a_mesh(tmp_path):
+    path = tmp_path / "two.urdf"
+    path.write_text(URDF)
+    model = pin.buildModelFromUrdf(str(path))
+    spheres = RobotSpheres.from_urdf(model, path)  # the mesh's file does not exist
+    assert spheres.frames == ("arm",) and spheres.radii.tolist() == [0.05]
+    assert spheres.centres.tolist() == [[0.0, 0.0, 0.2]]
+
+
+def test_a_robot_without_collision_primitives_is_refused_in_one_line():
+    from afstik.constraints import DistanceLimit
+    from afstik.errors import InputError
+    from afstik.kinematics.urdf import load_robot
+    from afstik.scene import Scene, Sphere
+
+    with pytest.raises(InputError, match="allowed: a URDF with collision spheres or cylinders"):
+        DistanceLimit(load_robot("ur5"), Scene([Sphere("b", [0.5, 0, 0.5], 0.05)]))

@@ -15,6 +15,7 @@ from a URDF's collision primitives (Pinocchio's ``buildGeomFromUrdf``):
   ``R - r <= excess`` (default 5 mm): every point of the cylinder is inside a
   sphere, and no sphere reaches more than ``excess`` beyond the cylinder's
   mantle (its end caps are over-covered by ``R`` at most);
+* a mesh is left out (its file is never opened);
 * a sphere inside another one of the table is dropped, and so is every
   sphere on a body that no joint moves (the base link: no joint can change
   its distance to anything).
@@ -41,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from afstik.errors import InputError
+from afstik.errors import FileError, InputError
 
 __all__ = ["RobotSpheres", "cylinder_spheres", "panda_spheres", "DEFAULT_EXCESS"]
 
@@ -81,7 +82,8 @@ class RobotSpheres:
         docstring); meshes are ignored."""
         import pinocchio as pin
 
-        geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION)
+        text = _primitives_only(urdf)
+        geom = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.COLLISION)
         rows: list[tuple[str, np.ndarray, float]] = []
         for ob in geom.geometryObjects:
             if ob.parentJoint == 0:
@@ -102,6 +104,25 @@ class RobotSpheres:
 
     def __repr__(self) -> str:
         return f"RobotSpheres({len(self)} spheres on {len(set(self.frames))} frames)"
+
+
+def _primitives_only(urdf) -> str:
+    """The URDF's text without its mesh collision elements (no mesh file is opened)."""
+    import xml.etree.ElementTree as ET
+
+    from afstik.io import read_input_text
+
+    name = str(urdf)
+    missing = InputError("urdf", name, "an existing URDF file")
+    try:
+        root = ET.fromstring(read_input_text(Path(name), missing, FileError))
+    except ET.ParseError as exc:
+        raise FileError(f"{name}: not valid URDF XML: {exc}") from None
+    for link in root.iter("link"):
+        for col in link.findall("collision"):
+            if col.find("geometry/mesh") is not None:
+                link.remove(col)
+    return ET.tostring(root, encoding="unicode")
 
 
 def cylinder_spheres(radius: float, length: float, excess: float = DEFAULT_EXCESS):
