@@ -53,6 +53,7 @@ nav:
   - Dynamics and robustness:
       - Dynamics (MuJoCo): dynamics.md
       - Robustness: robustness.md
+      - Obstacles (scene): scene.md
   - Tuning: tuning.md
   - Scale-out:
       - Batch runs (URDF, MuJoCo, qp): batch.md
@@ -65,6 +66,7 @@ nav:
       - api/kinematics.md
       - api/controllers.md
       - api/constraints.md
+      - api/scene.md
       - api/fuzzy.md
       - api/simulation.md
       - api/plant.md
