@@ -80,6 +80,17 @@ TB_FILT, FF_IN, FF_GAIN = 2, 0, 1
 #: ``[TB_PEAKS, TB_FILT, FF_IN]`` and ``[TB_PEAKS, TB_FILT, FF_GAIN]`` (they depend on dt).
 GainLaw = namedtuple("GainLaw", ["method", "gains", "eps", "lmax", "fz_meta", "fz_tab"])
 
+#: A supervisor as the fuzzy evaluation reads it (built in-kernel from ``fz_meta``, ``fz_tab``
+#: once, before a loop over points or axes): ``tab`` (the ``fz_tab`` array), ``n_in`` (1 or 2),
+#: and per input ``r`` (2-tuples, entry 1 unused for one input) its kind, set count, first and
+#: last peak and first inverse cell width; ``tmin`` (min t-norm), ``crit`` (kd = 2 sqrt(kp)).
+#: Held in SSA scalars, they are loop invariants LLVM hoists and unswitches on, where reading
+#: ``meta`` / ``tab`` at every point reloaded them (a store into the output array may alias
+#: them) and branched on them anew.
+Supervisor = namedtuple(
+    "Supervisor", ["tab", "n_in", "kind", "n_sets", "lo", "hi", "inv0", "tmin", "crit"]
+)
+
 #: Actuator limits and measurement delay: ``qd_max, qdd_max`` (n,) in rad/s and
 #: rad/s^2 (``inf``: none), ``delay`` in samples (int), and the output ``counts``
 #: (2, n) int64: row `SAT_QD` velocity-limit, row `SAT_QDD`

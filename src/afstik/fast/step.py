@@ -92,6 +92,7 @@ from afstik.fast.records import (
     TB_FILT,
     TB_INV,
     TB_PEAKS,
+    Supervisor,
 )
 
 
@@ -100,17 +101,33 @@ from afstik.fast.records import (
 # inputs, their kinds FZ_KIND + r, set counts FZ_NP + r, FZ_MIN, FZ_CRIT) and
 # ``tab`` (4, MAX_SETS, MAX_SETS): peaks ``tab[TB_PEAKS, r, k]``, inverse cell
 # widths ``tab[TB_INV, r, k]``, per-rule Kp and Kd centres ``tab[TB_CP]``,
-# ``tab[TB_CD]`` (row 0 for one input).
+# ``tab[TB_CD]`` (row 0 for one input). `supervisor_of` reads ``meta`` and the
+# scalars of ``tab`` once into a `Supervisor` record; `gains_of` is the law.
 @compiled(INLINE)
-def _fz_input(kind, tab, r, n, e, ed):
-    """Fuzzy input ``r`` (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
+def supervisor_of(meta, tab):
+    """The `Supervisor` record of ``meta``, ``tab`` (read once, before a loop over points)."""
+    n0 = meta[FZ_NP]
+    n1 = meta[FZ_NP + 1]
+    return Supervisor(
+        tab,
+        meta[FZ_N],
+        (meta[FZ_KIND], meta[FZ_KIND + 1]),
+        (n0, n1),
+        (tab[TB_PEAKS, 0, 0], tab[TB_PEAKS, 1, 0]),
+        (tab[TB_PEAKS, 0, n0 - 1], tab[TB_PEAKS, 1, n1 - 1]),
+        (tab[TB_INV, 0, 0], tab[TB_INV, 1, 0]),
+        meta[FZ_MIN] != 0,
+        meta[FZ_CRIT] != 0,
+    )
+
+
+@compiled(INLINE)
+def _fz_input(kind, lo, hi, e, ed):
+    """A fuzzy input (kind ``kind``) from ``e, e_dot``, clipped to its first and last peak.
 
     As [`FuzzyInput.value`][afstik.fuzzy.spec.FuzzyInput.value]; ``d = min(|e|, hi) -
-    min(|e_dot|, -lo)``. (Rows are indexed, never sliced: a slice is a new
-    array, and its reference counting in the loop cost 2x, measured.)
+    min(|e_dot|, -lo)``.
     """
-    lo = tab[TB_PEAKS, r, 0]
-    hi = tab[TB_PEAKS, r, n - 1]
     if kind == IN_E:
         x = e
     elif kind == IN_E_DOT:
@@ -125,14 +142,16 @@ def _fz_input(kind, tab, r, n, e, ed):
 
 
 @compiled(INLINE)
-def _locate(tab, r, x, n):
+def _locate(tab, r, x, n, lo, inv0):
     """Cell ``k`` with ``P[k] <= x < P[k+1]`` (last cell: ``<=``) of input ``r``, ``x`` clipped.
 
     Guessed from the first cell's width (exact for uniform partitions), then
     corrected; the same cell as ``searchsorted(P[:n], x, "right") - 1``.
+    (Rows are indexed, never sliced: a slice is a new array, and its reference
+    counting in the loop cost 2x, measured.)
     """
     last = n - 2
-    k = int((x - tab[TB_PEAKS, r, 0]) * tab[TB_INV, r, 0])
+    k = int((x - lo) * inv0)
     k = min(max(k, 0), last)
     while k > 0 and x < tab[TB_PEAKS, r, k]:
         k -= 1
@@ -142,38 +161,40 @@ def _locate(tab, r, x, n):
 
 
 @compiled(INLINE)
-def _memberships(tab, r, x, n):
-    """For a clipped ``x``: ``(k, mu_k, mu_k+1)``, the two live triangles of input ``r``."""
-    k = _locate(tab, r, x, n)
+def _memberships(sup, r, e, ed):
+    """``(k, mu_k, mu_k+1)``: the cell and the two live triangles of input ``r`` (a constant)."""
+    tab = sup.tab
+    n = sup.n_sets[r]
+    lo = sup.lo[r]
+    x = _fz_input(sup.kind[r], lo, sup.hi[r], e, ed)
+    k = _locate(tab, r, x, n, lo, sup.inv0[r])
     d0 = x - tab[TB_PEAKS, r, k]
     d1 = x - tab[TB_PEAKS, r, k + 1]
     # The readable path's formula: max(min(1 + d / w_left, 1 - d / w_right), 0).
-    mu0 = 1.0 - d0 * tab[TB_INV, r, k]
-    mu1 = 1.0 + d1 * tab[TB_INV, r, k]
+    inv = tab[TB_INV, r, k]
+    mu0 = 1.0 - d0 * inv
+    mu1 = 1.0 + d1 * inv
     return k, max(mu0, 0.0), max(mu1, 0.0)
 
 
 @compiled(INLINE)
-def fuzzy_gains(meta, tab, e, ed):
-    """Gains ``(kp, kd)`` of one axis from a supervisor's ``meta`` and ``tab`` (above).
+def gains_of(sup, e, ed):
+    """Gains ``(kp, kd)`` of one axis from a `Supervisor` record.
 
     Centre average over the rules that fire (at most 2 for one input, 4 for
     two): every other rule has zero strength and adds nothing. (Inlined
     helpers keep a single ``return``: several returns made this loop 7x
     slower, measured.)
     """
-    n0 = meta[FZ_NP]
-    x0 = _fz_input(meta[FZ_KIND], tab, 0, n0, e, ed)
-    i, a0, a1 = _memberships(tab, 0, x0, n0)
-    if meta[FZ_N] == 1:
+    tab = sup.tab
+    i, a0, a1 = _memberships(sup, 0, e, ed)
+    if sup.n_in == 1:
         den = a0 + a1
         kp = (a0 * tab[TB_CP, 0, i] + a1 * tab[TB_CP, 0, i + 1]) / den
         kd = (a0 * tab[TB_CD, 0, i] + a1 * tab[TB_CD, 0, i + 1]) / den
     else:
-        n1 = meta[FZ_NP + 1]
-        x1 = _fz_input(meta[FZ_KIND + 1], tab, 1, n1, e, ed)
-        j, b0, b1 = _memberships(tab, 1, x1, n1)
-        if meta[FZ_MIN]:
+        j, b0, b1 = _memberships(sup, 1, e, ed)
+        if sup.tmin:
             w00, w01, w10, w11 = min(a0, b0), min(a0, b1), min(a1, b0), min(a1, b1)
         else:
             w00, w01, w10, w11 = a0 * b0, a0 * b1, a1 * b0, a1 * b1
@@ -182,9 +203,19 @@ def fuzzy_gains(meta, tab, e, ed):
               + w11 * tab[TB_CP, i + 1, j + 1]) / den  # fmt: skip
         kd = (w00 * tab[TB_CD, i, j] + w01 * tab[TB_CD, i, j + 1] + w10 * tab[TB_CD, i + 1, j]
               + w11 * tab[TB_CD, i + 1, j + 1]) / den  # fmt: skip
-    if meta[FZ_CRIT]:
+    if sup.crit:
         kd = 2.0 * math.sqrt(kp)
     return kp, kd
+
+
+@compiled(INLINE)
+def fuzzy_gains(meta, tab, e, ed):
+    """Gains ``(kp, kd)`` of one axis from a supervisor's ``meta`` and ``tab`` (above).
+
+    `gains_of` of `supervisor_of`: a loop over many points builds the record
+    once, before it, instead (`fuzzy_gains_many`).
+    """
+    return gains_of(supervisor_of(meta, tab), e, ed)
 
 
 # What the feedback calls: the same function as a step helper of its own
@@ -210,7 +241,8 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
     simulation uses `fuzzy_gains`. ``mua, mub``: scratch buffers.
     """
     n0 = meta[FZ_NP]
-    _dense_mu(tab, 0, _fz_input(meta[FZ_KIND], tab, 0, n0, e, ed), n0, mua)
+    x0 = _fz_input(meta[FZ_KIND], tab[TB_PEAKS, 0, 0], tab[TB_PEAKS, 0, n0 - 1], e, ed)
+    _dense_mu(tab, 0, x0, n0, mua)
     num_p = 0.0
     num_d = 0.0
     den = 0.0
@@ -221,7 +253,8 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
             den += mua[k]
     else:
         n1 = meta[FZ_NP + 1]
-        _dense_mu(tab, 1, _fz_input(meta[FZ_KIND + 1], tab, 1, n1, e, ed), n1, mub)
+        x1 = _fz_input(meta[FZ_KIND + 1], tab[TB_PEAKS, 1, 0], tab[TB_PEAKS, 1, n1 - 1], e, ed)
+        _dense_mu(tab, 1, x1, n1, mub)
         for i in range(n0):
             for j in range(n1):
                 w = min(mua[i], mub[j]) if meta[FZ_MIN] else mua[i] * mub[j]
@@ -235,11 +268,34 @@ def fuzzy_gains_dense(meta, tab, e, ed, mua, mub):
 
 @compiled(JIT)
 def fuzzy_gains_many(law, e, ed, kp, kd):
-    """`fuzzy_gains` of a `GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
-    meta = law.fz_meta
-    tab = law.fz_tab
+    """`fuzzy_gains` of a `GainLaw` over arrays ``e``, ``ed``, into ``kp``, ``kd``.
+
+    The `Supervisor` record is built once, and its input count is made a
+    constant of the loop (one loop per count): read from ``meta`` at every
+    point, with both rule-base bodies in the loop, the 7-rule evaluation cost
+    about 20 ns per point; with the count constant about 9 (measured). The
+    other fields (kinds, t-norm, kd mode) are loop invariants LLVM unswitches.
+    """
+    s = supervisor_of(law.fz_meta, law.fz_tab)
+    if s.n_in == 1:
+        _points(_with_inputs(s, 1), e, ed, kp, kd)
+    else:
+        _points(_with_inputs(s, 2), e, ed, kp, kd)
+
+
+@compiled(INLINE)
+def _with_inputs(sup, n_in):
+    """``sup`` with its input count ``n_in`` (a literal at the call: a constant of the loop)."""
+    return Supervisor(
+        sup.tab, n_in, sup.kind, sup.n_sets, sup.lo, sup.hi, sup.inv0, sup.tmin, sup.crit
+    )
+
+
+@compiled(INLINE)
+def _points(sup, e, ed, kp, kd):
+    """`gains_of` over arrays ``e``, ``ed``, into ``kp``, ``kd``."""
     for k in range(e.size):
-        kp[k], kd[k] = fuzzy_gains(meta, tab, e[k], ed[k])
+        kp[k], kd[k] = gains_of(sup, e[k], ed[k])
 
 
 @compiled(JIT)
