@@ -64,6 +64,7 @@ from afstik.fast.step import (  # noqa: F401  (re-exported: benchmarks and tests
     fuzzy_gains_dense,
     fuzzy_gains_dense_many,
     fuzzy_gains_many,
+    gains_of,
     hold,
     limits_active,
     normal_equations,
@@ -354,7 +355,7 @@ def _source(f):
 # the loop's own arithmetic; the step helpers are compiled once, without it,
 # for both loops.
 _feedback_inlined = compiled(STEP)(
-    _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=fuzzy_gains)
+    _renamed(_source(feedback), "_feedback_inlined", _fuzzy_gains_call=gains_of)
 )
 _run_batch_loop = compiled(JIT, fastmath={"contract"})(
     _renamed(_source(run), "_run_batch_loop", feedback=_feedback_inlined)

@@ -220,7 +220,7 @@ def fuzzy_gains(meta, tab, e, ed):
 
 # What the feedback calls: the same function as a step helper of its own
 # (no reference counting, inlined by LLVM).
-_fuzzy_gains_call = compiled(STEP)(getattr(fuzzy_gains, "py_func", fuzzy_gains))
+_fuzzy_gains_call = compiled(STEP)(getattr(gains_of, "py_func", gains_of))
 
 
 @compiled(INLINE)
@@ -489,6 +489,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
     a_in = tab[TB_PEAKS, TB_FILT, FF_IN]
     a_gain = tab[TB_PEAKS, TB_FILT, FF_GAIN]
     first = tk[T_FON, 0] == 0.0
+    sup = supervisor_of(meta, tab)
     for i in range(len(dims.m)):
         e = tk[T_E, i]
         ed = tk[T_ED, i]
@@ -501,7 +502,7 @@ def feedback(method, gains, meta, tab, tk, w_int, dt, dims):
                     ued = tk[T_FED, i] + a_in * (ed - tk[T_FED, i])
                 tk[T_FE, i] = ue
                 tk[T_FED, i] = ued
-            kp, kd = _fuzzy_gains_call(meta, tab, ue, ued)
+            kp, kd = _fuzzy_gains_call(sup, ue, ued)
             if a_gain > 0.0 and not first:
                 kp = tk[T_KP, i] + a_gain * (kp - tk[T_KP, i])
                 kd = tk[T_KD, i] + a_gain * (kd - tk[T_KD, i])
