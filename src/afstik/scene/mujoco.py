@@ -28,7 +28,7 @@ import numpy as np
 from afstik.scene.scene import Scene
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Sphere
 
-__all__ = ["with_obstacles", "arm_contacts", "OBSTACLE_PREFIX"]
+__all__ = ["with_obstacles", "add_obstacles", "arm_contacts", "OBSTACLE_PREFIX"]
 
 #: Name prefix of the obstacle geoms.
 OBSTACLE_PREFIX = "afstik_obstacle_"
@@ -74,11 +74,17 @@ def with_obstacles(urdf_xml: str, scene: Scene):
     import mujoco
 
     spec = mujoco.MjSpec.from_string(urdf_xml)
+    add_obstacles(spec, scene)
+    return spec.compile()
+
+
+def add_obstacles(spec, scene: Scene) -> None:
+    """Add ``scene``'s obstacles to the ``MjSpec`` ``spec``'s world body as geoms named
+    `OBSTACLE_PREFIX` + name, the arm's geoms colliding with them only (module docstring)."""
     for g in spec.geoms:
         g.contype, g.conaffinity = 1, 0
     for ob in scene.obstacles:
         _add_geom(spec.worldbody, ob)
-    return spec.compile()
 
 
 def arm_contacts(robot, scene: Scene, q: np.ndarray) -> np.ndarray:
