@@ -10,8 +10,9 @@ joint limits enforced, every row from ``q_ref``:
   controller: the run's own limits), with the scene's distance rows
   (:class:`afstik.constraints.DistanceLimit`) and without;
 * ``mink`` with its ``CollisionAvoidanceLimit`` on the scene's obstacles and
-  without (:class:`afstik.peers.mink_ik.MinkIK`); ``pink`` without (it takes
-  no scene yet: the row says so).
+  without (:class:`afstik.peers.mink_ik.MinkIK`), ``pink`` with its
+  ``SelfCollisionBarrier`` on them and without
+  (:class:`afstik.peers.pink_ik.PinkIK`).
 
 Per row: tracking error (RMS of the position error norm after the 2 s
 transient, mm), the smallest arm-obstacle distance over the run (m, afstik's

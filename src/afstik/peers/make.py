@@ -17,8 +17,8 @@ def make_peer(name: str, model, scene: Scene | None = None, **gains) -> Velocity
     their defaults). Needs the peer's library (the ``peers`` extra).
 
     With ``scene`` the peer keeps clear of its obstacles: mink with its
-    ``CollisionAvoidanceLimit`` ([`MinkIK`][afstik.peers.mink_ik.MinkIK]); pink takes no
-    scene yet (refused in one line)."""
+    ``CollisionAvoidanceLimit`` ([`MinkIK`][afstik.peers.mink_ik.MinkIK]), pink with a
+    ``SelfCollisionBarrier`` ([`PinkIK`][afstik.peers.pink_ik.PinkIK])."""
     check_choice("peer", name, PEERS)
     bad = sorted(set(gains) - set(DEFAULT_GAINS))
     if bad:
@@ -27,7 +27,5 @@ def make_peer(name: str, model, scene: Scene | None = None, **gains) -> Velocity
     if scene is None:
         cls = PinkIK if name == "pink" else MinkIK
         return cls(model, **{**DEFAULT_GAINS, **gains})
-    if name == "pink":
-        raise InputError("scene", scene.names, "none for pink (its obstacle limits are not "
-                         "wired yet; mink and afstik's qp methods take a scene)")  # fmt: skip
-    return MinkIK(model, scene=scene, **{**DEFAULT_GAINS, **gains})
+    cls = PinkIK if name == "pink" else MinkIK
+    return cls(model, scene=scene, **{**DEFAULT_GAINS, **gains})

@@ -1,5 +1,6 @@
-"""The peers on a scene: mink's CollisionAvoidanceLimit on every shape, pink refused, and
-mink with its limit keeping farther from an obstacle in the hand's path than without."""
+"""The peers on a scene: mink's CollisionAvoidanceLimit and pink's SelfCollisionBarrier on
+every shape, and each peer with its limit keeping farther from an obstacle in the hand's
+path than without."""
 
 from pathlib import Path
 
@@ -47,12 +48,33 @@ def test_mink_limit_is_built_for_each_shape(panda, shape):
     assert np.all(np.isfinite(v)) and len(peer.limits) == 2
 
 
-def test_pink_refuses_a_scene_in_one_line(panda):
-    from afstik.peers import make_peer
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: type(s).__name__)
+def test_pink_barrier_is_built_for_each_shape(panda, shape):
 
-    with pytest.raises(InputError) as e:
-        make_peer("pink", panda, scene=read_scene(POLE))
-    assert "table" in str(e.value) and "pink" in str(e.value) and "\n" not in str(e.value)
+    from afstik.constraints.distance import SECURITY
+    from afstik.peers import make_peer
+    from afstik.scene.distance import sphere_distance
+
+    peer = make_peer("pink", panda, scene=Scene([shape]))
+    peer.start(panda.q_ref)
+    gm = peer.config.collision_model
+    ob = gm.getGeometryId(f"obstacle_{shape.name}")
+    assert ob < gm.ngeoms and len(gm.collisionPairs) > 0
+    assert all(ob in (p.first, p.second) for p in gm.collisionPairs)
+    (barrier,) = peer.barriers
+    assert barrier.d_min == SECURITY and barrier.dim == len(gm.collisionPairs)
+    from afstik.peers.pink_scene import _placed
+
+    geometry, placement = _placed(shape)
+    import coal
+
+    p = np.array([0.45, 0.05, 0.3])
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    d = coal.distance(geometry, coal.Transform3s(placement.rotation, placement.translation),
+                      coal.Sphere(0.02), coal.Transform3s(np.eye(3), p), req, res)  # fmt: skip
+    assert abs(d - sphere_distance(p, 0.02, shape).distance) < 1e-6
+    v = peer.velocity(panda.fk(panda.q_ref)[:3], 1e-3)  # the barrier is in pink's QP
+    assert np.all(np.isfinite(v))
 
 
 def test_bad_safety_distances_are_refused(panda):
@@ -64,7 +86,7 @@ def test_bad_safety_distances_are_refused(panda):
         MinkIK(panda, scene=read_scene(POLE), collision_gain=1.5)
 
 
-def _min_distance(panda, scene, with_scene: bool) -> float:
+def _min_distance(peer, panda, scene, with_scene: bool) -> float:
     from afstik.constraints import DistanceLimit
     from afstik.paths.spatial import path_for_robot
     from afstik.peers import make_peer
@@ -73,7 +95,7 @@ def _min_distance(panda, scene, with_scene: bool) -> float:
     from afstik.sim.simulator import simulate
 
     res = simulate(
-        make_peer("mink", panda, scene=scene if with_scene else None),
+        make_peer(peer, panda, scene=scene if with_scene else None),
         path_for_robot(panda, panda.q_ref, "figure-eight"), panda.q_ref, dt=1e-3,
         duration=DURATION, backend="python", plant=MujocoPlant(panda),
         limits=JointLimits.from_robot(panda, "enforce"),
@@ -87,9 +109,10 @@ def _min_distance(panda, scene, with_scene: bool) -> float:
 DURATION = 2.5  # s: the hand reaches the pole on the default figure-eight
 
 
-def test_mink_keeps_clear_of_the_pole_with_its_limit(panda):
+@pytest.mark.parametrize("peer", ["mink", "pink"])
+def test_the_peer_keeps_clear_of_the_pole_with_its_limit(panda, peer):
     scene = read_scene(POLE)
-    free = _min_distance(panda, scene, False)
-    kept = _min_distance(panda, scene, True)
+    free = _min_distance(peer, panda, scene, False)
+    kept = _min_distance(peer, panda, scene, True)
     assert free < 0.0  # without the limit the arm's spheres cut into the pole
     assert kept > free + 0.01
