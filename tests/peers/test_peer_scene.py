@@ -116,3 +116,12 @@ def test_the_peer_keeps_clear_of_the_pole_with_its_limit(panda, peer):
     kept = _min_distance(peer, panda, scene, True)
     assert free < 0.0  # without the limit the arm's spheres cut into the pole
     assert kept > free + 0.01
+
+
+def test_pink_refuses_a_scene_on_another_robot_in_one_line():
+    from afstik.kinematics.urdf import load_robot
+    from afstik.peers import make_peer
+
+    with pytest.raises(InputError) as e:
+        make_peer("pink", load_robot("ur5"), scene=read_scene(POLE))
+    assert "pole" in str(e.value) and "ur5" in str(e.value) and "\n" not in str(e.value)

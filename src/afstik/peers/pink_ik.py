@@ -17,6 +17,7 @@ import numpy as np
 
 from afstik.constraints.distance import SECURITY
 from afstik.peers.base import ORIENTATION_COST, POSITION_COST, POSTURE_COST, SOLVER, VelocityIK
+from afstik.peers.pink_scene import check_robot
 from afstik.scene.scene import Scene
 
 __all__ = ["PinkIK"]
@@ -30,6 +31,8 @@ class PinkIK(VelocityIK):
     def __init__(self, model, task_gain: float = 1.0, kp: float = 1e4, kd: float = 200.0,
                  scene: Scene | None = None, security: float = SECURITY):  # fmt: skip
         super().__init__(model, task_gain, kp, kd)
+        if scene is not None:
+            check_robot(model, scene)
         self.scene, self.security = scene, security
 
     def start(self, q0: np.ndarray) -> None:

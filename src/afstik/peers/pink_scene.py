@@ -30,7 +30,7 @@ from afstik.errors import InputError
 from afstik.scene.scene import Scene
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Sphere
 
-__all__ = ["collision_model"]
+__all__ = ["collision_model", "check_robot"]
 
 #: Joint step (rad) of the check that a pair's distance moves with the joints.
 _PROBE = 1e-3
@@ -60,6 +60,13 @@ def _placed(ob):
     raise InputError("obstacle", getattr(ob, "name", ob), "a sphere, capsule, box or half-space")
 
 
+def check_robot(robot, scene: Scene) -> None:
+    """Refuse ``scene`` in one line unless ``robot`` is the Panda (the one collision model)."""
+    if robot.name != "panda":
+        raise InputError("scene", scene.names, "a scene for pink on the Panda only (its "
+                         f"collision capsules); {robot.name} has none")  # fmt: skip
+
+
 def _distances(robot, gm, q) -> np.ndarray:
     import pinocchio as pin
 
@@ -75,6 +82,7 @@ def collision_model(robot, scene: Scene, q0):
 
     from afstik.kinematics.urdf import example_robot_data_root
 
+    check_robot(robot, scene)
     root = Path(example_robot_data_root())
     urdf = root / "panda_description/urdf/panda_collision.urdf"
     gm = pin.buildGeomFromUrdf(robot.model, str(urdf), pin.GeometryType.COLLISION,
