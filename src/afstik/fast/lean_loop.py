@@ -49,7 +49,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from afstik.fast.jit import JIT, compiled
-from afstik.fast.mujoco_loop import TorqueSide, _torque_side, apply_torque, keep_qacc
+from afstik.fast.mujoco_loop import (
+    TorqueSide,
+    _torque_side,
+    apply_torque,
+    keep_qacc,
+    take_state,
+)
 from afstik.fast.urdf_step import _entry_point
 from afstik.plants.inverse_dynamics import PinocchioRNEA
 from afstik.plants.mujoco import MujocoPlant
@@ -108,18 +114,9 @@ def read_into(q, qd, ts, bad, lim):
     ``lim`` (3, n): enforced lower, upper (rad) and velocity (rad/s) limits, or
     (0, n) when none are. Returns whether the state left them.
     """
-    idx = ts.idx
-    take_acc = ts.counts[2] == 1
+    take_state(q, qd, ts, bad)
     left = False
     for j in range(q.size):
-        if bad:
-            q[j] = np.nan
-            qd[j] = np.nan
-        else:
-            q[j] = ts.qpos[idx[j]]
-            qd[j] = ts.qvel[idx[j]]
-        if take_acc:
-            ts.qacc_first[j] = ts.qacc[idx[j]]
         if lim.shape[0] == 3 and (q[j] < lim[0, j] or q[j] > lim[1, j] or abs(qd[j]) > lim[2, j]):
             left = True
     return left

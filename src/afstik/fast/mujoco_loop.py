@@ -178,15 +178,11 @@ def keep_qacc(ts):
 
 
 @compiled(JIT)
-def read_state(q, qd, ts, bad, ctl):
-    """The state after MuJoCo's steps into ``q, qd`` (NaN if ``bad``).
-
-    Returns `NEED_CLAMP` when it left the joint limits ``ctl`` enforces, else ``OK``.
-    """
-    n = q.size
+def take_state(q, qd, ts, bad):
+    """MuJoCo's new state into ``q, qd`` (NaN if ``bad``); ``qacc`` kept with one sub-step."""
     idx = ts.idx
     take_acc = ts.counts[2] == 1
-    for j in range(n):
+    for j in range(q.size):
         if bad:
             q[j] = np.nan
             qd[j] = np.nan
@@ -195,6 +191,16 @@ def read_state(q, qd, ts, bad, ctl):
             qd[j] = ts.qvel[idx[j]]
         if take_acc:
             ts.qacc_first[j] = ts.qacc[idx[j]]
+
+
+@compiled(JIT)
+def read_state(q, qd, ts, bad, ctl):
+    """The state after MuJoCo's steps into ``q, qd`` (NaN if ``bad``).
+
+    Returns `NEED_CLAMP` when it left the joint limits ``ctl`` enforces, else ``OK``.
+    """
+    n = q.size
+    take_state(q, qd, ts, bad)
     code = OK
     if left_limits(ctl, q, qd, n):
         code = NEED_CLAMP
