@@ -217,3 +217,19 @@ def test_seeds_on_dask_give_each_seed_what_one_seed_gives_here(tmp_path):
     assert (tmp_path / "s" / "seed1" / "heldout.csv").read_text() == (
         tmp_path / "one" / "heldout.csv"
     ).read_text()
+
+
+def test_a_tune_with_another_inverse_writes_it_into_the_best_file(tmp_path):
+    """The held-out runs took ``--inverse qp``: the best file alone repeats the paper row."""
+    out = tmp_path / "t"
+    assert main(["tune", "--quick", "--budget", "2", "--method", "cik", "--inverse", "qp",
+                 "--out", str(out)]) == 0  # fmt: skip
+    cfg = out / "best_cik.toml"
+    assert tomllib.loads(cfg.read_text())["inverse"] == "qp"
+    assert main(["run", "--config", str(cfg), "--out", str(tmp_path / "r")]) == 0
+    met = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    with open(out / "heldout.csv", newline="") as fh:
+        (row,) = [r for r in csv.DictReader(fh) if r["scenario"] == "paper-planar2-figure-eight"
+                  and r["tuned"] == "yes"]  # fmt: skip
+    mine = met["IAE"]["x"] + met["IAE"]["y"]
+    assert abs(mine - float(row["IAE"])) <= 1e-9 * max(1.0, abs(mine))

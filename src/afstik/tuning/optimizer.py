@@ -392,7 +392,7 @@ def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None,
     [`heldout_task`][afstik.tuning.optimizer.heldout_task]); otherwise they are computed here.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] (already saved).
     """
-    from afstik.tuning.objective import Objective, run_fields
+    from afstik.tuning.objective import Objective
     from afstik.tuning.result import TuningResult
     from afstik.tuning.scenarios import paper_keys, scenario_set
 
@@ -433,9 +433,18 @@ def run_tuning(spec: TuneSpec, *, out, client=None, command: str = "", log=None,
         rows = _heldout(spec, arms, best)
     res = TuningResult(spec.robot, settings, best, {m: runs[m].evaluations for m in labels}, rows,
                        {**paper_keys(spec.robot, spec.seed, spec.quick, spec.task, spec.plant),
-                        **run_fields(None, spec.nullspace)})  # fmt: skip
+                        **_run_keys(spec)})  # fmt: skip
     res.save(out)
     return res
+
+
+def _run_keys(spec: TuneSpec) -> dict:
+    """The experiment-file keys every run of the tune had beyond its scenario's own: the
+    inverse (when not the default DLS) and the null-space task, so that
+    ``best_<method>.toml`` alone repeats the paper row."""
+    from afstik.tuning.objective import run_fields
+
+    return run_fields(None if spec.inverse == "dls" else spec.inverse, spec.nullspace)
 
 
 def _heldout(spec: TuneSpec, arms, best: dict) -> list:
