@@ -104,8 +104,7 @@ def test_auto_falls_back_with_a_reason(robots):
     ctrl = make_controller("cik", robot)
     plant = MujocoPlant(robot)
     assert unsupported_reason(ctrl, robot, plant) == ""
-    # actuator limits and a measurement delay have a compiled form
-    assert unsupported_reason(ctrl, robot, plant, plant_limits=True) == ""
+    # actuator limits and a measurement delay have a compiled form (the run below)
     act = ActuatorLimits(np.full(7, 10.0), np.full(7, 1e3))
     traj = path_for_robot(robot, robot.q_ref, "figure-eight")
     res = simulate(ctrl, traj, robot.q_ref, duration=0.01, plant=plant, actuators=act,
@@ -255,8 +254,7 @@ def test_every_panda_mujoco_scenario_is_compiled(name):
     for s in scenarios:
         b = build_run(s.scenario)
         assert b.dynamics is not None, s.name
-        why = mujoco_loop.unsupported_reason(b.controller, b.plant, b.dynamics, b.limits,
-                                             b.plant_limited)  # fmt: skip
+        why = mujoco_loop.unsupported_reason(b.controller, b.plant, b.dynamics, b.limits)
         assert why == "", f"{s.name}: {why}"
         limited += b.plant_limited
     assert limited > 0  # the set has saturation or delay scenarios

@@ -207,7 +207,7 @@ def read_state(q, qd, ts, bad, ctl):
     return code
 
 
-def choose_backend(backend, controller, plant, dynamics, limits=None, plant_limits=False) -> str:
+def choose_backend(backend, controller, plant, dynamics, limits=None) -> str:
     """Resolve ``"auto" | "fast" | "python"`` for a run on the dynamic plant ``dynamics``.
 
     ``"fast"`` when `unsupported_reason` is empty, else ``"python"``; an explicit
@@ -217,7 +217,7 @@ def choose_backend(backend, controller, plant, dynamics, limits=None, plant_limi
     check_choice("backend", backend, BACKENDS)
     if backend == "python":
         return backend
-    why = unsupported_reason(controller, plant, dynamics, limits, plant_limits)
+    why = unsupported_reason(controller, plant, dynamics, limits)
     if why and backend == "fast":
         raise InputError(
             "backend", backend, f"auto or python with the {dynamics.name} plant here: {why}"
@@ -225,13 +225,11 @@ def choose_backend(backend, controller, plant, dynamics, limits=None, plant_limi
     return "python" if why else "fast"
 
 
-def unsupported_reason(controller, plant, dynamics, limits=None, plant_limits=False) -> str:
+def unsupported_reason(controller, plant, dynamics, limits=None) -> str:
     """Why this run on ``dynamics`` has no compiled loop, or ``""`` if it has one.
 
     ``plant``: the robot ``x_e`` is measured on; ``dynamics``: the
-    [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant]; ``plant_limits``: the run
-    has actuator limits or a measurement delay (both compiled: the flag changes
-    nothing, it is taken for the callers that decide it). Compiled: every controller,
+    [`MujocoPlant`][afstik.plants.mujoco.MujocoPlant]. Compiled: every controller,
     task and joint-limit handling that the URDF step compiles
     ([`afstik.fast.urdf_loop.unsupported_reason`][afstik.fast.urdf_loop.unsupported_reason]),
     with the Pinocchio RNEA torque layer, payload, friction, torque noise,

@@ -317,10 +317,8 @@ def _pick_backend(
     if not isinstance(dynamics, KinematicPlant):
         from afstik.fast import mujoco_loop  # the kernels' import cost: only for dynamic plants
 
-        plant_limits = actuators is not None or delay.steps > 0
-        return mujoco_loop.choose_backend(
-            backend, controller, plant, dynamics, limits, plant_limits
-        )
+        # actuator limits and a delay are compiled on the MuJoCo plant: no flag for them
+        return mujoco_loop.choose_backend(backend, controller, plant, dynamics, limits)
     return choose_backend(
         backend, controller, plant, limits, plant_limits=actuators is not None or delay.steps > 0
     )

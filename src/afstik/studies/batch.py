@@ -122,9 +122,7 @@ def _loop_of(b: BuiltRun, backend: str) -> str:
     if b.dynamics is not None:  # the MuJoCo plant: its compiled loop where it has one
         from afstik.fast import mujoco_loop
 
-        return mujoco_loop.choose_backend(
-            backend, b.controller, b.plant, b.dynamics, b.limits, b.plant_limited
-        )
+        return mujoco_loop.choose_backend(backend, b.controller, b.plant, b.dynamics, b.limits)
     return choose_backend(backend, b.controller, b.plant, b.limits, plant_limits=b.plant_limited)
 
 
