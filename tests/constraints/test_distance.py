@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from afstik.constraints import ConstrainedStep
 from afstik.constraints import distance as distance_mod
-from afstik.constraints.distance import SECURITY, DistanceLimit
+from afstik.constraints.distance import BREACH, SECURITY, DistanceLimit
 from afstik.errors import InputError
 from afstik.scene import Box, Capsule, HalfSpace, Scene, Sphere
 
@@ -147,12 +147,50 @@ def test_stacked_terms_equal_the_frame_jacobian_of_each_sphere(panda):
             assert P[0].distance[a] == pytest.approx(one.distance, abs=1e-12)
 
 
-def test_the_compiled_backend_refuses_distance_rows_and_says_why(panda):
+def test_auto_runs_distance_rows_on_the_compiled_loop(panda):
+    # the compiled rows (afstik.fast.distance_rows) are checked against these in tests/fast
     from afstik import make_controller, simulate
     from afstik.paths.spatial import path_for_robot
 
     lim = DistanceLimit(panda, Scene([Sphere("ball", [0.3, 0.0, 0.2], 0.05)]))
     ctrl = make_controller("cik", panda, inverse=ConstrainedStep(extra=[lim]))
     path = path_for_robot(panda, panda.q_ref, "figure-eight")
-    with pytest.raises(InputError, match="limit DistanceLimit has no compiled form"):
-        simulate(ctrl, path, panda.q_ref, duration=0.01, backend="fast")
+    res = simulate(ctrl, path, panda.q_ref, duration=0.01, backend="auto")
+    assert res.meta["backend"] == "fast"
+    assert res.constraints["limits"][-1]["min_distance"]["ball"] < np.inf
+
+
+def _through(panda, ball, duration, backend="python"):
+    from afstik import make_controller, simulate
+    from afstik.paths.spatial import path_for_robot
+
+    step = ConstrainedStep(extra=[DistanceLimit(panda, ball)])
+    ctrl = make_controller("cik", panda, inverse=step)
+    path = path_for_robot(panda, panda.q_ref, "figure-eight")
+    return simulate(ctrl, path, panda.q_ref, duration=duration, backend=backend)
+
+
+def test_a_path_through_an_obstacle_is_held_off_it_and_the_reason_names_the_obstacle(panda):
+    from afstik.sim.result import DEGRADED_ERROR
+
+    # a ball of 4 cm about the path's point at 3 s: the hand cannot follow the path through it
+    ball = Scene([Sphere("ball", [0.30687, 0.19021, 0.43985], 0.04)])
+    res = _through(panda, ball, 4.0, backend="fast")
+    closest = res.constraints["limits"][-1]["closest"]["ball"]
+    assert closest["distance"] > BREACH * SECURITY  # kept clear: no collision
+    assert res.status == "degraded"
+    assert res.reason.startswith("RMS") and f"beyond {DEGRADED_ERROR:g}" in res.reason
+    assert "held off it by a distance row" in res.reason and "obstacle 'ball'" in res.reason
+    assert "not kept" not in res.reason
+
+
+def test_a_pair_that_starts_inside_an_obstacle_is_a_breach(panda):
+    # a 12 cm ball that link 6's spheres start 1.2 mm deep in: the rows push them out, but the
+    # pair was not kept at d_s
+    ball = Scene([Sphere("ball", [0.2655, 0.2483, 0.6165], 0.12)])
+    res = _through(panda, ball, 0.3, backend="fast")
+    assert res.status == "degraded"
+    why = "obstacle 'ball' not kept at 20 mm: the sphere on panda_link6 came to -1.2 mm"
+    assert res.reason == why
+    lim = DistanceLimit(panda, ball)
+    assert lim.breach() == "" and lim.closest_pair() == ""  # nothing recorded yet

@@ -35,6 +35,17 @@ only the base's own motion would change) are left out. Only robot against
 obstacle pairs are rows; the robot's own links are not checked against
 each other.
 
+What a run reports. ``min_distance`` is each obstacle's smallest distance over
+the run, every sphere counted (a sphere no joint moves included: a scene that
+cuts the base shows there). ``closest`` is, per obstacle, the closest pair that
+had a row: its distance and the sphere's frame. A pair whose row could not keep
+it at ``d_s``, closer than ``BREACH`` ``d_s`` (the solver fell back, say, or other
+limits left no room), makes the run ``degraded``, and the reason names the
+obstacle and the frame ([`breach`][afstik.constraints.distance.DistanceLimit.breach]).
+A path that runs through an obstacle is held off by its rows: the run is off
+its path rather than in a collision, and when it is judged so the reason adds
+the obstacle that held it.
+
 Example: a ball 12 cm below the Panda's hand at rest gives seven rows, one per
 sphere of the hand and fingers within ``d_i``; at rest each allows an approach
 of ``xi (d - d_s) / (d_i - d_s) / dt`` m/s^2 at most
@@ -61,7 +72,7 @@ from afstik.scene.body import RobotSpheres, panda_spheres
 from afstik.scene.distance import contacts, sphere_distance
 from afstik.scene.scene import Scene
 
-__all__ = ["DistanceLimit", "PairRow", "PairTerms", "INFLUENCE", "SECURITY", "DAMPING"]
+__all__ = ["DistanceLimit", "PairRow", "PairTerms", "INFLUENCE", "SECURITY", "DAMPING", "BREACH"]
 
 #: Influence distance ``d_i`` (m): pairs farther apart give no row.
 INFLUENCE = 0.10
@@ -69,6 +80,10 @@ INFLUENCE = 0.10
 SECURITY = 0.02
 #: Damping ``xi`` (m/s): the approach speed allowed at ``d = d_i``.
 DAMPING = 0.5
+#: A pair with a row that comes closer than this share of ``d_s`` was not kept: the
+#: damper settles at ``d_s`` and overshoots it by a few tenths of a millimetre on the
+#: Panda's figure-eight, so half of it is well past what the rows allow.
+BREACH = 0.5
 
 
 #: The Levi-Civita symbol: ``(a x b)_i = EPS_ijk a_j b_k``.
@@ -155,7 +170,7 @@ class DistanceLimit(Limit):
         uniq, self._slot = np.unique(joints, return_inverse=True)
         self._joints = [int(j) for j in uniq]  # the moving joints; each sphere's slot in them
         self._local_h = np.hstack([self._local, np.ones((len(frames), 1))])
-        self.min_distance = {name: np.inf for name in scene.names}
+        self.reset()
 
     def _add_frame(self, i: int) -> int:
         """A frame at sphere ``i``'s centre on its link; its id."""
@@ -242,10 +257,37 @@ class DistanceLimit(Limit):
     def reset(self) -> None:
         """Forget the smallest distances recorded."""
         self.min_distance = {name: np.inf for name in self.scene.names}
+        #: per obstacle, the closest pair that had a row: ``(distance in m, sphere)``
+        self.closest: dict[str, tuple[float, int]] = {n: (np.inf, -1) for n in self.scene.names}
+
+    def keep_closest(self, obstacle: int, distance: float, sphere: int) -> None:
+        """Record a pair that had a row (its distance in m), if it is the obstacle's closest."""
+        name = self.scene.names[obstacle]
+        if distance < self.closest[name][0]:
+            self.closest[name] = (float(distance), int(sphere))
+
+    def breach(self) -> str:
+        """The obstacles a pair with a row came closer to than ``BREACH d_s``, and the frames."""
+        out = []
+        for name, (d, s) in self.closest.items():
+            if d < BREACH * self.security:
+                frame = self.spheres.frames[s]
+                kept = f"obstacle {name!r} not kept at {self.security * 1e3:g} mm"
+                out.append(f"{kept}: the sphere on {frame} came to {d * 1e3:.1f} mm")
+        return "; ".join(out)
+
+    def closest_pair(self) -> str:
+        """The obstacle with the closest pair that had a row, as words (``""`` if none had)."""
+        name, (d, s) = min(self.closest.items(), key=lambda kv: kv[1][0])
+        if s < 0:
+            return ""
+        return f"obstacle {name!r}, {d * 1e3:.1f} mm from the sphere on {self.spheres.frames[s]}"
 
     def rows(self, q, qd, dt):
         t = self.terms(q, qd)
         keep = np.linalg.norm(t.J_d, axis=1) >= 1e-9
+        for a in np.flatnonzero(keep):
+            self.keep_closest(int(t.obstacle[a]), float(t.distance[a]), int(t.sphere[a]))
         band = self.influence - self.security
         damper = self.damping * (t.distance[keep] - self.security) / band
         lower = -(damper + t.d_dot[keep]) / dt - t.jdot_qd[keep]
@@ -260,6 +302,10 @@ class DistanceLimit(Limit):
             "obstacles": list(self.scene.names),
             "spheres": len(self.spheres),
             "min_distance": {k: float(v) for k, v in self.min_distance.items()},
+            "closest": {
+                k: {"distance": d, "frame": self.spheres.frames[s]} if s >= 0 else None
+                for k, (d, s) in self.closest.items()
+            },
         }
 
     def __repr__(self):

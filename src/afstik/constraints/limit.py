@@ -82,6 +82,15 @@ class Limit(ABC):
     def reset(self) -> None:  # noqa: B027 - most limits record nothing
         """Before a run: forget what the limit recorded over the last one."""
 
+    def breach(self) -> str:
+        """After a run: why it did not keep this limit (the run is then ``degraded``), or ``""``.
+
+        Most limits are kept by the step by construction, or their misses show
+        as clamps; a [`DistanceLimit`][afstik.constraints.distance.DistanceLimit] names the
+        pair that came too close.
+        """
+        return ""
+
 
 def positive_bounds(field: str, value, n: int | None = None) -> np.ndarray:
     """One bound > 0 per joint (``inf`` for none) from a number or a sequence."""

@@ -290,6 +290,23 @@ class ConstrainedStep(Inverse):
         want = {i for i, lim in enumerate(self.limits) if kinds is None or lim.kind in kinds}
         return np.array([k for k, a in enumerate(self._active) if want & set(a)], dtype=int)
 
+    def breach(self) -> str:
+        """The limits the run did not keep, as one line, or ``""``
+        ([`Limit.breach`][afstik.constraints.limit.Limit.breach])."""
+        return "; ".join(why for why in (lim.breach() for lim in self.limits) if why)
+
+    def held_off(self, start: int) -> str:
+        """Which obstacle held the run off its path: ``""`` unless a distance row was active
+        on at least half the samples from ``start`` on."""
+        held = self.held_samples(("distance",))
+        late = len(self._active) - start
+        count = int(np.count_nonzero(held >= start))
+        if late <= 0 or count < 0.5 * late:
+            return ""
+        near = (getattr(lim, "closest_pair", str)() for lim in self.limits)
+        pairs = [p for p in near if p]
+        return f"held off it by a distance row on {count} of {late} samples ({'; '.join(pairs)})"
+
     def report(self) -> dict:
         """The ``constraints`` entry of ``metrics.json``.
 

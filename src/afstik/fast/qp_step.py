@@ -16,7 +16,10 @@ sample ``k`` costs
    per joint from the acceleration, velocity and position (braking-distance) limits,
    the torque rows ``M``, ``-tau_max - h <= M qdd <= tau_max - h``, all shifted by
    ``qdd_u`` and tightened by the step's ``tolerance``, and the warm start (the
-   previous optimum's multipliers, as DAQP's ``daqp_dual_init_active`` sets it);
+   previous optimum's multipliers, as DAQP's ``daqp_dual_init_active`` sets it),
+   and a scene's distance rows ([`afstik.fast.distance_rows`][afstik.fast.distance_rows]:
+   one row per sphere and obstacle closer than ``d_i``, so the number of rows DAQP
+   sees changes from sample to sample);
 3. DAQP's own C function ``daqp_quadprog`` from the library of the ``daqp`` wheel,
    called through ctypes on memory allocated once per run (the Python ``daqp.solve``
    costs 8-13 us per call here, the C call about 1 us plus the solve);
@@ -44,16 +47,25 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba.experimental import structref
 
+from afstik.fast.distance_rows import distance_rows, no_scene, placements_view, scene_data
 from afstik.fast.jit import INLINE, JIT, compiled
 from afstik.fast.records import OK, Dims
 from afstik.fast.step import hold
-from afstik.fast.urdf_step import NEED_CLAMP, _entry_point, _Record, left_limits, urdf_command
+from afstik.fast.urdf_step import (
+    NEED_CLAMP,
+    _entry_point,
+    _Record,
+    joint_offsets_of,
+    left_limits,
+    urdf_command,
+)
 
 __all__ = ["unsupported_reason", "QPData", "qp_data", "qp_rows", "qp_finish", "QPRun", "daqp_c"]
 
 #: Limit codes of `QPData` ``kind``.
-ACC, VEL, POS, TORQUE = 0, 1, 2, 3
-_CODES = {"acceleration": ACC, "velocity": VEL, "position": POS, "torque": TORQUE}
+ACC, VEL, POS, TORQUE, DISTANCE = 0, 1, 2, 3, 4
+_CODES = {"acceleration": ACC, "velocity": VEL, "position": POS, "torque": TORQUE,
+          "distance": DISTANCE}  # fmt: skip
 #: DAQP's stand-in for an infinite bound (as the readable step).
 _INF = 1e30
 #: A state that is no longer viable asks for this fraction of the braking (position.py).
@@ -72,7 +84,7 @@ class QPRecordType(_Record):
 class QPData(structref.StructRefProxy):
     """The constrained step's data of one run (numba reads it field by field).
 
-    ``kind`` (L,): code of each limit (`ACC`, `VEL`, `POS`, `TORQUE`), in the
+    ``kind`` (L,): code of each limit (`ACC`, `VEL`, `POS`, `TORQUE`, `DISTANCE`), in the
     step's order; ``par`` (L, 5, n): its vectors (acceleration / velocity: the
     bound; position: upper and lower limit less the margin, braking, free upper,
     free lower; torque: ``tau_max``); ``sc`` (L, 2): the position limit's ``c,
@@ -82,13 +94,16 @@ class QPData(structref.StructRefProxy):
     khi``: the limit each bound came from; ``xu``: ``qdd_u``; ``lam0``, ``warm``:
     the warm start; ``res_i``: the result struct as int32; ``ACT`` (N, n + r),
     ``NACT``, ``FLAG`` (N,): active limits, their number (-1: the solver failed)
-    and DAQP's exit flag per sample; ``count``: samples solved.
+    and DAQP's exit flag per sample; ``count``: samples solved; ``scene``: the
+    `SceneData` of a distance limit (empty without one); ``used``: the bounds and
+    rows of this sample's QP and of the warm start's; ``prob_i``: DAQP's problem
+    struct as int32 (its ``m`` is set to ``used[0]`` each sample).
     """
 
 
 _QP_FIELDS = (
     "kind par sc scal Mv hv H A bu bl sense lam x lo up gx klo khi xu lam0 warm res_i "
-    "ACT NACT FLAG count"
+    "ACT NACT FLAG count scene used prob_i"
 ).split()
 structref.define_proxy(QPData, QPRecordType, _QP_FIELDS)
 
@@ -128,7 +143,8 @@ def _box(kd, p, sc, q, qd, dt, j):
 
 @compiled(INLINE)
 def _stack(qp, q, qd, dt, n):
-    """``lo, up`` (n simple bounds, then the torque rows into ``A``) and their limits."""
+    """``lo, up`` (n simple bounds, then the torque and distance rows into ``A``) and their
+    limits; returns the number of bounds and rows."""
     # the record's fields as locals: each field read in a loop costs a reference count
     lo, up, klo, khi, A, Mv, hv = qp.lo, qp.up, qp.klo, qp.khi, qp.A, qp.Mv, qp.hv
     kind, par, sc = qp.kind, qp.par, qp.sc
@@ -151,6 +167,9 @@ def _stack(qp, q, qd, dt, n):
                 khi[row + j] = i
             row += n
             continue
+        if kd == DISTANCE:
+            row = distance_rows(qp.scene, (A, lo, up, klo, khi), qd, dt, row, i)
+            continue
         s = sc[i]
         for j in range(n):
             lj, uj = _box(kd, p, s, q, qd, dt, j)
@@ -160,23 +179,25 @@ def _stack(qp, q, qd, dt, n):
             if khi[j] < 0 or uj < up[j]:
                 up[j] = uj
                 khi[j] = i
+    return row
 
 
 @compiled(INLINE)
-def _shift(qp, J, qdd, lam2, n, m):
+def _shift(qp, J, qdd, lam2, n, m, mt):
     """Bounds on ``delta = qdd - qdd_u`` (tightened), ``H``, and the warm start's senses."""
     lo, up, gx, A, xu, H = qp.lo, qp.up, qp.gx, qp.A, qp.xu, qp.H
     bu, bl, sense, lam0 = qp.bu, qp.bl, qp.sense, qp.lam0
-    tol, rho, warm = qp.scal[0], max(lam2, qp.scal[1]), qp.warm[0]
+    # the warm start only for a QP of as many bounds and rows (as the readable step)
+    tol, rho, warm = qp.scal[0], max(lam2, qp.scal[1]), qp.warm[0] != 0 and qp.used[1] == mt
     for j in range(n):
         xu[j] = qdd[j]
         gx[j] = qdd[j]
-    for i in range(A.shape[0]):
+    for i in range(mt - n):
         acc = 0.0
         for j in range(n):
             acc += A[i, j] * qdd[j]
         gx[n + i] = acc
-    for i in range(lo.size):
+    for i in range(mt):
         side = up[i] if np.isfinite(up[i]) else (lo[i] if np.isfinite(lo[i]) else 0.0)
         slack = tol * max(1.0, abs(side))
         bu[i] = min(up[i] - slack - gx[i], _INF)
@@ -201,8 +222,10 @@ def qp_data(k, rob, run, qp):
     """The QP data of sample ``k`` in ``qp``, once ``run.qdd`` holds ``qdd_u`` and ``run.J`` the
     model's Jacobian (whatever kinematics filled them: Pinocchio's or a planar arm's)."""
     n = run.q.size
-    _stack(qp, run.q, run.qd, run.dt, n)
-    _shift(qp, run.J, run.qdd, run.LAM[k], n, rob.rows.size)
+    mt = _stack(qp, run.q, run.qd, run.dt, n)
+    qp.used[0] = mt
+    qp.prob_i[1] = mt  # DAQP's m: bounds and rows of this sample
+    _shift(qp, run.J, run.qdd, run.LAM[k], n, rob.rows.size, mt)
 
 
 @compiled(JIT)
@@ -231,8 +254,10 @@ def qp_finish(k, code, ctl, run, qp, integrate):
             ok = False
     qp.FLAG[k] = flag
     c = 0
+    mt = qp.used[0]
     if ok:
-        for i in range(lam.size):
+        qp.used[1] = mt
+        for i in range(mt):
             lam0[i] = lam[i]
             if lam[i] != 0.0:
                 act[k, c] = khi[i] if lam[i] > 0.0 else klo[i]
@@ -324,6 +349,7 @@ class _Memory:
                    self.bl.ctypes.data, self.sense.ctypes.data, 0]  # fmt: skip
         self.res[:16].view(np.uint64)[:] = self.x.ctypes.data, self.lam.ctypes.data
         self.res_i = self.res.view(np.int32)
+        self.prob_i = self.prob.view(np.int32)
         self.prob_p, self.res_p = self.prob.ctypes.data, self.res.ctypes.data
 
 
@@ -336,7 +362,13 @@ def unsupported_reason(controller) -> str:
     ([`NominalDynamics`][afstik.constraints.torque.NominalDynamics] of a
     [`PinocchioRNEA`][afstik.plants.inverse_dynamics.PinocchioRNEA]).
     """
-    from afstik.constraints import AccelerationLimit, PositionLimit, TorqueLimit, VelocityLimit
+    from afstik.constraints import (
+        AccelerationLimit,
+        DistanceLimit,
+        PositionLimit,
+        TorqueLimit,
+        VelocityLimit,
+    )
     from afstik.controllers.inverse import DampedLeastSquares, ExactInverse
 
     step = controller.inverse
@@ -344,16 +376,37 @@ def unsupported_reason(controller) -> str:
         return f"unconstrained inverse {type(step.unconstrained).__name__} has no compiled form"
     if step.weights is not None:
         return "task weights of the constrained step have no compiled form"
-    kinds = (AccelerationLimit, VelocityLimit, PositionLimit, TorqueLimit)
+    kinds = (AccelerationLimit, VelocityLimit, PositionLimit, TorqueLimit, DistanceLimit)
     for lim in step.limits:
         if type(lim) not in kinds:
             return f"limit {type(lim).__name__} has no compiled form"
         if type(lim) is TorqueLimit and lim.dynamics._pin is None:
             return "a torque limit on a model other than Pinocchio's has no compiled form"
-    if sum(type(lim) is TorqueLimit for lim in step.limits) > 1:
-        return "more than one torque limit has no compiled form"
+        if type(lim) is DistanceLimit:
+            why = _distance_reason(controller, lim)
+            if why:
+                return why
+    for kind in (TorqueLimit, DistanceLimit):
+        if sum(type(lim) is kind for lim in step.limits) > 1:
+            return f"more than one {kind.kind} limit has no compiled form"
     if daqp_c() is None:
         return "the daqp wheel's C interface is not the one this step was written for"
+    return ""
+
+
+def _distance_reason(controller, lim) -> str:
+    """Why a [`DistanceLimit`][afstik.constraints.distance.DistanceLimit] has no compiled form in
+    this controller's run, or ``""``: its rows read the compiled run's own Pinocchio data,
+    so its robot must be the controller's model, evaluated at the controller's angles."""
+    from afstik.fast.urdf_step import _urdf_of
+
+    robot, _ = _urdf_of(controller.model)
+    if robot is None or list(lim.robot.model.names) != list(robot.model.names):
+        return "a distance limit on a robot other than the controller's has no compiled form"
+    if joint_offsets_of(controller.model) is not None:
+        return "a distance limit on a model with joint offsets has no compiled form"
+    if placements_view(robot.model, robot.model.createData()) is None:
+        return "this Pinocchio build does not lay out oMi as one array"
     return ""
 
 
@@ -371,7 +424,7 @@ def _limit_arrays(limits, n: int):
             par[i, 0] = lim.qd_max
         elif lim.kind == "torque":
             par[i, 0] = lim.tau_max
-        else:
+        elif lim.kind == "position":
             par[i] = lim._hi, lim._lo, lim.braking, lim._free_hi, lim._free_lo
             sc[i] = INTEGRATORS[lim.integrator]
     return kind, par, sc
@@ -387,12 +440,22 @@ class QPRun:
     """
 
     def __init__(self, step, cr, N: int, integrate: bool):
-        from afstik.constraints import TorqueLimit
+        from afstik.constraints import DistanceLimit, TorqueLimit
 
         n = cr.robot.n_joints
         self.step, self.integrate = step, bool(integrate)
         torque = [lim for lim in step.limits if type(lim) is TorqueLimit]
+        distance = [lim for lim in step.limits if type(lim) is DistanceLimit]
+        self.distance = distance[0] if distance else None
+        scene = no_scene(n)
         r = n * len(torque)
+        if self.distance is not None:  # at most one row per sphere and obstacle
+            lim = self.distance
+            self.dmin = np.array([lim.min_distance[o] for o in lim.scene.names], dtype=float)
+            self.close = np.array([lim.closest[o][0] for o in lim.scene.names], dtype=float)
+            self.csph = np.array([lim.closest[o][1] for o in lim.scene.names], dtype=np.int64)
+            scene = scene_data(lim, cr.robot.model, cr.data, self.dmin, self.close, self.csph)
+            r += len(self.distance.spheres) * len(self.distance.scene.obstacles)
         self.mem = mem = _Memory(n, r)
         self.dyn: tuple | None = None
         Mv, hv = np.zeros((n, n), order="F"), np.zeros(n)  # Pinocchio's layout: one compilation
@@ -409,11 +472,12 @@ class QPRun:
             f(mt, dtype=np.int64), f(mt, dtype=np.int64), f(n), f(mt),
             f(1, dtype=np.int64), mem.res_i, np.full((N, mt), -1, dtype=np.int64),
             f(N, dtype=np.int64), f(N, dtype=np.int64), f(1, dtype=np.int64),
+            scene, np.array([mt, -1], dtype=np.int64), mem.prob_i,
         )  # fmt: skip
         self.qp = _new_qp_record(*fields)
-        self.arrays: dict[str, np.ndarray] = dict(
-            zip(_QP_FIELDS, fields, strict=True)
-        )  # the same memory, from Python
+        self.arrays: dict[str, np.ndarray] = {  # the same memory, from Python
+            k: v for k, v in zip(_QP_FIELDS, fields, strict=True) if isinstance(v, np.ndarray)
+        }
         self.times = np.zeros(N)
         self.solve = bool(step.limits)
 
@@ -467,5 +531,11 @@ class QPRun:
         else:
             step._active = [() for _ in range(N)]
         step._times = [float(t) for t in self.times[:N]]
-        step._lam = a["lam0"].copy() if a["warm"][0] and self.solve else None
+        step._lam = a["lam0"][: a["used"][1]].copy() if a["warm"][0] and self.solve else None
+        if self.distance is not None:  # the smallest distances, as the readable limit keeps them
+            lim = self.distance
+            lim.reset()
+            for o, name in enumerate(lim.scene.names):
+                lim.min_distance[name] = float(self.dmin[o])
+                lim.keep_closest(o, float(self.close[o]), int(self.csph[o]))
         step.unconstrained.damping = step.damping

@@ -80,7 +80,7 @@ from afstik.plants.base import Plant
 from afstik.plants.kinematic import KinematicPlant
 from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
 from afstik.sim.reference import desired_path
-from afstik.sim.result import SimulationResult, degradation
+from afstik.sim.result import DEGRADED_TRANSIENT, SimulationResult, degradation
 
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
@@ -388,11 +388,19 @@ def _result(
 
 def _judge(result: SimulationResult, inverse) -> None:
     """Mark a finished run ``degraded`` (with the reason) when
-    [`degradation`][afstik.sim.result.degradation] says so."""
+    [`degradation`][afstik.sim.result.degradation] says so, or when the constrained step did not
+    keep a limit ([`ConstrainedStep.breach`][afstik.constraints.step.ConstrainedStep.breach]); an
+    off-path reason names the obstacle whose rows held the run off its path."""
     held = (
         inverse.held_samples(("position", "velocity")) if hasattr(inverse, "held_samples") else ()
     )
-    result.reason = degradation(result, held)
+    reasons = [degradation(result, held)]
+    if hasattr(inverse, "breach"):  # a limit the step did not keep (a pair too close)
+        if reasons[0].startswith("RMS"):  # off_path's reason: was an obstacle in the way?
+            start = int(np.searchsorted(result.t, DEGRADED_TRANSIENT))
+            reasons[0] = ", ".join(filter(None, (reasons[0], inverse.held_off(start))))
+        reasons.append(inverse.breach())
+    result.reason = "; ".join(r for r in reasons if r)
     result.status = "degraded" if result.reason else "ok"
 
 
