@@ -4,9 +4,11 @@
 
 The Panda's default figure-eight (dt = 1 ms, URDF joint limits enforced, CIK,
 ``inverse=ConstrainedStep``) with no scene, with one ball in the hand's way (the
-ball of ``tests/constraints/test_distance.py``) and with four obstacles, one of
-each shape, as a [`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on the
-43 Panda spheres; each on the readable step (``backend="python"``) and on the
+ball of ``tests/constraints/test_distance.py``), with four obstacles, one of
+each shape, and with three of them plus self-collision (the 285 sphere pairs of
+[`self_pairs`][afstik.scene.pairs.self_pairs]), as a
+[`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on the 43 Panda spheres;
+each on the readable step (``backend="python"``) and on the
 compiled one (``backend="fast"``, the rows of `afstik.fast.distance_rows`), side
 by side in this process. Prints, in microseconds of wall time, best of
 ``--repeat``: the whole constrained step per sample (``solve_time_s``: the
@@ -40,8 +42,8 @@ FOUR = [
 ]
 
 
-def _run(robot, path, scene, duration, backend):
-    extra = [] if scene is None else [DistanceLimit(robot, scene)]
+def _run(robot, path, scene, duration, backend, own=False):
+    extra = [] if scene is None else [DistanceLimit(robot, scene, self_collision=own)]
     ctrl = make_controller("cik", robot, inverse=ConstrainedStep(extra=extra))
     res = simulate(ctrl, path, robot.q_ref, duration=duration, backend=backend)
     assert res.meta["backend"] == backend
@@ -71,9 +73,12 @@ def main(argv=None) -> None:
     print("| " + " | ".join(cols) + " |")
     print("|---|---|---:|---:|---:|---:|")
     base = None
-    for name, sc in (("no scene", None), ("ball", Scene([BALL])), ("four shapes", Scene(FOUR))):
+    runs = (("no scene", None, False), ("ball", Scene([BALL]), False),
+            ("four shapes", Scene(FOUR), False),
+            ("three obstacles, self-collision", Scene(FOUR[:3]), True))  # fmt: skip
+    for name, sc, own in runs:
         for backend, label in (("fast", "compiled"), ("python", "readable")):
-            steps = [_run(robot, path, sc, args.duration, backend) for _ in range(args.repeat)]
+            steps = [_run(robot, path, sc, args.duration, backend, own) for _ in range(args.repeat)]
             mean = min(r.constraints["solve_time_s"]["mean"] for r in steps) * 1e6
             base = mean if base is None else base
             c = steps[0].constraints

@@ -39,9 +39,13 @@ def test_docstring_examples():
     assert failures == 0 and attempted > 0
 
 
+def _key(r):
+    return r.sphere, r.obstacle, r.other
+
+
 def _distances(lim, q):
-    """Every pair's distance at ``q``, by (sphere, obstacle)."""
-    return {(r.sphere, r.obstacle): r.distance for r in lim.pairs(q, np.zeros(lim.n_joints))}
+    """Every pair's distance at ``q``, by (sphere, obstacle, other sphere)."""
+    return {_key(r): r.distance for r in lim.pairs(q, np.zeros(lim.n_joints))}
 
 
 joint = st.floats(-1.0, 1.0)
@@ -54,12 +58,13 @@ def test_jd_and_jdot_qd_equal_finite_differences(panda, u, qd, qdd):
     # along q(t) = q + qd t + qdd t^2/2: d_dot = J_d qd, d_ddot = J_d qdd + Jdot_d qd
     lo, hi = panda.lower, panda.upper
     q = lo + (hi - lo) * (0.5 + 0.45 * u)
-    lim = DistanceLimit(panda, SCENE, influence=10.0, security=0.0)
-    rows = {(r.sphere, r.obstacle): r for r in lim.pairs(q, qd)}
-    assert len(rows) == len(lim.spheres) * len(SCENE)
+    # every obstacle pair and every self pair (the robot's own spheres against each other)
+    lim = DistanceLimit(panda, SCENE, influence=10.0, security=0.0, self_collision=True)
+    rows = {_key(r): r for r in lim.pairs(q, qd)}
+    assert len(rows) == len(lim.spheres) * len(SCENE) + len(lim.self_pairs)
     h, hv = 1e-4, 1e-5
     at = [lim.pairs(q + qd * t + 0.5 * qdd * t * t, qd + qdd * t) for t in (-h, 0.0, h)]
-    d = [{(x.sphere, x.obstacle): x for x in pairs} for pairs in at]
+    d = [{_key(x): x for x in pairs} for pairs in at]
     dv = [_distances(lim, q + qd * t + 0.5 * qdd * t * t) for t in (-hv, hv)]
     checked = 0
     for key, r in rows.items():
@@ -194,3 +199,26 @@ def test_a_pair_that_starts_inside_an_obstacle_is_a_breach(panda):
     assert res.reason == why
     lim = DistanceLimit(panda, ball)
     assert lim.breach() == "" and lim.closest_pair() == ""  # nothing recorded yet
+
+
+def test_self_collision_rows_keep_the_hand_off_the_arm(panda):
+    from afstik import make_controller, simulate
+    from afstik.paths.spatial import Line3D
+
+    # the hand pulled down towards the arm's own column (the target is unreachable clear)
+    path = Line3D(a=(0.30687, 0.0, 0.48688), b=(0.08, 0.05, 0.2), line_period=6.0)
+    out = {}
+    for rows in (False, True):
+        lim = DistanceLimit(panda, Scene([]), self_collision=True)
+        ctrl = make_controller("cik", panda, inverse=ConstrainedStep(extra=[lim] if rows else []))
+        res = simulate(ctrl, path, panda.q_ref, duration=3.0, backend="fast")
+        probe = DistanceLimit(panda, Scene([]), self_collision=True)
+        for q in res.q[::5]:
+            probe.terms(q, np.zeros(7))
+        out[rows] = (res, probe.min_distance["self"])
+    assert out[False][1] < 0  # spheres of the hand and the column overlap
+    res, d_min = out[True]
+    assert SECURITY - 2e-3 < d_min and res.constraints["active_steps"]["distance"] > 500
+    closest = res.constraints["limits"][-1]["closest"]["self"]
+    assert closest["frame"] in ("panda_link1", "panda_link2") and "other_frame" in closest
+    assert res.constraints["limits"][-1]["self_pairs"] == 285

@@ -85,16 +85,16 @@ def _compiled_rows(lim, robot, q, qd, dt):
     model = robot.model
     data = model.createData()
     pin.computeJointJacobiansTimeVariation(model, data, q, qd)
-    o = len(lim.scene)
-    dmin, close, csph = np.full(o, np.inf), np.full(o, np.inf), np.full(o, -1)
-    sc = dr.scene_data(lim, model, data, dmin, close, csph)
-    r = len(lim.spheres) * len(lim.scene)
+    records = dr.records_of(lim)
+    sc = dr.scene_data(lim, model, data, records)
+    r = len(lim.spheres) * len(lim.scene) + len(lim.self_pairs or ())
     n = robot.n_joints
     A, lo, up = np.zeros((r, n)), np.zeros(n + r), np.zeros(n + r)
     klo, khi = np.zeros(n + r, dtype=np.int64), np.zeros(n + r, dtype=np.int64)
     end = dr.distance_rows(sc, (A, lo, up, klo, khi), qd, dt, n, 3)
     assert np.all(klo[n:end] == 3) and np.all(np.isinf(up[n:end]))
-    return A[: end - n], lo[n:end], dmin, list(zip(close.tolist(), csph.tolist(), strict=True))
+    dmin, close, csph, coth = records
+    return A[: end - n], lo[n:end], dmin, list(zip(close, csph, coth, strict=True))
 
 
 @settings(max_examples=30, deadline=None)
@@ -103,15 +103,15 @@ def test_the_compiled_rows_are_the_readable_rows(panda, u):
     robot, _ = panda
     q = robot.lower + (robot.upper - robot.lower) * (0.5 + 0.45 * u[:7])
     qd = 2.0 * u[7:]
-    lim = DistanceLimit(robot, SCENE, influence=0.3)  # wide: many rows
+    lim = DistanceLimit(robot, SCENE, influence=0.3, self_collision=True)  # wide: many rows
     rows = lim.rows(q, qd, 1e-3)
     G, lower, dmin, closest = _compiled_rows(lim, robot, q, qd, 1e-3)
     assert G.shape == rows.G.shape
     np.testing.assert_allclose(G, rows.G, atol=1e-12)
     np.testing.assert_allclose(lower, rows.lower, rtol=1e-10, atol=1e-8)
-    np.testing.assert_allclose(dmin, [lim.min_distance[o] for o in SCENE.names], atol=1e-12)
-    for (d, s), name in zip(closest, SCENE.names, strict=True):
-        assert s == lim.closest[name][1]
+    np.testing.assert_allclose(dmin, [lim.min_distance[o] for o in lim.names], atol=1e-12)
+    for (d, s, o), name in zip(closest, lim.names, strict=True):
+        assert (s, o) == lim.closest[name][1:]
         assert d == pytest.approx(lim.closest[name][0], abs=1e-12)
 
 
@@ -126,10 +126,10 @@ def test_the_placements_view_is_pinocchios_oMi(panda):
         np.testing.assert_array_equal(view[j, 9:], data.oMi[j].translation)
 
 
-def _pair(robot, path, scene, plant=None, method="cik", **kw):
+def _pair(robot, path, scene, plant=None, method="cik", self_collision=False, **kw):
     out = []
     for backend in ("python", "fast"):
-        step = ConstrainedStep(extra=[DistanceLimit(robot, scene)])
+        step = ConstrainedStep(extra=[DistanceLimit(robot, scene, self_collision=self_collision)])
         ctrl = make_controller(method, robot, inverse=step)
         res = simulate(ctrl, path, robot.q_ref, plant=plant() if plant else None,
                        backend=backend, **kw)  # fmt: skip
@@ -157,10 +157,13 @@ def _same(a, b):
     assert a.status == b.status and a.reason == b.reason
 
 
-@pytest.mark.parametrize("method", ["cik", "rrbsi-afstik"])
-def test_a_run_among_obstacles_on_the_kinematic_panda_equals_readable(panda, method):
+@pytest.mark.parametrize(("method", "self_collision"), [("cik", True), ("rrbsi-afstik", False)])
+def test_a_run_among_obstacles_on_the_kinematic_panda_equals_readable(
+    panda, method, self_collision
+):
     robot, path = panda
-    slow, fast = _pair(robot, path, SCENE, method=method, duration=2.5)
+    slow, fast = _pair(robot, path, SCENE, method=method, self_collision=self_collision,
+                       duration=2.5)  # fmt: skip
     _same(slow, fast)
     assert fast.constraints["active_steps"]["distance"] > 100  # the ball is in the hand's way
     assert fast.constraints["limits"][-1]["min_distance"]["ball"] > 0.015
@@ -171,7 +174,8 @@ def test_a_run_among_obstacles_on_the_mujoco_panda_equals_readable(panda):
     from afstik.plants.mujoco import MujocoPlant
 
     robot, path = panda
-    slow, fast = _pair(robot, path, SCENE, plant=lambda: MujocoPlant(robot), duration=2.5)
+    slow, fast = _pair(robot, path, SCENE, plant=lambda: MujocoPlant(robot), self_collision=True,
+                       duration=2.5)  # fmt: skip
     _same(slow, fast)
     assert fast.constraints["active_steps"]["distance"] > 100
 

@@ -57,6 +57,8 @@ def test_the_built_run_honours_the_scene_and_with_controller_keeps_it():
             "exp.toml: scene: obstacle 'b': radius: got -1; allowed: a finite length > 0",
         ),
         ('robot = "planar2"\ninverse = "qp"\nscene = []\n', "allowed: only with URDF robots"),
+        ('robot = "panda"\nself-collision = "on"\n', "self_collision: got 'on'; allowed: only"),
+        ('robot = "panda"\ninverse = "qp"\nself-collision = true\n', "allowed: one of off, on"),
     ],
 )
 def test_a_bad_scene_is_refused_in_one_line(text, message):
@@ -74,4 +76,22 @@ def test_afstik_run_scene_keeps_the_arm_clear_and_repeats_from_run_toml(tmp_path
     assert dist["obstacles"] == ["table", "pole"] and dist["min_distance"]["pole"] > 0.02
     assert main(["run", "--config", str(out / "run.toml"), "--out", str(again)]) == 0
     assert (out / "timeseries.csv").read_bytes() == (again / "timeseries.csv").read_bytes()
+    capsys.readouterr()
+
+
+def test_self_collision_on_its_own_and_with_a_scene_round_trips(tmp_path, capsys):
+    from afstik.constraints import DistanceLimit
+
+    spec = RunSpec.from_toml(f'robot = "panda"\ninverse = "qp"\nself-collision = "on"\n'
+                             f'scene = "{POLE}"\n')  # fmt: skip
+    (lim,) = build_run(spec).controller.inverse.extra
+    assert isinstance(lim, DistanceLimit) and lim.names == ("table", "pole", "self")
+    assert RunSpec.from_toml(spec.to_toml()) == spec
+    out = tmp_path / "R"
+    flags = ["--robot", "panda", "--inverse", "qp", "--self-collision", "on", "--duration", "0.2"]
+    assert main(["run", *flags, "--out", str(out)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    (dist,) = [lim for lim in metrics["constraints"]["limits"] if lim["kind"] == "distance"]
+    assert dist["self_pairs"] == 285 and dist["obstacles"] == []
+    assert 'self-collision = "on"' in (out / "run.toml").read_text()
     capsys.readouterr()

@@ -97,6 +97,11 @@ def add_urdf_flags(r) -> None:
         help="scene file (TOML, docs/scene.md): obstacles the arm keeps clear of; needs "
         "--inverse qp",
     )
+    g.add_argument(
+        "--self-collision",
+        help="on: the arm's links also keep clear of each other (the SRDF's pairs exempted, "
+        "docs/scene.md); off (default); needs --inverse qp",
+    )
 
 
 def report(run, res, elapsed: float, out, torque: str = "") -> None:

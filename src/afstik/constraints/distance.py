@@ -31,9 +31,13 @@ slowed without a jump in its approach speed, and settles 2 cm off the
 obstacle within a few ``(d_i - d_s) / xi = 0.16`` s.
 
 Rows that no joint can change (``|J_d| < 1e-9``: a sphere whose distance
-only the base's own motion would change) are left out. Only robot against
-obstacle pairs are rows; the robot's own links are not checked against
-each other.
+only the base's own motion would change) are left out.
+
+Self-collision (``self_collision=True``): the robot's own sphere pairs of
+[`self_pairs`][afstik.scene.pairs.self_pairs] get the same rows, after the
+obstacles', with ``d = |c_a - c_b| - r_a - r_b``, ``n`` from ``b`` towards ``a``,
+``J_d = n^T (J_a - J_b)`` and ``Jdot_d qd = n^T (Jdot_a - Jdot_b) qd + v^T K v`` for
+the relative velocity ``v = pd_a - pd_b`` and ``K = (I - n n^T) / |c_a - c_b|``.
 
 What a run reports. ``min_distance`` is each obstacle's smallest distance over
 the run, every sphere counted (a sphere no joint moves included: a scene that
@@ -70,9 +74,19 @@ from afstik.constraints.limit import Limit, Rows
 from afstik.errors import InputError, check_finite
 from afstik.scene.body import RobotSpheres, panda_spheres
 from afstik.scene.distance import contacts, sphere_distance
+from afstik.scene.pairs import self_pairs
 from afstik.scene.scene import Scene
 
-__all__ = ["DistanceLimit", "PairRow", "PairTerms", "INFLUENCE", "SECURITY", "DAMPING", "BREACH"]
+__all__ = [
+    "DistanceLimit",
+    "PairRow",
+    "PairTerms",
+    "INFLUENCE",
+    "SECURITY",
+    "DAMPING",
+    "BREACH",
+    "SELF",
+]
 
 #: Influence distance ``d_i`` (m): pairs farther apart give no row.
 INFLUENCE = 0.10
@@ -80,6 +94,8 @@ INFLUENCE = 0.10
 SECURITY = 0.02
 #: Damping ``xi`` (m/s): the approach speed allowed at ``d = d_i``.
 DAMPING = 0.5
+#: The key of the self pairs in ``min_distance`` and ``closest``.
+SELF = "self"
 #: A pair with a row that comes closer than this share of ``d_s`` was not kept: the
 #: damper settles at ``d_s`` and overshoots it by a few tenths of a millimetre on the
 #: Panda's figure-eight, so half of it is well past what the rows allow.
@@ -99,7 +115,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 class PairRow(NamedTuple):
     """One active pair at a state: ``d`` (m), ``J_d`` (n,), ``d_dot`` (m/s), ``Jdot_d qd``
-    (m/s^2), the sphere and obstacle indices."""
+    (m/s^2), the sphere and obstacle indices; ``other``: the second sphere of a self pair
+    (whose obstacle index is the number of obstacles), else -1."""
 
     distance: float
     J_d: np.ndarray
@@ -107,11 +124,13 @@ class PairRow(NamedTuple):
     jdot_qd: float
     sphere: int
     obstacle: int
+    other: int = -1
 
 
 class PairTerms(NamedTuple):
     """The active pairs' terms, stacked: sphere and obstacle indices (a,), ``distance`` (a,) m,
-    ``J_d`` (a, n) m/rad, ``d_dot`` (a,) m/s, ``jdot_qd`` (a,) m/s^2."""
+    ``J_d`` (a, n) m/rad, ``d_dot`` (a,) m/s, ``jdot_qd`` (a,) m/s^2, ``other`` (a,): the
+    second sphere of a self pair, else -1."""
 
     sphere: np.ndarray
     obstacle: np.ndarray
@@ -119,6 +138,7 @@ class PairTerms(NamedTuple):
     J_d: np.ndarray
     d_dot: np.ndarray
     jdot_qd: np.ndarray
+    other: np.ndarray
 
 
 class DistanceLimit(Limit):
@@ -138,6 +158,12 @@ class DistanceLimit(Limit):
         ``d_i > d_s >= 0`` (m).
     damping : float
         ``xi > 0`` (m/s).
+    self_collision : bool
+        Also keep the robot's own spheres apart, the pairs of
+        [`self_pairs`][afstik.scene.pairs.self_pairs] (recorded under ``"self"``).
+    srdf : path, "default" or None
+        The SRDF whose ``disable_collisions`` exempt link pairs (``"default"``: the
+        bundled robot's).
     """
 
     kind = "distance"
@@ -151,13 +177,20 @@ class DistanceLimit(Limit):
         influence: float = INFLUENCE,
         security: float = SECURITY,
         damping: float = DAMPING,
+        self_collision: bool = False,
+        srdf="default",
     ):
         import pinocchio as pin
 
         if not isinstance(scene, Scene):
             raise InputError("scene", repr(scene), "a Scene (afstik.scene)")
+        if self_collision and SELF in scene.names:
+            raise InputError("scene", SELF, "obstacle names other than 'self' with self_collision")
         self.scene, self.robot = scene, robot
         self.spheres = spheres if spheres is not None else _default_spheres(robot)
+        self.self_pairs = self_pairs(robot, self.spheres, srdf) if self_collision else None
+        #: the obstacles' names, then ``"self"`` with self-collision (the keys of the records)
+        self.names = tuple(scene.names) + ((SELF,) if self_collision else ())
         self.influence, self.security, self.damping = _parameters(influence, security, damping)
         self.n_joints = robot.n_joints
         self._pin, self._LWA = pin, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -199,7 +232,7 @@ class DistanceLimit(Limit):
         t = self.terms(q, qd)
         return [
             PairRow(float(t.distance[a]), t.J_d[a], float(t.d_dot[a]), float(t.jdot_qd[a]),
-                    int(t.sphere[a]), int(t.obstacle[a]))
+                    int(t.sphere[a]), int(t.obstacle[a]), int(t.other[a]))
             for a in range(len(t.distance))
         ]  # fmt: skip
 
@@ -208,18 +241,51 @@ class DistanceLimit(Limit):
         qd = np.asarray(qd, dtype=float)
         self._kinematics(q, qd)
         P, radii = self.centres(), self.spheres.radii
-        found = []
+        parts = []
         for o, ob in enumerate(self.scene.obstacles):
             c = contacts(P, radii, ob)
             self.min_distance[ob.name] = min(self.min_distance[ob.name], float(c.distance.min()))
             near = np.flatnonzero(c.distance < self.influence)
-            found.append((near, np.full(len(near), o), c.distance[near], c.normal[near],
-                          c.curvature[near]))  # fmt: skip
-        sphere, obstacle, d, n, K = (np.concatenate([f[i] for f in found]) for i in range(5))
-        return self._rates(sphere, obstacle, d, n, K, P[sphere], qd)
+            parts.append((near, np.full(len(near), -1), np.full(len(near), o), c.distance[near],
+                          c.normal[near], c.curvature[near]))  # fmt: skip
+        if self.self_pairs is not None:
+            parts.append(self._self_contacts(P, radii))
+        sphere, other, obstacle, d, n, K = (np.concatenate([p[i] for p in parts]) for i in range(6))
+        Jp, drift, pd = self._points(sphere, P[sphere], qd)
+        mine = other >= 0  # self pairs: the rates of the other sphere taken off
+        if mine.any():
+            Jo, drift_o, pd_o = self._points(other[mine], P[other[mine]], qd)
+            Jp[mine] -= Jo
+            drift[mine] -= drift_o
+            pd[mine] -= pd_o
+        J_d = np.einsum("ai,aij->aj", n, Jp)
+        curv = np.einsum("ai,aij,aj->a", pd, K, pd)
+        jdot = np.einsum("ai,ai->a", n, drift) + curv
+        return PairTerms(sphere, obstacle, d, J_d, J_d @ qd, jdot, other)
 
-    def _rates(self, sphere, obstacle, d, n, K, p, qd) -> PairTerms:
-        """``J_d``, ``d_dot``, ``Jdot_d qd`` of the pairs from their joints' Jacobians.
+    def _self_contacts(self, P, radii):
+        """The self pairs closer than ``d_i``: ``(a, b, obstacle index, d, n, K)``, ``n`` from
+        ``b`` towards ``a``."""
+        assert self.self_pairs is not None
+        a, b = self.self_pairs.a, self.self_pairs.b
+        diff = P[a] - P[b]
+        rho = np.linalg.norm(diff, axis=1)
+        d = rho - radii[a] - radii[b]
+        if len(d):
+            self.min_distance[SELF] = min(self.min_distance[SELF], float(d.min()))
+        near = np.flatnonzero(d < self.influence)
+        rho_n, diff_n = rho[near], diff[near]
+        on = rho_n < 1e-12
+        safe = np.where(on, 1.0, rho_n)
+        n = np.where(on[:, None], np.array([0.0, 0.0, 1.0]), diff_n / safe[:, None])
+        K = (np.eye(3) - n[:, :, None] * n[:, None, :]) / safe[:, None, None]
+        K[on] = 0.0
+        o = np.full(len(near), len(self.scene.obstacles))
+        return a[near], b[near], o, d[near], n, K
+
+    def _points(self, sphere, p, qd):
+        """``J_p`` (a, 3, n), ``Jdot_p qd`` (a, 3) and ``pd`` (a, 3) of the spheres' centres ``p``
+        from their joints' Jacobians.
 
         A point ``p = o + r`` fixed to joint ``j`` (origin ``o``) moves with
         ``J_p = Jv - [r]x Jw`` and drifts by ``dJv qd + (dJw qd) x r + w x (w x r)``,
@@ -238,10 +304,9 @@ class DistanceLimit(Limit):
         r = p - origins[which]
         w = J[:, 3:] @ qd
         pd = J[:, :3] @ qd + _cross(w, r)
-        J_d = np.einsum("ai,aij->aj", n, J[:, :3]) - np.einsum("ai,aij->aj", _cross(n, r), J[:, 3:])
+        Jp = J[:, :3] - np.einsum("ijk,aj,akc->aic", _EPS, r, J[:, 3:])
         drift = dJ[:, :3] @ qd + _cross(dJ[:, 3:] @ qd, r) + _cross(w, _cross(w, r))
-        curv = np.einsum("ai,aij,aj->a", pd, K, pd)
-        return PairTerms(sphere, obstacle, d, J_d, J_d @ qd, np.einsum("ai,ai->a", n, drift) + curv)
+        return Jp, drift, pd
 
     def _pair(self, i: int, o: int, p: np.ndarray, qd: np.ndarray) -> PairRow:
         """The terms of sphere ``i`` (centre ``p``, m) against obstacle ``o``."""
@@ -256,38 +321,48 @@ class DistanceLimit(Limit):
 
     def reset(self) -> None:
         """Forget the smallest distances recorded."""
-        self.min_distance = {name: np.inf for name in self.scene.names}
-        #: per obstacle, the closest pair that had a row: ``(distance in m, sphere)``
-        self.closest: dict[str, tuple[float, int]] = {n: (np.inf, -1) for n in self.scene.names}
+        self.min_distance = {name: np.inf for name in self.names}
+        #: per obstacle (and ``"self"``), the closest pair that had a row:
+        #: ``(distance in m, sphere, other sphere of a self pair or -1)``
+        self.closest: dict[str, tuple[float, int, int]] = {n: (np.inf, -1, -1) for n in self.names}
 
-    def keep_closest(self, obstacle: int, distance: float, sphere: int) -> None:
+    def keep_closest(self, obstacle: int, distance: float, sphere: int, other: int = -1) -> None:
         """Record a pair that had a row (its distance in m), if it is the obstacle's closest."""
-        name = self.scene.names[obstacle]
+        name = self.names[obstacle]
         if distance < self.closest[name][0]:
-            self.closest[name] = (float(distance), int(sphere))
+            self.closest[name] = (float(distance), int(sphere), int(other))
+
+    def _words(self, name: str) -> str:
+        """The closest recorded pair of ``name`` (an obstacle or ``"self"``) in words."""
+        d, s, o = self.closest[name]
+        frames = self.spheres.frames
+        if o >= 0:
+            return f"the spheres on {frames[s]} and {frames[o]} came to {d * 1e3:.1f} mm"
+        return f"the sphere on {frames[s]} came to {d * 1e3:.1f} mm"
 
     def breach(self) -> str:
         """The obstacles a pair with a row came closer to than ``BREACH d_s``, and the frames."""
         out = []
-        for name, (d, s) in self.closest.items():
+        for name, (d, _, _) in self.closest.items():
             if d < BREACH * self.security:
-                frame = self.spheres.frames[s]
-                kept = f"obstacle {name!r} not kept at {self.security * 1e3:g} mm"
-                out.append(f"{kept}: the sphere on {frame} came to {d * 1e3:.1f} mm")
+                what = "self-collision" if name == SELF else f"obstacle {name!r}"
+                out.append(f"{what} not kept at {self.security * 1e3:g} mm: {self._words(name)}")
         return "; ".join(out)
 
     def closest_pair(self) -> str:
         """The obstacle with the closest pair that had a row, as words (``""`` if none had)."""
-        name, (d, s) = min(self.closest.items(), key=lambda kv: kv[1][0])
+        name, (_, s, _) = min(self.closest.items(), key=lambda kv: kv[1][0])
         if s < 0:
             return ""
-        return f"obstacle {name!r}, {d * 1e3:.1f} mm from the sphere on {self.spheres.frames[s]}"
+        what = "self-collision" if name == SELF else f"obstacle {name!r}"
+        return f"{what}: {self._words(name)}"
 
     def rows(self, q, qd, dt):
         t = self.terms(q, qd)
         keep = np.linalg.norm(t.J_d, axis=1) >= 1e-9
         for a in np.flatnonzero(keep):
-            self.keep_closest(int(t.obstacle[a]), float(t.distance[a]), int(t.sphere[a]))
+            self.keep_closest(int(t.obstacle[a]), float(t.distance[a]), int(t.sphere[a]),
+                              int(t.other[a]))  # fmt: skip
         band = self.influence - self.security
         damper = self.damping * (t.distance[keep] - self.security) / band
         lower = -(damper + t.d_dot[keep]) / dt - t.jdot_qd[keep]
@@ -301,12 +376,18 @@ class DistanceLimit(Limit):
             "damping": self.damping,
             "obstacles": list(self.scene.names),
             "spheres": len(self.spheres),
+            "self_pairs": 0 if self.self_pairs is None else len(self.self_pairs),
             "min_distance": {k: float(v) for k, v in self.min_distance.items()},
-            "closest": {
-                k: {"distance": d, "frame": self.spheres.frames[s]} if s >= 0 else None
-                for k, (d, s) in self.closest.items()
-            },
+            "closest": {k: self._closest_entry(k) for k in self.names},
         }
+
+    def _closest_entry(self, name: str) -> dict | None:
+        d, s, o = self.closest[name]
+        if s < 0:
+            return None
+        frames = self.spheres.frames
+        entry = {"distance": d, "frame": frames[s]}
+        return entry if o < 0 else entry | {"other_frame": frames[o]}
 
     def __repr__(self):
         return f"DistanceLimit({self.scene!r}, {self.spheres!r})"

@@ -43,7 +43,15 @@ from numba.experimental import structref
 from afstik.fast.jit import INLINE, compiled
 from afstik.fast.urdf_step import _Record
 
-__all__ = ["SceneData", "scene_data", "no_scene", "distance_rows", "placements_view"]
+__all__ = [
+    "SceneData",
+    "scene_data",
+    "no_scene",
+    "distance_rows",
+    "placements_view",
+    "records_of",
+    "records_to",
+]
 
 #: Obstacle codes of `SceneData` ``okind``.
 SPHERE, CAPSULE, BOX, HALFSPACE = 0, 1, 2, 3
@@ -66,15 +74,18 @@ class SceneData(structref.StructRefProxy):
     joints that move it; ``okind`` (o,): `SPHERE`, `CAPSULE`, `BOX` or `HALFSPACE`;
     ``opar`` (o, 15): sphere centre; capsule ``a, b``; box centre, rotation (row by row)
     and half extents; half-space normal and offset; ``orad`` (o,): the obstacle's radius
-    (m); ``scal``: ``d_i, d_s, xi``; ``dmin`` (o,): the smallest distance so far (m);
-    ``close``, ``csph`` (o,): the closest pair that had a row, its distance (m) and sphere;
+    (m); ``pa, pb`` (p,): the self pairs' spheres; ``scal``: ``d_i, d_s, xi``; ``dmin``
+    (o + 1,): the smallest distance so far per obstacle and of the self pairs (m);
+    ``close``, ``csph``, ``coth`` (o + 1,): the closest pair that had a row, its distance
+    (m), its sphere and the self pair's other sphere; ``cen`` (k, 3): the centres (m);
     ``Jp`` (3, n), ``jd`` (n,), ``nk`` (24,): scratch (``n``, ``K rho``, the centre,
     its velocity, a box's local point and nearest point).
     """
 
 
 _SCENE_FIELDS = (
-    "place Jw dJw joint local radius mask okind opar orad scal dmin close csph Jp jd nk"
+    "place Jw dJw joint local radius mask okind opar orad pa pb scal dmin close csph coth "
+    "Jp jd nk cen"
 ).split()
 structref.define_proxy(SceneData, SceneRecordType, _SCENE_FIELDS)
 
@@ -203,18 +214,31 @@ def _centre(pl, c):
 
 
 @compiled(INLINE)
-def _pair_row(sc, s, p, qd, nk, rho, n):
-    """``J_d`` into ``sc.jd``; returns ``(|J_d|^2, d_dot, Jdot_d qd)`` of sphere ``s`` at ``p``."""
-    Jw, dJw, Jp, jd, mk = sc.Jw, sc.dJw, sc.Jp, sc.jd, sc.mask[s]
+def _add_point(sc, s, p, qd, sign, n):
+    """Add ``sign`` times sphere ``s``'s point Jacobian (centre ``p``) into ``sc.Jp`` and its
+    velocity ``pd = J_p qd`` into ``sc.nk[15:18]``; returns ``sign Jdot_p qd``.
+
+    ``J_p[:, c] = v_c + w_c x p`` on the joints that move the sphere (``data.J``'s columns
+    are spatial velocities at the world origin), and
+    ``Jdot_p qd = dJ_v qd + (dJ_w qd) x p + w x pd`` with ``w = J_w qd``.
+    """
+    Jw, dJw, Jp, mk, v = sc.Jw, sc.dJw, sc.Jp, sc.mask[s], sc.nk[15:18]
     wx = wy = wz = 0.0
     ax = ay = az = 0.0  # dJ_v qd + (dJ_w qd) x p
+    vx = vy = vz = 0.0
     for c in range(n):
         m = mk[c]
-        vx, vy, vz, ux, uy, uz = Jw[0, c], Jw[1, c], Jw[2, c], Jw[3, c], Jw[4, c], Jw[5, c]
-        Jp[0, c] = (vx + (uy * p[2] - uz * p[1])) * m
-        Jp[1, c] = (vy + (uz * p[0] - ux * p[2])) * m
-        Jp[2, c] = (vz + (ux * p[1] - uy * p[0])) * m
+        ux, uy, uz = Jw[3, c], Jw[4, c], Jw[5, c]
+        jx = (Jw[0, c] + (uy * p[2] - uz * p[1])) * m
+        jy = (Jw[1, c] + (uz * p[0] - ux * p[2])) * m
+        jz = (Jw[2, c] + (ux * p[1] - uy * p[0])) * m
+        Jp[0, c] += sign * jx
+        Jp[1, c] += sign * jy
+        Jp[2, c] += sign * jz
         g = qd[c] * m
+        vx += jx * qd[c]
+        vy += jy * qd[c]
+        vz += jz * qd[c]
         wx += ux * g
         wy += uy * g
         wz += uz * g
@@ -222,27 +246,55 @@ def _pair_row(sc, s, p, qd, nk, rho, n):
         ax += dJw[0, c] * g + (by * p[2] - bz * p[1])
         ay += dJw[1, c] * g + (bz * p[0] - bx * p[2])
         az += dJw[2, c] * g + (bx * p[1] - by * p[0])
-    v = nk[15:18]  # pd = J_p qd
-    v[0] = v[1] = v[2] = 0.0
+    v[0] += sign * vx
+    v[1] += sign * vy
+    v[2] += sign * vz
+    ax += wy * vz - wz * vy
+    ay += wz * vx - wx * vz
+    az += wx * vy - wy * vx
+    return sign * ax, sign * ay, sign * az
+
+
+@compiled(INLINE)
+def _clear(sc, n):
+    """Zero ``sc.Jp`` and the velocity slot before a pair's points are added."""
+    Jp, nk = sc.Jp, sc.nk
+    for c in range(n):
+        Jp[0, c] = Jp[1, c] = Jp[2, c] = 0.0
+    nk[15] = nk[16] = nk[17] = 0.0
+
+
+@compiled(INLINE)
+def _pair_terms(sc, qd, drift, rho, n):
+    """``J_d = n^T J_p`` into ``sc.jd``; returns ``(|J_d|^2, d_dot, Jdot_d qd)`` from ``sc.Jp``,
+    the velocity ``pd`` in ``sc.nk[15:18]``, the normal and ``K rho`` in ``sc.nk[0:12]``."""
+    Jp, jd, nk = sc.Jp, sc.jd, sc.nk
     size = 0.0
     d_dot = 0.0
     for c in range(n):
-        for r in range(3):
-            v[r] += Jp[r, c] * qd[c]
         j = nk[0] * Jp[0, c] + nk[1] * Jp[1, c] + nk[2] * Jp[2, c]
         jd[c] = j
         size += j * j
         d_dot += j * qd[c]
-    ax += wy * v[2] - wz * v[1]
-    ay += wz * v[0] - wx * v[2]
-    az += wx * v[1] - wy * v[0]
     curv = 0.0
     if rho > 0.0:
         for a in range(3):
             for b in range(3):
-                curv += v[a] * nk[3 + 3 * a + b] * v[b]
+                curv += nk[15 + a] * nk[3 + 3 * a + b] * nk[15 + b]
         curv /= rho
-    return size, d_dot, nk[0] * ax + nk[1] * ay + nk[2] * az + curv
+    return size, d_dot, nk[0] * drift[0] + nk[1] * drift[1] + nk[2] * drift[2] + curv
+
+
+@compiled(INLINE)
+def _put_row(out, row, n, jd, lower, tag):
+    """Row ``row`` of the QP: ``jd qdd >= lower``, tagged ``tag``."""
+    A, lo, up, klo, khi = out
+    for c in range(n):
+        A[row - n, c] = jd[c]
+    lo[row] = lower
+    up[row] = np.inf
+    klo[row] = tag
+    khi[row] = tag
 
 
 @compiled(INLINE)
@@ -251,42 +303,56 @@ def distance_rows(sc, out, qd, dt, row, tag):
     s) into the QP's memory ``out = (A, lo, up, klo, khi)``, from bound ``row`` on.
 
     Row ``i`` (``i >= n``) is ``A[i - n]`` with bounds ``lo[i], up[i]`` (``up = inf``),
-    tagged ``tag`` (the limit's index) in ``klo, khi``; ``sc.dmin`` takes each
-    obstacle's smallest distance, ``sc.close`` its closest pair with a row. Returns the
-    next free row.
+    tagged ``tag`` (the limit's index) in ``klo, khi``: first the obstacles', then the
+    self pairs'. ``sc.dmin`` takes each obstacle's (and the self pairs') smallest
+    distance, ``sc.close`` the closest pair with a row. Returns the next free row.
     """
-    A, lo, up, klo, khi = out
     n = qd.size
     # the record's fields as locals: each field read in a loop costs a reference count
     d_i, d_s, xi = sc.scal[0], sc.scal[1], sc.scal[2]
     place, joint, local, radius, dmin = sc.place, sc.joint, sc.local, sc.radius, sc.dmin
-    close, csph = sc.close, sc.csph
-    okind, opar, orad, nk, jd = sc.okind, sc.opar, sc.orad, sc.nk, sc.jd
+    close, csph, coth, pa, pb = sc.close, sc.csph, sc.coth, sc.pa, sc.pb
+    okind, opar, orad, nk, jd, cen = sc.okind, sc.opar, sc.orad, sc.nk, sc.jd, sc.cen
     band = d_i - d_s
-    p = nk[12:15]  # the sphere's centre
+    for s in range(joint.size):
+        cen[s, 0], cen[s, 1], cen[s, 2] = _centre(place[joint[s]], local[s])
     for o in range(okind.size):
         kind, par, r_o = okind[o], opar[o], orad[o]
         for s in range(joint.size):
-            p[0], p[1], p[2] = _centre(place[joint[s]], local[s])
+            p = cen[s]
             rho = _contact(kind, par, p[0], p[1], p[2], nk)
             d = rho - r_o - radius[s]
-            if d < dmin[o]:
-                dmin[o] = d
+            dmin[o] = min(dmin[o], d)
             if not d < d_i:
                 continue
-            size, d_dot, jdot = _pair_row(sc, s, p, qd, nk, rho, n)
+            _clear(sc, n)
+            drift = _add_point(sc, s, p, qd, 1.0, n)
+            size, d_dot, jdot = _pair_terms(sc, qd, drift, rho, n)
             if math.sqrt(size) < 1e-9:  # no joint changes this distance
                 continue
             if d < close[o]:
-                close[o] = d
-                csph[o] = s
-            for c in range(n):
-                A[row - n, c] = jd[c]
-            lo[row] = -(xi * (d - d_s) / band + d_dot) / dt - jdot
-            up[row] = np.inf
-            klo[row] = tag
-            khi[row] = tag
+                close[o], csph[o] = d, s
+            _put_row(out, row, n, jd, -(xi * (d - d_s) / band + d_dot) / dt - jdot, tag)
             row += 1
+    o = okind.size  # the self pairs' slot in dmin, close
+    for i in range(pa.size):
+        a, b = pa[i], pb[i]
+        rho, _ = _radial(cen[a, 0] - cen[b, 0], cen[a, 1] - cen[b, 1], cen[a, 2] - cen[b, 2], nk)
+        d = rho - radius[a] - radius[b]
+        dmin[o] = min(dmin[o], d)
+        if not d < d_i:
+            continue
+        _clear(sc, n)
+        da = _add_point(sc, a, cen[a], qd, 1.0, n)
+        db = _add_point(sc, b, cen[b], qd, -1.0, n)
+        drift = (da[0] + db[0], da[1] + db[1], da[2] + db[2])
+        size, d_dot, jdot = _pair_terms(sc, qd, drift, rho, n)
+        if math.sqrt(size) < 1e-9:
+            continue
+        if d < close[o]:
+            close[o], csph[o], coth[o] = d, a, b
+        _put_row(out, row, n, jd, -(xi * (d - d_s) / band + d_dot) / dt - jdot, tag)
+        row += 1
     return row
 
 
@@ -342,34 +408,58 @@ def _support(model, joints, n: int) -> np.ndarray:
     return mask
 
 
-def scene_data(limit, model, data, dmin: np.ndarray, close: np.ndarray, csph: np.ndarray
-               ) -> SceneData:  # fmt: skip
+def records_of(limit) -> tuple:
+    """``(dmin, close, csph, coth)`` of `SceneData` from a limit's records so far (one entry per
+    name of ``limit.names``: the obstacles, then the self pairs)."""
+    names = limit.names
+    dmin = np.array([limit.min_distance[k] for k in names], dtype=float)
+    close = np.array([limit.closest[k][0] for k in names], dtype=float)
+    csph = np.array([limit.closest[k][1] for k in names], dtype=np.int64)
+    coth = np.array([limit.closest[k][2] for k in names], dtype=np.int64)
+    return dmin, close, csph, coth
+
+
+def records_to(limit, records) -> None:
+    """Write `records_of`'s arrays, as a compiled run left them, back into the limit."""
+    dmin, close, csph, coth = records
+    limit.reset()
+    for o, name in enumerate(limit.names):
+        limit.min_distance[name] = float(dmin[o])
+        limit.keep_closest(o, float(close[o]), int(csph[o]), int(coth[o]))
+
+
+def scene_data(limit, model, data, records) -> SceneData:
     """The `SceneData` of a [`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on the
     compiled run's Pinocchio ``model`` and ``data`` (its views: the run must keep ``data``).
 
-    ``dmin`` (o,): the smallest distance per obstacle so far (m); ``close``, ``csph`` (o,): the
-    closest pair with a row so far, its distance (m) and sphere; all three updated in place.
+    ``records``: `records_of`'s arrays, updated in place by the compiled rows.
     """
     n = model.nv
     place = placements_view(model, data)
     if place is None:  # pragma: no cover - unsupported_reason sends such runs to the readable loop
         raise RuntimeError("this Pinocchio build does not lay out oMi as one array")
     joints = np.array([limit._joints[s] for s in limit._slot], dtype=np.int64)
+    pairs = limit.self_pairs
+    pa = pairs.a if pairs is not None else np.zeros(0, dtype=np.int64)
+    pb = pairs.b if pairs is not None else np.zeros(0, dtype=np.int64)
+    k = len(limit.spheres)
     f = np.zeros
     return _new_scene_record(
         place, data.J.reshape(6, n), data.dJ.reshape(6, n), joints,
         np.ascontiguousarray(limit._local, dtype=float), np.array(limit.spheres.radii, dtype=float),
-        _support(model, joints, n), *_obstacle_arrays(limit.scene),
-        np.array([limit.influence, limit.security, limit.damping]), dmin, close, csph,
-        f((3, n)), f(n), f(24),
+        _support(model, joints, n), *_obstacle_arrays(limit.scene), pa, pb,
+        np.array([limit.influence, limit.security, limit.damping]), *records,
+        f((3, n)), f(n), f(24), f((k, 3)),
     )  # fmt: skip
 
 
 def no_scene(n: int) -> SceneData:
     """An empty `SceneData` (no sphere, no obstacle) for runs without a scene."""
     f = np.zeros
+    i = np.int64
     return _new_scene_record(
-        f((1, _SE3)), f((6, n), order="F"), f((6, n), order="F"), f(0, dtype=np.int64),
-        f((0, 3)), f(0), f((0, n)), f(0, dtype=np.int64), f((0, 15)), f(0), f(3), f(0), f(0),
-        f(0, dtype=np.int64), f((3, n)), f(n), f(24),
+        f((1, _SE3)), f((6, n), order="F"), f((6, n), order="F"), f(0, dtype=i),
+        f((0, 3)), f(0), f((0, n)), f(0, dtype=i), f((0, 15)), f(0), f(0, dtype=i),
+        f(0, dtype=i), f(3), f(0), f(0), f(0, dtype=i), f(0, dtype=i), f((3, n)), f(n), f(24),
+        f((0, 3)),
     )  # fmt: skip

@@ -47,7 +47,14 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba.experimental import structref
 
-from afstik.fast.distance_rows import distance_rows, no_scene, placements_view, scene_data
+from afstik.fast.distance_rows import (
+    distance_rows,
+    no_scene,
+    placements_view,
+    records_of,
+    records_to,
+    scene_data,
+)
 from afstik.fast.jit import INLINE, JIT, compiled
 from afstik.fast.records import OK, Dims
 from afstik.fast.step import hold
@@ -451,11 +458,10 @@ class QPRun:
         r = n * len(torque)
         if self.distance is not None:  # at most one row per sphere and obstacle
             lim = self.distance
-            self.dmin = np.array([lim.min_distance[o] for o in lim.scene.names], dtype=float)
-            self.close = np.array([lim.closest[o][0] for o in lim.scene.names], dtype=float)
-            self.csph = np.array([lim.closest[o][1] for o in lim.scene.names], dtype=np.int64)
-            scene = scene_data(lim, cr.robot.model, cr.data, self.dmin, self.close, self.csph)
-            r += len(self.distance.spheres) * len(self.distance.scene.obstacles)
+            self.records = records_of(lim)
+            scene = scene_data(lim, cr.robot.model, cr.data, self.records)
+            r += len(lim.spheres) * len(lim.scene.obstacles)
+            r += 0 if lim.self_pairs is None else len(lim.self_pairs)
         self.mem = mem = _Memory(n, r)
         self.dyn: tuple | None = None
         Mv, hv = np.zeros((n, n), order="F"), np.zeros(n)  # Pinocchio's layout: one compilation
@@ -533,9 +539,5 @@ class QPRun:
         step._times = [float(t) for t in self.times[:N]]
         step._lam = a["lam0"][: a["used"][1]].copy() if a["warm"][0] and self.solve else None
         if self.distance is not None:  # the smallest distances, as the readable limit keeps them
-            lim = self.distance
-            lim.reset()
-            for o, name in enumerate(lim.scene.names):
-                lim.min_distance[name] = float(self.dmin[o])
-                lim.keep_closest(o, float(self.close[o]), int(self.csph[o]))
+            records_to(self.distance, self.records)
         step.unconstrained.damping = step.damping

@@ -69,6 +69,7 @@ URDF_FIELDS = (
     "orientation",
     "orientation_error",
     "scene",
+    "self_collision",
 )
 #: Fields that only ``plant = "mujoco"`` takes.
 MUJOCO_FIELDS = (
@@ -217,17 +218,23 @@ def with_controller(b: BuiltRun, spec: RunSpec) -> BuiltRun:
 
 
 def _honour_scene(ctrl: Controller, robot, spec: RunSpec) -> None:
-    """With a ``scene``: the constrained step honours its distance rows
-    ([`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on ``robot``, the nominal
-    URDF robot) besides the run's own limits."""
-    if spec.scene is None:
+    """With a ``scene`` or ``self_collision = "on"``: the constrained step honours the distance
+    rows ([`DistanceLimit`][afstik.constraints.distance.DistanceLimit] on ``robot``, the nominal
+    URDF robot; with self-collision the robot's own sphere pairs too) besides the run's own
+    limits."""
+    own = spec.self_collision == "on"
+    if spec.scene is None and not own:
         return
     from afstik.constraints import ConstrainedStep, DistanceLimit
     from afstik.scene.file import scene_from_tables
+    from afstik.scene.scene import Scene
 
     if not isinstance(ctrl.inverse, ConstrainedStep):
+        if spec.scene is None:
+            raise InputError("self_collision", "on", "only with inverse qp")
         raise InputError("scene", [t.get("name") for t in spec.scene], "only with inverse qp")
-    ctrl.inverse.honour(DistanceLimit(robot, scene_from_tables(list(spec.scene), "scene")))
+    scene = Scene([]) if spec.scene is None else scene_from_tables(list(spec.scene), "scene")
+    ctrl.inverse.honour(DistanceLimit(robot, scene, self_collision=own))
 
 
 def _positive_gains(name: str, v):
@@ -624,6 +631,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
         "orientation": o["orientation"],
         "orientation_error": o["orientation_error"],
         "scene": None if spec.scene is None else [t["name"] for t in spec.scene],
+        "self_collision": spec.self_collision or "off",
         # Reference orientation of the rx, ry, rz coordinates (r = log(R R_ref^T)),
         # so that plots can draw the tool frames.
         "R_ref": robot.R_ref.tolist(),

@@ -151,6 +151,7 @@ RUN_SCHEMA: dict[str, Key] = {
     "tau-gain": Key("nonneg", unit="s", help="low-pass of the fuzzy supervisor's gains (0: off)"),
     "supervisor": Key("supervisor", help="fuzzy supervisor spec: a file or an inline table"),
     "scene": Key("scene", help="obstacles the qp step keeps clear of: a scene file or tables"),
+    "self-collision": Key("choice", ("off", "on"), help="the qp step keeps the links apart"),
     "error-bound": Key("positive", unit="m or rad", help="divergence bound on |e|"),
     "backend": Key("choice", BACKENDS, help="compiled kernels or the readable loop"),
     "out": Key("path", help="output folder"),

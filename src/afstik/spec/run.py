@@ -94,7 +94,8 @@ class RunSpec:
     ``plant = "mujoco"`` takes
     ``payload`` (kg), ``payload_com`` (m), ``friction_scale``,
     ``torque_noise`` (N m), ``torque_limits`` and ``substeps``. ``scene`` holds
-    obstacle tables (m; docs/scene.md) that ``inverse = "qp"`` keeps the arm clear of. ``qd_max``
+    obstacle tables (m; docs/scene.md) that ``inverse = "qp"`` keeps the arm clear of, and
+    ``self_collision = "on"`` its own links apart (the SRDF's pairs exempted). ``qd_max``
     (rad/s), ``qdd_max`` (rad/s^2) and ``delay_steps`` (samples) limit the
     actuators ([`afstik.sim.actuators`][afstik.sim.actuators]). ``backend`` is the backend of
     ``afstik run``; [`afstik.run_batch`][afstik.studies.batch.run_batch] takes its own.
@@ -156,6 +157,7 @@ class RunSpec:
     limit_margin: float | None = None
     tool_offset: tuple | None = None
     scene: tuple | None = None  # obstacle tables (docs/scene.md), with inverse "qp"
+    self_collision: str | None = None  # "on": also keep the robot's own links apart (qp)
 
     # -- field names (batch JSON files, tuning) ---------------------------------
     @classmethod
