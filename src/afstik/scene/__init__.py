@@ -7,6 +7,7 @@ One concept per module:
 * [`file`][afstik.scene.file]: scene files (TOML) and their one reader;
 * [`distance`][afstik.scene.distance]: sphere-to-obstacle distance, witness points, curvature;
 * [`body`][afstik.scene.body]: the robot's spheres, from the URDF's collision primitives;
+* [`pairs`][afstik.scene.pairs]: which of the robot's own spheres are checked against each other;
 * [`mujoco`][afstik.scene.mujoco]: the obstacles as MuJoCo geoms, the arm's contacts with them.
 
 The constrained step honours a scene through
