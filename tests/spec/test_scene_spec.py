@@ -59,6 +59,12 @@ def test_the_built_run_honours_the_scene_and_with_controller_keeps_it():
         ('robot = "planar2"\ninverse = "qp"\nscene = []\n', "allowed: only with URDF robots"),
         ('robot = "panda"\nself-collision = "on"\n', "self_collision: got 'on'; allowed: only"),
         ('robot = "panda"\ninverse = "qp"\nself-collision = true\n', "allowed: one of off, on"),
+        (
+            'robot = "panda"\ninverse = "qp"\n[[scene]]\nname = "ball"\nshape = "sphere"\n'
+            "centre = [0.2655, 0.2483, 0.6165]\nradius = 0.12\n",
+            "q0: got [0.0, -0.7854, 0.0, -2.3562, 0.0, 1.5707, 0.7854]; allowed: a start posture "
+            "clear of the scene (the sphere on panda_link6 is 1.2 mm inside obstacle 'ball')",
+        ),
     ],
 )
 def test_a_bad_scene_is_refused_in_one_line(text, message):

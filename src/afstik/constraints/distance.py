@@ -332,6 +332,23 @@ class DistanceLimit(Limit):
         if distance < self.closest[name][0]:
             self.closest[name] = (float(distance), int(sphere), int(other))
 
+    def overlaps(self, q: np.ndarray) -> str:
+        """The first pair that overlaps at ``q`` (rad) and that a joint can move apart
+        (``d < 0``, ``|J_d| >= 1e-9``), in words, or ``""``: a start posture the rows cannot
+        keep clear. The records are left as they were."""
+        kept = self.min_distance.copy(), self.closest.copy()
+        t = self.terms(q, np.zeros(self.n_joints))
+        self.min_distance, self.closest = kept
+        movable = np.linalg.norm(t.J_d, axis=1) >= 1e-9
+        for a in np.flatnonzero(movable & (t.distance < 0.0)):
+            frames, o, s = self.spheres.frames, int(t.other[a]), int(t.sphere[a])
+            depth = f"{-t.distance[a] * 1e3:.1f} mm"
+            if o >= 0:
+                return f"the spheres on {frames[s]} and {frames[o]} overlap by {depth}"
+            name = self.names[int(t.obstacle[a])]
+            return f"the sphere on {frames[s]} is {depth} inside obstacle {name!r}"
+        return ""
+
     def _words(self, name: str) -> str:
         """The closest recorded pair of ``name`` (an obstacle or ``"self"``) in words."""
         d, s, o = self.closest[name]

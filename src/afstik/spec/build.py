@@ -237,6 +237,16 @@ def _honour_scene(ctrl: Controller, robot, spec: RunSpec) -> None:
     ctrl.inverse.honour(DistanceLimit(robot, scene, self_collision=own))
 
 
+def _check_q0_clear(ctrl: Controller, q0: np.ndarray) -> None:
+    """Refuse a start posture that a distance limit's rows cannot keep clear (a sphere a joint
+    moves already inside an obstacle, or two of the robot's spheres overlapping)."""
+    for lim in getattr(ctrl.inverse, "extra", ()):
+        why = lim.overlaps(q0) if hasattr(lim, "overlaps") else ""
+        if why:
+            raise InputError("q0", np.round(q0, 4).tolist(),
+                             f"a start posture clear of the scene ({why})")  # fmt: skip
+
+
 def _positive_gains(name: str, v):
     if v is None:
         return None
@@ -617,6 +627,7 @@ def _urdf(spec: RunSpec, names: dict | None) -> BuiltRun:
     ctrl = make_controller(model=model, **kw)
     ctrl.secondary = make_secondary(o["secondary"], robot, **_nullspace(spec, o["secondary"]))
     _honour_scene(ctrl, robot, spec)
+    _check_q0_clear(ctrl, q0)
     check_positive("error_bound", spec.error_bound)
     actuators, delay = _actuators(spec, n, qd0, robot.joint_names)
     meta = {
