@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,28 @@ def test_urdf_frame_has_floor_sky_and_the_arm_in_view(tmp_path):
     grey = (np.ptp(img, axis=2) < 0.06) & (img.mean(axis=2) > 0.45)  # the light-grey arm
     ys, xs = np.nonzero(grey)
     assert ys.size > 50 and 10 < xs.mean() < 86 and 8 < ys.mean() < 64  # in the frame
+
+
+def test_a_runs_obstacles_are_drawn_in_orange(tmp_path):
+    """The pole of examples/scenes/pole.toml in the frame: orange pixels that are not there
+    without the scene."""
+    import matplotlib.image as mpimg
+
+    from afstik.kinematics import load_robot
+    from afstik.paths.spatial import path_for_robot
+    from afstik.scene import read_scene
+
+    robot = load_robot("panda")
+    plant = MujocoPlant(robot)
+    path = path_for_robot(robot, robot.q_ref, "figure-eight")
+    res = simulate(make_controller("cik", robot), path, robot.q_ref, duration=0.05, dt=0.005,
+                   plant=plant)  # fmt: skip
+    scene = read_scene(Path(__file__).parents[2] / "examples/scenes/pole.toml")
+
+    def orange(**kw):
+        img = mpimg.imread(render_frame(plant, res, tmp_path / "f.png", width=96, height=72,
+                                        **kw))[..., :3]  # fmt: skip
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        return int(np.count_nonzero((r > 0.5) & (r > g + 0.15) & (g > b + 0.1)))
+
+    assert orange() == 0 and orange(scene=scene) > 30

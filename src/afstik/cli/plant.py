@@ -58,14 +58,15 @@ def add_plant_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--video", help="OUT.mp4: render the run (30 frames per simulated second)")
 
 
-def finish(video, plant, res) -> str:
-    """After a finished run: render ``--video``; return the torque summary for the run's line."""
+def finish(video, plant, res, scene=None) -> str:
+    """After a finished run: render ``--video`` (with the run's ``scene``, if any); return the
+    torque summary for the run's line."""
     if plant is None:
         return ""
     if video is not None:
         from afstik.plants.video import render_video
 
-        render_video(plant, res, video)
+        render_video(plant, res, video, scene=scene)
     peak = res.torque["max_abs_tau"]
     j = int(np.argmax(peak)) if len(peak) else 0
     text = (

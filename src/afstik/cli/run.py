@@ -24,6 +24,7 @@ from afstik.cli import options as opt
 from afstik.cli import plant as plant_opts
 from afstik.cli import run_robot
 from afstik.cli.common import EXIT_OK, simulate_and_save
+from afstik.constraints.distance import scene_of
 from afstik.controllers import METHODS
 from afstik.errors import AfstikError, InputError
 from afstik.io import write_text
@@ -163,7 +164,7 @@ def cmd(a) -> int:
         )
     if code is not None:
         return code
-    torque = plant_opts.finish(args.video, run.dynamics, res)
+    torque = plant_opts.finish(args.video, run.dynamics, res, scene_of(run.controller))
     if run.limits is not None:
         run_robot.report(run, res, elapsed, out, torque)
     else:

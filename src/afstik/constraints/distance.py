@@ -73,7 +73,7 @@ import numpy as np
 from afstik.constraints.limit import Limit, Rows
 from afstik.errors import InputError, check_finite
 from afstik.scene.body import RobotSpheres, panda_spheres
-from afstik.scene.distance import contacts, sphere_distance
+from afstik.scene.distance import contacts, distances, sphere_distance
 from afstik.scene.pairs import self_pairs
 from afstik.scene.scene import Scene
 
@@ -86,6 +86,7 @@ __all__ = [
     "DAMPING",
     "BREACH",
     "SELF",
+    "scene_of",
 ]
 
 #: Influence distance ``d_i`` (m): pairs farther apart give no row.
@@ -349,6 +350,23 @@ class DistanceLimit(Limit):
             return f"the sphere on {frames[s]} is {depth} inside obstacle {name!r}"
         return ""
 
+    def distances_along(self, Q: np.ndarray) -> np.ndarray:
+        """The smallest distance (m) per name of ``names`` (the obstacles, then ``"self"``) at
+        each row of ``Q`` (samples, n; rad), every sphere counted; the records are untouched."""
+        pin, model, data = self._pin, self._model, self._data
+        radii = self.spheres.radii
+        out = np.empty((len(Q), len(self.names)))
+        for k, q in enumerate(np.asarray(Q, dtype=float)):
+            pin.forwardKinematics(model, data, self.robot.configuration(q))
+            P = self.centres()
+            for o, ob in enumerate(self.scene.obstacles):
+                out[k, o] = distances(P, radii, ob).min()
+            if self.self_pairs is not None:
+                a, b = self.self_pairs.a, self.self_pairs.b
+                gap = np.linalg.norm(P[a] - P[b], axis=1) - radii[a] - radii[b]
+                out[k, -1] = gap.min() if len(gap) else np.inf
+        return out
+
     def _words(self, name: str) -> str:
         """The closest recorded pair of ``name`` (an obstacle or ``"self"``) in words."""
         d, s, o = self.closest[name]
@@ -408,6 +426,14 @@ class DistanceLimit(Limit):
 
     def __repr__(self):
         return f"DistanceLimit({self.scene!r}, {self.spheres!r})"
+
+
+def scene_of(controller) -> Scene | None:
+    """The scene of the controller's distance limit (its constrained step's), or None."""
+    for lim in getattr(getattr(controller, "inverse", None), "limits", ()):
+        if isinstance(lim, DistanceLimit) and lim.scene.obstacles:
+            return lim.scene
+    return None
 
 
 def _parameters(influence: float, security: float, damping: float):

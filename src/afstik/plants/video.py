@@ -6,8 +6,9 @@ plant's MuJoCo model and writes an MP4 (H.264, via the ffmpeg binary that
 (default `FPS` = 30, so the video plays in real time): frame ``i``
 shows the sample nearest ``t = i / fps``. The desired path (the task's
 position axes, over the run's duration) is drawn as a green line, the end
-effector's path so far as a red one. [`render_frame`][afstik.plants.video.render_frame] writes one
-such frame as a PNG.
+effector's path so far as a red one, and a run's obstacles
+([`afstik.scene`][afstik.scene], ``scene=``) as translucent orange geoms.
+[`render_frame`][afstik.plants.video.render_frame] writes one such frame as a PNG.
 
 URDF robots are shown as MuJoCo's model gallery shows its arms
 ([`dressed_xml`][afstik.plants.video.dressed_xml]): a gradient sky, a chequered floor with grid
@@ -119,7 +120,25 @@ def _task_points(robot, x: np.ndarray) -> np.ndarray | None:
     return None
 
 
-def _spec(plant, result, fps: float, width: int, height: int, times) -> dict:
+#: Colour of the obstacles in a video (translucent orange).
+OBSTACLE_RGBA = (0.95, 0.55, 0.1, 0.6)
+
+
+def _with_scene(xml: str, scene) -> str:
+    """The MJCF ``xml`` with ``scene``'s obstacles as geoms (`afstik.scene.mujoco`), coloured."""
+    import mujoco
+
+    from afstik.scene.mujoco import OBSTACLE_PREFIX, add_obstacles
+
+    spec = mujoco.MjSpec.from_string(xml)
+    add_obstacles(spec, scene)
+    for g in spec.geoms:
+        if g.name.startswith(OBSTACLE_PREFIX):
+            g.rgba = OBSTACLE_RGBA
+    return spec.to_xml()
+
+
+def _spec(plant, result, fps: float, width: int, height: int, times, scene=None) -> dict:
     if result.n_samples < 1:
         raise InputError("video", result.n_samples, "a run with at least one sample")
     dt = float(result.meta.get("dt", result.t[1] - result.t[0] if result.n_samples > 1 else 1.0))
@@ -143,7 +162,9 @@ def _spec(plant, result, fps: float, width: int, height: int, times) -> dict:
     xml = plant.xml
     if not planar:
         pts = np.vstack([p for p in (want, bodies) if p is not None])
-        if not xml.lstrip().startswith("<mujoco"):  # a URDF: MuJoCo writes it out as MJCF
+        if scene is not None:  # the obstacles as geoms (MuJoCo writes a URDF out as MJCF)
+            xml = _with_scene(xml, scene)
+        elif not xml.lstrip().startswith("<mujoco"):  # a URDF: MuJoCo writes it out as MJCF
             xml = mujoco.MjSpec.from_string(xml).to_xml()
         xml = dressed_xml(xml, floor_z=min(0.0, float(pts[:, 2].min())), size=3 * camera["radius"])
     camera.pop("radius")
@@ -272,7 +293,7 @@ def _render(spec: dict, out: Path, kind: str) -> None:
 
 
 def render_video(
-    plant, result, path, *, fps: float = FPS, width: int = 640, height: int = 480
+    plant, result, path, *, fps: float = FPS, width: int = 640, height: int = 480, scene=None
 ) -> Path:
     """Write the run ``result`` of ``plant`` as an MP4 at ``path`` (atomically); return the path.
 
@@ -286,6 +307,8 @@ def render_video(
         Frames per second of simulated time (> 0).
     width, height : int
         Frame size in pixels (multiples of 16 encode without resizing).
+    scene : Scene, optional
+        Obstacles to draw ([`afstik.scene`][afstik.scene]; a URDF robot's run).
     """
     try:
         import imageio_ffmpeg  # noqa: F401
@@ -297,7 +320,7 @@ def render_video(
         if not isinstance(v, int) or not 16 <= v <= 1280:
             raise InputError(name, v, "an integer number of pixels in [16, 1280]")
     times = np.arange(0.0, float(result.t[-1]) + 1e-12, 1.0 / fps)
-    spec = _spec(plant, result, fps, width, height, times)
+    spec = _spec(plant, result, fps, width, height, times, scene)
     path = Path(path)
     with atomic_path(path, suffix=".tmp.mp4") as tmp:
         _render(spec, tmp, "mp4")
@@ -305,11 +328,12 @@ def render_video(
 
 
 def render_frame(
-    plant, result, path, *, t: float | None = None, width: int = 480, height: int = 360
+    plant, result, path, *, t: float | None = None, width: int = 480, height: int = 360, scene=None
 ) -> Path:
-    """Write one frame of the run (at time ``t`` s, default the end) as a PNG; return the path."""
+    """Write one frame of the run (at time ``t`` s, default the end) as a PNG, with ``scene``'s
+    obstacles if given; return the path."""
     t = float(result.t[-1]) if t is None else float(t)
-    spec = _spec(plant, result, FPS, width, height, [t])
+    spec = _spec(plant, result, FPS, width, height, [t], scene)
     path = Path(path)
     with atomic_path(path, suffix=".tmp.png") as tmp:
         _render(spec, tmp, "png")

@@ -98,7 +98,37 @@ def read_run(path, name: str | None = None, group: str = "") -> RunData:
     """
     path = Path(path)
     run = read_run_folder(path, need_metrics=False)
-    return RunData(path, name or path.name, group, run.metrics, run.header, run.data)
+    header, data = run.header, run.data
+    extra = _scene_distances(path, header, data)
+    if extra is not None:
+        header, data = header + extra[0], np.hstack([data, extra[1]])
+    return RunData(path, name or path.name, group, run.metrics, header, data)
+
+
+def _scene_distances(path: Path, header: list[str], data: np.ndarray):
+    """``(names, columns)`` of the smallest distance per obstacle (and ``self``) over time for a
+    run whose ``run.toml`` has a scene or self-collision: ``dist_<name>`` (m), from the
+    recorded joint positions. None for other runs, and where the robots extra is missing."""
+    toml = path / "run.toml"
+    if not toml.is_file() or not (header and data.size):
+        return None
+    from afstik.spec.run import RunSpec
+
+    spec = RunSpec.from_toml(toml.read_text(encoding="utf-8"))
+    if spec.scene is None and spec.self_collision != "on":
+        return None
+    try:
+        from afstik.constraints.distance import DistanceLimit
+        from afstik.spec.build import build_run
+
+        limits = [lim for lim in build_run(spec).controller.inverse.extra
+                  if isinstance(lim, DistanceLimit)]  # fmt: skip
+    except ImportError:  # pragma: no cover - the report without the robots extra
+        return None
+    qcols = sorted((int(c[1:]), i) for i, c in enumerate(header) if re.fullmatch(r"q\d+", c))
+    Q = data[:, [i for _, i in qcols]]
+    (lim,) = limits
+    return [f"dist_{n}" for n in lim.names], lim.distances_along(Q)
 
 
 @dataclass

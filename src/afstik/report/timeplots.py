@@ -32,6 +32,8 @@ SERIES = (
     ("gains kd", "kd (1/s)", lambda r: [f"kd_{a}" for a in r.axes]),
     ("joint angles q", "q (rad or m)", lambda r: r.joint_columns("q")),
     ("torques", "τ (N·m or N)", lambda r: r.joint_columns("tau")),
+    # a run with a scene: the smallest distance per obstacle over time (report.folder)
+    ("distances to obstacles", "d (m)", lambda r: [c for c in r.columns if c.startswith("dist_")]),
 )
 
 
