@@ -121,8 +121,8 @@ def _scene_distances(path: Path, header: list[str], data: np.ndarray):
         from afstik.constraints.distance import DistanceLimit
         from afstik.spec.build import build_run
 
-        limits = [lim for lim in build_run(spec).controller.inverse.extra
-                  if isinstance(lim, DistanceLimit)]  # fmt: skip
+        extra = getattr(build_run(spec).controller.inverse, "extra", ())
+        limits = [lim for lim in extra if isinstance(lim, DistanceLimit)]
     except ImportError:  # pragma: no cover - the report without the robots extra
         return None
     qcols = sorted((int(c[1:]), i) for i, c in enumerate(header) if re.fullmatch(r"q\d+", c))
