@@ -205,8 +205,11 @@ def test_self_collision_rows_keep_the_hand_off_the_arm(panda):
     from afstik import make_controller, simulate
     from afstik.paths.spatial import Line3D
 
-    # the hand pulled down towards the arm's own column (the target is unreachable clear)
-    path = Line3D(a=(0.30687, 0.0, 0.48688), b=(0.08, 0.05, 0.2), line_period=6.0)
+    pytest.importorskip("mujoco")
+    from afstik.scene.mujoco import self_contacts
+
+    # the hand pulled into the arm's own column (the target is unreachable clear)
+    path = Line3D(a=(0.30687, 0.0, 0.48688), b=(0.0, 0.05, 0.3), line_period=6.0)
     out = {}
     for rows in (False, True):
         lim = DistanceLimit(panda, Scene([]), self_collision=True)
@@ -216,7 +219,9 @@ def test_self_collision_rows_keep_the_hand_off_the_arm(panda):
         for q in res.q[::5]:
             probe.terms(q, np.zeros(7))
         out[rows] = (res, probe.min_distance["self"])
-    assert out[False][1] < 0  # spheres of the hand and the column overlap
+    # without the rows the spheres overlap and MuJoCo's meshes touch; with them, neither
+    assert out[False][1] < 0 and self_contacts(panda, out[False][0].q).sum() > 100
+    assert not self_contacts(panda, out[True][0].q).any()
     res, d_min = out[True]
     assert SECURITY - 2e-3 < d_min and res.constraints["active_steps"]["distance"] > 500
     closest = res.constraints["limits"][-1]["closest"]["self"]

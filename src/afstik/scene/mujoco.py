@@ -28,7 +28,7 @@ import numpy as np
 from afstik.scene.scene import Scene
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Sphere
 
-__all__ = ["with_obstacles", "add_obstacles", "arm_contacts", "OBSTACLE_PREFIX"]
+__all__ = ["with_obstacles", "add_obstacles", "arm_contacts", "self_contacts", "OBSTACLE_PREFIX"]
 
 #: Name prefix of the obstacle geoms.
 OBSTACLE_PREFIX = "afstik_obstacle_"
@@ -93,11 +93,42 @@ def arm_contacts(robot, scene: Scene, q: np.ndarray) -> np.ndarray:
     ``robot`` is the URDF robot the positions belong to; its MuJoCo model is
     [`urdf_for_mujoco`][afstik.plants.mjcf.urdf_for_mujoco]'s, without payload.
     """
-    import mujoco
 
     from afstik.plants.mjcf import urdf_for_mujoco
 
-    model = with_obstacles(urdf_for_mujoco(robot), scene)
+    return _replay(with_obstacles(urdf_for_mujoco(robot), scene), q)
+
+
+def self_contacts(robot, q: np.ndarray, srdf="default") -> np.ndarray:
+    """Contacts between the arm's own links that MuJoCo reports at each row of ``q`` (rad).
+
+    Every arm geom collides with every other, less MuJoCo's own exclusion of a body
+    and its parent and the link pairs the SRDF exempts
+    ([`srdf_exemptions`][afstik.scene.pairs.srdf_exemptions]; ``srdf`` as in
+    [`self_pairs`][afstik.scene.pairs.self_pairs]), on the robot's own collision meshes:
+    the check of the self-collision rows.
+    """
+    import mujoco
+
+    from afstik.plants.mjcf import urdf_for_mujoco
+    from afstik.scene.pairs import default_srdf, srdf_exemptions
+
+    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(robot))
+    for g in spec.geoms:
+        g.contype, g.conaffinity = 1, 1
+    path = default_srdf(robot) if srdf == "default" else srdf
+    bodies = {b.name for b in spec.bodies}
+    for pair in srdf_exemptions(path) if path is not None else ():
+        a, b = sorted(pair)
+        if a in bodies and b in bodies:
+            spec.add_exclude(bodyname1=a, bodyname2=b)
+    return _replay(spec.compile(), q)
+
+
+def _replay(model, q: np.ndarray) -> np.ndarray:
+    """The number of contacts of ``model`` at each row of joint positions ``q`` (rad)."""
+    import mujoco
+
     data = mujoco.MjData(model)
     out = np.zeros(len(q), dtype=int)
     for k, qk in enumerate(np.asarray(q, dtype=float)):
