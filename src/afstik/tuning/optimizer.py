@@ -458,16 +458,19 @@ def _heldout(spec: TuneSpec, arms, best: dict) -> list:
 
 
 def heldout_task(inp: dict) -> dict:
-    """The held-out runs of one seed whose arms are all tuned (a Dask task of
-    [`run_seeds`][afstik.tuning.optimizer.run_seeds]).
+    """The held-out runs of one seed's tuned arms.
 
-    ``inp``: ``spec`` (the seed's [`TuneSpec`][afstik.tuning.spec.TuneSpec]) and
-    ``state_dir``. Returns ``{"rows": the held-out rows}`` (plain strings and floats,
-    which the chunk store's JSON gives back exactly).
+    ``inp``: ``spec`` (the seed's [`TuneSpec`][afstik.tuning.spec.TuneSpec]), ``state_dir``
+    and, optionally, ``arms`` (labels: the arms whose rows to run; default every arm of
+    the spec, each of which must be tuned). Returns ``{"rows": the held-out rows}`` (plain
+    strings and floats, which the chunk store's JSON gives back exactly). Each row is its
+    own run, in the plan order of [`heldout_rows`][afstik.tuning.report.heldout_rows] (arm by
+    arm), so the rows of the arms one by one, in the spec's order, are the rows of all.
     """
     spec: TuneSpec = inp["spec"]
     state_dir = Path(inp["state_dir"])
-    arms = spec.arms()
+    wanted = inp.get("arms")
+    arms = [a for a in spec.arms() if wanted is None or a.label in wanted]
     best = {}
     for a in arms:
         run = load_state(state_dir, a.label)
@@ -498,14 +501,21 @@ def tune_task(inp: dict) -> dict:
     return {"evaluations": len(run.evaluations)}
 
 
+def arm_task(inp: dict) -> dict:
+    """One arm of one seed on a Dask worker: tuned
+    ([`tune_task`][afstik.tuning.optimizer.tune_task]), then its own held-out rows
+    ([`heldout_task`][afstik.tuning.optimizer.heldout_task]), so that no worker waits for
+    another arm's tuning before its held-out runs start."""
+    return tune_task(inp) | heldout_task({**inp, "arms": [inp["arm"]]})
+
+
 def run_seeds(spec: TuneSpec, *, out, client=None, command: str = "", log=None) -> list:
     """[`run_tuning`][afstik.tuning.optimizer.run_tuning] for every seed of ``spec.seeds``, into
     ``out/seed<S>`` (each with its own ``tune.toml``; ``out/tune.toml`` holds ``spec``).
 
-    With a Dask ``client``, every (seed, arm) is first tuned as its own task
-    ([`tune_task`][afstik.tuning.optimizer.tune_task], the arm's evaluations inside the task), then
-    each seed's held-out runs are a task of their own
-    ([`heldout_task`][afstik.tuning.optimizer.heldout_task]), and the files are written here.
+    With a Dask ``client``, every (seed, arm) is its own task
+    ([`arm_task`][afstik.tuning.optimizer.arm_task]: the arm's evaluations, then its held-out
+    runs), each seed's rows are its arms' in the spec's order, and the files are written here.
     Without one, the seeds run one after another. The results are the same either way.
     Returns the [`TuningResult`][afstik.tuning.result.TuningResult] of every seed.
     """
@@ -527,16 +537,11 @@ def run_seeds(spec: TuneSpec, *, out, client=None, command: str = "", log=None) 
             inputs += [{"spec": sp, "arm": a.label, "state_dir": str(state_dir)}
                        for a in sp.arms()]  # fmt: skip
         keys = [f"seed{i['spec'].seed}-{i['arm']}" for i in inputs]
-        run_chunks(tune_task, inputs, store=ChunkStore(None, "tune-seeds", keys), client=client,
-                   name="afstik-tune-seed")  # fmt: skip
-        held = [{"spec": sp, "state_dir": str(out / f"seed{sp.seed}" / "state")} for sp in specs]
-        done = run_chunks(
-            heldout_task,
-            held,
-            client=client,
-            name="afstik-tune-heldout",
-            store=ChunkStore(None, "tune-heldout", [f"seed{sp.seed}" for sp in specs]),
-        )
-        rows = [r["rows"] for r in done.results]
+        done = run_chunks(arm_task, inputs, store=ChunkStore(None, "tune-seeds", keys),
+                          client=client, name="afstik-tune-arm")  # fmt: skip
+        per_seed: dict[int, list] = {sp.seed: [] for sp in specs}
+        for inp, res in zip(inputs, done.results, strict=True):
+            per_seed[inp["spec"].seed] += res["rows"]
+        rows = [per_seed[sp.seed] for sp in specs]
     return [run_tuning(sp, out=out / f"seed{sp.seed}", command=command, log=log, rows=r)
             for sp, r in zip(specs, rows, strict=True)]  # fmt: skip
