@@ -56,3 +56,18 @@ def test_the_fuzzy_groups_carry_the_frozen_gains_ablation():
     specs = _specs()
     assert specs["tune-fuzzy.toml"].frozen and specs["tune-filtered.toml"].frozen
     assert not specs["tune-low.toml"].frozen
+
+
+def test_the_sitting_script_runs_every_tune_file_and_logs_its_cpu(tmp_path):
+    """study/panda/sitting.sh: a valid bash script that runs the three tune files the design
+    names, on a local scheduler, with the CPU log the design's seed rule reads."""
+    import subprocess
+
+    script = STUDY / "sitting.sh"
+    assert subprocess.run(["bash", "-n", str(script)], check=False).returncode == 0
+    text = script.read_text()
+    assert "for group in low fuzzy filtered" in text and "tune-$group.toml" in text
+    assert {f"tune-{g}.toml" for g in ("low", "fuzzy", "filtered")} == set(FILES)
+    assert "dask scheduler --host 127.0.0.1" in text and "cpu.log" in text
+    usage = subprocess.run(["bash", str(script)], capture_output=True, text=True, check=False)
+    assert usage.returncode != 0 and "usage: sitting.sh SEEDS OUT" in usage.stderr
