@@ -52,6 +52,22 @@ N_EVAL = 2000  # kinematics calls per timing
 #: The constrained (qp) fast step's budget, seconds per step, solver included.
 QP_GOAL = 40e-6
 PINK_SOLVER = "daqp"
+#: pink's steps on the scene (each costs milliseconds; the rest run ``--steps``).
+PINK_SCENE_STEPS = 200
+
+
+def _scene():
+    from afstik.scene import Box, Capsule, Scene, Sphere
+
+    return Scene([
+        Sphere("ball", [0.2655, 0.2483, 0.6165], 0.03),
+        Capsule("pole", [0.3, -0.3, 0.0], [0.5, -0.2, 0.9], 0.04),
+        Box("crate", [0.45, -0.2, 0.35], [0.05, 0.05, 0.1], [0.1, 0.2, 0.3]),
+    ])  # fmt: skip
+
+
+#: Three obstacles on and near the figure-eight (those of benchmarks/scene_rows.py).
+SCENE = _scene()
 
 
 def _best(fn, repeat):
@@ -123,6 +139,36 @@ def _pink_runner(robot, traj, steps, dt):
     return run, err
 
 
+def _scene_runs(robot, traj, steps, dt, has_pink):
+    """The Panda among `SCENE`'s obstacles: afstik's compiled constrained step with their
+    distance rows and self-collision, and pink with its barriers on them
+    (``make_peer("pink", robot, scene=...)`` in afstik's lean loop, over `PINK_SCENE_STEPS`:
+    each of its steps takes milliseconds). ``(variant, callable, steps it runs)``."""
+    from afstik.constraints import ConstrainedStep, DistanceLimit
+    from afstik.peers import make_peer
+
+    limits = JointLimits.from_robot(robot)
+
+    def afstik_scene():
+        lim = DistanceLimit(robot, SCENE, self_collision=True)
+        ctrl = make_controller("cik", robot, inverse=ConstrainedStep(extra=[lim]))
+        res = simulate(ctrl, traj, robot.q_ref, dt=dt, duration=steps * dt, limits=limits,
+                       backend="fast")  # fmt: skip
+        assert res.status == "ok" and res.meta["backend"] == "fast", res.reason
+
+    afstik_scene()  # warm-up
+    out = [("afstik cik, qp, 3 obstacles + self-collision, fast", afstik_scene, steps + 1)]
+    if has_pink:
+
+        def pink_scene():
+            peer = make_peer("pink", robot, scene=SCENE)
+            simulate(peer, traj, robot.q_ref, dt=dt, duration=PINK_SCENE_STEPS * dt, limits=limits)
+
+        out.append((f"pink + SelfCollisionBarrier, 3 obstacles, {PINK_SOLVER} (lean loop)",
+                    pink_scene, PINK_SCENE_STEPS + 1))  # fmt: skip
+    return out
+
+
 def measure(steps: int = 3000, repeat: int = 7, methods=("cik", "rrbsi-afstik")):
     """Per-step costs (s): a list of ``(robot label, variant, seconds per step, note)``.
 
@@ -182,6 +228,10 @@ def measure(steps: int = 3000, repeat: int = 7, methods=("cik", "rrbsi-afstik"))
             rows.append([label, f"pink: FrameTask + PostureTask, {PINK_SOLVER}", float("inf")])
             notes[len(rows) - 1] = err
             timers.append((len(rows) - 1, prun, steps + 1))
+        if robot.axes == ("x", "y", "z") and robot.name == "panda":
+            for variant, fn, div in _scene_runs(robot, traj, steps, dt, has_pink):
+                rows.append([label, variant, float("inf")])
+                timers.append((len(rows) - 1, fn, div))
     for _ in range(repeat):
         for r, fn, div in timers:
             rows[r][2] = min(rows[r][2], _best(fn, 1) / div)
@@ -226,20 +276,23 @@ def speedups(rows) -> dict:
 
 
 def qp_lines(rows) -> list[str]:
-    """The constrained fast step against `QP_GOAL` and over the unconstrained fast step."""
+    """The constrained fast steps (with and without the scene) against `QP_GOAL` and over the
+    same method's unconstrained fast step."""
     t = {(label, variant): sec for label, variant, sec, _ in rows}
     out = []
     for (label, variant), sec in t.items():
-        if variant.endswith(", qp fast"):
-            free = t.get((label, variant.replace(", qp fast", ", fast")))
-            pin = t.get((label, "Pinocchio kinematics: x, J, Jdot (4 calls)"))
-            met = "met" if sec <= QP_GOAL else "NOT met"
-            out.append(
-                f"{label} {variant[len('afstik ') : -len(', qp fast')]}: constrained fast step "
-                f"{sec * 1e6:.1f} us (goal {QP_GOAL * 1e6:.0f} us: {met}), "
-                f"{sec / free:.2f}x the unconstrained fast step, {sec / pin:.2f}x Pinocchio's "
-                "kinematics"
-            )
+        if not (variant.startswith("afstik ") and ", qp" in variant and variant.endswith("fast")):
+            continue
+        method = variant[len("afstik ") :].split(",")[0]
+        free = t.get((label, f"afstik {method}, fast"))
+        pin = t.get((label, "Pinocchio kinematics: x, J, Jdot (4 calls)"))
+        met = "met" if sec <= QP_GOAL else "NOT met"
+        what = variant[len("afstik ") : -len(" fast")].rstrip(",")
+        out.append(
+            f"{label} {what}: constrained fast step {sec * 1e6:.1f} us (goal "
+            f"{QP_GOAL * 1e6:.0f} us: {met}), {sec / free:.2f}x the unconstrained fast step, "
+            f"{sec / pin:.2f}x Pinocchio's kinematics"
+        )
     return out
 
 
