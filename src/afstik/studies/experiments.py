@@ -26,6 +26,7 @@ from afstik.io import clean_stale_temps, write_json, write_text
 from afstik.kinematics import ROBOTS
 from afstik.paths.planar import make_trajectory
 from afstik.sim.simulator import simulate
+from afstik.studies.beside import Beside
 
 if TYPE_CHECKING:
     from afstik.progress import Progress
@@ -331,42 +332,25 @@ def reproduce(
     sensitivity of the singular crossing at t = 40 s to dt and the inverse.
     ``bar`` ([`afstik.progress.Progress`][afstik.progress.Progress]) counts the runs as they finish.
     """
-    # matplotlib on first use: this module loads with ``import afstik`` (batch runs use
-    # its experiments), which should not pay for the plotting library.
-    from afstik.plots import paper as plots
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clean_stale_temps(out)  # what a run killed earlier left in this folder
     say = progress or (lambda msg: None)
-    total = len(EXPERIMENTS) * len(VARIANTS)
     with_crossing = crossing and (duration is None or duration >= CROSSING_WINDOW[1])
     if bar is not None:
         bar.set_total(planned_runs(duration, crossing))
-    done, t_start = 0, time.perf_counter()
+    t_start = time.perf_counter()
     md = ["# afstik reproduce: the paper's Tables 4 and 5", ""]
     summary: dict[str, Any] = {"experiments": {}}
-    for name, exp in EXPERIMENTS.items():
-        results = {}
-        for label, method, opts in VARIANTS:
-            t0 = time.perf_counter()
-            res = run_experiment(name, method, dt=dt, duration=duration, backend=backend, **opts)
-            res.meta["label"] = label
-            results[label] = res
-            done += 1
-            say(f"[{done}/{total}] {name} {label}: {res.status}, {time.perf_counter() - t0:.2f} s")
-            if bar is not None:
-                bar.advance()
-            if save_timeseries:
-                res.save(out / "runs" / name / label)
-        axes = results["cik"].axes
-        header, rows = _table_rows(results, axes)
-        _csv_table(out / f"{exp.table}.csv", header, rows)
-        md.append(_markdown_table(exp, results))
-        summary["experiments"][name] = {lab: r.summary() for lab, r in results.items()}
-        paper_rows = [r for lab, r in results.items() if lab in METHODS]
-        _figures(plots, out, exp, paper_rows)
-        say(f"{name}: {exp.table}.csv and figures written")
+    opts = {"dt": dt, "duration": duration, "backend": backend, "save": save_timeseries}
+    with Beside() as beside:  # the figures and the rule-base checks go on beside the runs
+        beside.run(_rule_base_files, out)
+        tables, summary["experiments"] = _experiments(out, beside, opts, say, bar)
+        md += tables
+        if with_crossing:
+            window = CROSSING_WINDOW
+            crossing_rows = crossing_study(window=window, progress=say, bar=bar)
+            write_json(out / "crossing.json", crossing_rows)
     md.append(
         "Rows marked `+critical` use kd = 2 sqrt(kp), an extension that is not the paper's "
         'method. Rows marked `+increment` read Table 1\'s title ("ΔK_p & ΔK_d") literally: '
@@ -374,17 +358,52 @@ def reproduce(
         "interpretation 16).\n"
     )
     if with_crossing:
-        window = CROSSING_WINDOW
-        crossing_rows = crossing_study(window=window, progress=say, bar=bar)
-        write_json(out / "crossing.json", crossing_rows)
         md.append(_crossing_markdown(crossing_rows, window))
     write_text(out / "tables.md", "\n".join(md))
-    write_json(out / "rule_bases.json", rule_base_agreement())
-    write_json(out / "error_dynamics.json", error_dynamics_poles())
     summary["elapsed_s"] = time.perf_counter() - t_start
     write_json(out / "summary.json", summary)
     say(f"done in {summary['elapsed_s']:.1f} s; results in {out}")
     return summary
+
+
+def _rule_base_files(out: Path) -> None:
+    """``rule_bases.json`` and ``error_dynamics.json``."""
+    write_json(out / "rule_bases.json", rule_base_agreement())
+    write_json(out / "error_dynamics.json", error_dynamics_poles())
+
+
+def _experiments(out: Path, beside: Beside, opts: dict, say, bar) -> tuple[list, dict]:
+    """Both experiments' runs (``opts``: ``dt``, ``duration``, ``backend``, ``save``), their
+    tables and figures (drawn ``beside``); returns the Markdown tables and the summaries."""
+    # matplotlib on first use: this module loads with ``import afstik`` (batch runs use
+    # its experiments), which should not pay for the plotting library.
+    from afstik.plots import paper as plots
+
+    md, summary = [], {}
+    done, total = 0, len(EXPERIMENTS) * len(VARIANTS)
+    for name, exp in EXPERIMENTS.items():
+        results = {}
+        for label, method, kw in VARIANTS:
+            t0 = time.perf_counter()
+            res = run_experiment(name, method, dt=opts["dt"], duration=opts["duration"],
+                                 backend=opts["backend"], **kw)  # fmt: skip
+            res.meta["label"] = label
+            results[label] = res
+            done += 1
+            say(f"[{done}/{total}] {name} {label}: {res.status}, {time.perf_counter() - t0:.2f} s")
+            if bar is not None:
+                bar.advance()
+            if opts["save"]:
+                res.save(out / "runs" / name / label)
+        axes = results["cik"].axes
+        header, rows = _table_rows(results, axes)
+        _csv_table(out / f"{exp.table}.csv", header, rows)
+        md.append(_markdown_table(exp, results))
+        summary[name] = {lab: r.summary() for lab, r in results.items()}
+        paper_rows = [r for lab, r in results.items() if lab in METHODS]
+        beside.run(_figures, plots, out, exp, paper_rows)
+        say(f"{name}: {exp.table}.csv written, its figures being drawn")
+    return md, summary
 
 
 def _figures(plots, out: Path, exp: Experiment, results: list) -> None:

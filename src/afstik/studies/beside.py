@@ -1,0 +1,87 @@
+"""Work that goes on beside the main one: a forked child process per call, joined at the end.
+
+``afstik reproduce`` draws each experiment's figures (matplotlib, about half of its
+time) while the next experiment simulates, on the machine's second core.
+[`Beside.run`][afstik.studies.beside.Beside.run] forks a child that calls the function
+with the parent's objects as they are (nothing is pickled) and exits;
+[`Beside.join`][afstik.studies.beside.Beside.join] waits for every child and raises
+[`AfstikError`][afstik.errors.AfstikError] if one failed (its traceback is on stderr).
+Files the children write are atomic, so a failed child leaves none half-written.
+
+Where ``fork`` is not the platform's (Windows), or on one core, or with
+``AFSTIK_SERIAL=1``, the call runs in this process at once: the same files, in the
+same order. The children do no numba work, so forking after numba's threads have
+started is safe for them.
+
+Example
+-------
+>>> out = []
+>>> with Beside(serial=True) as beside:
+...     beside.run(out.append, 1)
+>>> out
+[1]
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable
+
+from afstik.errors import AfstikError
+
+__all__ = ["Beside"]
+
+
+class Beside:
+    """Calls that run in forked children (see the module docstring); a context manager that
+    joins them on exit.
+
+    Parameters
+    ----------
+    serial : bool, optional
+        Run every call here, at once (default: when ``fork`` is missing, the machine has
+        one core, or ``AFSTIK_SERIAL=1``).
+    """
+
+    def __init__(self, serial: bool | None = None):
+        if serial is None:
+            serial = (
+                "fork" not in multiprocessing.get_all_start_methods()
+                or (os.cpu_count() or 1) < 2
+                or os.environ.get("AFSTIK_SERIAL") == "1"
+            )
+        self.serial = bool(serial)
+        self._children: list = []
+
+    def run(self, fn: Callable, *args) -> None:
+        """``fn(*args)`` in a forked child (or here, when serial)."""
+        if self.serial:
+            fn(*args)
+            return
+        child = multiprocessing.get_context("fork").Process(target=fn, args=args, daemon=True)
+        child.start()
+        self._children.append((getattr(fn, "__name__", "work"), child))
+
+    def join(self) -> None:
+        """Wait for every child; raise if one failed."""
+        failed = []
+        for name, child in self._children:
+            child.join()
+            if child.exitcode != 0:
+                failed.append(f"{name} (exit code {child.exitcode})")
+        self._children = []
+        if failed:
+            raise AfstikError(f"work beside the run failed: {', '.join(failed)}; see stderr")
+
+    def __enter__(self) -> Beside:
+        return self
+
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is None:
+            self.join()
+            return
+        for _, child in self._children:  # the main work failed: do not wait for the rest
+            child.terminate()
+            child.join()
+        self._children = []
