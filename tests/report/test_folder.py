@@ -39,3 +39,18 @@ def test_a_run_without_a_scene_has_no_distance_columns(tmp_path, capsys):
     run = read_run(out)
     assert not [c for c in run.columns if c.startswith("dist_")]
     assert np.isfinite(run.data).all()
+
+
+def test_a_scene_run_whose_robot_is_not_found_here_is_read_without_distances(tmp_path, capsys):
+    # a run.toml naming a URDF that is not on this machine: the report still reads the run
+    from pathlib import Path
+
+    pole = Path(__file__).parents[2] / "examples/scenes/pole.toml"
+    out = tmp_path / "R"
+    flags = ["--robot", "panda", "--inverse", "qp", "--scene", str(pole), "--duration", "0.1"]
+    assert main(["run", *flags, "--out", str(out)]) == 0
+    capsys.readouterr()
+    toml = out / "run.toml"
+    toml.write_text(toml.read_text().replace('robot = "panda"', 'robot = "/nowhere/arm.urdf"'))
+    run = read_run(out)
+    assert not [c for c in run.columns if c.startswith("dist_")] and run.data.shape[0] == 101

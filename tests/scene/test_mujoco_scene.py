@@ -69,3 +69,17 @@ def test_the_obstacles_do_not_collide_with_each_other_or_the_arm_with_itself():
     panda = load_robot("panda")
     far = Scene([Sphere("a", [2.0, 2.0, 2.0], 0.3), Sphere("b", [2.0, 2.0, 2.2], 0.3)])
     assert arm_contacts(panda, far, panda.q_ref[None, :]).tolist() == [0]
+
+
+def test_every_srdf_exemption_is_an_exclusion_of_the_self_collision_model():
+    # the hand is fused into link 7 by MuJoCo's import unless an exclusion names it
+    from afstik.kinematics.urdf import load_robot
+    from afstik.scene.mujoco import self_collision_model
+    from afstik.scene.pairs import default_srdf, srdf_exemptions
+
+    panda = load_robot("panda")
+    model = self_collision_model(panda)
+    bodies = {model.body(i).name for i in range(model.nbody)}
+    exempt = srdf_exemptions(default_srdf(panda))
+    assert "panda_hand" in bodies and model.nexclude == len(exempt) == 35
+    assert all(pair <= bodies for pair in exempt)

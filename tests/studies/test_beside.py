@@ -45,7 +45,19 @@ def test_serial_runs_here_at_once(tmp_path, monkeypatch):
 
 @pytest.mark.skipif(not FORK, reason="fork is this platform's only way to run beside")
 def test_a_failed_child_is_one_line_at_the_join(capfd):
+    with Beside() as beside:
+        beside.run(_fail)
+    assert beside.failed == ["_fail (exit code 1)"]  # recorded, not raised, at the join
     with pytest.raises(AfstikError, match=r"^work beside the run failed: _fail \(exit code 1\)"):
-        with Beside() as beside:
-            beside.run(_fail)
+        beside.check()
     assert "ValueError: no" in capfd.readouterr().err  # the child's traceback
+
+
+@pytest.mark.skipif(not FORK, reason="fork is this platform's only way to run beside")
+def test_a_child_that_hangs_is_stopped(monkeypatch):
+    import time
+
+    monkeypatch.setattr(beside_mod, "TIMEOUT", 0.5)
+    with Beside() as beside:
+        beside.run(time.sleep, 30)
+    assert beside.failed == ["sleep (not done in 0.5 s)"]

@@ -412,6 +412,8 @@ def _distance_reason(controller, lim) -> str:
         return "a distance limit on a robot other than the controller's has no compiled form"
     if joint_offsets_of(controller.model) is not None:
         return "a distance limit on a model with joint offsets has no compiled form"
+    if any(robot.model.joints[j].nv != 1 for j in range(1, robot.model.njoints)):
+        return "a distance limit on a robot with multi-DoF joints has no compiled form"
     if placements_view(robot.model, robot.model.createData()) is None:
         return "this Pinocchio build does not lay out oMi as one array"
     return ""

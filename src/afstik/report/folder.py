@@ -117,18 +117,21 @@ def _scene_distances(path: Path, header: list[str], data: np.ndarray):
     spec = RunSpec.from_toml(toml.read_text(encoding="utf-8"))
     if spec.scene is None and spec.self_collision != "on":
         return None
+    from afstik.errors import AfstikError
+
     try:
         from afstik.constraints.distance import DistanceLimit
         from afstik.spec.build import build_run
 
         extra = getattr(build_run(spec).controller.inverse, "extra", ())
-        limits = [lim for lim in extra if isinstance(lim, DistanceLimit)]
-    except ImportError:  # pragma: no cover - the report without the robots extra
+    except (ImportError, AfstikError):  # no robots extra, or a robot file not found here
         return None
+    limits = [lim for lim in extra if isinstance(lim, DistanceLimit)]
     qcols = sorted((int(c[1:]), i) for i, c in enumerate(header) if re.fullmatch(r"q\d+", c))
+    if len(limits) != 1 or len(qcols) != limits[0].n_joints:
+        return None
     Q = data[:, [i for _, i in qcols]]
-    (lim,) = limits
-    return [f"dist_{n}" for n in lim.names], lim.distances_along(Q)
+    return [f"dist_{n}" for n in limits[0].names], limits[0].distances_along(Q)
 
 
 @dataclass

@@ -28,7 +28,14 @@ import numpy as np
 from afstik.scene.scene import Scene
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Sphere
 
-__all__ = ["with_obstacles", "add_obstacles", "arm_contacts", "self_contacts", "OBSTACLE_PREFIX"]
+__all__ = [
+    "with_obstacles",
+    "add_obstacles",
+    "arm_contacts",
+    "self_contacts",
+    "self_collision_model",
+    "OBSTACLE_PREFIX",
+]
 
 #: Name prefix of the obstacle geoms.
 OBSTACLE_PREFIX = "afstik_obstacle_"
@@ -106,8 +113,16 @@ def self_contacts(robot, q: np.ndarray, srdf="default") -> np.ndarray:
     and its parent and the link pairs the SRDF exempts
     ([`srdf_exemptions`][afstik.scene.pairs.srdf_exemptions]; ``srdf`` as in
     [`self_pairs`][afstik.scene.pairs.self_pairs]), on the robot's own collision meshes:
-    the check of the self-collision rows.
+    the check of the self-collision rows. A link that MuJoCo would fuse into its parent
+    (a fixed joint, such as the Panda's hand) stays a body of its own when an exclusion
+    names it, so every exemption applies.
     """
+    return _replay(self_collision_model(robot, srdf), q)
+
+
+def self_collision_model(robot, srdf="default"):
+    """The MuJoCo model (``MjModel``) of [`self_contacts`][afstik.scene.mujoco.self_contacts]:
+    every arm geom colliding with every other, the SRDF's link pairs excluded."""
     import mujoco
 
     from afstik.plants.mjcf import urdf_for_mujoco
@@ -122,7 +137,7 @@ def self_contacts(robot, q: np.ndarray, srdf="default") -> np.ndarray:
         a, b = sorted(pair)
         if a in bodies and b in bodies:
             spec.add_exclude(bodyname1=a, bodyname2=b)
-    return _replay(spec.compile(), q)
+    return spec.compile()
 
 
 def _replay(model, q: np.ndarray) -> np.ndarray:

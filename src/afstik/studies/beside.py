@@ -4,9 +4,11 @@
 time) while the next experiment simulates, on the machine's second core.
 [`Beside.run`][afstik.studies.beside.Beside.run] forks a child that calls the function
 with the parent's objects as they are (nothing is pickled) and exits;
-[`Beside.join`][afstik.studies.beside.Beside.join] waits for every child and raises
-[`AfstikError`][afstik.errors.AfstikError] if one failed (its traceback is on stderr).
-Files the children write are atomic, so a failed child leaves none half-written.
+[`Beside.join`][afstik.studies.beside.Beside.join] waits for every child (at most `TIMEOUT`
+seconds each, then it is stopped) and [`Beside.check`][afstik.studies.beside.Beside.check]
+raises [`AfstikError`][afstik.errors.AfstikError] if one failed (its traceback is on
+stderr), so the caller can first write what the main work computed. Files the children
+write are atomic, so a failed child leaves none half-written.
 
 Where ``fork`` is not the platform's (Windows), or on one core, or with
 ``AFSTIK_SERIAL=1``, the call runs in this process at once: the same files, in the
@@ -18,6 +20,7 @@ Example
 >>> out = []
 >>> with Beside(serial=True) as beside:
 ...     beside.run(out.append, 1)
+>>> beside.check()
 >>> out
 [1]
 """
@@ -30,7 +33,11 @@ from collections.abc import Callable
 
 from afstik.errors import AfstikError
 
-__all__ = ["Beside"]
+__all__ = ["Beside", "TIMEOUT"]
+
+#: Seconds a child may take (reproduce's figures take a few): a child that hangs (a lock
+#: another thread held at the fork, say) is stopped and counted as failed.
+TIMEOUT = 600.0
 
 
 class Beside:
@@ -53,6 +60,8 @@ class Beside:
             )
         self.serial = bool(serial)
         self._children: list = []
+        #: what failed so far (name and why), filled by `join`
+        self.failed: list[str] = []
 
     def run(self, fn: Callable, *args) -> None:
         """``fn(*args)`` in a forked child (or here, when serial)."""
@@ -64,21 +73,27 @@ class Beside:
         self._children.append((getattr(fn, "__name__", "work"), child))
 
     def join(self) -> None:
-        """Wait for every child; raise if one failed."""
-        failed = []
+        """Wait for every child (at most `TIMEOUT` s each); record the failed ones."""
         for name, child in self._children:
-            child.join()
-            if child.exitcode != 0:
-                failed.append(f"{name} (exit code {child.exitcode})")
+            child.join(TIMEOUT)
+            if child.is_alive():
+                child.terminate()
+                child.join()
+                self.failed.append(f"{name} (not done in {TIMEOUT:g} s)")
+            elif child.exitcode != 0:
+                self.failed.append(f"{name} (exit code {child.exitcode})")
         self._children = []
-        if failed:
-            raise AfstikError(f"work beside the run failed: {', '.join(failed)}; see stderr")
+
+    def check(self) -> None:
+        """Raise [`AfstikError`][afstik.errors.AfstikError] if a child failed."""
+        if self.failed:
+            raise AfstikError(f"work beside the run failed: {', '.join(self.failed)}; see stderr")
 
     def __enter__(self) -> Beside:
         return self
 
     def __exit__(self, kind, exc, tb) -> None:
-        if kind is None:
+        if kind is None:  # the failures are for `check`, once the caller has saved its work
             self.join()
             return
         for _, child in self._children:  # the main work failed: do not wait for the rest

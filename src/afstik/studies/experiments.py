@@ -362,6 +362,7 @@ def reproduce(
     write_text(out / "tables.md", "\n".join(md))
     summary["elapsed_s"] = time.perf_counter() - t_start
     write_json(out / "summary.json", summary)
+    beside.check()  # a figure that failed, once the tables are safe
     say(f"done in {summary['elapsed_s']:.1f} s; results in {out}")
     return summary
 
