@@ -63,8 +63,12 @@ def tuned_nullspace(tmp_path_factory):
 def test_a_null_space_task_reaches_every_run_and_the_best_file(tuned_nullspace, tmp_path):
     """The training, held-out and paper runs all carry it: the best file alone repeats the
     paper row, which it could not if the held-out runs had gone without the task."""
+    from afstik.files.tune import read_tuning_json
+
     doc = json.loads((tuned_nullspace / "tuning.json").read_text())
     assert doc["settings"]["nullspace"] == "centring"
+    # the checked reader (the study tools read tune folders through it) takes the key
+    assert read_tuning_json(tuned_nullspace / "tuning.json")["settings"]["nullspace"] == "centring"
     assert 'nullspace = "centring"' in (tuned_nullspace / "tune.toml").read_text()
     best = tuned_nullspace / "best_cik.toml"
     assert tomllib.loads(best.read_text())["nullspace"] == "centring"

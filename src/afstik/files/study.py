@@ -238,7 +238,7 @@ SETTINGS_OPTIONAL: dict[str, Callable[[Any], bool]] = {
     "aggregate": text, "quick": _flag, "optimizer": text, "popsize": count, "sigma0": number,
     "penalty": number, "train_transient_s": number, "classes": _texts, "methods": _texts,
     "frozen": _flag, "task": optional(text), "plant": optional(text), "inverse": text,
-    "supervisor": optional(mapping), "command": text,
+    "supervisor": optional(mapping), "command": text, "nullspace": optional(text),
 }  # fmt: skip
 SETTINGS_ALLOWED = {
     "metric": f"one of {', '.join(HELDOUT_COLUMNS[6:])}",
