@@ -9,9 +9,14 @@
 ``collect`` turns the ``--out`` folders of ``afstik tune`` (one per seed, the
 same settings otherwise, e.g. ``afstik tune --seeds 0-9 --out study/planar2``
 makes ``study/planar2/seed0`` ... ``seed9``) into the compact files that are
-committed: ``heldout.csv.gz`` (every held-out run of every seed, with a
-``seed`` column), ``curves.csv.gz`` (``arm,seed,evaluation,objective``: every
-objective evaluation, in order), both gzip-compressed CSV with metrics to
+committed. A study may tune its arms in groups, one tune file each (the Panda
+study's ``study/panda/tune-*.toml``): folders whose settings differ only in
+:data:`GROUP_KEYS` are groups of one study, every group must have every seed,
+and each seed's rows are its groups' in the order the folders are given (the
+settings keep ``groups`` and each arm's budget in ``budgets``). The files:
+``heldout.csv.gz`` (every held-out run of every seed, with a ``seed`` column),
+``curves.csv.gz`` (``arm,seed,evaluation,objective``: every objective evaluation,
+in order), both gzip-compressed CSV with metrics to
 :data:`DIGITS` significant digits, and ``settings.json`` (the tune's settings
 without the seed, and the seeds).
 
@@ -100,23 +105,59 @@ NO_RESULTS = (
 
 
 # -- collect ----------------------------------------------------------------------
+#: The settings in which the groups of one study may differ (each group is one tune file).
+GROUP_KEYS = ("methods", "budget", "frozen")
+
+
+def _groups(folders: list) -> tuple[dict, list, list]:
+    """``(shared settings, groups, folders in collection order)``; each group a dict of its
+    :data:`GROUP_KEYS`. Refuses folders whose shared settings differ, a seed given twice in
+    a group, and a group that lacks a seed another has."""
+    shared, groups, seeds = None, [], {}
+    for f in folders:
+        s = _tune_settings(f)
+        rest = {k: v for k, v in s.items() if k not in ("seed", "command", *GROUP_KEYS)}
+        if shared is not None and rest != shared:
+            raise SystemExit(f"tuning_stats: {f}: other settings than the first folder")
+        shared = rest
+        group = {k: s.get(k) for k in GROUP_KEYS}
+        if group not in groups:
+            groups.append(group)
+        g = groups.index(group)
+        if s["seed"] in seeds.setdefault(g, []):
+            raise SystemExit(f"tuning_stats: {f}: seed {s['seed']} twice in one group")
+        seeds[g].append(s["seed"])
+    if shared is None:
+        raise SystemExit("tuning_stats: no tune folder given")
+    every = sorted(seeds[0])
+    for g, got in seeds.items():
+        if sorted(got) != every:
+            raise SystemExit(f"tuning_stats: group {groups[g]['methods']} has seeds "
+                             f"{sorted(got)}, another {every}")  # fmt: skip
+    order = sorted(folders, key=lambda f: (_tune_settings(f)["seed"], groups.index(
+        {k: _tune_settings(f).get(k) for k in GROUP_KEYS})))  # fmt: skip
+    return shared, groups, order
+
+
 def collect(folders: list, out: Path) -> None:
     """Write ``out/heldout.csv.gz``, ``out/curves.csv.gz`` and ``out/settings.json``."""
-    settings, seeds, held, curves = None, [], [], []
-    for f in sorted(folders, key=lambda f: _tune_settings(f)["seed"]):
+    shared, groups, order = _groups(folders)
+    seeds, held, curves = [], [], []
+    for f in order:
         s = _tune_settings(f)
-        rest = {k: v for k, v in s.items() if k not in ("seed", "command")}
-        if settings is not None and rest != settings:
-            raise SystemExit(f"tuning_stats: {f}: other settings than the first folder")
-        settings = rest
-        seeds.append(s["seed"])
+        if s["seed"] not in seeds:
+            seeds.append(s["seed"])
         held += [{"seed": s["seed"], **r} for r in read_tune_heldout(f / "heldout.csv")]
         doc = read_tuning_json(f / "tuning.json", need=("methods",))
         for arm, m in doc["methods"].items():
             for e in m["evaluations"]:
                 curves.append((arm, s["seed"], e["index"], e["objective"]))
-    if settings is None:
-        raise SystemExit("tuning_stats: no tune folder given")
+    if len(groups) == 1:  # one tune file: the settings as they were
+        settings = {**shared, **{k: v for k, v in groups[0].items() if v is not None}}
+    else:
+        budgets = {arm: g["budget"] for g in groups for arm in g["methods"]}
+        settings = {**shared, "methods": list(budgets), "budget": max(budgets.values()),
+                    "budgets": budgets, "groups": groups}  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
     cols = ["seed"] + [c for c in (held[0] if held else {}) if c != "seed"]
     rows = ([r[c] if c in LABELS else _short(r[c]) for c in cols] for r in held)
@@ -523,6 +564,25 @@ def curves_figure(robot: str, best_so_far: dict):
     return fig
 
 
+def _budget_words(settings: dict) -> str:
+    """``budget N per arm``, or each group's budget and arms for a study tuned in groups."""
+    if "budgets" not in settings:
+        return f"budget {settings['budget']} per arm"
+    by: dict = {}
+    for arm, b in settings["budgets"].items():
+        by.setdefault(b, []).append(arm)
+    return "budget " + "; ".join(f"{b} ({', '.join(arms)})" for b, arms in by.items())
+
+
+def _axes_words(settings: dict) -> str:
+    """The task axes the metric sums: the planar arms' x and y, a URDF position task's x, y, z."""
+    if str(settings["robot"]).startswith("planar"):
+        return "x and y"
+    return {"position": "x, y and z", "pose": "x, y, z and the three rotations"}.get(
+        settings.get("task") or "position", "the task's axes"
+    )
+
+
 def robot_section(robot_dir: Path, img_rel: str) -> str:
     settings, values = load(robot_dir)
     robot = settings["robot"]
@@ -534,8 +594,9 @@ def robot_section(robot_dir: Path, img_rel: str) -> str:
         "",
         f"Files: `study/tuning/{robot_dir.name}/` ({len(seeds)} seeds: "
         f"{', '.join(map(str, seeds))}; "
-        f"budget {settings['budget']} per arm, objective {settings['objective']}, aggregate "
-        f"{settings.get('aggregate', 'mean')}; metric {settings['metric']} summed over x and y).",
+        f"{_budget_words(settings)}, objective {settings['objective']}, aggregate "
+        f"{settings.get('aggregate', 'mean')}; metric {settings['metric']} summed over "
+        f"{_axes_words(settings)}).",
         "",
         "#### Held-out runs not ok, diverged or degraded (tuned settings)",
         "",

@@ -199,3 +199,55 @@ def test_verify_finds_a_changed_metric(tool, quick_tune, tmp_path, capsys):
     assert n == len(rows) and len(bad) == 1 and "IAE" in bad[0]
     assert tool.main(["verify", str(d), "--sample", str(len(rows))]) == 1
     assert "1 mismatches" in capsys.readouterr().out
+
+
+def _group_folder(root: Path, seed: int, arms: tuple, budget: int, frozen: bool) -> Path:
+    """One group's tune folder of one seed (the Panda study tunes its arms in three files)."""
+    d = root / f"seed{seed}"
+    d.mkdir(parents=True)
+    settings = {"robot": "panda", "seed": seed, "metric": "IAE", "budget": budget,
+                "objective": "iae", "aggregate": "cvar:0.2", "command": "x", "task": "position",
+                "plant": "mujoco", "nullspace": "centring", "methods": list(arms),
+                "frozen": frozen}  # fmt: skip
+    evs = {m: {"evaluations": [{"index": i, "objective": 9.0 - i} for i in range(budget)]}
+           for m in arms}  # fmt: skip
+    (d / "tuning.json").write_text(json.dumps({"settings": settings, "methods": evs}))
+    with open(d / "heldout.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COLS)
+        for i in range(4):
+            for m in arms:
+                v = (1.0 if m == "cik" else 0.8) * (1.0 + 0.1 * i + seed)
+                w.writerow(["test", f"test-payload-{i:02d}", m, "yes", "ok", v, 0, 0, 0])
+                w.writerow(["test", f"test-payload-{i:02d}", m, "no", "ok", 5.0, 0, 0, 0])
+    return d
+
+
+def test_groups_of_one_study_are_collected_seed_by_seed(tool, tmp_path):
+    low, fuzzy = tmp_path / "low", tmp_path / "fuzzy"
+    dirs = [_group_folder(low, s, ("cik", "mink"), 3, False) for s in (0, 1)]
+    dirs += [_group_folder(fuzzy, s, ("rrbsi-afstik",), 5, True) for s in (0, 1)]
+    out = tmp_path / "study" / "panda"
+    tool.collect(dirs, out)
+    settings = json.loads((out / "settings.json").read_text())
+    assert settings["budgets"] == {"cik": 3, "mink": 3, "rrbsi-afstik": 5}
+    assert settings["budget"] == 5 and len(settings["groups"]) == 2
+    assert settings["seeds"] == [0, 1] and settings["nullspace"] == "centring"
+    rows = tool.read_csv(out / "heldout.csv.gz")
+    # seed 0's rows (both groups, low first as given), then seed 1's
+    assert [r["seed"] for r in rows] == ["0"] * 24 + ["1"] * 24
+    assert [r["method"] for r in rows[:2]] == ["cik", "cik"]
+    assert rows[16]["method"] == "rrbsi-afstik"
+    text = tool.section(tmp_path / "study")
+    assert "budget 3 (cik, mink); 5 (rrbsi-afstik)" in text and "summed over x, y and z" in text
+    row = next(ln for ln in text.splitlines() if ln.startswith("| payload | rrbsi-afstik |"))
+    assert row.startswith("| payload | rrbsi-afstik | 0.8 [0.8, 0.8] | 100% | ")
+    c = tool.curves(out)
+    assert c["rrbsi-afstik"].shape == (2, 5) and c["mink"].shape == (2, 3)
+
+
+def test_a_group_that_lacks_a_seed_is_refused(tool, tmp_path):
+    dirs = [_group_folder(tmp_path / "low", s, ("cik",), 3, False) for s in (0, 1)]
+    dirs += [_group_folder(tmp_path / "fuzzy", 0, ("rrbsi-afstik",), 5, True)]
+    with pytest.raises(SystemExit, match=r"has seeds \[0\], another \[0, 1\]"):
+        tool.collect(dirs, tmp_path / "out")

@@ -239,6 +239,7 @@ SETTINGS_OPTIONAL: dict[str, Callable[[Any], bool]] = {
     "penalty": number, "train_transient_s": number, "classes": _texts, "methods": _texts,
     "frozen": _flag, "task": optional(text), "plant": optional(text), "inverse": text,
     "supervisor": optional(mapping), "command": text, "nullspace": optional(text),
+    "budgets": mapping, "groups": lambda v: isinstance(v, list),
 }  # fmt: skip
 SETTINGS_ALLOWED = {
     "metric": f"one of {', '.join(HELDOUT_COLUMNS[6:])}",
