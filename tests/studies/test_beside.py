@@ -2,6 +2,7 @@
 
 import doctest
 import os
+import sys
 
 import pytest
 
@@ -61,3 +62,29 @@ def test_a_child_that_hangs_is_stopped(monkeypatch):
     with Beside() as beside:
         beside.run(time.sleep, 30)
     assert beside.failed == ["sleep (not done in 0.5 s)"]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl(PR_SET_PDEATHSIG)")
+def test_a_child_dies_with_its_parent_killed_outright():
+    import signal
+    import subprocess
+    import time
+
+    code = (
+        "import time\nfrom afstik.studies.beside import Beside\nb = Beside(serial=False)\n"
+        "b.run(time.sleep, 60)\nprint(b._children[0][1].pid, flush=True)\ntime.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    os.kill(child, 0)  # alive
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    end = time.monotonic() + 10
+    while time.monotonic() < end:
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+    os.kill(child, signal.SIGKILL)
+    pytest.fail("the child outlived its parent")

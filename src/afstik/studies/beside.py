@@ -10,6 +10,11 @@ raises [`AfstikError`][afstik.errors.AfstikError] if one failed (its traceback i
 stderr), so the caller can first write what the main work computed. Files the children
 write are atomic, so a failed child leaves none half-written.
 
+A child dies with its parent: it ignores Ctrl-C and takes SIGTERM's default (the
+parent stops its children itself when it is interrupted), and on Linux it asks the
+kernel for SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``), so a parent
+killed outright leaves no child holding its folder's lock.
+
 Where ``fork`` is not the platform's (Windows), or on one core, or with
 ``AFSTIK_SERIAL=1``, the call runs in this process at once: the same files, in the
 same order. The children do no numba work, so forking after numba's threads have
@@ -29,6 +34,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import sys
 from collections.abc import Callable
 
 from afstik.errors import AfstikError
@@ -68,7 +75,8 @@ class Beside:
         if self.serial:
             fn(*args)
             return
-        child = multiprocessing.get_context("fork").Process(target=fn, args=args, daemon=True)
+        ctx = multiprocessing.get_context("fork")
+        child = ctx.Process(target=_child, args=(os.getpid(), fn, args), daemon=True)
         child.start()
         self._children.append((getattr(fn, "__name__", "work"), child))
 
@@ -100,3 +108,23 @@ class Beside:
             child.terminate()
             child.join()
         self._children = []
+
+
+#: ``prctl``'s option that sends the child a signal when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+
+
+def _child(parent: int, fn: Callable, args: tuple) -> None:
+    """In the forked child: die with the parent (module docstring), then ``fn(*args)``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):  # pragma: no cover - a libc without prctl
+            pass
+    if os.getppid() != parent:  # the parent died before the request: nothing to draw for
+        os._exit(1)
+    fn(*args)
