@@ -73,7 +73,7 @@ import numpy as np
 from afstik.constraints.limit import Limit, Rows
 from afstik.errors import InputError, check_finite
 from afstik.scene.body import RobotSpheres, panda_spheres
-from afstik.scene.distance import contacts, distances, sphere_distance
+from afstik.scene.distance import contacts, distances, radial, sphere_distance
 from afstik.scene.pairs import self_pairs
 from afstik.scene.scene import Scene
 
@@ -275,12 +275,7 @@ class DistanceLimit(Limit):
         if len(d):
             self.min_distance[SELF] = min(self.min_distance[SELF], float(d.min()))
         near = np.flatnonzero(d < self.influence)
-        rho_n, diff_n = rho[near], diff[near]
-        on = rho_n < 1e-12
-        safe = np.where(on, 1.0, rho_n)
-        n = np.where(on[:, None], np.array([0.0, 0.0, 1.0]), diff_n / safe[:, None])
-        K = (np.eye(3) - n[:, :, None] * n[:, None, :]) / safe[:, None, None]
-        K[on] = 0.0
+        _, n, K = radial(diff[near])  # a point core: the field of a sphere obstacle
         o = np.full(len(near), len(self.scene.obstacles))
         return a[near], b[near], o, d[near], n, K
 

@@ -38,7 +38,15 @@ import numpy as np
 
 from afstik.scene.shapes import Box, Capsule, HalfSpace, Shape, Sphere
 
-__all__ = ["Contact", "Contacts", "sphere_distance", "distances", "contacts", "core_point"]
+__all__ = [
+    "Contact",
+    "Contacts",
+    "sphere_distance",
+    "distances",
+    "contacts",
+    "core_point",
+    "radial",
+]
 
 _EYE = np.eye(3)
 _ZERO = np.zeros((3, 3))
@@ -168,7 +176,7 @@ class Contacts(NamedTuple):
     curvature: np.ndarray
 
 
-def _radial(diff: np.ndarray, slide: np.ndarray | None = None):
+def radial(diff: np.ndarray, slide: np.ndarray | None = None):
     """``rho, n, K`` of points at offsets ``diff`` (k, 3) from their nearest core points;
     ``slide`` (k, 3, 3) the projections ``P`` (none: zero)."""
     rho = np.linalg.norm(diff, axis=1)
@@ -189,7 +197,7 @@ def _box_contacts(P: np.ndarray, box: Box):
     free = inside.astype(float)  # the axes along which the nearest point slides
     w = box.centre + np.clip(local, -h, h) @ R.T
     slide = np.einsum("ia,ka,ja->kij", R, free, R)
-    rho, n, K = _radial(P - w, slide)
+    rho, n, K = radial(P - w, slide)
     deep = inside.all(axis=1)
     if deep.any():  # inside: the nearest face, constant normal
         gap = h - np.abs(local[deep])
@@ -206,7 +214,7 @@ def contacts(points: np.ndarray, radii: np.ndarray, shape: Shape) -> Contacts:
     with ``shape``: [`sphere_distance`][afstik.scene.distance.sphere_distance], vectorised."""
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     if isinstance(shape, Sphere):
-        rho, n, K = _radial(P - shape.centre)
+        rho, n, K = radial(P - shape.centre)
     elif isinstance(shape, Capsule):
         ab = shape.b - shape.a
         ll = float(ab @ ab)
@@ -214,7 +222,7 @@ def contacts(points: np.ndarray, radii: np.ndarray, shape: Shape) -> Contacts:
         interior = (t > 0.0) & (t < 1.0)
         u = ab / np.sqrt(ll) if ll >= 1e-24 else np.zeros(3)
         slide = interior[:, None, None] * np.outer(u, u)[None]
-        rho, n, K = _radial(P - shape.a - np.clip(t, 0.0, 1.0)[:, None] * ab, slide)
+        rho, n, K = radial(P - shape.a - np.clip(t, 0.0, 1.0)[:, None] * ab, slide)
     elif isinstance(shape, Box):
         rho, n, K = _box_contacts(P, shape)
     elif isinstance(shape, HalfSpace):

@@ -237,7 +237,7 @@ def _metrics(t, e, kp, kd, axes, transient, settle_tol) -> dict:
     return out | gain_metrics(t, kp, kd, axes, transient)
 
 
-def degradation(result: SimulationResult, held=()) -> str:
+def degradation(result: SimulationResult, held=(), held_off=None) -> str:
     """Why a finished run is ``degraded``, or ``""``.
 
     Degraded means either
@@ -249,6 +249,11 @@ def degradation(result: SimulationResult, held=()) -> str:
     * off the path ([`off_path`][afstik.sim.result.off_path]): the RMS error after
       `DEGRADED_TRANSIENT` s exceeds `DEGRADED_ERROR` (m or rad)
       on some axis, in a run that lasts `DEGRADED_LATE` s beyond it.
+
+    ``held_off(start)``, optional: what held the run off its path from sample ``start`` on
+    (a constrained step's obstacle,
+    [`ConstrainedStep.held_off`][afstik.constraints.step.ConstrainedStep.held_off]), added to
+    the off-path reason when it says something.
 
     Torque clips and actuator saturations do not count as held (a run that
     saturates its actuators on most samples and still tracks is not
@@ -266,7 +271,12 @@ def degradation(result: SimulationResult, held=()) -> str:
     if count > HELD_FRACTION * n:
         return f"held at its joint limits on {count} of {n} samples (more than {HELD_FRACTION:.0%})"
     late = float(result.t[-1]) - DEGRADED_TRANSIENT
-    return off_path(result.metrics(transient=DEGRADED_TRANSIENT), late)
+    why = off_path(result.metrics(transient=DEGRADED_TRANSIENT), late)
+    if why and held_off is not None:
+        why = ", ".join(
+            filter(None, (why, held_off(int(np.searchsorted(result.t, DEGRADED_TRANSIENT)))))
+        )
+    return why
 
 
 def off_path(metrics: dict, late_s: float) -> str:

@@ -80,7 +80,7 @@ from afstik.plants.base import Plant
 from afstik.plants.kinematic import KinematicPlant
 from afstik.sim.actuators import ActuatorLimits, MeasurementDelay
 from afstik.sim.reference import desired_path
-from afstik.sim.result import DEGRADED_TRANSIENT, SimulationResult, degradation
+from afstik.sim.result import SimulationResult, degradation
 
 if TYPE_CHECKING:
     from afstik.sim.limits import JointLimits
@@ -394,11 +394,8 @@ def _judge(result: SimulationResult, inverse) -> None:
     held = (
         inverse.held_samples(("position", "velocity")) if hasattr(inverse, "held_samples") else ()
     )
-    reasons = [degradation(result, held)]
+    reasons = [degradation(result, held, getattr(inverse, "held_off", None))]
     if hasattr(inverse, "breach"):  # a limit the step did not keep (a pair too close)
-        if reasons[0].startswith("RMS"):  # off_path's reason: was an obstacle in the way?
-            start = int(np.searchsorted(result.t, DEGRADED_TRANSIENT))
-            reasons[0] = ", ".join(filter(None, (reasons[0], inverse.held_off(start))))
         reasons.append(inverse.breach())
     result.reason = "; ".join(r for r in reasons if r)
     result.status = "degraded" if result.reason else "ok"
